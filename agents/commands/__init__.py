@@ -1,0 +1,1 @@
+"""Subcommand groups of the ``deck-landing`` command (see :mod:`agents.cli`)."""

@@ -1,0 +1,1 @@
+"""predictor: deck-motion predictors (numpy and scipy only)."""
