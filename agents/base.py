@@ -1,0 +1,70 @@
+"""The agent interface every landing-decision policy follows.
+
+An agent maps an observation of ``DeckLanding-v0`` to an action (``0`` continue, ``1`` wave off):
+
+* ``act(obs) -> int`` decides from the observation only;
+* ``reset(seed=None)`` is called at the start of each episode with the episode's seed (so a
+  stochastic agent is reproducible per episode, whatever order or process runs the episodes);
+* ``bind(env)`` is called once by the evaluation harness with the environment the agent will
+  act in, so an agent can read the observation layout and landing limits (static configuration,
+  not state). Only :class:`agents.oracle.OracleAgent` keeps the env to query it.
+
+Agents decode flat observations with the env's ``ObservationLayout`` (``layout.decode(obs)``) to
+physical units; a ``Mapping`` observation already decoded to physical units is accepted as is.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+CONTINUE: int = 0
+WAVE_OFF: int = 1
+
+
+class Agent:
+    """Base class: subclasses implement :meth:`act`; :meth:`reset` and :meth:`bind` are hooks."""
+
+    #: Short name used in tables and on the command line.
+    name: str = "agent"
+
+    def act(self, obs: Any) -> int:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start of an episode (``seed`` is the episode's seed, if known)."""
+
+    def bind(self, env: Any) -> None:
+        """Read static configuration (layout, limits) from ``env`` before evaluation."""
+
+    def __call__(self, obs: Any) -> int:
+        return self.act(obs)
+
+
+class ObservationDecoder:
+    """Turns an observation into a ``{name: physical value}`` dict using the env's layout."""
+
+    def __init__(self, layout: Any | None = None) -> None:
+        self.layout = layout
+
+    def __call__(self, obs: Any) -> Mapping[str, Any]:
+        if self.layout is not None and not isinstance(obs, Mapping):
+            return self.layout.decode(np.asarray(obs))
+        if isinstance(obs, Mapping):
+            return obs
+        raise ValueError(
+            "this agent needs the env's observation layout to decode a flat observation: "
+            "pass layout= or call agent.bind(env) first"
+        )
+
+
+def unwrapped(env: Any) -> Any:
+    """``env.unwrapped`` for Gymnasium envs, the object itself otherwise."""
+    return getattr(env, "unwrapped", env)
+
+
+def scalar(value: Any) -> float:
+    """A decoded field as a Python float (decoders may return 0-d or 1-element arrays)."""
+    return float(np.asarray(value, dtype=float).reshape(-1)[0])

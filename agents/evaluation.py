@@ -1,0 +1,434 @@
+"""The evaluation harness: run an agent on fixed, published seeds and summarise the outcomes.
+
+``evaluate(agent, env_kwargs, n_episodes, seeds)`` runs one ``DeckLanding-v0`` episode (one
+recovery) per seed on the *test* split of records (``split="test"`` unless ``env_kwargs`` says
+otherwise) and returns an :class:`EvaluationResult` with the per-episode records and a summary
+mapping with exactly the keys of :data:`SUMMARY_KEYS`:
+
+========================== ===============================================================
+``safe_recovery_rate``      episodes ending in a trap / episodes (Wilson 95 %)
+``unsafe_landing_rate``     episodes ending in an unsafe outcome / episodes (Wilson 95 %);
+                            ``.per_landing``: unsafe outcomes / landings (trap, bolter, unsafe)
+``wave_offs_per_recovery``  wave-offs / traps (bootstrap 95 %)
+``bolters_per_recovery``    bolters / traps (bootstrap 95 %)
+``budget_exhausted_rate``   episodes that spent the approach budget / episodes (Wilson 95 %)
+``mean_time_to_recovery_s`` mean elapsed time to the trap over recovered episodes (bootstrap)
+``missed_opportunity_rate`` wave-offs the oracle says were unnecessary (continuing would have
+                            ended in a trap or bolter) / approaches flown (Wilson 95 %)
+``expected_cost``           mean per-episode cost under :class:`Costs` (bootstrap 95 %)
+========================== ===============================================================
+
+The oracle used for missed opportunities is ``env.unwrapped.oracle_outcome()``, queried just
+before a wave-off is executed (evaluation only; the agent never sees it).
+
+Seeds: :data:`TEST_SEEDS` is the fixed, published list (``range(1_000_000, 1_010_000)``);
+:data:`TRAIN_SEEDS` (``range(0, 10_000)``) is for tuning on the train split. Episodes are
+independent given their seed (``env.reset(seed=s)``, ``agent.reset(s)``), so running them on
+``n_jobs`` processes and merging in seed order gives results identical to a serial run.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import sys
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from agents.base import WAVE_OFF, Agent, unwrapped
+from agents.stats import Estimate, Rate, UnsafeLandingRate, estimate, rate
+
+#: Published evaluation seeds (test split): episode ``i`` uses ``TEST_SEEDS[i]``.
+TEST_SEEDS: tuple[int, ...] = tuple(range(1_000_000, 1_010_000))
+#: Seeds for tuning on the train split (disjoint from :data:`TEST_SEEDS`).
+TRAIN_SEEDS: tuple[int, ...] = tuple(range(0, 10_000))
+
+SUMMARY_KEYS: tuple[str, ...] = (
+    "safe_recovery_rate",
+    "unsafe_landing_rate",
+    "wave_offs_per_recovery",
+    "bolters_per_recovery",
+    "budget_exhausted_rate",
+    "mean_time_to_recovery_s",
+    "missed_opportunity_rate",
+    "expected_cost",
+)
+
+#: Outcome names (mirrors ``deck_env.OUTCOMES``; checked against it in the tests).
+UNSAFE = frozenset({"hard_landing", "ramp_strike", "attitude_exceeded"})
+SAFE_LANDING = frozenset({"trap", "bolter"})
+
+
+@dataclass(frozen=True)
+class Costs:
+    """Per-episode cost ``c_unsafe * unsafe + c_waveoff * wave-offs + c_bolter * bolters +
+    c_time * elapsed_s + c_budget * budget_exhausted``.
+
+    The form is the facts file's expected cost (``c_unsafe P(unsafe) + c_waveoff E[wave-offs] +
+    c_time E[time]``, "Evaluating decision policies") plus bolter and budget terms. The default
+    values are *assumed* (no source gives cost ratios): they mirror the env's default rewards
+    (unsafe -10, wave-off / bolter a small cost, budget exhausted -1, per issue 4) with no
+    separate time cost; sweep them for other cost ratios.
+    """
+
+    c_unsafe: float = 10.0
+    c_waveoff: float = 0.1
+    c_bolter: float = 0.1
+    c_time: float = 0.0
+    c_budget: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"cost {name} must be finite and >= 0, got {value}")
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """What happened in one episode (one recovery attempt)."""
+
+    seed: int
+    outcomes: tuple[str, ...]
+    #: ``oracle_outcome()`` just before each executed wave-off, in order.
+    oracle_at_wave_offs: tuple[str, ...]
+    elapsed_s: float
+    #: elapsed time at the trap, or None when the episode did not recover.
+    recovery_time_s: float | None
+    terminated: bool
+    truncated: bool
+    total_reward: float
+    n_steps: int
+
+    @property
+    def n_approaches(self) -> int:
+        return len(self.outcomes)
+
+    @property
+    def n_wave_offs(self) -> int:
+        return self.outcomes.count("wave_off")
+
+    @property
+    def n_bolters(self) -> int:
+        return self.outcomes.count("bolter")
+
+    @property
+    def n_landings(self) -> int:
+        return sum(o in SAFE_LANDING or o in UNSAFE for o in self.outcomes)
+
+    @property
+    def recovered(self) -> bool:
+        return "trap" in self.outcomes
+
+    @property
+    def unsafe(self) -> bool:
+        return any(o in UNSAFE for o in self.outcomes)
+
+    @property
+    def budget_exhausted(self) -> bool:
+        """Terminated without a trap or unsafe outcome: the approach budget ran out."""
+        return self.terminated and not self.recovered and not self.unsafe
+
+    @property
+    def missed_opportunities(self) -> int:
+        return sum(o in SAFE_LANDING for o in self.oracle_at_wave_offs)
+
+    @property
+    def first_approach_wave_off(self) -> bool:
+        return bool(self.outcomes) and self.outcomes[0] == "wave_off"
+
+    def cost(self, costs: Costs) -> float:
+        return (
+            costs.c_unsafe * self.unsafe
+            + costs.c_waveoff * self.n_wave_offs
+            + costs.c_bolter * self.n_bolters
+            + costs.c_time * self.elapsed_s
+            + costs.c_budget * self.budget_exhausted
+        )
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class EvaluationResult:
+    """Per-episode records, the summary mapping (:data:`SUMMARY_KEYS`) and further details."""
+
+    episodes: tuple[EpisodeRecord, ...]
+    summary: dict[str, Rate | Estimate]
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self, episodes: bool = False) -> dict:
+        out: dict[str, Any] = {
+            "summary": {k: v.to_dict() for k, v in self.summary.items()},
+            "details": {
+                k: (v.to_dict() if hasattr(v, "to_dict") else v) for k, v in self.details.items()
+            },
+        }
+        if episodes:
+            out["episodes"] = [e.to_dict() for e in self.episodes]
+        return out
+
+
+# -- summary ---------------------------------------------------------------------------------
+
+
+def summarize(
+    episodes: Sequence[EpisodeRecord],
+    costs: Costs | None = None,
+    n_boot: int = 1000,
+    boot_seed: int = 0,
+) -> tuple[dict[str, Rate | Estimate], dict[str, Any]]:
+    """Summary mapping (exactly :data:`SUMMARY_KEYS`) and details from per-episode records."""
+    costs = costs or Costs()
+    eps = list(episodes)
+    n = len(eps)
+    if n == 0:
+        raise ValueError("cannot summarise zero episodes")
+    recovered = np.array([e.recovered for e in eps], dtype=float)
+    unsafe = np.array([e.unsafe for e in eps], dtype=float)
+    wave_offs = np.array([e.n_wave_offs for e in eps], dtype=float)
+    bolters = np.array([e.n_bolters for e in eps], dtype=float)
+    rec_time = np.array(
+        [e.recovery_time_s if e.recovery_time_s is not None else np.nan for e in eps]
+    )
+    cost = np.array([e.cost(costs) for e in eps])
+    n_approaches = sum(e.n_approaches for e in eps)
+    n_landings = sum(e.n_landings for e in eps)
+    n_unsafe_landings = sum(sum(o in UNSAFE for o in e.outcomes) for e in eps)
+    n_missed = sum(e.missed_opportunities for e in eps)
+    n_wave_offs = int(wave_offs.sum())
+
+    def per_recovery(counts: np.ndarray):
+        def stat(idx: np.ndarray) -> float:
+            r = recovered[idx].sum()
+            return float(counts[idx].sum() / r) if r > 0 else math.nan
+
+        return stat
+
+    def mean_time(idx: np.ndarray) -> float:
+        t = rec_time[idx]
+        t = t[np.isfinite(t)]
+        return float(t.mean()) if t.size else math.nan
+
+    per_episode_unsafe = rate(int(unsafe.sum()), n)
+    summary: dict[str, Rate | Estimate] = {
+        "safe_recovery_rate": rate(int(recovered.sum()), n),
+        "unsafe_landing_rate": UnsafeLandingRate(
+            **per_episode_unsafe.to_dict(), per_landing=rate(n_unsafe_landings, n_landings)
+        ),
+        "wave_offs_per_recovery": estimate(per_recovery(wave_offs), n, n_boot, boot_seed),
+        "bolters_per_recovery": estimate(per_recovery(bolters), n, n_boot, boot_seed),
+        "budget_exhausted_rate": rate(sum(e.budget_exhausted for e in eps), n),
+        "mean_time_to_recovery_s": estimate(mean_time, n, n_boot, boot_seed),
+        "missed_opportunity_rate": rate(n_missed, n_approaches),
+        "expected_cost": estimate(lambda idx: float(cost[idx].mean()), n, n_boot, boot_seed),
+    }
+    outcome_counts: dict[str, int] = {}
+    for e in eps:
+        for o in e.outcomes:
+            outcome_counts[o] = outcome_counts.get(o, 0) + 1
+    details: dict[str, Any] = {
+        "n_episodes": n,
+        "n_approaches": n_approaches,
+        "n_landings": n_landings,
+        "n_wave_offs": n_wave_offs,
+        "wave_off_rate": rate(n_wave_offs, n_approaches),
+        "first_approach_wave_off_rate": rate(sum(e.first_approach_wave_off for e in eps), n),
+        "missed_per_wave_off": rate(n_missed, n_wave_offs),
+        "truncated_rate": rate(sum(e.truncated for e in eps), n),
+        "outcome_counts": dict(sorted(outcome_counts.items())),
+        "mean_return": float(np.mean([e.total_reward for e in eps])),
+        "costs": asdict(costs),
+    }
+    return summary, details
+
+
+# -- running episodes ------------------------------------------------------------------------
+
+
+def make_env(env_kwargs: Mapping[str, Any] | None = None, split: str = "test") -> Any:
+    """``gymnasium.make("DeckLanding-v0", split=split, **env_kwargs)`` (``env_kwargs`` wins)."""
+    import gymnasium
+
+    import deck_env  # noqa: F401  (registers DeckLanding-v0)
+
+    kwargs = {"split": split}
+    kwargs.update(dict(env_kwargs or {}))
+    return gymnasium.make("DeckLanding-v0", **kwargs)
+
+
+def run_episode(env: Any, agent: Agent, seed: int) -> EpisodeRecord:
+    """Run one episode of ``agent`` in ``env`` (already bound) from ``env.reset(seed=seed)``."""
+    base = unwrapped(env)
+    obs, info = env.reset(seed=int(seed))
+    agent.reset(int(seed))
+    outcomes: list[str] = []
+    oracle_at: list[str] = []
+    total = 0.0
+    steps = 0
+    recovery_time = None
+    terminated = truncated = False
+    while True:
+        action = int(agent.act(obs))
+        oracle = base.oracle_outcome() if action == WAVE_OFF else None
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        steps += 1
+        outcome = info.get("outcome")
+        if outcome is not None:
+            outcomes.append(str(outcome))
+            if outcome == "wave_off" and oracle is not None:
+                oracle_at.append(str(oracle))
+            if outcome == "trap":
+                recovery_time = float(info["elapsed_s"])
+        if terminated or truncated:
+            break
+    return EpisodeRecord(
+        seed=int(seed),
+        outcomes=tuple(outcomes),
+        oracle_at_wave_offs=tuple(oracle_at),
+        elapsed_s=float(info["elapsed_s"]),
+        recovery_time_s=recovery_time,
+        terminated=bool(terminated),
+        truncated=bool(truncated),
+        total_reward=total,
+        n_steps=steps,
+    )
+
+
+def _run_chunk(agent: Agent, env_kwargs: dict[str, Any], seeds: list[int]) -> list[EpisodeRecord]:
+    """Worker: build the env, bind the agent, run the seeds in order."""
+    _limit_threads()
+    env = make_env(env_kwargs)
+    try:
+        agent.bind(env)
+        return [run_episode(env, agent, s) for s in seeds]
+    finally:
+        env.close()
+
+
+def _limit_threads() -> None:
+    """One BLAS / torch thread per worker process (the workers are the parallelism)."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
+
+
+def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[int]:
+    """The seed list: ``seeds[:n_episodes]``, defaulting to :data:`TEST_SEEDS`."""
+    if seeds is None:
+        if n_episodes is None:
+            raise ValueError("give n_episodes or seeds")
+        seeds = TEST_SEEDS
+    seeds = [int(s) for s in seeds]
+    if n_episodes is not None:
+        n_episodes = int(n_episodes)
+        if n_episodes < 1:
+            raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+        if n_episodes > len(seeds):
+            raise ValueError(f"n_episodes={n_episodes} exceeds the {len(seeds)} seeds given")
+        seeds = seeds[:n_episodes]
+    if not seeds:
+        raise ValueError("no seeds to evaluate (empty seed list)")
+    return seeds
+
+
+def run_episodes(
+    agent: Agent,
+    env_kwargs: Mapping[str, Any] | None,
+    seeds: Sequence[int],
+    n_jobs: int = 1,
+    progress: bool = True,
+    desc: str | None = None,
+) -> list[EpisodeRecord]:
+    """Run one episode per seed, serially or on ``n_jobs`` processes, results in seed order."""
+    from tqdm.auto import tqdm
+
+    env_kwargs = dict(env_kwargs or {})
+    seeds = list(seeds)
+    n_jobs = resolve_jobs(n_jobs)
+    show = progress and sys.stderr.isatty()
+    bar = tqdm(total=len(seeds), desc=desc or getattr(agent, "name", "evaluate"), disable=not show,
+               unit="ep", leave=False)
+    try:
+        if n_jobs == 1 or len(seeds) < 2:
+            env = make_env(env_kwargs)
+            try:
+                agent.bind(env)
+                out = []
+                for s in seeds:
+                    out.append(run_episode(env, agent, s))
+                    bar.update(1)
+                return out
+            finally:
+                env.close()
+        n_chunks = min(len(seeds), 4 * n_jobs)
+        bounds = np.linspace(0, len(seeds), n_chunks + 1).astype(int)
+        chunks = [seeds[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+        results: dict[int, list[EpisodeRecord]] = {}
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
+            futures = {
+                pool.submit(_run_chunk, agent, env_kwargs, c): i for i, c in enumerate(chunks)
+            }
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                bar.update(len(chunks[i]))
+        return [rec for i in range(len(chunks)) for rec in results[i]]
+    finally:
+        bar.close()
+
+
+def resolve_jobs(n_jobs: int | None) -> int:
+    """``n_jobs`` as a positive count (``-1`` or ``None``: all cores)."""
+    if n_jobs is None or n_jobs == -1:
+        return max(1, os.cpu_count() or 1)
+    n_jobs = int(n_jobs)
+    if n_jobs < 1:
+        raise ValueError(f"n_jobs must be >= 1 (or -1 for all cores), got {n_jobs}")
+    return n_jobs
+
+
+def evaluate(
+    agent: Agent,
+    env_kwargs: Mapping[str, Any] | None = None,
+    n_episodes: int | None = 200,
+    seeds: Sequence[int] | None = None,
+    *,
+    n_jobs: int = 1,
+    costs: Costs | None = None,
+    progress: bool = True,
+    n_boot: int = 1000,
+) -> EvaluationResult:
+    """Evaluate ``agent`` on ``n_episodes`` episodes with the given seeds (default TEST_SEEDS).
+
+    ``env_kwargs`` are ``gymnasium.make`` kwargs of ``DeckLanding-v0``; the split defaults to
+    ``"test"``. ``n_jobs > 1`` runs episodes on that many processes (the agent must pickle);
+    the result is identical to ``n_jobs=1``.
+    """
+    if not hasattr(agent, "act"):
+        raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")
+    seed_list = resolve_seeds(n_episodes, seeds)
+    episodes = run_episodes(agent, env_kwargs, seed_list, n_jobs=n_jobs, progress=progress)
+    summary, details = summarize(episodes, costs=costs, n_boot=n_boot)
+    details["agent"] = repr(agent)
+    details["env_kwargs"] = {k: _jsonable(v) for k, v in dict(env_kwargs or {}).items()}
+    details["seeds"] = f"{seed_list[0]}..{seed_list[-1]} ({len(seed_list)})"
+    return EvaluationResult(episodes=tuple(episodes), summary=summary, details=details)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, str | int | float | bool) or value is None:
+        return value
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    return repr(value)

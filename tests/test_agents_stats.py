@@ -1,0 +1,102 @@
+"""Wilson intervals, bootstraps and the evaluation summary from constructed episode records."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from agents.evaluation import SUMMARY_KEYS, Costs, EpisodeRecord, resolve_seeds, summarize
+from agents.stats import bootstrap_interval, rate, wilson_interval
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "low", "high"),
+    [
+        # Wilson score intervals (z = 1.959964), e.g. Newcombe (1998) Table I / Wikipedia.
+        (0, 10, 0.0, 0.27753),
+        (5, 10, 0.23659, 0.76341),
+        (10, 10, 0.72247, 1.0),
+        (1, 10, 0.01788, 0.40415),
+        (81, 263, 0.2553, 0.3662),  # Newcombe (1998), Table II: 81/263
+    ],
+)
+def test_wilson_known_values(k: int, n: int, low: float, high: float) -> None:
+    lo, hi = wilson_interval(k, n)
+    assert lo == pytest.approx(low, abs=6e-5)
+    assert hi == pytest.approx(high, abs=6e-5)
+
+
+def test_wilson_edge_cases_and_bad_input() -> None:
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    assert math.isnan(rate(0, 0).value)
+    for k, n in [(-1, 10), (11, 10), (1, -1)]:
+        with pytest.raises(ValueError, match="k <= n"):
+            wilson_interval(k, n)
+
+
+def test_bootstrap_is_seeded_and_covers_the_mean() -> None:
+    x = np.random.default_rng(1).normal(size=200)
+    a = bootstrap_interval(lambda i: float(x[i].mean()), 200, seed=3)
+    b = bootstrap_interval(lambda i: float(x[i].mean()), 200, seed=3)
+    assert a == b
+    assert a[0] < x.mean() < a[1]
+    half = 1.96 * x.std() / math.sqrt(200)
+    assert a[1] - a[0] == pytest.approx(2 * half, rel=0.2)
+
+
+def _ep(seed, outcomes, oracle=(), elapsed=20.0, rec=None, terminated=True, truncated=False):
+    return EpisodeRecord(
+        seed=seed,
+        outcomes=tuple(outcomes),
+        oracle_at_wave_offs=tuple(oracle),
+        elapsed_s=elapsed,
+        recovery_time_s=rec,
+        terminated=terminated,
+        truncated=truncated,
+        total_reward=0.0,
+        n_steps=10,
+    )
+
+
+def test_summary_from_constructed_records() -> None:
+    eps = [
+        _ep(0, ["trap"], rec=18.0),
+        _ep(1, ["wave_off", "trap"], oracle=["trap"], rec=100.0),  # a missed opportunity
+        _ep(2, ["wave_off", "bolter", "hard_landing"], oracle=["ramp_strike"]),
+        _ep(3, ["wave_off", "wave_off", "wave_off"], oracle=["bolter", "hard_landing", "trap"]),
+    ]
+    summary, details = summarize(eps, costs=Costs(c_unsafe=10, c_waveoff=1, c_bolter=2,
+                                                  c_time=0.0, c_budget=5))
+    assert tuple(summary) == SUMMARY_KEYS
+    assert summary["safe_recovery_rate"].value == 0.5
+    assert summary["unsafe_landing_rate"].value == 0.25
+    # landings: trap, trap, bolter, hard_landing -> 1 unsafe of 4
+    assert summary["unsafe_landing_rate"].per_landing.k == 1
+    assert summary["unsafe_landing_rate"].per_landing.n == 4
+    assert summary["wave_offs_per_recovery"].value == pytest.approx(5 / 2)
+    assert summary["bolters_per_recovery"].value == pytest.approx(1 / 2)
+    assert summary["budget_exhausted_rate"].k == 1
+    assert summary["mean_time_to_recovery_s"].value == pytest.approx(59.0)
+    # missed: ep1 (trap), ep3 (bolter, trap) = 3 of 9 approaches
+    assert (summary["missed_opportunity_rate"].k, summary["missed_opportunity_rate"].n) == (3, 9)
+    assert details["missed_per_wave_off"].k == 3 and details["missed_per_wave_off"].n == 5
+    # costs: 0; 1; 10 + 1 + 2; 3 + 5  -> mean 22 / 4
+    assert summary["expected_cost"].value == pytest.approx(22 / 4)
+    for key in ("safe_recovery_rate", "budget_exhausted_rate", "missed_opportunity_rate"):
+        r = summary[key]
+        assert r.low <= r.value <= r.high
+    assert details["outcome_counts"]["wave_off"] == 5
+
+
+def test_summary_and_seed_errors() -> None:
+    with pytest.raises(ValueError, match="zero episodes"):
+        summarize([])
+    with pytest.raises(ValueError, match="n_episodes must be >= 1"):
+        resolve_seeds(0, None)
+    with pytest.raises(ValueError, match="exceeds"):
+        resolve_seeds(5, [1, 2])
+    with pytest.raises(ValueError, match="c_unsafe"):
+        Costs(c_unsafe=-1.0)
+    assert resolve_seeds(3, [7, 8, 9, 10]) == [7, 8, 9]
