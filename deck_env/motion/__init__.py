@@ -5,6 +5,7 @@ records from sea spectra and ship-response physics; :func:`load_motion` / :func:
 and write files.
 """
 
+from deck_env.motion.hulls import HULLS, Hull, get_hull
 from deck_env.motion.record import (
     ANGULAR_DOFS,
     DOF_UNITS,
@@ -15,14 +16,33 @@ from deck_env.motion.record import (
     MotionRecord,
     PointMotion,
 )
+from deck_env.motion.spectrum import SEA_STATES, SeaState, jonswap
+from deck_env.motion.synthesis import (
+    CONDITIONS,
+    Condition,
+    scone_like_set,
+    synthesize,
+    wave_elevation,
+)
 
 __all__ = [
     "ANGULAR_DOFS",
+    "CONDITIONS",
+    "Condition",
     "DOFS",
     "DOF_UNITS",
+    "HULLS",
+    "Hull",
     "LINEAR_DOFS",
     "QUANTITIES",
+    "SEA_STATES",
     "MotionMetadata",
     "MotionRecord",
     "PointMotion",
+    "SeaState",
+    "get_hull",
+    "jonswap",
+    "scone_like_set",
+    "synthesize",
+    "wave_elevation",
 ]

@@ -1,0 +1,187 @@
+import numpy as np
+import pytest
+
+from deck_env.motion import CONDITIONS, HULLS, scone_like_set, synthesize, wave_elevation
+from deck_env.motion.synthesis import clear_cache
+
+
+@pytest.fixture(scope="module")
+def moderate():
+    return synthesize("moderate", 0)
+
+
+def test_defaults_shape_and_metadata(moderate):
+    r = moderate
+    assert r.fs == 20.0
+    assert r.n_samples == 36001
+    assert r.duration == pytest.approx(1800.0)
+    assert r.dofs == ("surge", "sway", "heave", "roll", "pitch", "yaw")
+    assert r.derived == ()
+    m = r.metadata
+    assert m.source == "synthetic-scone-like"
+    assert (m.condition, m.realization, m.sea_state, m.hull) == ("moderate", 0, 5, "ddg51")
+    assert m.heading_deg == 135.0 and m.speed_kn == 15.0
+    assert m.extra["hs_m"] == 3.25 and m.extra["tp_s"] == 9.7
+
+
+def test_hs_recovered_from_elevation():
+    # Long record at head seas (nothing excluded): 4 std(elevation) ~ Hs within a few per cent.
+    for cond, hs in (("low", 1.88), ("high", 5.0)):
+        e = wave_elevation(cond, 1, duration=3 * 3600.0, fs=2.0, heading_deg=180.0)
+        assert 4 * np.std(e) == pytest.approx(hs, rel=0.04)
+
+
+def test_rates_ordered_low_moderate_high():
+    recs = {c: synthesize(c, 0, fs=5.0) for c in ("low", "moderate", "high")}
+    for dof in ("heave", "roll"):
+        rms = [np.std(recs[c].velocity(dof)) for c in ("low", "moderate", "high")]
+        assert rms[0] * 1.5 < rms[1] and rms[1] * 1.5 < rms[2], (dof, rms)
+
+
+def test_rough_magnitudes_sea_state_5(moderate):
+    # facts file: SS5, 135 deg, 15 kn: heave ~0.5 m, pitch ~1.1 deg, roll ~0.8 deg RMS;
+    # deck point 60 m aft ~1.2 m RMS at ~1.0 m/s RMS (loose bounds: the facts are rough).
+    r = moderate
+    assert 0.3 < np.std(r.displacement("heave")) < 0.8
+    assert 0.7 < np.std(r.displacement("pitch")) < 1.7
+    assert 0.4 < np.std(r.displacement("roll")) < 1.3
+    pm = r.point_motion(-60.0, 0.0)
+    assert 0.8 < np.std(pm.z) < 1.8
+    assert 0.6 < np.std(pm.vz) < 1.6
+
+
+def test_velocity_and_acceleration_are_derivatives():
+    r = synthesize("high", 2, duration=120.0, fs=50.0)
+    dt = r.dt
+    for dof in r.dofs:
+        for q0, q1 in (("displacement", "velocity"), ("velocity", "acceleration")):
+            x, v = r.get(dof, q0), r.get(dof, q1)
+            num = (x[2:] - x[:-2]) / (2 * dt)  # central difference, error O(dt^2 w^3)
+            scale = np.std(v)
+            assert np.max(np.abs(num - v[1:-1])) < 2e-3 * scale, (dof, q1)
+    pm = r.point_motion(-60.0, 3.0)
+    num = (pm.z[2:] - pm.z[:-2]) / (2 * dt)
+    assert np.max(np.abs(num - pm.vz[1:-1])) < 2e-3 * np.std(pm.vz)
+    num = (pm.vz[2:] - pm.vz[:-2]) / (2 * dt)
+    assert np.max(np.abs(num - pm.az[1:-1])) < 2e-3 * np.std(pm.az)
+
+
+def test_deterministic_bit_identical():
+    a = synthesize("low", 3, duration=300.0)
+    b = synthesize("low", 3, duration=300.0)
+    for dof in a.dofs:
+        for q in ("displacement", "velocity", "acceleration"):
+            assert np.array_equal(a.get(dof, q), b.get(dof, q))
+    assert a.fingerprint() == b.fingerprint()
+    c = synthesize("low", 0, duration=300.0, seed=1234)
+    d = synthesize("low", 0, duration=300.0, seed=1234)
+    assert c.fingerprint() == d.fingerprint()
+    assert not np.array_equal(c.displacement("heave"), a.displacement("heave"))
+
+
+def test_realizations_independent():
+    recs = [synthesize("moderate", r, fs=2.0) for r in range(5)]
+    for dof in ("heave", "roll", "pitch"):
+        for i in range(5):
+            for j in range(i + 1, 5):
+                rho = np.corrcoef(recs[i].displacement(dof), recs[j].displacement(dof))[0, 1]
+                assert abs(rho) < 0.35, (dof, i, j, rho)
+    # same spectrum: RMS of different realizations agree to within sampling variability
+    rms = [np.std(r.displacement("heave")) for r in recs]
+    assert max(rms) / min(rms) < 1.4
+
+
+def test_record_does_not_repeat():
+    r = synthesize("moderate", 0, fs=2.0)
+    h = r.displacement("heave")
+    n = h.shape[0]
+    seg = h[: n // 4]
+    # no lag in the record makes the first quarter reappear
+    for lag in range(200, n - seg.shape[0], 7):
+        other = h[lag : lag + seg.shape[0]]
+        assert np.corrcoef(seg, other)[0, 1] < 0.5
+
+
+def test_coherent_phases_long_waves():
+    # Very long head-sea waves: heave ~ elevation, pitch ~ -slope -> deck point follows surface.
+    r, e = synthesize(
+        "moderate", 0, duration=600.0, fs=5.0, hs=2.0, tp=30.0, heading_deg=180.0,
+        speed_kn=0.0, return_elevation=True,
+    )
+    h = r.displacement("heave")
+    assert np.corrcoef(h, e)[0, 1] > 0.98
+    assert np.std(h) == pytest.approx(np.std(e), rel=0.1)
+    assert np.max(np.abs(r.displacement("roll"))) < 1e-9  # head seas: no roll excitation
+
+
+def test_signs_of_roll_pitch_quasistatic():
+    # Long beam waves from starboard (beta = 90 deg) travelling to port; roll follows slope d/dy.
+    r, e = synthesize(
+        "moderate", 0, duration=600.0, fs=5.0, hs=2.0, tp=40.0, heading_deg=90.0,
+        speed_kn=0.0, return_elevation=True,
+    )
+    # For waves travelling +y, d zeta/dy has the
+    # sign of -d zeta/dt; positive roll raises port, so roll correlates with -elevation rate.
+    rate = np.gradient(e, r.dt)
+    assert np.corrcoef(r.displacement("roll"), -rate)[0, 1] > 0.9
+    # head seas (waves travelling -x): d zeta/dx has the sign of +d zeta/dt; pitch = -slope
+    r, e = synthesize(
+        "moderate", 0, duration=600.0, fs=5.0, hs=2.0, tp=40.0, heading_deg=180.0,
+        speed_kn=0.0, return_elevation=True,
+    )
+    rate = np.gradient(e, r.dt)
+    assert np.corrcoef(r.displacement("pitch"), -rate)[0, 1] > 0.9
+
+
+def test_speed_and_heading_overrides_and_hulls():
+    r = synthesize("moderate", 0, duration=60.0, speed_kn=0.0, heading_deg=90.0, hull="cvn")
+    assert r.metadata.speed_kn == 0.0 and r.metadata.heading_deg == 90.0
+    assert r.metadata.hull == "cvn"
+    r2 = synthesize("moderate", 0, duration=60.0, hull=HULLS["cvn"])
+    assert r2.metadata.hull == "cvn"
+
+
+def test_following_seas_excluded_and_recorded():
+    r = synthesize("moderate", 0, duration=60.0, heading_deg=0.0, speed_kn=20.0)
+    frac = r.metadata.extra["excluded_energy_fraction"]
+    assert 0.0 < frac < 1.0
+    assert r.metadata.extra["n_components_used"] < r.metadata.extra["n_components"]
+    for dof in r.dofs:
+        assert np.all(np.isfinite(r.displacement(dof)))
+
+
+def test_spreading_gives_roll_in_head_seas():
+    r = synthesize("moderate", 0, duration=600.0, fs=5.0, heading_deg=180.0, spreading_s=10.0)
+    assert np.std(r.displacement("roll")) > 0.01
+    assert r.metadata.extra["spreading_s"] == 10.0
+
+
+@pytest.mark.parametrize(
+    "kw, msg",
+    [
+        ({"condition": "stormy"}, "unknown condition"),
+        ({"hull": "frigate"}, "unknown hull"),
+        ({"fs": 0.0}, "sample rate"),
+        ({"duration": -1.0}, "duration"),
+        ({"speed_kn": -3.0}, "speed_kn"),
+        ({"realization": -1}, "realization"),
+        ({"n_components": 3}, "n_components"),
+        ({"hs": -1.0}, "wave height"),
+    ],
+)
+def test_bad_arguments(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        synthesize(**{"duration": 10.0, **kw})
+
+
+def test_scone_like_set_memoised_and_ordered():
+    clear_cache()
+    a = scone_like_set(("low", "high"), range(2), duration=30.0)
+    b = scone_like_set(("low", "high"), range(2), duration=30.0)
+    assert [(r.metadata.condition, r.metadata.realization) for r in a] == [
+        ("low", 0), ("low", 1), ("high", 0), ("high", 1)
+    ]
+    assert all(x is y for x, y in zip(a, b, strict=True))
+    assert set(CONDITIONS) == {"low", "moderate", "high"}
+    with pytest.raises(ValueError, match="unknown condition"):
+        scone_like_set(("calm",))
