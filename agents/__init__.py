@@ -1,1 +1,39 @@
-"""agents: landing-decision agents, Stable-Baselines3 policies and the evaluation harness."""
+"""agents: landing-decision agents, Stable-Baselines3 policies and the evaluation harness.
+
+Agents act through ``act(obs) -> int`` (0 continue, 1 wave off) with ``reset(seed)`` and
+``bind(env)`` hooks (:mod:`agents.base`). ``agents.evaluate`` runs one on fixed, published seeds
+(:data:`agents.evaluation.TEST_SEEDS`) of the test split and summarises the outcomes.
+"""
+
+from __future__ import annotations
+
+from agents.base import CONTINUE, WAVE_OFF, Agent
+from agents.baselines import AlwaysLand, CurrentStateThresholdAgent, RandomAgent, ThresholdAgent
+from agents.evaluation import (
+    SUMMARY_KEYS,
+    TEST_SEEDS,
+    TRAIN_SEEDS,
+    Costs,
+    EpisodeRecord,
+    EvaluationResult,
+    evaluate,
+)
+from agents.oracle import OracleAgent
+
+__all__ = [
+    "CONTINUE",
+    "SUMMARY_KEYS",
+    "TEST_SEEDS",
+    "TRAIN_SEEDS",
+    "WAVE_OFF",
+    "Agent",
+    "AlwaysLand",
+    "Costs",
+    "CurrentStateThresholdAgent",
+    "EpisodeRecord",
+    "EvaluationResult",
+    "OracleAgent",
+    "RandomAgent",
+    "ThresholdAgent",
+    "evaluate",
+]

@@ -9,8 +9,9 @@ An agent maps an observation of ``DeckLanding-v0`` to an action (``0`` continue,
   act in, so an agent can read the observation layout and landing limits (static configuration,
   not state). Only :class:`agents.oracle.OracleAgent` keeps the env to query it.
 
-Agents decode flat observations with the env's ``ObservationLayout`` (``layout.decode(obs)``) to
-physical units; a ``Mapping`` observation already decoded to physical units is accepted as is.
+Agents decode observations (flat, or ``obs_mode="dict"``) with the env's ``ObservationLayout``
+(``layout.decode(obs)``) to physical units. Without a layout, a ``Mapping`` observation is taken
+to be already in physical units (handy for constructed observations).
 """
 
 from __future__ import annotations
@@ -50,10 +51,11 @@ class ObservationDecoder:
         self.layout = layout
 
     def __call__(self, obs: Any) -> Mapping[str, Any]:
-        if self.layout is not None and not isinstance(obs, Mapping):
-            return self.layout.decode(np.asarray(obs))
+        if self.layout is not None:
+            # Flat or obs_mode="dict" observations straight from the env (scaled).
+            return self.layout.decode(obs)
         if isinstance(obs, Mapping):
-            return obs
+            return obs  # already {name: physical value}
         raise ValueError(
             "this agent needs the env's observation layout to decode a flat observation: "
             "pass layout= or call agent.bind(env) first"

@@ -72,12 +72,13 @@ class Costs:
     The form is the facts file's expected cost (``c_unsafe P(unsafe) + c_waveoff E[wave-offs] +
     c_time E[time]``, "Evaluating decision policies") plus bolter and budget terms. The default
     values are *assumed* (no source gives cost ratios): they mirror the env's default rewards
-    (unsafe -10, wave-off / bolter a small cost, budget exhausted -1, per issue 4) with no
+    (``deck_env.approach.Rewards``: unsafe -10, wave-off -0.05, bolter -0.1, budget
+    exhausted -1) with no
     separate time cost; sweep them for other cost ratios.
     """
 
     c_unsafe: float = 10.0
-    c_waveoff: float = 0.1
+    c_waveoff: float = 0.05
     c_bolter: float = 0.1
     c_time: float = 0.0
     c_budget: float = 1.0

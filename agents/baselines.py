@@ -1,0 +1,338 @@
+"""Baseline landing-decision agents: threshold rules, always-land and random.
+
+* :class:`ThresholdAgent` waves off when the *predicted* touchdown quantities in the observation
+  (``pred_sink_rate``, ``pred_touchdown_x``, ``pred_ramp_clearance``, ``pred_roll``,
+  ``pred_pitch``) break the env's landing limits shrunk by a margin.
+* :class:`CurrentStateThresholdAgent` applies the same limits to touchdown quantities estimated
+  from the *current* deck state only (what an observer without a predictor would use).
+* :class:`AlwaysLand` never waves off; :class:`RandomAgent` waves off at random (seeded).
+
+The threshold agents only wave off inside the automatic wave-off window, ``time_to_go <=
+decision_window_s`` (12.5 s by default: automatic carrier landing commands a wave-off between
+12.5 s and 1.5 s before touchdown, ``../shared/reference/ship-and-approach-facts.md``, "Landing
+limits and approach parameters"); earlier forecasts are too far ahead to trust.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, scalar, unwrapped
+
+#: Automatic wave-off window start [s before touchdown] (facts file, "Landing limits").
+DEFAULT_DECISION_WINDOW_S: float = 12.5
+#: Scale of the margin on ramp clearance [m]: the 10 ft (3.05 m) NATOPS minimum hook-to-ramp
+#: clearance (facts file, "Landing limits"), so ``margin=0.1`` asks for 0.305 m more clearance.
+DEFAULT_CLEARANCE_SCALE_M: float = 3.05
+#: Basic carrier glideslope [deg] (LSO NATOPS, facts file); used when the env does not say.
+DEFAULT_GLIDESLOPE_DEG: float = 3.5
+#: Closure speed [m/s]: about 130 kn approach minus about 25 kn wind over deck (facts file and
+#: issue 4); used when the env does not say.
+DEFAULT_CLOSURE_SPEED_MS: float = (130.0 - 25.0) * 0.514444
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The acceptance region an agent lands inside (physical units, relative to the target)."""
+
+    max_sink_rate: float
+    zone_x_min: float
+    zone_x_max: float
+    min_ramp_clearance: float
+    max_roll: float
+    max_pitch: float
+
+    def violations(
+        self,
+        sink_rate: float,
+        touchdown_x: float,
+        ramp_clearance: float | None,
+        roll: float,
+        pitch: float,
+    ) -> tuple[str, ...]:
+        """Names of the limits the given touchdown quantities break (empty: land)."""
+        out = []
+        if sink_rate > self.max_sink_rate:
+            out.append("sink_rate")
+        if touchdown_x < self.zone_x_min:
+            out.append("short")
+        if touchdown_x > self.zone_x_max:
+            out.append("long")
+        if ramp_clearance is not None and ramp_clearance < self.min_ramp_clearance:
+            out.append("ramp_clearance")
+        if abs(roll) > self.max_roll:
+            out.append("roll")
+        if abs(pitch) > self.max_pitch:
+            out.append("pitch")
+        return tuple(out)
+
+
+class ThresholdAgent(Agent):
+    """Wave off when the predicted touchdown breaks the landing limits shrunk by ``margin``.
+
+    Args:
+        margin: fraction by which every limit is tightened: sink-rate, roll and pitch limits are
+            multiplied by ``1 - margin``; the landing zone loses ``margin`` of its half-length at
+            each end; the ramp-clearance minimum grows by ``margin * clearance_scale_m``. Negative
+            values loosen the limits. Must be < 1.
+        max_sink_rate, zone_x_min, zone_x_max, min_ramp_clearance, max_roll, max_pitch: absolute
+            per-limit thresholds [m/s, m, m, m, deg, deg] overriding the margin-derived value of
+            that limit (``None``: derive from the env's limits and ``margin``).
+        wave_off_long: also wave off for a predicted touchdown beyond the zone (a bolter). A
+            bolter is safe but costs a go-around like a wave-off.
+        decision_window_s: only wave off when ``time_to_go`` is at most this [s].
+        rmse_gain: tighten the sink-rate and zone limits further by ``rmse_gain * fit_rmse``
+            (metres of forecast error per metre / metre per second); 0 ignores the confidence.
+        layout, limits: the env's ``ObservationLayout`` and ``LandingLimits``; taken from the env
+            by :meth:`bind` when not given.
+        clearance_scale_m: metres of clearance per unit of margin.
+    """
+
+    name = "threshold"
+
+    def __init__(
+        self,
+        margin: float = 0.1,
+        *,
+        max_sink_rate: float | None = None,
+        zone_x_min: float | None = None,
+        zone_x_max: float | None = None,
+        min_ramp_clearance: float | None = None,
+        max_roll: float | None = None,
+        max_pitch: float | None = None,
+        wave_off_long: bool = True,
+        decision_window_s: float = DEFAULT_DECISION_WINDOW_S,
+        rmse_gain: float = 0.0,
+        layout: Any | None = None,
+        limits: Any | None = None,
+        clearance_scale_m: float = DEFAULT_CLEARANCE_SCALE_M,
+    ) -> None:
+        margin = float(margin)
+        if not math.isfinite(margin) or margin >= 1.0:
+            raise ValueError(f"margin must be finite and < 1, got {margin}")
+        if not decision_window_s > 0:
+            raise ValueError(f"decision_window_s must be > 0, got {decision_window_s}")
+        if rmse_gain < 0:
+            raise ValueError(f"rmse_gain must be >= 0, got {rmse_gain}")
+        self.margin = margin
+        self.overrides = {
+            "max_sink_rate": max_sink_rate,
+            "zone_x_min": zone_x_min,
+            "zone_x_max": zone_x_max,
+            "min_ramp_clearance": min_ramp_clearance,
+            "max_roll": max_roll,
+            "max_pitch": max_pitch,
+        }
+        self.wave_off_long = bool(wave_off_long)
+        self.decision_window_s = float(decision_window_s)
+        self.rmse_gain = float(rmse_gain)
+        self.clearance_scale_m = float(clearance_scale_m)
+        self.decoder = ObservationDecoder(layout)
+        self.limits = limits
+        self.thresholds: Thresholds | None = None
+        if limits is not None:
+            self.thresholds = self._make_thresholds(limits)
+
+    # -- configuration -------------------------------------------------------------------------
+    def bind(self, env: Any) -> None:
+        base = unwrapped(env)
+        if self.decoder.layout is None:
+            self.decoder.layout = base.layout
+        if self.limits is None:
+            self.limits = base.limits
+            self.thresholds = self._make_thresholds(self.limits)
+
+    def _make_thresholds(self, limits: Any) -> Thresholds:
+        m = self.margin
+        half = 0.5 * (float(limits.zone_x_max) - float(limits.zone_x_min))
+        derived = {
+            "max_sink_rate": float(limits.max_sink_rate) * (1 - m),
+            "zone_x_min": float(limits.zone_x_min) + m * half,
+            "zone_x_max": float(limits.zone_x_max) - m * half,
+            "min_ramp_clearance": float(limits.min_ramp_clearance) + m * self.clearance_scale_m,
+            "max_roll": float(limits.max_roll) * (1 - m),
+            "max_pitch": float(limits.max_pitch) * (1 - m),
+        }
+        for key, value in self.overrides.items():
+            if value is not None:
+                derived[key] = float(value)
+        if not self.wave_off_long:
+            derived["zone_x_max"] = math.inf
+        return Thresholds(**derived)
+
+    def params(self) -> dict[str, Any]:
+        """The agent's parameters (for reports)."""
+        out: dict[str, Any] = {"margin": self.margin}
+        out.update({k: v for k, v in self.overrides.items() if v is not None})
+        if not self.wave_off_long:
+            out["wave_off_long"] = False
+        if self.rmse_gain:
+            out["rmse_gain"] = self.rmse_gain
+        if self.decision_window_s != DEFAULT_DECISION_WINDOW_S:
+            out["decision_window_s"] = self.decision_window_s
+        return out
+
+    # -- decision ------------------------------------------------------------------------------
+    def touchdown_estimate(self, fields: Any) -> tuple[float, float, float | None, float, float]:
+        """(sink_rate, touchdown_x, ramp_clearance, roll, pitch) the rule checks."""
+        return (
+            scalar(fields["pred_sink_rate"]),
+            scalar(fields["pred_touchdown_x"]),
+            scalar(fields["pred_ramp_clearance"]),
+            scalar(fields["pred_roll"]),
+            scalar(fields["pred_pitch"]),
+        )
+
+    def violations(self, obs: Any) -> tuple[str, ...]:
+        """The limits the observation's touchdown estimate breaks (ignores the decision window)."""
+        return self._violations(self.decoder(obs))
+
+    def _violations(self, fields: Any) -> tuple[str, ...]:
+        if self.thresholds is None:
+            raise ValueError(
+                "this agent needs the env's landing limits: pass limits= or call bind(env)"
+            )
+        sink, x, clearance, roll, pitch = self.touchdown_estimate(fields)
+        th = self.thresholds
+        extra = self.rmse_gain * scalar(fields["fit_rmse"]) if self.rmse_gain else 0.0
+        if extra:
+            th = Thresholds(
+                max_sink_rate=th.max_sink_rate - extra,
+                zone_x_min=th.zone_x_min + extra,
+                zone_x_max=th.zone_x_max - extra,
+                min_ramp_clearance=th.min_ramp_clearance + extra,
+                max_roll=th.max_roll,
+                max_pitch=th.max_pitch,
+            )
+        return th.violations(sink, x, clearance, roll, pitch)
+
+    def act(self, obs: Any) -> int:
+        fields = self.decoder(obs)
+        if scalar(fields["time_to_go"]) > self.decision_window_s:
+            return CONTINUE
+        return WAVE_OFF if self._violations(fields) else CONTINUE
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.params().items())
+        return f"{type(self).__name__}({args})"
+
+
+class CurrentStateThresholdAgent(ThresholdAgent):
+    """:class:`ThresholdAgent` on touchdown quantities estimated from the current deck state.
+
+    It reads only ``time_to_go``, ``deck_z``, ``deck_vz``, ``deck_roll`` and ``deck_pitch`` (no
+    forecast slots), and assumes the deck will be at touchdown as it is now:
+
+    * sink rate = aircraft sink rate on the glideslope + current deck vertical velocity (+ up);
+    * touchdown point = ``-deck_z / tan(glideslope)`` (a raised deck meets the hook early, short);
+    * ramp clearance = nominal clearance ``ramp_distance * tan(glideslope)`` minus ``deck_z``
+      (only when the env's geometry gives the ramp distance; otherwise not checked);
+    * roll, pitch = current deck roll and pitch.
+
+    Glideslope, closure speed and ramp distance come from the env's approach configuration when
+    :meth:`bind` finds them, else the cited defaults (3.5 deg, 105 kn closure).
+    """
+
+    name = "current-state"
+
+    def __init__(
+        self,
+        margin: float = 0.1,
+        *,
+        glideslope_deg: float | None = None,
+        aircraft_sink_rate: float | None = None,
+        ramp_distance_m: float | None = None,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(margin, **kwargs)
+        self.glideslope_deg = glideslope_deg
+        self.aircraft_sink_rate = aircraft_sink_rate
+        self.ramp_distance_m = ramp_distance_m
+
+    def bind(self, env: Any) -> None:
+        super().bind(env)
+        geometry = approach_geometry(env)
+        if self.glideslope_deg is None:
+            self.glideslope_deg = geometry.get("glideslope_deg")
+        if self.aircraft_sink_rate is None:
+            self.aircraft_sink_rate = geometry.get("aircraft_sink_rate")
+        if self.ramp_distance_m is None:
+            self.ramp_distance_m = geometry.get("ramp_distance_m")
+
+    def touchdown_estimate(self, fields: Any) -> tuple[float, float, float | None, float, float]:
+        gs = math.radians(
+            self.glideslope_deg if self.glideslope_deg is not None else DEFAULT_GLIDESLOPE_DEG
+        )
+        sink_ac = self.aircraft_sink_rate
+        if sink_ac is None:
+            sink_ac = DEFAULT_CLOSURE_SPEED_MS * math.tan(gs)
+        z = scalar(fields["deck_z"])
+        sink = float(sink_ac) + scalar(fields["deck_vz"])
+        x = -z / math.tan(gs)
+        clearance = None
+        if self.ramp_distance_m is not None:
+            clearance = float(self.ramp_distance_m) * math.tan(gs) - z
+        return sink, x, clearance, scalar(fields["deck_roll"]), scalar(fields["deck_pitch"])
+
+
+def approach_geometry(env: Any) -> dict[str, float]:
+    """Glideslope [deg], aircraft sink rate [m/s] and ramp distance [m] from the env, if exposed."""
+    base = unwrapped(env)
+    out: dict[str, float] = {}
+    for owner in (base, getattr(base, "approach", None), getattr(base, "config", None)):
+        if owner is None:
+            continue
+        for key, names in (
+            ("glideslope_deg", ("glideslope_deg",)),
+            ("aircraft_sink_rate", ("aircraft_sink_rate", "sink_rate")),
+            ("ramp_distance_m", ("ramp_distance_m", "ramp_to_target_m")),
+        ):
+            for attr in names:
+                value = getattr(owner, attr, None)
+                if key not in out and isinstance(value, int | float):
+                    out[key] = float(value)
+    return out
+
+
+class AlwaysLand(Agent):
+    """Never waves off (the lower baseline)."""
+
+    name = "always-land"
+
+    def act(self, obs: Any) -> int:
+        return CONTINUE
+
+    def __repr__(self) -> str:
+        return "AlwaysLand()"
+
+
+class RandomAgent(Agent):
+    """Waves off with probability ``p_wave_off`` at each decision step.
+
+    Reproducible per episode: :meth:`reset` with an episode seed draws from
+    ``SeedSequence([seed, episode_seed])``, so results do not depend on which process or in what
+    order episodes run.
+    """
+
+    name = "random"
+
+    def __init__(self, seed: int = 0, p_wave_off: float = 0.02) -> None:
+        if not 0.0 <= p_wave_off <= 1.0:
+            raise ValueError(f"p_wave_off must be in [0, 1], got {p_wave_off}")
+        self.seed = int(seed)
+        self.p_wave_off = float(p_wave_off)
+        self.rng = np.random.default_rng(self.seed)
+
+    def reset(self, seed: int | None = None) -> None:
+        entropy = [self.seed] if seed is None else [self.seed, int(seed)]
+        self.rng = np.random.default_rng(np.random.SeedSequence(entropy))
+
+    def act(self, obs: Any) -> int:
+        return WAVE_OFF if self.rng.random() < self.p_wave_off else CONTINUE
+
+    def __repr__(self) -> str:
+        return f"RandomAgent(seed={self.seed}, p_wave_off={self.p_wave_off})"
