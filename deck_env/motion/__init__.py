@@ -6,6 +6,7 @@ and write files.
 """
 
 from deck_env.motion.hulls import HULLS, Hull, get_hull
+from deck_env.motion.io import HAKUSAN_COLUMNS, load_hakusan, load_motion, save_motion
 from deck_env.motion.record import (
     ANGULAR_DOFS,
     DOF_UNITS,
@@ -17,6 +18,7 @@ from deck_env.motion.record import (
     PointMotion,
 )
 from deck_env.motion.spectrum import SEA_STATES, SeaState, jonswap
+from deck_env.motion.summary import format_summary, summarize
 from deck_env.motion.synthesis import (
     CONDITIONS,
     Condition,
@@ -31,6 +33,7 @@ __all__ = [
     "Condition",
     "DOFS",
     "DOF_UNITS",
+    "HAKUSAN_COLUMNS",
     "HULLS",
     "Hull",
     "LINEAR_DOFS",
@@ -40,9 +43,14 @@ __all__ = [
     "MotionRecord",
     "PointMotion",
     "SeaState",
+    "format_summary",
     "get_hull",
     "jonswap",
+    "load_hakusan",
+    "load_motion",
+    "save_motion",
     "scone_like_set",
+    "summarize",
     "synthesize",
     "wave_elevation",
 ]
