@@ -35,6 +35,8 @@ class Hull:
     ``roll_damping`` is the roll damping ratio, *assumed* 0.05-0.10 with bilge keels (facts file).
     ``touchdown_x``, ``touchdown_y`` are the target touchdown point [m from the CG, x < 0 aft,
     y > 0 port]; ``ramp_x`` is the aft edge of the landing area (stern / ramp) [m from the CG].
+    ``dataclasses.replace`` keeps the resolved ``roll_period``; pass ``roll_period=None`` with
+    changed particulars to re-estimate it.
     """
 
     name: str

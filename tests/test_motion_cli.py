@@ -1,0 +1,57 @@
+import numpy as np
+import pytest
+
+from agents.cli import main
+from deck_env.motion import load_motion, synthesize
+
+
+def test_synth_then_info_csv(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = ["synth", "--condition", "moderate", "--duration", "120", "-o", "moderate.csv"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "wrote moderate.csv" in out and "heave" in out and "deck point x=-60" in out
+    rec = load_motion(tmp_path / "moderate.csv")
+    ref = synthesize("moderate", 0, duration=120.0)
+    assert rec.fingerprint() == ref.fingerprint()
+    assert main(["info", "moderate.csv"]) == 0
+    out = capsys.readouterr().out
+    for dof in ("surge", "sway", "heave", "roll", "pitch", "yaw"):
+        assert dof in out
+    assert "vz RMS" in out
+    z_rms = np.sqrt(np.mean(ref.point_motion(-60.0, 0.0).z ** 2))
+    assert f"z  RMS {z_rms:.3f} m" in out
+
+
+def test_synth_options_npz_and_point(tmp_path, capsys):
+    p = tmp_path / "rec.npz"
+    argv = ["synth", "--condition", "high", "--realization", "3", "--duration", "60",
+            "--fs", "10", "--hull", "cvn", "--speed-kn", "10", "--heading-deg", "150",
+            "--seed", "7", "-o", str(p)]
+    assert main(argv) == 0
+    rec = load_motion(p)
+    m = rec.metadata
+    assert (m.condition, m.realization, m.hull, m.speed_kn, m.heading_deg) == (
+        "high", 3, "cvn", 10.0, 150.0)
+    assert rec.fs == 10.0 and m.extra["seed"] == 7
+    capsys.readouterr()
+    assert main(["info", str(p), "--point=-30,2"]) == 0
+    assert "deck point x=-30 m, y=2 m" in capsys.readouterr().out
+
+
+def test_info_foreign_file_with_column_map(tmp_path, capsys):
+    p = tmp_path / "f.csv"
+    p.write_text("Rolling,Pitching\n1,2\n2,3\n3,1\n0,0\n")
+    assert main(["info", str(p), "--columns", "roll=Rolling,pitch=Pitching", "--fs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "roll" in out and "no deck-point figures" in out
+
+
+def test_cli_errors_are_clean(tmp_path, capsys):
+    assert main(["info", str(tmp_path / "missing.csv")]) == 2
+    assert "no such motion file" in capsys.readouterr().err
+    assert main(["synth", "--condition", "calm", "-o", str(tmp_path / "x.csv")]) == 2
+    assert "unknown condition" in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
+    with pytest.raises(SystemExit):
+        main(["info", "x.csv", "--point", "abc"])
