@@ -132,6 +132,7 @@ class ThresholdAgent(Agent):
         self.rmse_gain = float(rmse_gain)
         self.clearance_scale_m = float(clearance_scale_m)
         self.decoder = ObservationDecoder(layout)
+        self._given = (layout is not None, limits is not None)
         self.limits = limits
         self.thresholds: Thresholds | None = None
         if limits is not None:
@@ -140,9 +141,9 @@ class ThresholdAgent(Agent):
     # -- configuration -------------------------------------------------------------------------
     def bind(self, env: Any) -> None:
         base = unwrapped(env)
-        if self.decoder.layout is None:
+        if not self._given[0]:
             self.decoder.layout = base.layout
-        if self.limits is None:
+        if not self._given[1]:
             self.limits = base.limits
             self.thresholds = self._make_thresholds(self.limits)
 

@@ -33,7 +33,7 @@ import math
 import multiprocessing
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -263,11 +263,18 @@ def make_env(env_kwargs: Mapping[str, Any] | None = None, split: str = "test") -
     return gymnasium.make("DeckLanding-v0", **kwargs)
 
 
-def run_episode(env: Any, agent: Agent, seed: int) -> EpisodeRecord:
-    """Run one episode of ``agent`` in ``env`` (already bound) from ``env.reset(seed=seed)``."""
+def run_episode(
+    env: Any, agent: Agent, seed: int, on_step: Callable[[Any], None] | None = None
+) -> EpisodeRecord:
+    """Run one episode of ``agent`` in ``env`` (already bound) from ``env.reset(seed=seed)``.
+
+    ``on_step(env)`` is called after the reset and after every step (e.g. to render frames).
+    """
     base = unwrapped(env)
     obs, info = env.reset(seed=int(seed))
     agent.reset(int(seed))
+    if on_step is not None:
+        on_step(env)
     outcomes: list[str] = []
     oracle_at: list[str] = []
     total = 0.0
@@ -280,6 +287,8 @@ def run_episode(env: Any, agent: Agent, seed: int) -> EpisodeRecord:
         obs, reward, terminated, truncated, info = env.step(action)
         total += float(reward)
         steps += 1
+        if on_step is not None:
+            on_step(env)
         outcome = info.get("outcome")
         if outcome is not None:
             outcomes.append(str(outcome))
@@ -302,19 +311,31 @@ def run_episode(env: Any, agent: Agent, seed: int) -> EpisodeRecord:
     )
 
 
+_WORKER_ENVS: dict[str, Any] = {}
+
+
+def _env_key(env_kwargs: Mapping[str, Any]) -> str:
+    return repr(sorted((k, repr(v)) for k, v in env_kwargs.items()))
+
+
+def _worker_env(env_kwargs: Mapping[str, Any]) -> Any:
+    """The worker process's env for these kwargs (built once per process)."""
+    key = _env_key(env_kwargs)
+    if key not in _WORKER_ENVS:
+        _WORKER_ENVS[key] = make_env(env_kwargs)
+    return _WORKER_ENVS[key]
+
+
 def _run_chunk(agent: Agent, env_kwargs: dict[str, Any], seeds: list[int]) -> list[EpisodeRecord]:
-    """Worker: build the env, bind the agent, run the seeds in order."""
+    """Worker: bind the agent to this process's env, run the seeds in order."""
     _limit_threads()
-    env = make_env(env_kwargs)
-    try:
-        agent.bind(env)
-        return [run_episode(env, agent, s) for s in seeds]
-    finally:
-        env.close()
+    env = _worker_env(env_kwargs)
+    agent.bind(env)
+    return [run_episode(env, agent, s) for s in seeds]
 
 
 def _limit_threads() -> None:
-    """One BLAS / torch thread per worker process (the workers are the parallelism)."""
+    """One torch thread per worker process (the workers are the parallelism)."""
     try:
         import torch
 
@@ -342,6 +363,75 @@ def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[i
     return seeds
 
 
+#: One evaluation job: (agent, env kwargs, seeds).
+Job = tuple[Agent, Mapping[str, Any], Sequence[int]]
+
+
+def run_many(
+    jobs: Sequence[Job],
+    n_jobs: int = 1,
+    progress: bool = True,
+    desc: str = "evaluate",
+) -> list[list[EpisodeRecord]]:
+    """Run several (agent, env_kwargs, seeds) jobs; one list of records per job, in seed order.
+
+    With ``n_jobs > 1`` all jobs share one pool of ``n_jobs`` spawned processes (each builds an
+    env per distinct ``env_kwargs`` once); each episode depends only on its seed, so the result
+    is identical to the serial run.
+    """
+    from tqdm.auto import tqdm
+
+    jobs = [(agent, dict(kw or {}), [int(s) for s in seeds]) for agent, kw, seeds in jobs]
+    n_jobs = resolve_jobs(n_jobs)
+    total = sum(len(s) for _, _, s in jobs)
+    show = progress and sys.stderr.isatty()
+    bar = tqdm(total=total, desc=desc, disable=not show, unit="ep", leave=False)
+    try:
+        if n_jobs == 1 or total < 2:
+            out = []
+            envs: dict[str, Any] = {}
+            try:
+                for agent, kw, seeds in jobs:
+                    key = _env_key(kw)
+                    if key not in envs:
+                        envs[key] = make_env(kw)
+                    env = envs[key]
+                    agent.bind(env)
+                    records = []
+                    for s in seeds:
+                        records.append(run_episode(env, agent, s))
+                        bar.update(1)
+                    out.append(records)
+            finally:
+                for env in envs.values():
+                    env.close()
+            return out
+        tasks = []  # (job index, chunk index, agent, kwargs, seeds)
+        for j, (agent, kw, seeds) in enumerate(jobs):
+            n_chunks = max(1, min(len(seeds), 2 * n_jobs))
+            bounds = np.linspace(0, len(seeds), n_chunks + 1).astype(int)
+            for c, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+                if b > a:
+                    tasks.append((j, c, agent, kw, seeds[a:b]))
+        results: dict[tuple[int, int], list[EpisodeRecord]] = {}
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
+            futures = {
+                pool.submit(_run_chunk, agent, kw, seeds): (j, c, len(seeds))
+                for j, c, agent, kw, seeds in tasks
+            }
+            for fut in as_completed(futures):
+                j, c, n = futures[fut]
+                results[(j, c)] = fut.result()
+                bar.update(n)
+        out = [[] for _ in jobs]
+        for key in sorted(results):
+            out[key[0]].extend(results[key])
+        return out
+    finally:
+        bar.close()
+
+
 def run_episodes(
     agent: Agent,
     env_kwargs: Mapping[str, Any] | None,
@@ -351,42 +441,8 @@ def run_episodes(
     desc: str | None = None,
 ) -> list[EpisodeRecord]:
     """Run one episode per seed, serially or on ``n_jobs`` processes, results in seed order."""
-    from tqdm.auto import tqdm
-
-    env_kwargs = dict(env_kwargs or {})
-    seeds = list(seeds)
-    n_jobs = resolve_jobs(n_jobs)
-    show = progress and sys.stderr.isatty()
-    bar = tqdm(total=len(seeds), desc=desc or getattr(agent, "name", "evaluate"), disable=not show,
-               unit="ep", leave=False)
-    try:
-        if n_jobs == 1 or len(seeds) < 2:
-            env = make_env(env_kwargs)
-            try:
-                agent.bind(env)
-                out = []
-                for s in seeds:
-                    out.append(run_episode(env, agent, s))
-                    bar.update(1)
-                return out
-            finally:
-                env.close()
-        n_chunks = min(len(seeds), 4 * n_jobs)
-        bounds = np.linspace(0, len(seeds), n_chunks + 1).astype(int)
-        chunks = [seeds[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
-        results: dict[int, list[EpisodeRecord]] = {}
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
-            futures = {
-                pool.submit(_run_chunk, agent, env_kwargs, c): i for i, c in enumerate(chunks)
-            }
-            for fut in as_completed(futures):
-                i = futures[fut]
-                results[i] = fut.result()
-                bar.update(len(chunks[i]))
-        return [rec for i in range(len(chunks)) for rec in results[i]]
-    finally:
-        bar.close()
+    return run_many([(agent, env_kwargs or {}, seeds)], n_jobs=n_jobs, progress=progress,
+                    desc=desc or getattr(agent, "name", "evaluate"))[0]
 
 
 def resolve_jobs(n_jobs: int | None) -> int:

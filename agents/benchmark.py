@@ -1,0 +1,143 @@
+"""The project's main job: benchmark landing-decision agents with each predictor in the loop.
+
+:func:`run_benchmark` evaluates, on the same published test seeds:
+
+* the always-land and random baselines and the oracle agent (upper bound);
+* a threshold sweep over the margin for every predictor (the current-state variant for
+  ``"none"``), which gives the trade-off curves, the threshold agent at the default margin, the
+  best threshold per predictor and the value of each predictor;
+* optionally extra agents (e.g. a trained PPO policy).
+
+:mod:`agents.reports` turns the result into a table, markdown, JSON and PNG plots.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from agents.baselines import AlwaysLand, RandomAgent
+from agents.evaluation import Costs, EpisodeRecord, resolve_seeds, run_many, summarize
+from agents.stats import Estimate
+from agents.sweep import (
+    DEFAULT_MARGINS,
+    PREDICTORS,
+    SweepPoint,
+    SweepResult,
+    threshold_sweep,
+    value_of_predictor,
+)
+
+#: Margin of the "threshold agent at its default" rows (ThresholdAgent's default).
+DEFAULT_MARGIN: float = 0.1
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the results table."""
+
+    agent: str
+    predictor: str
+    params: dict[str, Any]
+    summary: dict[str, Any]
+    details: dict[str, Any]
+    episodes: tuple[EpisodeRecord, ...] = ()
+
+
+@dataclass
+class BenchmarkResult:
+    rows: list[Row]
+    sweep: SweepResult
+    value_of_predictor: dict[str, Estimate]
+    settings: dict[str, Any]
+    timings_s: dict[str, float] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def row(self, agent: str, predictor: str = "-") -> Row:
+        for r in self.rows:
+            if r.agent == agent and r.predictor == predictor:
+                return r
+        raise KeyError(f"no row for agent {agent!r} with predictor {predictor!r}")
+
+
+def _point_row(agent: str, p: SweepPoint) -> Row:
+    return Row(agent, p.predictor, {p.param: p.value}, p.summary, p.details, p.episodes)
+
+
+def run_benchmark(
+    predictors: Sequence[str] = PREDICTORS,
+    margins: Sequence[float] = DEFAULT_MARGINS,
+    *,
+    n_episodes: int = 200,
+    seeds: Sequence[int] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    n_jobs: int = 1,
+    costs: Costs | None = None,
+    extra_agents: Mapping[str, Any] | None = None,
+    progress: bool = True,
+    n_boot: int = 1000,
+) -> BenchmarkResult:
+    """Evaluate the baselines, the oracle and a margin sweep per predictor (see module doc).
+
+    ``extra_agents`` maps a row name to an agent (evaluated with ``predictor`` from
+    ``env_kwargs``, default ``"sine"``, since e.g. a PPO policy was trained with that predictor).
+    """
+    costs = costs or Costs()
+    env_kwargs = dict(env_kwargs or {})
+    seed_list = resolve_seeds(n_episodes, seeds)
+    margins = sorted({float(m) for m in margins} | {DEFAULT_MARGIN})
+    t0 = time.perf_counter()
+    sweep = threshold_sweep(
+        predictors, margins, env_kwargs=env_kwargs, seeds=seed_list, n_episodes=None,
+        n_jobs=n_jobs, costs=costs, include_oracle=True, progress=progress, n_boot=n_boot,
+    )
+    t_sweep = time.perf_counter() - t0
+    # Baselines that ignore forecasts run with predictor "none" (cheapest; same outcomes).
+    base_kw = dict(env_kwargs, predictor="none")
+    baseline_agents: dict[str, Any] = {
+        "always-land": AlwaysLand(),
+        "random": RandomAgent(seed=0, p_wave_off=0.02),
+    }
+    extra_agents = dict(extra_agents or {})
+    jobs = [(a, base_kw, seed_list) for a in baseline_agents.values()]
+    extra_kw = dict(env_kwargs)
+    extra_kw.setdefault("predictor", "sine")
+    jobs += [(a, extra_kw, seed_list) for a in extra_agents.values()]
+    t1 = time.perf_counter()
+    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc="baselines")
+    t_base = time.perf_counter() - t1
+
+    rows: list[Row] = []
+    names = list(baseline_agents) + list(extra_agents)
+    agents = list(baseline_agents.values()) + list(extra_agents.values())
+    for name, agent, eps in zip(names, agents, results, strict=True):
+        summary, details = summarize(eps, costs=costs, n_boot=n_boot)
+        pred = "-" if name in baseline_agents else str(extra_kw["predictor"])
+        params = {"p_wave_off": agent.p_wave_off} if isinstance(agent, RandomAgent) else {}
+        rows.append(Row(name, pred, params, summary, details, tuple(eps)))
+    for pred in sweep.predictors:
+        default = next(p for p in sweep.curve(pred) if p.value == DEFAULT_MARGIN)
+        label = "current-state" if pred == "none" else "threshold"
+        rows.append(_point_row(label, default))
+        rows.append(_point_row(f"best {label}", sweep.best(pred)))
+    assert sweep.oracle is not None
+    rows.append(Row("oracle agent", "-", {}, sweep.oracle.summary, sweep.oracle.details,
+                    sweep.oracle.episodes))
+    vop = value_of_predictor(sweep, n_boot=n_boot) if "none" in sweep.predictors else {}
+    settings = {
+        "predictors": list(predictors),
+        "margins": margins,
+        "n_episodes": len(seed_list),
+        "seeds": f"agents.evaluation.TEST_SEEDS[:{len(seed_list)}]"
+        if seeds is None else f"{len(seed_list)} given seeds",
+        "env_kwargs": {k: v for k, v in env_kwargs.items()},
+        "costs": costs,
+        "n_jobs": n_jobs,
+    }
+    return BenchmarkResult(
+        rows=rows, sweep=sweep, value_of_predictor=vop, settings=settings,
+        timings_s={"sweep": round(t_sweep, 1), "baselines": round(t_base, 1),
+                   "total": round(time.perf_counter() - t0, 1)},
+    )

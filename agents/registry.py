@@ -1,0 +1,44 @@
+"""Agents by name, for the command line: ``make_agent("threshold", margin=0.2)``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from agents.base import Agent
+
+AGENT_NAMES: tuple[str, ...] = ("threshold", "current-state", "always-land", "random", "oracle")
+
+
+def make_agent(name: str, *, margin: float = 0.1, seed: int = 0, p_wave_off: float = 0.02,
+               **threshold_params: Any) -> Agent:
+    """An agent by name (:data:`AGENT_NAMES`), or an SB3 model from a ``.zip`` path.
+
+    Raises ``ValueError`` for an unknown name, ``FileNotFoundError`` for a missing model file.
+    """
+    from agents.baselines import (
+        AlwaysLand,
+        CurrentStateThresholdAgent,
+        RandomAgent,
+        ThresholdAgent,
+    )
+    from agents.oracle import OracleAgent
+
+    key = str(name).strip().lower()
+    if key == "threshold":
+        return ThresholdAgent(margin=margin, **threshold_params)
+    if key == "current-state":
+        return CurrentStateThresholdAgent(margin=margin, **threshold_params)
+    if key == "always-land":
+        return AlwaysLand()
+    if key == "random":
+        return RandomAgent(seed=seed, p_wave_off=p_wave_off)
+    if key == "oracle":
+        return OracleAgent()
+    if key.endswith(".zip") or Path(name).exists():
+        from agents.sb3 import load
+
+        return load(name)
+    raise ValueError(
+        f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)} or a model .zip path"
+    )

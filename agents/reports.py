@@ -1,0 +1,316 @@
+"""Report writing: results tables (text and markdown), JSON and PNG trade-off plots.
+
+:func:`write_report` writes ``<dir>/decisions.md`` and ``<dir>/decisions/{results.json,
+tradeoff.png, value_of_predictor.png}`` (the layout of ``docs/benchmarks/``). Atomic writes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from agents.benchmark import BenchmarkResult, Row
+from agents.stats import Estimate, Rate
+from agents.sweep import SweepResult
+
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("safe_recovery_rate", "safe recovery"),
+    ("unsafe_landing_rate", "unsafe / episode"),
+    ("unsafe_per_landing", "unsafe / landing"),
+    ("wave_offs_per_recovery", "wave-offs / recovery"),
+    ("bolters_per_recovery", "bolters / recovery"),
+    ("budget_exhausted_rate", "budget exhausted"),
+    ("mean_time_to_recovery_s", "time to recovery [s]"),
+    ("missed_opportunity_rate", "missed opp. / approach"),
+    ("expected_cost", "expected cost"),
+)
+
+PREDICTOR_LABELS: dict[str, str] = {
+    "sine": "sine (fast)",
+    "sine-paper": "sine (paper)",
+    "ar": "AR",
+    "mean": "window mean",
+    "persistence": "persistence",
+    "none": "none (current state)",
+    "oracle": "oracle (true future)",
+}
+
+
+def _cell(row: Row, key: str, short: bool = False) -> str:
+    if key == "unsafe_per_landing":
+        value = row.summary["unsafe_landing_rate"].per_landing
+    else:
+        value = row.summary[key]
+    if value is None or not math.isfinite(value.value):
+        return "n/a"
+    if isinstance(value, Rate):
+        if short:
+            return f"{100 * value.value:.1f}%"
+        return f"{100 * value.value:.1f} % [{100 * value.low:.1f}, {100 * value.high:.1f}]"
+    if short:
+        return f"{value.value:.3g}"
+    return f"{value.value:.3g} [{value.low:.3g}, {value.high:.3g}]"
+
+
+def _params(row: Row) -> str:
+    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                     for k, v in row.params.items())
+
+
+def text_table(rows: Sequence[Row]) -> str:
+    """A fixed-width table of point estimates (for the terminal)."""
+    head = ["agent", "predictor", "params"] + [label for _, label in COLUMNS]
+    body = [[r.agent, r.predictor, _params(r)] + [_cell(r, k, short=True) for k, _ in COLUMNS]
+            for r in rows]
+    widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
+    lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
+             for line in [head, *body]]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+def markdown_table(rows: Sequence[Row]) -> str:
+    """The results as a markdown table with 95 % intervals."""
+    head = ["agent", "predictor", "params"] + [label for _, label in COLUMNS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cells = [r.agent, PREDICTOR_LABELS.get(r.predictor, r.predictor), _params(r)]
+        cells += [_cell(r, k) for k, _ in COLUMNS]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+# -- plots -----------------------------------------------------------------------------------
+
+
+def plot_tradeoff(sweep: SweepResult, path: str | os.PathLike) -> Path:
+    """Unsafe-landing rate vs wave-off rate and vs missed-opportunity rate, one curve per
+    predictor, with the oracle agent as a star; Wilson 95 % bars on the unsafe rate."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    xkeys = (("wave_off_rate", "wave-off rate (per approach)"),
+             ("missed_opportunity_rate", "missed-opportunity rate (per approach)"))
+    for ax, (xkey, xlabel) in zip(axes, xkeys, strict=True):
+        for pred in sweep.predictors:
+            pts = sweep.curve(pred)
+            xs = [_x(p, xkey) for p in pts]
+            ys = [p.summary["unsafe_landing_rate"].value for p in pts]
+            lo = [y - p.summary["unsafe_landing_rate"].low for y, p in zip(ys, pts, strict=True)]
+            hi = [p.summary["unsafe_landing_rate"].high - y for y, p in zip(ys, pts, strict=True)]
+            line = ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=4, capsize=2, lw=1.2,
+                               label=PREDICTOR_LABELS.get(pred, pred))
+            # label the loosest and tightest margins
+            for p, x, y in ((pts[0], xs[0], ys[0]), (pts[-1], xs[-1], ys[-1])):
+                ax.annotate(f"{p.value:g}", (x, y), textcoords="offset points", xytext=(3, 3),
+                            fontsize=7, color=line[0].get_color())
+        if sweep.oracle is not None:
+            o = sweep.oracle
+            ax.plot([_x(o, xkey)], [o.summary["unsafe_landing_rate"].value], "k*", ms=12,
+                    label="oracle agent")
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("unsafe-landing rate (per episode)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"Threshold sweep over {sweep.param} ({len(sweep.seeds)} test episodes per "
+                 "point; numbers: first and last value)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _x(p: Any, key: str) -> float:
+    if key == "wave_off_rate":
+        return p.details["wave_off_rate"].value
+    return p.summary[key].value
+
+
+def plot_value_of_predictor(vop: dict[str, Estimate], path: str | os.PathLike) -> Path:
+    """Bar chart of the fraction of the current-state -> oracle gap each predictor closes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(vop)
+    vals = [vop[n].value for n in names]
+    err = [[v - vop[n].low for n, v in zip(names, vals, strict=True)],
+           [vop[n].high - v for n, v in zip(names, vals, strict=True)]]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.bar([PREDICTOR_LABELS.get(n, n) for n in names], vals, yerr=err, capsize=4,
+           color="tab:blue", alpha=0.8)
+    ax.axhline(0, color="k", lw=0.8)
+    ax.axhline(1, color="k", lw=0.8, ls="--")
+    ax.set_ylabel("fraction of cost gap closed")
+    ax.set_title("Value of the predictor (best threshold; bootstrap 95 %)")
+    ax.tick_params(axis="x", rotation=20)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _save(fig: Any, path: str | os.PathLike) -> Path:
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+# -- JSON / markdown -------------------------------------------------------------------------
+
+
+def _jsonable(obj: Any) -> Any:
+    if hasattr(obj, "to_dict"):
+        return _jsonable(obj.to_dict())
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return _jsonable(dataclasses.asdict(obj))
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, str | int | float | bool) or obj is None:
+        return obj
+    return repr(obj)
+
+
+def result_json(bench: BenchmarkResult) -> dict[str, Any]:
+    """Everything but the per-episode records, as JSON-ready data."""
+    return _jsonable({
+        "settings": bench.settings,
+        "timings_s": bench.timings_s,
+        "rows": [{"agent": r.agent, "predictor": r.predictor, "params": r.params,
+                  "summary": r.summary, "details": r.details} for r in bench.rows],
+        "sweep": bench.sweep.rows(),
+        "value_of_predictor": bench.value_of_predictor,
+        "extra": bench.extra,
+    })
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
+
+
+def findings(bench: BenchmarkResult) -> list[str]:
+    """Plain statements computed from the numbers (no hand-written conclusions)."""
+    out = []
+    sweep = bench.sweep
+    best = {p: sweep.best(p) for p in sweep.predictors}
+    costs = {p: b.summary["expected_cost"].value for p, b in best.items()}
+    order = sorted(costs, key=costs.get)
+    out.append("Best threshold per predictor by expected cost (lower is better): " + ", ".join(
+        f"{PREDICTOR_LABELS.get(p, p)} {costs[p]:.3f} (margin {best[p].value:g})" for p in order
+    ) + ".")
+    if sweep.oracle is not None:
+        out.append(f"Oracle agent expected cost: "
+                   f"{sweep.oracle.summary['expected_cost'].value:.3f}.")
+    if "sine-paper" in costs:
+        beaten = [p for p in order if costs[p] < costs["sine-paper"] and p != "oracle"]
+        if beaten:
+            out.append("Where the paper's method loses: the best threshold on "
+                       + ", ".join(PREDICTOR_LABELS.get(p, p) for p in beaten)
+                       + f" has a lower expected cost than on the paper's sine summation "
+                       f"({costs['sine-paper']:.3f}); overlapping intervals in the table "
+                       "mean the difference may not be significant.")
+        else:
+            out.append("The paper's sine summation gives the lowest expected cost of the "
+                       "deployable predictors in this run.")
+    return out
+
+
+def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision benchmark",
+                    preamble: str = "", plots_dir: str = "decisions") -> str:
+    s = bench.settings
+    costs = s["costs"]
+    lines = [f"# {title}", ""]
+    if preamble:
+        lines += [preamble.strip(), ""]
+    lines += [
+        "## Setup",
+        "",
+        f"- Episodes per agent: {s['n_episodes']} on the test split ({s['seeds']}), "
+        "the same seeds for every agent and predictor.",
+        f"- Env kwargs: `{s['env_kwargs'] or '{}'}` (defaults of `DeckLandingConfig` otherwise).",
+        f"- Costs: c_unsafe={costs.c_unsafe:g}, c_waveoff={costs.c_waveoff:g}, "
+        f"c_bolter={costs.c_bolter:g}, c_time={costs.c_time:g}/s, c_budget={costs.c_budget:g} "
+        "(assumed; mirror the env's default rewards).",
+        f"- Threshold margins swept: {', '.join(f'{m:g}' for m in s['margins'])}; "
+        "'threshold' rows use the default margin 0.1, 'best' rows the margin with the lowest "
+        "expected cost on these episodes (chosen on the test episodes themselves, so slightly "
+        "optimistic).",
+        f"- Wall time: {bench.timings_s.get('total', float('nan')):g} s "
+        f"({s['n_jobs']} process(es)).",
+        "- Intervals: Wilson 95 % for rates, bootstrap 95 % (1000 resamples, seed 0) for "
+        "ratios, means and costs.",
+        "",
+        "## Results",
+        "",
+        markdown_table(bench.rows),
+        "",
+        "## Findings (computed from the numbers above)",
+        "",
+    ]
+    lines += [f"- {f}" for f in findings(bench)]
+    lines += [
+        "",
+        "## Trade-off curves",
+        "",
+        f"![trade-off curves]({plots_dir}/tradeoff.png)",
+        "",
+    ]
+    if bench.value_of_predictor:
+        lines += [
+            "## Value of the predictor",
+            "",
+            "Fraction of the expected-cost gap between the best current-state threshold agent "
+            "and the oracle agent closed by the best threshold on each predictor (1 = oracle, "
+            "0 = no better than the current state). Paired bootstrap over episodes, best "
+            "margin re-selected in every resample.",
+            "",
+            "| predictor | gap closed [95 % interval] |",
+            "|---|---|",
+        ]
+        for p, e in bench.value_of_predictor.items():
+            val = ("n/a" if not math.isfinite(e.value)
+                   else f"{e.value:.2f} [{e.low:.2f}, {e.high:.2f}]")
+            lines.append(f"| {PREDICTOR_LABELS.get(p, p)} | {val} |")
+        lines += ["", f"![value of the predictor]({plots_dir}/value_of_predictor.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
+                 title: str = "Landing-decision benchmark", preamble: str = "",
+                 appendix: str = "") -> dict[str, Path]:
+    """Write ``decisions.md`` and ``decisions/{results.json,*.png}`` under ``out_dir``."""
+    out = Path(out_dir)
+    sub = out / "decisions"
+    paths = {
+        "tradeoff": plot_tradeoff(bench.sweep, sub / "tradeoff.png"),
+    }
+    if bench.value_of_predictor:
+        paths["value_of_predictor"] = plot_value_of_predictor(
+            bench.value_of_predictor, sub / "value_of_predictor.png")
+    paths["json"] = atomic_write_text(sub / "results.json",
+                                      json.dumps(result_json(bench), indent=1) + "\n")
+    md = markdown_report(bench, title=title, preamble=preamble)
+    if appendix:
+        md += "\n" + appendix.strip() + "\n"
+    paths["markdown"] = atomic_write_text(out / "decisions.md", md)
+    return paths

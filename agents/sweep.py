@@ -1,0 +1,215 @@
+"""Threshold sweeps, trade-off curves and the value of the predictor.
+
+A sweep evaluates a threshold agent at a range of margins (or of one per-limit threshold) with
+each predictor in the loop, on the same published seeds, and traces the trade-off of
+unsafe-landing rate against wave-off rate and against missed-opportunity rate, like an alerting
+system's operating characteristic (``../shared/reference/ship-and-approach-facts.md``,
+"Evaluating decision policies"). With ``predictor="none"`` the agent is the current-state variant
+(:class:`~agents.baselines.CurrentStateThresholdAgent`); with ``"oracle"`` it is the threshold
+rule on the true future (the best any forecast could do for this rule), not the oracle agent.
+
+The value of a predictor is the fraction of the expected-cost gap between the best current-state
+threshold agent and the :class:`~agents.oracle.OracleAgent` that the best threshold agent on that
+predictor closes: ``(C_current - C_predictor) / (C_current - C_oracle)``. Its interval is a paired
+bootstrap over episodes (fixed seed) that re-selects the best threshold in every resample, so it
+includes the selection's own variability.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from agents.baselines import CurrentStateThresholdAgent, ThresholdAgent
+from agents.evaluation import (
+    Costs,
+    EpisodeRecord,
+    resolve_seeds,
+    run_many,
+    summarize,
+)
+from agents.oracle import OracleAgent
+from agents.stats import Estimate
+
+#: Predictors compared in sweeps (names of ``DeckLandingConfig.predictor``).
+PREDICTORS: tuple[str, ...] = ("sine", "sine-paper", "ar", "persistence", "none", "oracle")
+#: Default margins: from loosened limits (-0.2) to limits shrunk by 60 %.
+DEFAULT_MARGINS: tuple[float, ...] = (-0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+#: Parameters a sweep can vary: the margin or one per-limit threshold of ThresholdAgent.
+SWEEP_PARAMS: tuple[str, ...] = (
+    "margin", "max_sink_rate", "zone_x_min", "zone_x_max", "min_ramp_clearance", "max_roll",
+    "max_pitch", "rmse_gain", "decision_window_s",
+)
+
+
+def threshold_agent(predictor: str, **params: Any) -> ThresholdAgent:
+    """The threshold agent for a predictor: the current-state variant for ``"none"``."""
+    cls = CurrentStateThresholdAgent if predictor == "none" else ThresholdAgent
+    return cls(**params)
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One evaluated (predictor, parameter value)."""
+
+    predictor: str
+    param: str
+    value: float
+    episodes: tuple[EpisodeRecord, ...]
+    summary: dict[str, Any]
+    details: dict[str, Any]
+
+    def row(self) -> dict[str, float]:
+        """Plain numbers for tables and JSON."""
+        s, d = self.summary, self.details
+        return {
+            "predictor": self.predictor,
+            self.param: self.value,
+            "unsafe_landing_rate": s["unsafe_landing_rate"].value,
+            "unsafe_low": s["unsafe_landing_rate"].low,
+            "unsafe_high": s["unsafe_landing_rate"].high,
+            "wave_off_rate": d["wave_off_rate"].value,
+            "missed_opportunity_rate": s["missed_opportunity_rate"].value,
+            "safe_recovery_rate": s["safe_recovery_rate"].value,
+            "expected_cost": s["expected_cost"].value,
+        }
+
+
+@dataclass
+class SweepResult:
+    """All points of a sweep, plus the oracle agent's evaluation on the same seeds."""
+
+    param: str
+    values: tuple[float, ...]
+    points: list[SweepPoint]
+    oracle: SweepPoint | None
+    costs: Costs
+    seeds: tuple[int, ...]
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def predictors(self) -> list[str]:
+        out: list[str] = []
+        for p in self.points:
+            if p.predictor not in out:
+                out.append(p.predictor)
+        return out
+
+    def curve(self, predictor: str) -> list[SweepPoint]:
+        """The points of one predictor, in parameter order."""
+        return sorted((p for p in self.points if p.predictor == predictor), key=lambda p: p.value)
+
+    def best(self, predictor: str, key: str = "expected_cost") -> SweepPoint:
+        """The point of ``predictor`` with the lowest ``key`` (first on ties)."""
+        pts = self.curve(predictor)
+        if not pts:
+            raise ValueError(f"predictor {predictor!r} is not in this sweep: {self.predictors}")
+        return min(pts, key=lambda p: p.summary[key].value)
+
+    def rows(self) -> list[dict[str, float]]:
+        return [p.row() for p in self.points]
+
+
+def threshold_sweep(
+    predictors: Sequence[str] = PREDICTORS,
+    values: Sequence[float] = DEFAULT_MARGINS,
+    *,
+    param: str = "margin",
+    base_params: Mapping[str, Any] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    n_episodes: int | None = 200,
+    seeds: Sequence[int] | None = None,
+    n_jobs: int = 1,
+    costs: Costs | None = None,
+    include_oracle: bool = True,
+    progress: bool = True,
+    n_boot: int = 200,
+) -> SweepResult:
+    """Evaluate threshold agents over ``values`` of ``param`` with each predictor in the loop.
+
+    ``base_params`` are the other :class:`ThresholdAgent` parameters; ``env_kwargs`` the env's
+    (``predictor`` is set per curve; the split defaults to test). Every point uses the same seeds.
+    """
+    if param not in SWEEP_PARAMS:
+        raise ValueError(f"unknown sweep parameter {param!r}; choose one of {SWEEP_PARAMS}")
+    predictors = list(predictors)
+    if not predictors:
+        raise ValueError("give at least one predictor to sweep")
+    values = [float(v) for v in values]
+    if not values:
+        raise ValueError("give at least one value to sweep")
+    seed_list = resolve_seeds(n_episodes, seeds)
+    costs = costs or Costs()
+    env_kwargs = dict(env_kwargs or {})
+    jobs = []
+    keys = []
+    for pred in predictors:
+        kw = dict(env_kwargs, predictor=pred)
+        for v in values:
+            params = dict(base_params or {})
+            params[param] = v
+            jobs.append((threshold_agent(pred, **params), kw, seed_list))
+            keys.append((pred, v))
+    if include_oracle:
+        # The oracle agent ignores forecasts; "none" is the cheapest env to run it in.
+        jobs.append((OracleAgent(), dict(env_kwargs, predictor="none"), seed_list))
+    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc=f"sweep {param}")
+    points = []
+    for (pred, v), eps in zip(keys, results, strict=False):
+        summary, details = summarize(eps, costs=costs, n_boot=n_boot)
+        points.append(SweepPoint(pred, param, v, tuple(eps), summary, details))
+    oracle = None
+    if include_oracle:
+        summary, details = summarize(results[-1], costs=costs, n_boot=n_boot)
+        oracle = SweepPoint("oracle-agent", param, math.nan, tuple(results[-1]), summary, details)
+    return SweepResult(param=param, values=tuple(values), points=points, oracle=oracle,
+                       costs=costs, seeds=tuple(seed_list), env_kwargs=env_kwargs)
+
+
+def value_of_predictor(
+    sweep: SweepResult,
+    baseline: str = "none",
+    n_boot: int = 1000,
+    seed: int = 0,
+) -> dict[str, Estimate]:
+    """Fraction of the cost gap (best current-state threshold -> oracle agent) each predictor's
+    best threshold closes, with a paired bootstrap 95 % interval (re-selecting the best value in
+    each resample). 1 = as good as the oracle agent, 0 = no better than the current state,
+    negative = worse.
+    """
+    if sweep.oracle is None:
+        raise ValueError("the sweep has no oracle-agent evaluation (include_oracle=False)")
+    if baseline not in sweep.predictors:
+        raise ValueError(f"baseline predictor {baseline!r} is not in the sweep")
+    costs = sweep.costs
+
+    def cost_matrix(points: Sequence[SweepPoint]) -> np.ndarray:
+        return np.array([[e.cost(costs) for e in p.episodes] for p in points])
+
+    base = cost_matrix(sweep.curve(baseline))
+    oracle = cost_matrix([sweep.oracle])[0]
+    n = oracle.size
+    rng = np.random.default_rng(seed)
+    boot_idx = rng.integers(0, n, size=(n_boot, n))
+
+    def gap_closed(mat: np.ndarray, idx: np.ndarray | None) -> float:
+        sel = slice(None) if idx is None else idx
+        c_base = base[:, sel].mean(axis=1).min()
+        c_pred = mat[:, sel].mean(axis=1).min()
+        c_orc = oracle[sel].mean()
+        gap = c_base - c_orc
+        return float((c_base - c_pred) / gap) if gap > 1e-12 else math.nan
+
+    out: dict[str, Estimate] = {}
+    for pred in sweep.predictors:
+        mat = cost_matrix(sweep.curve(pred))
+        value = gap_closed(mat, None)
+        boots = np.array([gap_closed(mat, idx) for idx in boot_idx])
+        boots = boots[np.isfinite(boots)]
+        low, high = (np.quantile(boots, [0.025, 0.975]) if boots.size else (math.nan, math.nan))
+        out[pred] = Estimate(value=value, low=float(low), high=float(high), n=n)
+    return out
