@@ -1,0 +1,218 @@
+"""``DeckLandingConfig``: every ``gymnasium.make("DeckLanding-v0", **kwargs)`` setting.
+
+Physical defaults cite ``../shared/reference/ship-and-approach-facts.md`` (*facts*); values the
+facts file marks as assumed, or that have no source, say *assumed*.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from deck_env.approach import ApproachModel, LandingGeometry, LandingLimits, Rewards
+from deck_env.forecasts import CHANNEL_MODES, PREDICTOR_NAMES, make_predictor
+from deck_env.observation import DEFAULT_LEAD_TIMES_S
+from deck_env.records import check_split_and_conditions
+
+OBS_MODES = ("flat", "dict")
+FORECAST_MODES = ("cached", "live")
+RENDER_MODES = ("rgb_array", "ansi")
+
+
+@dataclasses.dataclass
+class DeckLandingConfig:
+    """Settings of :class:`deck_env.env.DeckLandingEnv` (all are ``gymnasium.make`` kwargs).
+
+    Records
+        records: ``None`` (the synthesised SCONE-like set) or a list of ``MotionRecord`` s/paths.
+        split: ``"train"`` (realizations 0-2), ``"test"`` (3-4) or ``"all"`` (facts, "Evaluating
+            decision policies").
+        conditions: sea conditions of the default set, from ``("low", "moderate", "high")``.
+        hull: hull preset name (or ``Hull``) for the geometry and the synthesised records.
+        record_duration_s: 1800 s, the paper's 30-minute records (facts, "The seed paper").
+    Predictor in the loop
+        predictor: ``"sine"`` (fast sine summation), ``"sine-paper"``, ``"ar"``, ``"mean"``,
+            ``"persistence"``, ``"oracle"`` (true future), ``"none"`` (zeros), or an object with
+            the predictor interface (cloned per record and channel).
+        predictor_window_s: 50 s (the paper's window, facts "The seed paper").
+        forecast_channels: ``"dof"`` (heave, roll, pitch each forecast, the paper's way) or
+            ``"deck_point"`` (the deck height at the target point forecast directly, plus roll
+            and pitch); see docs/benchmarks/env.md for the measurement behind the default.
+        forecast_mode: ``"cached"`` (precompute per record on the decision grid, cached on
+            disk) or ``"live"`` (forecast step by step).
+        forecast_dt: 0.1 s resolution of the forecast the touchdown model runs on.
+        lead_times_s: lead times of the ``fc_z_lead`` observation [s].
+        cache_dir: cache directory (default ``$DECK_LANDING_CACHE`` or ``~/.cache/deck-landing``).
+        use_cache: False disables the on-disk cache (tables are still computed once per env).
+    Decision process
+        decision_dt: 0.5 s between decisions (issue 4).
+        groove_time_s: 18 s from the start of the groove to nominal touchdown (facts).
+        wave_off_cutoff_s: 1.5 s: waving off is possible while time-to-go >= this (facts: an
+            automatic wave-off can be commanded until 1.5 s before touchdown).
+        touchdown_search_s: 2.0 s after the nominal touchdown the hook has passed every landing
+            zone (108 m past the target); no contact by then is a bolter (*assumed*).
+        pattern_time_s: time round the pattern after a wave-off or bolter: a ``(low, high)``
+            range drawn uniformly from ``np_random`` (default 60-90 s, issue 4, *assumed*) or a
+            fixed number; rounded to the decision grid.
+        approach_budget: 5 approaches (fuel) per episode (*assumed*).
+    Approach (facts, "Landing limits and approach parameters")
+        glideslope_deg 3.5, approach_speed_kn 130, wind_over_deck_kn 25.
+    Limits (:class:`deck_env.approach.LandingLimits`)
+        max_sink_rate 7.3 m/s (gear limit 24 ft/s), max_roll 5 deg and max_pitch 3 deg (STANAG
+        4154 significant amplitudes), min_ramp_clearance 0 m (strike; 3.05 m is the LSO
+        minimum), zone_x_min/zone_x_max: ``None`` for the hull's default (*assumed*,
+        :data:`deck_env.approach.ZONE_DEFAULTS`).
+    Rewards (:class:`deck_env.approach.Rewards`)
+        reward_trap +1, reward_wave_off -0.05, reward_bolter -0.1, reward_unsafe -10,
+        reward_budget_exhausted -1.
+    Spaces and rendering
+        obs_mode: ``"flat"`` (``Box``) or ``"dict"`` (``Dict`` with the layout's names).
+        render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
+        progress: tqdm bar while precomputing forecasts (``None``: only on a terminal).
+    """
+
+    records: Sequence[Any] | None = None
+    split: str = "train"
+    conditions: Sequence[str] = ("moderate",)
+    hull: Any = "ddg51"
+    record_duration_s: float = 1800.0
+
+    predictor: Any = "sine"
+    predictor_window_s: float = 50.0
+    forecast_channels: str = "dof"
+    forecast_mode: str = "cached"
+    forecast_dt: float = 0.1
+    lead_times_s: Sequence[float] = DEFAULT_LEAD_TIMES_S
+    cache_dir: str | os.PathLike[str] | None = None
+    use_cache: bool = True
+
+    decision_dt: float = 0.5
+    groove_time_s: float = 18.0
+    wave_off_cutoff_s: float = 1.5
+    touchdown_search_s: float = 2.0
+    pattern_time_s: float | Sequence[float] = (60.0, 90.0)
+    approach_budget: int = 5
+
+    glideslope_deg: float = 3.5
+    approach_speed_kn: float = 130.0
+    wind_over_deck_kn: float = 25.0
+
+    max_sink_rate: float = 7.3
+    max_roll: float = 5.0
+    max_pitch: float = 3.0
+    min_ramp_clearance: float = 0.0
+    zone_x_min: float | None = None
+    zone_x_max: float | None = None
+
+    reward_trap: float = 1.0
+    reward_wave_off: float = -0.05
+    reward_bolter: float = -0.1
+    reward_unsafe: float = -10.0
+    reward_budget_exhausted: float = -1.0
+
+    obs_mode: str = "flat"
+    render_mode: str | None = None
+    progress: bool | None = None
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    # ------------------------------------------------------------------ validation
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad setting."""
+        if self.records is None:
+            self.conditions = check_split_and_conditions(self.split, self.conditions)
+        if isinstance(self.predictor, str) and self.predictor not in PREDICTOR_NAMES:
+            raise ValueError(f"unknown predictor {self.predictor!r}; known: {PREDICTOR_NAMES}")
+        if not isinstance(self.predictor, str):
+            make_predictor(self.predictor)
+        if self.forecast_channels not in CHANNEL_MODES:
+            raise ValueError(
+                f"unknown forecast_channels {self.forecast_channels!r}; known: {CHANNEL_MODES}"
+            )
+        if self.forecast_mode not in FORECAST_MODES:
+            raise ValueError(
+                f"unknown forecast_mode {self.forecast_mode!r}; known: {FORECAST_MODES}"
+            )
+        if self.obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {self.obs_mode!r}; known: {OBS_MODES}")
+        if self.render_mode is not None and self.render_mode not in RENDER_MODES:
+            raise ValueError(f"unknown render_mode {self.render_mode!r}; known: {RENDER_MODES}")
+        for name in ("record_duration_s", "predictor_window_s", "forecast_dt", "decision_dt",
+                     "groove_time_s", "touchdown_search_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
+        if not (math.isfinite(self.wave_off_cutoff_s) and self.wave_off_cutoff_s >= 0):
+            raise ValueError(f"wave_off_cutoff_s must be >= 0, got {self.wave_off_cutoff_s!r}")
+        if self.wave_off_cutoff_s > self.groove_time_s:
+            raise ValueError(
+                f"wave_off_cutoff_s ({self.wave_off_cutoff_s}) exceeds groove_time_s "
+                f"({self.groove_time_s})"
+            )
+        lo, hi = self.pattern_range
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
+            raise ValueError(
+                f"pattern_time_s must be a positive time or a (low, high) range with "
+                f"0 < low <= high, got {self.pattern_time_s!r}"
+            )
+        if isinstance(self.approach_budget, bool) or not isinstance(self.approach_budget, int):
+            raise ValueError(f"approach_budget must be an int, got {self.approach_budget!r}")
+        if self.approach_budget < 1:
+            raise ValueError(f"approach_budget must be >= 1, got {self.approach_budget}")
+        leads = tuple(float(x) for x in self.lead_times_s)
+        if not leads or any(not (math.isfinite(x) and x >= 0) for x in leads):
+            raise ValueError(f"lead_times_s must be non-negative times, got {self.lead_times_s!r}")
+        self.lead_times_s = leads
+        # the dataclasses check their own fields
+        self.approach_model()
+        self.rewards()
+        for name in ("zone_x_min", "zone_x_max"):
+            v = getattr(self, name)
+            if v is not None and not math.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v!r}")
+
+    @property
+    def pattern_range(self) -> tuple[float, float]:
+        p = self.pattern_time_s
+        if isinstance(p, (int, float)):
+            return float(p), float(p)
+        p = tuple(p)
+        if len(p) != 2:
+            raise ValueError(f"pattern_time_s must be a number or (low, high), got {p!r}")
+        return float(p[0]), float(p[1])
+
+    # ------------------------------------------------------------------ parts
+    def approach_model(self) -> ApproachModel:
+        return ApproachModel(
+            glideslope_deg=self.glideslope_deg,
+            approach_speed_kn=self.approach_speed_kn,
+            wind_over_deck_kn=self.wind_over_deck_kn,
+            groove_time_s=self.groove_time_s,
+        )
+
+    def geometry(self) -> LandingGeometry:
+        return LandingGeometry.from_hull(self.hull, self.zone_x_min, self.zone_x_max)
+
+    def limits(self, geometry: LandingGeometry | None = None) -> LandingLimits:
+        g = geometry or self.geometry()
+        return LandingLimits(
+            max_sink_rate=self.max_sink_rate,
+            zone_x_min=g.zone_x_min,
+            zone_x_max=g.zone_x_max,
+            min_ramp_clearance=self.min_ramp_clearance,
+            max_roll=self.max_roll,
+            max_pitch=self.max_pitch,
+        )
+
+    def rewards(self) -> Rewards:
+        return Rewards(
+            trap=self.reward_trap,
+            wave_off=self.reward_wave_off,
+            bolter=self.reward_bolter,
+            unsafe=self.reward_unsafe,
+            budget_exhausted=self.reward_budget_exhausted,
+        )
