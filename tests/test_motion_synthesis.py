@@ -79,16 +79,43 @@ def test_deterministic_bit_identical():
     assert not np.array_equal(c.displacement("heave"), a.displacement("heave"))
 
 
+def _autocorr(x):
+    x = x - x.mean()
+    n = x.shape[0]
+    f = np.fft.rfft(x, 2 * n)
+    ac = np.fft.irfft(f * np.conj(f))[:n]
+    return ac / ac[0]
+
+
+def _bartlett_sigma(x, y):
+    """Std of the sample correlation of two independent series (Bartlett's formula)."""
+    n = x.shape[0]
+    w = 1.0 - np.arange(n) / n
+    prod = _autocorr(x) * _autocorr(y) * w
+    return float(np.sqrt((prod[0] + 2.0 * prod[1:].sum()) / n))
+
+
 def test_realizations_independent():
+    # Independent phases -> zero ensemble correlation; a 30-min sample correlation scatters with
+    # Bartlett's std (about 0.1 for heave, 0.15-0.2 for the narrow-band roll), so test against it.
     recs = [synthesize("moderate", r, fs=2.0) for r in range(5)]
     for dof in ("heave", "roll", "pitch"):
         for i in range(5):
             for j in range(i + 1, 5):
-                rho = np.corrcoef(recs[i].displacement(dof), recs[j].displacement(dof))[0, 1]
-                assert abs(rho) < 0.35, (dof, i, j, rho)
+                x, y = recs[i].displacement(dof), recs[j].displacement(dof)
+                rho = np.corrcoef(x, y)[0, 1]
+                sigma = _bartlett_sigma(x, y)
+                assert sigma < 0.25
+                assert abs(rho) < 4.5 * sigma, (dof, i, j, rho, sigma)
+    # a record against a shifted copy of itself is *not* independent: the test can fail
+    h = recs[0].displacement("heave")
+    assert abs(np.corrcoef(h[:-1], h[1:])[0, 1]) > 4.5 * _bartlett_sigma(h[:-1], h[1:])
     # same spectrum: RMS of different realizations agree to within sampling variability
     rms = [np.std(r.displacement("heave")) for r in recs]
     assert max(rms) / min(rms) < 1.4
+    # phases are what differ: same frequencies, different phase draws
+    assert recs[0].metadata.extra["phase_seed_entropy"] != recs[1].metadata.extra[
+        "phase_seed_entropy"]
 
 
 def test_record_does_not_repeat():

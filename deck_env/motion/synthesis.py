@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import zlib
 from collections.abc import Iterable
 from types import MappingProxyType
@@ -305,30 +306,51 @@ def _cache_key(condition, realization, kw) -> tuple:
 def scone_like_set(
     conditions: Iterable[str] = ("low", "moderate", "high"),
     realizations: Iterable[int] = range(5),
+    progress: bool | None = None,
     **kw: Any,
 ) -> list[MotionRecord]:
     """Records for every ``(condition, realization)``, condition-major; memoised in memory.
 
     The environment's default record set (CONTRACTS.md: split "train" = realizations 0-2,
-    "test" = 3-4). ``kw`` are passed to :func:`synthesize` (not ``return_elevation``).
+    "test" = 3-4). ``kw`` are passed to :func:`synthesize` (not ``return_elevation``). A tqdm
+    progress bar shows when ``progress`` is True, or when None and stderr is a terminal.
     """
     if "return_elevation" in kw:
         raise ValueError("scone_like_set returns records only; do not pass return_elevation")
     if isinstance(conditions, str):
         conditions = (conditions,)
-    out = []
+    conditions = tuple(conditions)
+    realizations = tuple(int(r) for r in realizations)
     for c in conditions:
         _get_condition(c)
-        for r in realizations:
-            key = _cache_key(c, r, kw)
-            try:
-                rec = _SET_CACHE[key]
-            except TypeError:  # unhashable keyword value: do not cache
-                rec = synthesize(c, r, **kw)
-            except KeyError:
-                rec = _SET_CACHE[key] = synthesize(c, r, **kw)
-            out.append(rec)
-    return out
+    pairs = [(c, r) for c in conditions for r in realizations]
+    cacheable = not pairs or _safe_key(pairs[0], kw) is not None  # unhashable kw: no caching
+    todo = [p for p in pairs if not cacheable or _safe_key(p, kw) not in _SET_CACHE]
+    if progress is None:
+        progress = len(todo) > 1 and sys.stderr.isatty()
+    made = {}
+    for c, r in _progress(todo, progress):
+        made[(c, r)] = synthesize(c, r, **kw)
+        if cacheable:
+            _SET_CACHE[_safe_key((c, r), kw)] = made[(c, r)]
+    return [made[p] if p in made else _SET_CACHE[_safe_key(p, kw)] for p in pairs]
+
+
+def _progress(items: list, enabled: bool):
+    if not (items and enabled):
+        return items
+    from tqdm.auto import tqdm
+
+    return tqdm(items, desc="synthesising records", unit="record")
+
+
+def _safe_key(pair, kw) -> tuple | None:
+    key = _cache_key(pair[0], pair[1], kw)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
 
 
 def clear_cache() -> None:
