@@ -72,3 +72,25 @@ def test_missing_dof_named():
 def test_bad_input(time, disp, match):
     with pytest.raises(ValueError, match=match):
         MotionRecord(time, disp)
+
+
+def test_point_velocity_acceleration_hand_computed():
+    # heave' = 0.5 m/s, heave'' = -0.1; roll 30 deg at 10 deg/s, 0 deg/s^2; pitch -90 deg at
+    # 6 deg/s and 2 deg/s^2. Point x = -10 m (aft), y = 2 m (port).
+    t = [0.0, 0.1]
+    rec = MotionRecord(
+        t,
+        {"heave": [0.0, 0.05], "roll": [30.0, 30.0], "pitch": [-90.0, -90.0]},
+        velocity={"heave": [0.5, 0.5], "roll": [10.0, 10.0], "pitch": [6.0, 6.0]},
+        acceleration={"heave": [-0.1, -0.1], "roll": [0.0, 0.0], "pitch": [2.0, 2.0]},
+    )
+    pm = rec.point_motion(x=-10.0, y=2.0)
+    r10, r6, r2 = np.radians(10.0), np.radians(6.0), np.radians(2.0)
+    # vz = heave' + y cos(roll) roll' - x cos(pitch) pitch'  (cos(-90 deg) = 0)
+    np.testing.assert_allclose(pm.vz, 0.5 + 2.0 * np.cos(np.radians(30.0)) * r10, atol=1e-15)
+    # az = heave'' + y (cos(roll) roll'' - sin(roll) roll'^2)
+    #              - x (cos(pitch) pitch'' - sin(pitch) pitch'^2)
+    expected = -0.1 + 2.0 * (-0.5 * r10**2) + 10.0 * (0.0 * r2 + 1.0 * r6**2)
+    np.testing.assert_allclose(pm.az, expected, atol=1e-15)
+    # z = heave + y sin(roll) - x sin(pitch) = heave + 1 - 10
+    np.testing.assert_allclose(pm.z, [0.0 + 1.0 - 10.0, 0.05 + 1.0 - 10.0], atol=1e-14)
