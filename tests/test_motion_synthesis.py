@@ -50,6 +50,22 @@ def test_rough_magnitudes_sea_state_5(moderate):
     assert 0.6 < np.std(pm.vz) < 1.6
 
 
+def test_rough_magnitudes_pierson_moskowitz_match_facts():
+    # The facts file's figures are reproduced closely with a Pierson-Moskowitz sea (gamma = 1);
+    # the JONSWAP default (gamma = 3.3) gives 10-20 % more heave/pitch/deck motion.
+    r = synthesize("moderate", 0, fs=5.0, gamma=1.0)
+    assert np.std(r.displacement("heave")) == pytest.approx(0.5, rel=0.25)
+    assert np.std(r.displacement("pitch")) == pytest.approx(1.1, rel=0.25)
+    assert np.std(r.displacement("roll")) == pytest.approx(0.8, rel=0.35)
+    pm = r.point_motion(-60.0, 0.0)
+    assert np.std(pm.z) == pytest.approx(1.2, rel=0.25)
+    assert np.std(pm.vz) == pytest.approx(1.0, rel=0.25)
+    # "sea state 6 roughly doubles the deck-point figures"
+    r6 = synthesize("moderate", 0, fs=5.0, gamma=1.0, hs=5.0, tp=12.4)
+    ratio = np.std(r6.point_motion(-60.0, 0.0).z) / np.std(pm.z)
+    assert 1.3 < ratio < 2.5
+
+
 def test_velocity_and_acceleration_are_derivatives():
     r = synthesize("high", 2, duration=120.0, fs=50.0)
     dt = r.dt
