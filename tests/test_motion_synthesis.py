@@ -210,6 +210,8 @@ def test_spreading_gives_roll_in_head_seas():
         ({"realization": -1}, "realization"),
         ({"n_components": 3}, "n_components"),
         ({"hs": -1.0}, "wave height"),
+        ({"seed": -1}, "seed must be a non-negative integer"),
+        ({"heading_deg": 0.0, "speed_kn": 60.0, "hs": 1.0, "tp": 4.0}, "following seas"),
     ],
 )
 def test_bad_arguments(kw, msg):

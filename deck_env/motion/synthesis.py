@@ -40,7 +40,7 @@ import numpy as np
 
 from deck_env.motion.hulls import Hull, get_hull
 from deck_env.motion.record import DOFS, MotionMetadata, MotionRecord
-from deck_env.motion.response import KNOT, transfer_functions
+from deck_env.motion.response import KNOT, G, transfer_functions
 from deck_env.motion.spectrum import get_sea_state, jonswap, sample_cos2s_directions
 
 __all__ = [
@@ -70,7 +70,7 @@ class Condition:
 
     name: str
     sea_state: int
-    heading_deg: float  # wave heading relative to the bow, 180 = head seas, 90 = beam from stbd
+    heading_deg: float  # waves: 180 = head seas, 90 = beam seas from starboard, 0 = following
     speed_kn: float
     description: str
 
@@ -81,7 +81,8 @@ class Condition:
 #: file's sanity-check case (sea state 5, bow-quartering 135 deg, 15 kn); ``high`` is sea state 6
 #: at the same heading and speed (the facts file: "sea state 6 roughly doubles the deck-point
 #: figures"); ``low`` is sea state 4 30 deg off the bow. Measured with the DDG hull (30 min):
-#: heave-rate RMS about 0.11 / 0.42 / 0.75 m/s and roll-rate RMS 0.08 / 0.42 / 1.8 deg/s.
+#: heave-rate RMS about 0.10 / 0.43 / 0.74 m/s and roll-rate RMS 0.09 / 0.43 / 1.7 deg/s (mean
+#: of realizations 0-4).
 CONDITIONS = MappingProxyType(
     {
         "low": Condition("low", 4, 150.0, 15.0, "sea state 4, 30 deg off the bow, 15 kn"),
@@ -206,15 +207,23 @@ def _build(
     realization = int(realization)
     if realization < 0:
         raise ValueError(f"realization must be a non-negative integer, got {realization}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))
+                             or seed < 0):
+        raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
     phase_seed = (
         condition_seed(cond.name, realization) if seed is None else np.random.SeedSequence(seed)
     )
     comps = wave_components(hs, tp, heading_deg, gamma, spreading_s, n_components, phase_seed)
     t = _time_vector(duration, fs)
     speed = speed_kn * KNOT
-    k = comps.omega**2 / 9.81
+    k = comps.omega**2 / G
     omega_e_all = comps.omega - k * speed * np.cos(comps.beta)
     keep = omega_e_all > OMEGA_E_MIN
+    if not np.any(keep):
+        raise ValueError(
+            f"every wave component has an encounter frequency below {OMEGA_E_MIN} rad/s at "
+            f"{speed_kn} kn, heading {heading_deg} deg (following seas); nothing to synthesise"
+        )
     energy = comps.amplitude**2
     excluded = float(energy[~keep].sum() / energy.sum())
     H = transfer_functions(comps.omega[keep], comps.beta[keep], speed, hull_obj)
@@ -251,7 +260,7 @@ def _build(
             "method": "JONSWAP + Jensen-Mansour-Olsen closed-form responses (deck_env.motion)",
         },
     )
-    return MotionRecord(t, disp, vel, acc, meta), out[:, -1]
+    return MotionRecord(t, disp, vel, acc, meta), np.ascontiguousarray(out[:, -1])
 
 
 def synthesize(
@@ -278,6 +287,10 @@ def synthesize(
     enhancement (3.3, facts file; 1 = Pierson-Moskowitz); ``spreading_s`` turns on cos-2s
     short-crested seas (``None`` = long-crested). With ``return_elevation=True`` also returns the
     wave elevation at the CG [m] (of the components used) as a second value.
+
+    The record holds ``floor(duration * fs) + 1`` samples at ``t = i / fs`` (both ends included:
+    36001 for the defaults). ``seed`` (a non-negative int) replaces the phase seed derived from
+    ``(condition, realization)``; ``realization`` is then only a label in the metadata.
     """
     rec, elev = _build(
         condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp, gamma,
