@@ -50,6 +50,29 @@ class ObservationDecoder:
     def __init__(self, layout: Any | None = None) -> None:
         self.layout = layout
 
+    @property
+    def layout(self) -> Any | None:
+        return self._layout
+
+    @layout.setter
+    def layout(self, layout: Any | None) -> None:
+        self._layout = layout
+        self._index_cache: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}
+
+    def scalars(self, obs: Any, names: tuple[str, ...]) -> dict[str, float]:
+        """Just the named scalar fields, as Python floats in physical units (fast path)."""
+        if self._layout is not None and not isinstance(obs, Mapping):
+            cached = self._index_cache.get(names)
+            if cached is None:
+                idx = np.array([self._layout.index(n) for n in names], dtype=np.intp)
+                cached = (idx, np.asarray(self._layout.scales, dtype=float)[idx])
+                self._index_cache[names] = cached
+            idx, sc = cached
+            values = np.asarray(obs, dtype=float)[idx] * sc
+            return dict(zip(names, values.tolist(), strict=True))
+        fields = self(obs)
+        return {n: scalar(fields[n]) for n in names}
+
     def __call__(self, obs: Any) -> Mapping[str, Any]:
         if self.layout is not None:
             # Flat or obs_mode="dict" observations straight from the env (scaled).

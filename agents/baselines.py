@@ -16,12 +16,13 @@ limits and approach parameters"); earlier forecasts are too far ahead to trust.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, scalar, unwrapped
+from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 
 #: Automatic wave-off window start [s before touchdown] (facts file, "Landing limits").
 DEFAULT_DECISION_WINDOW_S: float = 12.5
@@ -93,6 +94,11 @@ class ThresholdAgent(Agent):
     """
 
     name = "threshold"
+    #: Observation fields the rule reads.
+    FIELDS: tuple[str, ...] = (
+        "time_to_go", "pred_sink_rate", "pred_touchdown_x", "pred_ramp_clearance", "pred_roll",
+        "pred_pitch", "fit_rmse",
+    )
 
     def __init__(
         self,
@@ -178,19 +184,21 @@ class ThresholdAgent(Agent):
         return out
 
     # -- decision ------------------------------------------------------------------------------
-    def touchdown_estimate(self, fields: Any) -> tuple[float, float, float | None, float, float]:
+    def touchdown_estimate(
+        self, fields: Mapping[str, float]
+    ) -> tuple[float, float, float | None, float, float]:
         """(sink_rate, touchdown_x, ramp_clearance, roll, pitch) the rule checks."""
         return (
-            scalar(fields["pred_sink_rate"]),
-            scalar(fields["pred_touchdown_x"]),
-            scalar(fields["pred_ramp_clearance"]),
-            scalar(fields["pred_roll"]),
-            scalar(fields["pred_pitch"]),
+            fields["pred_sink_rate"],
+            fields["pred_touchdown_x"],
+            fields["pred_ramp_clearance"],
+            fields["pred_roll"],
+            fields["pred_pitch"],
         )
 
     def violations(self, obs: Any) -> tuple[str, ...]:
         """The limits the observation's touchdown estimate breaks (ignores the decision window)."""
-        return self._violations(self.decoder(obs))
+        return self._violations(self.decoder.scalars(obs, self.FIELDS))
 
     def _violations(self, fields: Any) -> tuple[str, ...]:
         if self.thresholds is None:
@@ -199,7 +207,7 @@ class ThresholdAgent(Agent):
             )
         sink, x, clearance, roll, pitch = self.touchdown_estimate(fields)
         th = self.thresholds
-        extra = self.rmse_gain * scalar(fields["fit_rmse"]) if self.rmse_gain else 0.0
+        extra = self.rmse_gain * fields["fit_rmse"] if self.rmse_gain else 0.0
         if extra:
             th = Thresholds(
                 max_sink_rate=th.max_sink_rate - extra,
@@ -212,8 +220,8 @@ class ThresholdAgent(Agent):
         return th.violations(sink, x, clearance, roll, pitch)
 
     def act(self, obs: Any) -> int:
-        fields = self.decoder(obs)
-        if scalar(fields["time_to_go"]) > self.decision_window_s:
+        fields = self.decoder.scalars(obs, self.FIELDS)
+        if fields["time_to_go"] > self.decision_window_s:
             return CONTINUE
         return WAVE_OFF if self._violations(fields) else CONTINUE
 
@@ -226,19 +234,23 @@ class CurrentStateThresholdAgent(ThresholdAgent):
     """:class:`ThresholdAgent` on touchdown quantities estimated from the current deck state.
 
     It reads only ``time_to_go``, ``deck_z``, ``deck_vz``, ``deck_roll`` and ``deck_pitch`` (no
-    forecast slots), and assumes the deck will be at touchdown as it is now:
+    forecast slots) and assumes the deck stays as it is now (height ``z``, pitch ``p``, + bow
+    down), using the env's touchdown geometry (``deck_env.touchdown``: hook height ``-x tan(gs)``
+    along the deck, deck height under it ``z - x sin(p)``):
 
+    * touchdown point ``x = -z / (tan(gs) - sin(p))`` (a raised deck meets the hook short);
     * sink rate = aircraft sink rate on the glideslope + current deck vertical velocity (+ up);
-    * touchdown point = ``-deck_z / tan(glideslope)`` (a raised deck meets the hook early, short);
-    * ramp clearance = nominal clearance ``ramp_distance * tan(glideslope)`` minus ``deck_z``
-      (only when the env's geometry gives the ramp distance; otherwise not checked);
+    * ramp clearance at the ramp (``ramp_dx < 0`` along the deck from the target):
+      ``-ramp_dx tan(gs) - z + ramp_dx sin(p)``; not checked when ``ramp_dx`` is unknown;
     * roll, pitch = current deck roll and pitch.
 
-    Glideslope, closure speed and ramp distance come from the env's approach configuration when
-    :meth:`bind` finds them, else the cited defaults (3.5 deg, 105 kn closure).
+    Glideslope, aircraft sink rate and ``ramp_dx`` come from the env (``approach`` and
+    ``geometry`` of the unwrapped env) when :meth:`bind` finds them, else the arguments or the
+    cited defaults (3.5 deg, 105 kn closure).
     """
 
     name = "current-state"
+    FIELDS: tuple[str, ...] = ("time_to_go", "deck_z", "deck_vz", "deck_roll", "deck_pitch")
 
     def __init__(
         self,
@@ -246,56 +258,62 @@ class CurrentStateThresholdAgent(ThresholdAgent):
         *,
         glideslope_deg: float | None = None,
         aircraft_sink_rate: float | None = None,
-        ramp_distance_m: float | None = None,
+        ramp_dx: float | None = None,
         **kwargs: Any,
     ) -> None:
         super().__init__(margin, **kwargs)
-        self.glideslope_deg = glideslope_deg
-        self.aircraft_sink_rate = aircraft_sink_rate
-        self.ramp_distance_m = ramp_distance_m
+        self._geometry_given = {
+            "glideslope_deg": glideslope_deg,
+            "aircraft_sink_rate": aircraft_sink_rate,
+            "ramp_dx": ramp_dx,
+        }
+        self._set_geometry({})
+
+    def _set_geometry(self, from_env: dict[str, float]) -> None:
+        g = {k: (v if v is not None else from_env.get(k)) for k, v in self._geometry_given.items()}
+        gs = g["glideslope_deg"] if g["glideslope_deg"] is not None else DEFAULT_GLIDESLOPE_DEG
+        self.tan_gs = math.tan(math.radians(float(gs)))
+        sink = g["aircraft_sink_rate"]
+        self.aircraft_sink_rate = float(
+            sink if sink is not None else DEFAULT_CLOSURE_SPEED_MS * self.tan_gs
+        )
+        self.ramp_dx = None if g["ramp_dx"] is None else float(g["ramp_dx"])
 
     def bind(self, env: Any) -> None:
         super().bind(env)
-        geometry = approach_geometry(env)
-        if self.glideslope_deg is None:
-            self.glideslope_deg = geometry.get("glideslope_deg")
-        if self.aircraft_sink_rate is None:
-            self.aircraft_sink_rate = geometry.get("aircraft_sink_rate")
-        if self.ramp_distance_m is None:
-            self.ramp_distance_m = geometry.get("ramp_distance_m")
+        self._set_geometry(approach_geometry(env))
 
-    def touchdown_estimate(self, fields: Any) -> tuple[float, float, float | None, float, float]:
-        gs = math.radians(
-            self.glideslope_deg if self.glideslope_deg is not None else DEFAULT_GLIDESLOPE_DEG
-        )
-        sink_ac = self.aircraft_sink_rate
-        if sink_ac is None:
-            sink_ac = DEFAULT_CLOSURE_SPEED_MS * math.tan(gs)
-        z = scalar(fields["deck_z"])
-        sink = float(sink_ac) + scalar(fields["deck_vz"])
-        x = -z / math.tan(gs)
+    def touchdown_estimate(
+        self, fields: Mapping[str, float]
+    ) -> tuple[float, float, float | None, float, float]:
+        z = fields["deck_z"]
+        pitch = fields["deck_pitch"]
+        sin_p = math.sin(math.radians(pitch))
+        denom = self.tan_gs - sin_p
+        # A deck pitched bow-down more steeply than the glideslope never meets the hook on
+        # this model; call that an infinitely long (or short) touchdown.
+        x = -z / denom if abs(denom) > 1e-9 else math.copysign(math.inf, -z)
+        sink = self.aircraft_sink_rate + fields["deck_vz"]
         clearance = None
-        if self.ramp_distance_m is not None:
-            clearance = float(self.ramp_distance_m) * math.tan(gs) - z
-        return sink, x, clearance, scalar(fields["deck_roll"]), scalar(fields["deck_pitch"])
+        if self.ramp_dx is not None:
+            clearance = -self.ramp_dx * self.tan_gs - z + self.ramp_dx * sin_p
+        return sink, x, clearance, fields["deck_roll"], pitch
 
 
 def approach_geometry(env: Any) -> dict[str, float]:
-    """Glideslope [deg], aircraft sink rate [m/s] and ramp distance [m] from the env, if exposed."""
+    """Glideslope [deg], aircraft sink rate [m/s] and ramp_dx [m] of the env, where exposed."""
     base = unwrapped(env)
     out: dict[str, float] = {}
-    for owner in (base, getattr(base, "approach", None), getattr(base, "config", None)):
-        if owner is None:
-            continue
-        for key, names in (
-            ("glideslope_deg", ("glideslope_deg",)),
-            ("aircraft_sink_rate", ("aircraft_sink_rate", "sink_rate")),
-            ("ramp_distance_m", ("ramp_distance_m", "ramp_to_target_m")),
-        ):
-            for attr in names:
-                value = getattr(owner, attr, None)
-                if key not in out and isinstance(value, int | float):
-                    out[key] = float(value)
+    config = getattr(base, "config", None)
+    approach = getattr(base, "approach", None) or getattr(config, "approach", None)
+    geometry = getattr(base, "geometry", None) or getattr(config, "geometry", None)
+    if approach is not None:
+        if hasattr(approach, "glideslope_deg"):
+            out["glideslope_deg"] = float(approach.glideslope_deg)
+        if hasattr(approach, "sink_rate"):
+            out["aircraft_sink_rate"] = float(approach.sink_rate)
+    if geometry is not None and hasattr(geometry, "ramp_dx"):
+        out["ramp_dx"] = float(geometry.ramp_dx)
     return out
 
 

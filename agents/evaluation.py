@@ -413,6 +413,7 @@ def run_many(
             for c, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
                 if b > a:
                     tasks.append((j, c, agent, kw, seeds[a:b]))
+        prepare_envs([kw for _, kw, _ in jobs], progress=show)
         results: dict[tuple[int, int], list[EpisodeRecord]] = {}
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
@@ -430,6 +431,24 @@ def run_many(
         return out
     finally:
         bar.close()
+
+
+def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = False) -> None:
+    """Build each distinct env once and precompute its forecast tables (``env.prepare()``), so
+    worker processes load them from the disk cache instead of all computing them at once."""
+    seen = set()
+    for kw in env_kwargs_list:
+        key = _env_key(kw)
+        if key in seen:
+            continue
+        seen.add(key)
+        env = make_env(kw)
+        try:
+            prepare = getattr(unwrapped(env), "prepare", None)
+            if callable(prepare):
+                prepare(progress=progress)
+        finally:
+            env.close()
 
 
 def run_episodes(

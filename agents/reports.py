@@ -106,7 +106,8 @@ def plot_tradeoff(sweep: SweepResult, path: str | os.PathLike) -> Path:
             ys = [p.summary["unsafe_landing_rate"].value for p in pts]
             lo = [y - p.summary["unsafe_landing_rate"].low for y, p in zip(ys, pts, strict=True)]
             hi = [p.summary["unsafe_landing_rate"].high - y for y, p in zip(ys, pts, strict=True)]
-            line = ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=4, capsize=2, lw=1.2,
+            line = ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=4, capsize=0, lw=1.2,
+                               elinewidth=0.6, alpha=0.9,
                                label=PREDICTOR_LABELS.get(pred, pred))
             # label the loosest and tightest margins
             for p, x, y in ((pts[0], xs[0], ys[0]), (pts[-1], xs[-1], ys[-1])):

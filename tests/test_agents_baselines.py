@@ -103,14 +103,20 @@ def test_current_state_agent_reads_only_the_current_deck(layout) -> None:
     # sink = 3.3 + deck_vz; 3.3 + 3.5 = 6.8 > 6.57
     assert agent.act(make_obs(layout, deck_vz=3.5)) == WAVE_OFF
     assert agent.act(make_obs(layout, deck_vz=3.0)) == CONTINUE
-    # a deck 1 m high meets the hook 1 / tan(3.5 deg) = 16.3 m short
+    # a level deck 1 m high meets the hook 1 / tan(3.5 deg) = 16.3 m short
     assert agent.act(make_obs(layout, deck_z=1.0)) == WAVE_OFF
     assert agent.act(make_obs(layout, deck_z=0.3)) == CONTINUE  # 4.9 m short: inside
     assert agent.act(make_obs(layout, deck_roll=4.6)) == WAVE_OFF
     assert agent.act(make_obs(layout, deck_pitch=-2.8)) == WAVE_OFF
+    # pitch moves the touchdown point: x = -z / (tan(gs) - sin(p)); z = 0.3 m, p = 2 deg
+    # -> -0.3 / (0.0612 - 0.0349) = -11.4 m, short of the zone shrunk to [-10.8, 10.8]
+    assert agent.act(make_obs(layout, deck_z=0.3, deck_pitch=2.0)) == WAVE_OFF
+    assert agent.touchdown_estimate(layout.decode(make_obs(layout, deck_z=0.3, deck_pitch=2.0)))[
+        1] == pytest.approx(-0.3 / (math.tan(math.radians(3.5)) - math.sin(math.radians(2.0))),
+                            rel=1e-3)
     # ramp clearance is estimated only when the ramp distance is known
     kw = dict(layout=layout, limits=LIMITS, glideslope_deg=3.5, aircraft_sink_rate=3.3)
-    with_ramp = CurrentStateThresholdAgent(margin=0.5, ramp_distance_m=20.0, **kw)
+    with_ramp = CurrentStateThresholdAgent(margin=0.5, ramp_dx=-20.0, **kw)
     without = CurrentStateThresholdAgent(margin=0.5, **kw)
     # nominal clearance 20 tan(3.5) = 1.22 m; a deck 0.3 m up keeps 0.92 m < 0.5 * 3.05 m,
     # while its touchdown point (-4.9 m) is inside the zone shrunk to [-6, 6]
