@@ -358,3 +358,14 @@ def test_property_irregular_rejected_unless_resampled(tmp_path, data, jitter, wh
     r = load_motion(p, columns=COLS, resample=True)
     assert "resampled" in r.metadata.extra
     assert np.all(np.isfinite(r.displacement("heave")))
+
+
+def test_own_format_rejects_column_map_units_fs(tmp_path, rec):
+    p = save_motion(rec, tmp_path / "r.csv")
+    with pytest.raises(ValueError, match="without a column map"):
+        load_motion(p, columns={"heave": "heave_displacement[m]"})
+    with pytest.raises(ValueError, match="do not pass units or fs"):
+        load_motion(p, units="ft")
+    q = save_motion(rec, tmp_path / "r.npz")
+    with pytest.raises(ValueError, match="no column map"):
+        load_motion(q, fs=20.0)

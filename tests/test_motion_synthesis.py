@@ -167,6 +167,9 @@ def test_signs_of_roll_pitch_quasistatic():
     # sign of -d zeta/dt; positive roll raises port, so roll correlates with -elevation rate.
     rate = np.gradient(e, r.dt)
     assert np.corrcoef(r.displacement("roll"), -rate)[0, 1] > 0.9
+    # water under a crest moves with the wave (+y here), and the hull sways with it
+    assert np.corrcoef(r.velocity("sway"), e)[0, 1] > 0.95
+    assert np.std(r.displacement("surge")) < 1e-9 * np.std(r.displacement("sway"))
     # head seas (waves travelling -x): d zeta/dx has the sign of +d zeta/dt; pitch = -slope
     r, e = synthesize(
         "moderate", 0, duration=600.0, fs=5.0, hs=2.0, tp=40.0, heading_deg=180.0,
@@ -174,6 +177,8 @@ def test_signs_of_roll_pitch_quasistatic():
     )
     rate = np.gradient(e, r.dt)
     assert np.corrcoef(r.displacement("pitch"), -rate)[0, 1] > 0.9
+    # head seas travel aft (-x): under a crest the water, and the hull, surge aft
+    assert np.corrcoef(r.velocity("surge"), e)[0, 1] < -0.95
 
 
 def test_speed_and_heading_overrides_and_hulls():

@@ -476,6 +476,8 @@ def load_motion(
             )
     elif own is not None:
         raise ValueError(f"{path}: is a {FORMAT_NAME} file; load it without a column map")
+    if own is not None and (units is not None or fs is not None):
+        raise ValueError(f"{path}: is a {FORMAT_NAME} file (m, deg, s); do not pass units or fs")
     if not isinstance(columns, Mapping):
         raise ValueError(f"columns must be a mapping, got {type(columns).__name__}")
     cmap: dict[str, int] = {}
