@@ -143,12 +143,12 @@ def format_summary(s: RecordSummary) -> str:
         s.description,
         f"{s.n_samples} samples at {s.fs:g} Hz, {s.duration_s:g} s",
         "",
-        f"{'DOF':<7}{'unit':>5}{'mean':>10}{'RMS':>10}{'sig.amp':>10}{'period s':>10}"
+        f"{'DOF':<7}{'unit':>5}{'mean':>11}{'RMS':>10}{'sig.amp':>10}{'period s':>10}"
         f"{'vel RMS':>10}{'acc RMS':>10}",
     ]
     for d in s.dofs:
         lines.append(
-            f"{d.dof:<7}{d.unit:>5}{d.mean:>10.4g}{d.rms:>10.4g}{d.significant_amplitude:>10.4g}"
+            f"{d.dof:<7}{d.unit:>5} {d.mean:>10.3g}{d.rms:>10.4g}{d.significant_amplitude:>10.4g}"
             f"{d.dominant_period_s:>10.3g}{d.velocity_rms:>10.4g}{d.acceleration_rms:>10.4g}"
         )
     lines.append("(sig.amp = 2 std, the significant amplitude of a narrow-band process; "
