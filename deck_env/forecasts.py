@@ -71,6 +71,34 @@ _DECK = ("z", "vz", "roll", "pitch", "pitch_rate")
 
 
 # ---------------------------------------------------------------------------- predictors
+#: Predictor names -> (class in the ``predictor`` package, keyword arguments).
+_NAMED_PREDICTORS: dict[str, tuple[str, dict[str, Any]]] = {
+    "sine": ("SineSummationPredictor", {"mode": "fast"}),
+    "sine-paper": ("SineSummationPredictor", {"mode": "paper"}),
+    "ar": ("ARPredictor", {}),
+    "mean": ("WindowMeanPredictor", {}),
+    "persistence": ("PersistencePredictor", {}),
+}
+
+
+def _predictor_class(name: str) -> Any:
+    import importlib
+
+    import predictor as pred_pkg
+
+    cls = getattr(pred_pkg, name, None)
+    for mod in ("predictor.naive", "predictor.sine_summation", "predictor.ar"):
+        if cls is not None:
+            break
+        try:
+            cls = getattr(importlib.import_module(mod), name, None)
+        except ImportError:
+            continue
+    if cls is None:
+        raise ValueError(f"the predictor package has no {name}")
+    return cls
+
+
 def make_predictor(predictor: Any) -> Any | None:
     """A prototype (unfitted) predictor for a name, or the object itself after checking it.
 
@@ -81,20 +109,8 @@ def make_predictor(predictor: Any) -> Any | None:
             raise ValueError(f"unknown predictor {predictor!r}; known: {PREDICTOR_NAMES}")
         if predictor in ("oracle", "none"):
             return None
-        import predictor as pred_pkg
-
-        try:
-            if predictor == "sine":
-                return pred_pkg.SineSummationPredictor(mode="fast")
-            if predictor == "sine-paper":
-                return pred_pkg.SineSummationPredictor(mode="paper")
-            if predictor == "ar":
-                return pred_pkg.ARPredictor()
-            if predictor == "mean":
-                return pred_pkg.WindowMeanPredictor()
-            return pred_pkg.PersistencePredictor()
-        except AttributeError as exc:  # the predictor package lacks the class
-            raise ValueError(f"predictor {predictor!r} is not available: {exc}") from None
+        cls_name, kw = _NAMED_PREDICTORS[predictor]
+        return _predictor_class(cls_name)(**kw)
     missing = [m for m in ("fit", "predict", "update") if not callable(getattr(predictor, m, None))]
     if missing:
         raise ValueError(
@@ -105,17 +121,16 @@ def make_predictor(predictor: Any) -> Any | None:
 
 
 def clone_predictor(p: Any) -> Any:
-    """An unfitted copy with the same hyperparameters (``predictor.base.clone`` if available)."""
-    try:
-        from predictor.base import clone
-    except ImportError:
-        clone = None
-    if clone is not None:
+    """An unfitted copy with the same hyperparameters: ``predictor.base.clone`` for objects with
+    ``get_params()``, else their ``clone()``, else a deep copy."""
+    if callable(getattr(p, "get_params", None)):
+        try:
+            from predictor.base import clone
+        except ImportError:
+            return type(p)(**p.get_params())
         return clone(p)
     if callable(getattr(p, "clone", None)):
         return p.clone()
-    if callable(getattr(p, "get_params", None)):
-        return type(p)(**p.get_params())
     return copy.deepcopy(p)
 
 

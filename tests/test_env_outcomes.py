@@ -1,0 +1,210 @@
+"""DeckLanding episodes on constructed records: every outcome, the wave-off window, the pattern,
+the approach budget and truncation."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import deck_env  # noqa: F401  (registers DeckLanding-v0)
+from deck_env.motion.record import MotionRecord
+
+FS = 20.0
+START = 60.0  # approach start; nominal touchdown at START + 18 s
+T_NOM = START + 18.0
+INFO_KEYS = {
+    "outcome", "approach", "approaches_used", "cost", "touchdown", "wave_off_ignored", "time_s",
+    "elapsed_s", "time_to_go", "record_index", "condition",
+}
+
+
+def make_record(duration=400.0, heave=0.0, roll=0.0, pitch=0.0) -> MotionRecord:
+    t = np.arange(int(round(duration * FS)) + 1) / FS
+
+    def f(v):
+        return np.asarray(v(t), dtype=float) if callable(v) else np.full(t.shape, float(v))
+
+    return MotionRecord(
+        t, {"heave": f(heave), "roll": f(roll), "pitch": f(pitch)},
+        metadata={"source": "test", "condition": "moderate"},
+    )
+
+
+def make_env(record, **kw):
+    kw.setdefault("predictor", "none")
+    kw.setdefault("use_cache", False)
+    kw.setdefault("pattern_time_s", 60.0)
+    return gym.make("DeckLanding-v0", records=[record], **kw)
+
+
+def fly(env, actions=()):
+    """Reset at START and step (actions first, then 0) until an outcome; return the steps."""
+    obs, info = env.reset(seed=0, options={"record": 0, "start_time": START})
+    steps = []
+    i = 0
+    while True:
+        a = actions[i] if i < len(actions) else 0
+        obs, r, term, trunc, info = env.step(a)
+        steps.append((obs, r, term, trunc, info))
+        i += 1
+        if info["outcome"] is not None or term or trunc:
+            return steps
+
+
+CASES = {
+    "trap": dict(),
+    "bolter": dict(heave=-1.0),  # deck 1 m low: touchdown 16 m long
+    "ramp_strike": dict(heave=1.0),  # deck 1 m high: hook below the ramp (0.61 m nominal)
+    "hard_landing": dict(heave=lambda t: np.clip(5.0 * (t - T_NOM), -2.5, 2.5)),
+    "attitude_exceeded": dict(roll=6.0),
+}
+
+
+@pytest.mark.parametrize("outcome", list(CASES))
+def test_each_outcome_from_a_constructed_record(outcome):
+    env = make_env(make_record(**CASES[outcome]))
+    env.reset(seed=0, options={"record": 0, "start_time": START})
+    assert env.unwrapped.oracle_outcome() == outcome
+    steps = fly(env)
+    obs, r, term, trunc, info = steps[-1]
+    assert info["outcome"] == outcome
+    assert set(info) == INFO_KEYS
+    assert isinstance(r, float) and isinstance(term, bool) and isinstance(trunc, bool)
+    td = info["touchdown"]
+    assert set(td) >= {"sink_rate", "touchdown_x", "ramp_clearance", "roll", "pitch", "time_s"}
+    rw = env.unwrapped.rewards
+    if outcome == "trap":
+        assert term and r == rw.trap and info["cost"] == 0.0
+        assert td["touchdown_x"] == pytest.approx(0.0, abs=1e-6)
+        assert td["time_s"] == pytest.approx(T_NOM)
+        assert len(steps) == 36  # 18 s / 0.5 s
+    elif outcome == "bolter":
+        assert not term and not trunc and r == rw.bolter and info["cost"] == 0.0
+        tan = math.tan(math.radians(3.5))
+        assert td["touchdown_x"] == pytest.approx(1.0 / tan, abs=1e-4)
+        assert info["approaches_used"] == 1 and info["approach"] == 1
+        assert env.unwrapped.layout.decode(obs)["time_to_go"] == pytest.approx(18.0, abs=1e-5)
+    else:
+        assert term and r == rw.unsafe and info["cost"] == 1.0
+    if outcome == "hard_landing":
+        assert td["sink_rate"] == pytest.approx(env.unwrapped.approach.sink_rate + 5.0, abs=1e-3)
+    if outcome == "ramp_strike":
+        assert td["ramp_clearance"] < 0
+
+
+def test_flying_steps_have_no_outcome_and_zero_reward():
+    env = make_env(make_record())
+    steps = fly(env)
+    for obs, r, term, trunc, info in steps[:-1]:
+        assert info["outcome"] is None and r == 0.0 and not term and not trunc
+        assert info["touchdown"] is None and info["cost"] == 0.0
+        assert env.observation_space.contains(obs)
+    ttg = [s[4]["time_to_go"] for s in steps]
+    assert ttg[:3] == [17.5, 17.0, 16.5]
+    assert steps[0][4]["elapsed_s"] == 0.5
+
+
+def test_wave_off_window():
+    env = make_env(make_record())
+    # at time-to-go 1.5 s a wave-off is still possible
+    n_to_1p5 = int((18.0 - 1.5) / 0.5)
+    steps = fly(env, actions=[0] * n_to_1p5 + [1])
+    info = steps[-1][4]
+    assert info["outcome"] == "wave_off" and not info["wave_off_ignored"]
+    assert steps[-1][1] == env.unwrapped.rewards.wave_off
+    assert info["touchdown"] is None
+    # at 1.0 s it is ignored (and said so), and the aircraft lands
+    steps = fly(env, actions=[0] * (n_to_1p5 + 1) + [1])
+    ignored = [s[4]["wave_off_ignored"] for s in steps]
+    assert ignored[n_to_1p5 + 1] and sum(ignored) == 1
+    assert steps[-1][4]["outcome"] == "trap"
+
+
+def test_configurable_wave_off_cutoff():
+    env = make_env(make_record(), wave_off_cutoff_s=5.0)
+    steps = fly(env, actions=[0] * 27 + [1])  # ttg 4.5 s
+    assert steps[27][4]["wave_off_ignored"] and steps[27][4]["outcome"] is None
+    assert steps[-1][4]["outcome"] == "trap"
+    steps = fly(env, actions=[0] * 26 + [1])  # ttg 5.0 s
+    assert steps[-1][4]["outcome"] == "wave_off"
+
+
+def test_pattern_after_wave_off_and_bolter():
+    env = make_env(make_record(heave=-1.0), pattern_time_s=60.0)
+    env.reset(seed=0, options={"record": 0, "start_time": START})
+    obs, r, term, trunc, info = env.step(1)  # wave off at once
+    assert info["outcome"] == "wave_off" and info["approach"] == 1
+    assert info["approaches_used"] == 1
+    assert info["time_s"] == pytest.approx(START + 60.0)  # next approach starts a pattern later
+    assert info["time_to_go"] == 18.0
+    assert env.unwrapped.layout.decode(obs)["approaches_used"] == pytest.approx(1.0)
+    # the second approach bolters; the next starts a pattern after the bolter
+    while True:
+        obs, r, term, trunc, info = env.step(0)
+        if info["outcome"]:
+            break
+    assert info["outcome"] == "bolter" and info["approach"] == 2
+    assert info["approaches_used"] == 2
+    t_bolter_step = START + 60.0 + 37 * 0.5  # touchdown 0.30 s after nominal -> step 37
+    assert info["time_s"] == pytest.approx(t_bolter_step + 60.0)
+    obs, r, term, trunc, info = env.step(0)
+    assert info["approach"] == 3
+
+
+def test_pattern_time_drawn_from_range_on_the_grid():
+    env = make_env(make_record(duration=1200.0), pattern_time_s=(60.0, 90.0), approach_budget=50)
+    env.reset(seed=3, options={"record": 0, "start_time": START})
+    times = []
+    t = START
+    while True:
+        obs, r, term, trunc, info = env.step(1)
+        if term or trunc:
+            break
+        times.append(info["time_s"] - t)
+        t = info["time_s"]
+    assert len(times) > 5
+    assert all(60.0 - 1e-9 <= p <= 90.0 + 1e-9 for p in times)
+    assert all(abs(p / 0.5 - round(p / 0.5)) < 1e-9 for p in times)
+    assert len(set(times)) > 1
+
+
+def test_budget_exhausted_terminates():
+    env = make_env(make_record(), approach_budget=2)
+    env.reset(seed=0, options={"record": 0, "start_time": START})
+    _, r1, term1, _, info1 = env.step(1)
+    assert not term1 and r1 == env.unwrapped.rewards.wave_off
+    _, r2, term2, trunc2, info2 = env.step(1)
+    rw = env.unwrapped.rewards
+    assert term2 and not trunc2
+    assert r2 == pytest.approx(rw.wave_off + rw.budget_exhausted)
+    assert info2["approaches_used"] == 2 and info2["outcome"] == "wave_off"
+    with pytest.raises(RuntimeError, match="reset"):
+        env.unwrapped.step(0)
+
+
+def test_truncated_when_record_runs_out():
+    env = make_env(make_record(duration=200.0))
+    env.reset(seed=0, options={"record": 0, "start_time": START})
+    _, _, term, trunc, info = env.step(1)  # next approach at 120 s fits
+    assert not term and not trunc
+    _, _, term, trunc, info = env.step(1)  # at 180 s it would not
+    assert trunc and not term and info["outcome"] == "wave_off"
+
+
+def test_reset_options_are_checked():
+    env = make_env(make_record())
+    with pytest.raises(ValueError, match="start_time"):
+        env.reset(options={"start_time": 10.0})  # before a full predictor window
+    with pytest.raises(ValueError, match="record"):
+        env.reset(options={"record": 5})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"bogus": 1})
+
+
+def test_calibration_outcome_table_api():
+    env = make_env(make_record(heave=-1.0))
+    times, codes = env.unwrapped.approach_outcomes(0)
+    assert times[0] == pytest.approx(50.0) and np.all(codes == deck_env.OUTCOMES.index("bolter"))

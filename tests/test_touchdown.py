@@ -1,0 +1,187 @@
+"""The touchdown solver against hand-computed cases, and the outcome classification."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from deck_env.approach import ApproachModel, LandingGeometry, LandingLimits
+from deck_env.touchdown import (
+    OUTCOMES,
+    SAFE_LANDING_OUTCOMES,
+    UNSAFE_OUTCOMES,
+    TouchdownBatch,
+    classify,
+    solve_on_samples,
+    solve_touchdown,
+)
+
+AP = ApproachModel()
+V = AP.closure_speed
+TAN = math.tan(math.radians(3.5))
+RAMP_DX = -10.0
+D = np.arange(-18.0, 2.0 + 1e-9, 0.05)  # 20 Hz row from the groove start
+
+
+def solve(z=0.0, vz=0.0, roll=0.0, pitch=0.0, prate=0.0, d=D, **kw):
+    return solve_touchdown(d, z, vz, roll, pitch, prate, approach=AP, ramp_dx=RAMP_DX, **kw)
+
+
+def test_approach_numbers_from_the_facts_file():
+    assert V == pytest.approx(105 * 0.514444)  # 130 kn - 25 kn
+    assert AP.sink_rate == pytest.approx(V * TAN)
+    assert 3.0 < AP.sink_rate < 3.7  # facts: touchdown sink rate around 12 ft/s
+
+
+def test_flat_deck_touches_down_at_the_target_on_time():
+    td = solve()
+    assert td.contact[0]
+    assert td.d[0] == pytest.approx(0.0, abs=1e-9)
+    assert td.touchdown_x[0] == pytest.approx(0.0, abs=1e-7)
+    assert td.sink_rate[0] == pytest.approx(V * TAN)
+    assert td.ramp_clearance[0] == pytest.approx(-RAMP_DX * TAN)
+
+
+@pytest.mark.parametrize("z0", [-1.5, -0.4, 0.3, 0.55])
+def test_heave_offset_shifts_touchdown_by_offset_over_tan_glideslope(z0):
+    td = solve(z=z0)
+    assert td.touchdown_x[0] == pytest.approx(-z0 / TAN, abs=1e-6)
+    assert td.d[0] == pytest.approx(-z0 / (V * TAN), abs=1e-9)
+    assert td.ramp_clearance[0] == pytest.approx(-RAMP_DX * TAN - z0)
+
+
+@pytest.mark.parametrize("rate", [-1.0, 0.5, 2.0])
+def test_deck_rising_at_a_known_rate(rate):
+    z0 = 0.2
+    z = z0 + rate * D
+    td = solve(z=z, vz=rate)
+    d_expect = -z0 / (V * TAN + rate)  # -s d = z0 + rate d
+    assert td.d[0] == pytest.approx(d_expect, abs=1e-9)
+    assert td.touchdown_x[0] == pytest.approx(V * d_expect, abs=1e-6)
+    assert td.sink_rate[0] == pytest.approx(V * TAN + rate)
+
+
+def test_pitched_deck_and_point_velocity():
+    # constant pitch p (bow down): the deck at x is z0 - x sin p; -s d = z0 - V d sin p
+    p = 1.5
+    z0 = 0.3
+    td = solve(z=z0, pitch=p)
+    sp = math.sin(math.radians(p))
+    assert td.touchdown_x[0] == pytest.approx(-z0 / (TAN - sp), abs=1e-6)
+    assert td.pitch[0] == pytest.approx(p)
+    # clearance: deck at the ramp is z0 - ramp_dx sin p
+    assert td.ramp_clearance[0] == pytest.approx(-RAMP_DX * TAN - (z0 - RAMP_DX * sp))
+    # pitch rate q: the deck point at x moves up at vz - x cos(p) q
+    q = 2.0
+    td2 = solve(z=-0.5, pitch=0.0, prate=q)
+    x = td2.touchdown_x[0]
+    assert td2.sink_rate[0] == pytest.approx(V * TAN - x * math.radians(q))
+
+
+def test_interpolation_between_coarse_samples_is_exact_for_linear_motion():
+    d = np.arange(-18.0, 2.01, 0.5)  # contact falls between samples
+    z0, rate = 0.37, 0.8
+    td = solve(z=z0 + rate * d, vz=rate, d=d)
+    assert td.d[0] == pytest.approx(-z0 / (V * TAN + rate), abs=1e-9)
+
+
+def test_no_contact_and_search_end():
+    td = solve(z=-20.0, d_max=2.0)
+    assert not td.contact[0]
+    assert td.d[0] == pytest.approx(2.0)
+    # contact beyond d_max is ignored
+    td = solve(z=-1.5 * V * TAN, d_max=1.0)  # would touch at d = 1.5
+    assert not td.contact[0]
+    td = solve(z=-1.5 * V * TAN, d_max=2.0)
+    assert td.contact[0] and td.d[0] == pytest.approx(1.5)
+
+
+def test_no_contact_aft_of_the_ramp():
+    # deck 2 m high: the hook is below the ramp when passing it -> it meets the deck right at
+    # the ramp, never on the (non-existent) deck plane aft of it
+    td = solve(z=2.0)
+    assert td.touchdown_x[0] == pytest.approx(RAMP_DX, abs=V * 0.05)
+    assert td.ramp_clearance[0] == pytest.approx(-RAMP_DX * TAN - 2.0)
+    # a strongly pitched deck rises far aft, but contact is only counted on the deck
+    td = solve(z=0.0, pitch=-3.0)
+    assert td.touchdown_x[0] >= RAMP_DX - 1e-9
+
+
+def test_ramp_not_in_row_gives_nan_clearance():
+    d = np.arange(0.0, 2.0, 0.1)  # row starts after the ramp pass (d_r = -0.185 s)
+    td = solve(z=0.0, d=d)
+    assert math.isnan(td.ramp_clearance[0])
+
+
+def test_batched_rows_match_single_rows():
+    z0 = np.array([[-0.5], [0.0], [0.4]])
+    td = solve(z=z0 + 0 * D[None, :], d=np.broadcast_to(D, (3, D.size)))
+    for i in range(3):
+        single = solve(z=float(z0[i, 0]))
+        assert td.touchdown_x[i] == pytest.approx(single.touchdown_x[0])
+
+
+def _batch(**kw):
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+                contact=True)
+    base.update(kw)
+    return TouchdownBatch(**{k: np.array([v]) for k, v in base.items()})
+
+
+LIM = LandingLimits(zone_x_min=-8.0, zone_x_max=10.0)
+
+
+@pytest.mark.parametrize(
+    "kw,outcome",
+    [
+        ({}, "trap"),
+        ({"touchdown_x": 12.0}, "bolter"),
+        ({"contact": False, "touchdown_x": 100.0}, "bolter"),
+        ({"sink_rate": 7.5}, "hard_landing"),
+        ({"ramp_clearance": -0.1}, "ramp_strike"),
+        ({"touchdown_x": -9.0}, "ramp_strike"),
+        ({"roll": 5.5}, "attitude_exceeded"),
+        ({"pitch": -3.2}, "attitude_exceeded"),
+        ({"touchdown_x": 12.0, "sink_rate": 8.0}, "hard_landing"),  # unsafe beats bolter
+        ({"ramp_clearance": float("nan")}, "trap"),
+    ],
+)
+def test_classify(kw, outcome):
+    assert OUTCOMES[int(classify(_batch(**kw), LIM)[0])] == outcome
+
+
+def test_outcome_sets():
+    assert set(OUTCOMES) == SAFE_LANDING_OUTCOMES | UNSAFE_OUTCOMES | {"wave_off"}
+    assert not SAFE_LANDING_OUTCOMES & UNSAFE_OUTCOMES
+
+
+def test_solve_on_samples_matches_direct_solve():
+    fs = 20.0
+    t = np.arange(0, 100.0, 1 / fs)
+    z = 0.4 * np.sin(0.7 * t)
+    vz = 0.4 * 0.7 * np.cos(0.7 * t)
+    deck = np.stack([z, vz, 0 * t, 0 * t, 0 * t])
+    tn = np.array([40.0, 55.5])
+    td = solve_on_samples(deck, 0.0, fs, tn, 18.0, 2.0, AP, RAMP_DX)
+    for i, tnom in enumerate(tn):
+        dd = t - tnom
+        m = (dd >= -18.0 - 1e-9) & (dd <= 2.0 + 0.05)
+        single = solve(z=z[m], vz=vz[m], d=dd[m], d_max=2.0)
+        assert td.d[i] == pytest.approx(single.d[0], abs=1e-9)
+    with pytest.raises(ValueError, match="does not fit"):
+        solve_on_samples(deck, 0.0, fs, np.array([99.0]), 18.0, 2.0, AP, RAMP_DX)
+
+
+def test_geometry_validation():
+    with pytest.raises(ValueError, match="aft"):
+        LandingGeometry(target_x=-60, target_y=0, ramp_x=-50, zone_x_min=-5, zone_x_max=5)
+    with pytest.raises(ValueError, match="ramp"):
+        LandingGeometry(target_x=-60, target_y=0, ramp_x=-70, zone_x_min=-12, zone_x_max=5)
+    with pytest.raises(ValueError, match="contain the target"):
+        LandingGeometry(target_x=-60, target_y=0, ramp_x=-70, zone_x_min=1, zone_x_max=5)
+    g = LandingGeometry.from_hull("ddg51")
+    assert (g.target_x, g.ramp_x, g.zone_x_min, g.zone_x_max) == (-60.0, -70.0, -8.0, 10.0)
+    with pytest.raises(ValueError, match="wind_over_deck"):
+        ApproachModel(wind_over_deck_kn=140.0)
