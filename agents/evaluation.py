@@ -13,13 +13,16 @@ mapping with exactly the keys of :data:`SUMMARY_KEYS`:
 ``bolters_per_recovery``    bolters / traps (bootstrap 95 %)
 ``budget_exhausted_rate``   episodes that spent the approach budget / episodes (Wilson 95 %)
 ``mean_time_to_recovery_s`` mean elapsed time to the trap over recovered episodes (bootstrap)
-``missed_opportunity_rate`` wave-offs the oracle says were unnecessary (continuing would have
-                            ended in a trap or bolter) / approaches flown (Wilson 95 %)
+``missed_opportunity_rate`` wave-offs of approaches the oracle says would have ended in a
+                            trap (a recovery thrown away) / approaches flown (Wilson 95 %)
 ``expected_cost``           mean per-episode cost under :class:`Costs` (bootstrap 95 %)
 ========================== ===============================================================
 
 The oracle used for missed opportunities is ``env.unwrapped.oracle_outcome()``, queried just
-before a wave-off is executed (evaluation only; the agent never sees it).
+before a wave-off is executed (evaluation only; the agent never sees it). Waving off an approach
+that would have boltered is not a missed opportunity: a bolter is safe but does not recover the
+aircraft either (it goes round the pattern like a wave-off, at a higher cost); such wave-offs
+are counted in ``details["wave_offs_of_bolters"]``.
 
 Seeds: :data:`TEST_SEEDS` is the fixed, published list (``range(1_000_000, 1_010_000)``);
 :data:`TRAIN_SEEDS` (``range(0, 10_000)``) is for tuning on the train split. Episodes are
@@ -136,7 +139,8 @@ class EpisodeRecord:
 
     @property
     def missed_opportunities(self) -> int:
-        return sum(o in SAFE_LANDING for o in self.oracle_at_wave_offs)
+        """Wave-offs of approaches that would have ended in a trap."""
+        return self.oracle_at_wave_offs.count("trap")
 
     @property
     def first_approach_wave_off(self) -> bool:
@@ -241,6 +245,8 @@ def summarize(
         "wave_off_rate": rate(n_wave_offs, n_approaches),
         "first_approach_wave_off_rate": rate(sum(e.first_approach_wave_off for e in eps), n),
         "missed_per_wave_off": rate(n_missed, n_wave_offs),
+        "wave_offs_of_bolters": sum(e.oracle_at_wave_offs.count("bolter") for e in eps),
+        "wave_offs_of_unsafe": sum(sum(o in UNSAFE for o in e.oracle_at_wave_offs) for e in eps),
         "truncated_rate": rate(sum(e.truncated for e in eps), n),
         "outcome_counts": dict(sorted(outcome_counts.items())),
         "mean_return": float(np.mean([e.total_reward for e in eps])),

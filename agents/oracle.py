@@ -4,7 +4,8 @@ EVALUATION ONLY. It does not decide from the observation: at every step it asks 
 ``env.unwrapped.oracle_outcome()`` (documented in ``deck_env``; never part of the observation)
 what the current approach would end in if the aircraft continued to touchdown from now, and
 waves off exactly when that outcome is unsafe (``deck_env.UNSAFE_OUTCOMES``, mirrored as
-``agents.evaluation.UNSAFE``). A replayed record
+``agents.evaluation.UNSAFE``) or a bolter (safe, but a go-around that costs more than a wave-off
+and uses an approach all the same). A replayed record
 makes this oracle free (``../shared/reference/ship-and-approach-facts.md``, "Evaluating decision
 policies"). No deployable policy can have this information.
 """
@@ -18,18 +19,19 @@ from agents.evaluation import UNSAFE
 
 
 class OracleAgent(Agent):
-    """Waves off exactly when ``env.unwrapped.oracle_outcome()`` is unsafe (evaluation only).
+    """Waves off when ``env.unwrapped.oracle_outcome()`` is unsafe or a bolter (evaluation only).
 
     Args:
         env: the environment to query; the evaluation harness hands it over through
             :meth:`bind`, so ``OracleAgent()`` works with :func:`agents.evaluate`.
-        wave_off_bolters: also wave off when the oracle says bolter (safe, but a go-around anyway;
-            waving off instead may find a trap sooner or later; off by default).
+        wave_off_bolters: also wave off when the oracle says bolter (default True: a wave-off
+            costs less than a bolter and both use one approach; False gives the "never lands
+            unsafe, otherwise lands" oracle).
     """
 
     name = "oracle"
 
-    def __init__(self, env: Any | None = None, *, wave_off_bolters: bool = False) -> None:
+    def __init__(self, env: Any | None = None, *, wave_off_bolters: bool = True) -> None:
         self.env = None
         self.wave_off_bolters = bool(wave_off_bolters)
         self._unsafe: frozenset[str] = frozenset()

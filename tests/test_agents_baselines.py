@@ -157,8 +157,8 @@ def test_oracle_agent_follows_the_oracle(layout) -> None:
     env = ScriptedEnv(["trap", "bolter", "hard_landing", "ramp_strike", "attitude_exceeded"])
     agent = OracleAgent(env)
     obs = make_obs(layout)
-    assert [agent.act(obs) for _ in range(5)] == [CONTINUE, CONTINUE, WAVE_OFF, WAVE_OFF, WAVE_OFF]
-    assert OracleAgent(ScriptedEnv(["bolter"]), wave_off_bolters=True).act(obs) == WAVE_OFF
+    assert [agent.act(obs) for _ in range(5)] == [CONTINUE, WAVE_OFF, WAVE_OFF, WAVE_OFF, WAVE_OFF]
+    assert OracleAgent(ScriptedEnv(["bolter"]), wave_off_bolters=False).act(obs) == CONTINUE
     with pytest.raises(ValueError, match="not bound"):
         OracleAgent().act(obs)
     with pytest.raises(ValueError, match="oracle_outcome"):

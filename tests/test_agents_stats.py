@@ -79,9 +79,10 @@ def test_summary_from_constructed_records() -> None:
     assert summary["bolters_per_recovery"].value == pytest.approx(1 / 2)
     assert summary["budget_exhausted_rate"].k == 1
     assert summary["mean_time_to_recovery_s"].value == pytest.approx(59.0)
-    # missed: ep1 (trap), ep3 (bolter, trap) = 3 of 9 approaches
-    assert (summary["missed_opportunity_rate"].k, summary["missed_opportunity_rate"].n) == (3, 9)
-    assert details["missed_per_wave_off"].k == 3 and details["missed_per_wave_off"].n == 5
+    # missed (would-be traps): ep1, ep3 = 2 of 9 approaches; a would-be bolter is not missed
+    assert (summary["missed_opportunity_rate"].k, summary["missed_opportunity_rate"].n) == (2, 9)
+    assert details["missed_per_wave_off"].k == 2 and details["missed_per_wave_off"].n == 5
+    assert details["wave_offs_of_bolters"] == 1 and details["wave_offs_of_unsafe"] == 2
     # costs: 0; 1; 10 + 1 + 2; 3 + 5  -> mean 22 / 4
     assert summary["expected_cost"].value == pytest.approx(22 / 4)
     for key in ("safe_recovery_rate", "budget_exhausted_rate", "missed_opportunity_rate"):
