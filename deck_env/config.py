@@ -44,6 +44,10 @@ class DeckLandingConfig:
         forecast_mode: ``"cached"`` (precompute per record on the decision grid, cached on
             disk) or ``"live"`` (forecast step by step).
         forecast_dt: 0.1 s resolution of the forecast the touchdown model runs on.
+        forecast_update_s: interval between predictor updates (a multiple of ``decision_dt``;
+            ``None``: every decision step). In between, the latest fit is projected from its
+            window end, as in the paper's real-time mode (which shifts the fit by the time the
+            computation took).
         lead_times_s: lead times of the ``fc_z_lead`` observation [s].
         cache_dir: cache directory (default ``$DECK_LANDING_CACHE`` or ``~/.cache/deck-landing``).
         use_cache: False disables the on-disk cache (tables are still computed once per env).
@@ -85,6 +89,7 @@ class DeckLandingConfig:
     forecast_channels: str = "dof"
     forecast_mode: str = "cached"
     forecast_dt: float = 0.1
+    forecast_update_s: float | None = None
     lead_times_s: Sequence[float] = DEFAULT_LEAD_TIMES_S
     cache_dir: str | os.PathLike[str] | None = None
     use_cache: bool = True
@@ -153,6 +158,7 @@ class DeckLandingConfig:
                 f"wave_off_cutoff_s ({self.wave_off_cutoff_s}) exceeds groove_time_s "
                 f"({self.groove_time_s})"
             )
+        self.update_every()
         lo, hi = self.pattern_range
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
             raise ValueError(
@@ -174,6 +180,21 @@ class DeckLandingConfig:
             v = getattr(self, name)
             if v is not None and not math.isfinite(v):
                 raise ValueError(f"{name} must be finite, got {v!r}")
+
+    def update_every(self) -> int:
+        """Decision steps between predictor updates (from ``forecast_update_s``)."""
+        u = self.forecast_update_s
+        if u is None:
+            return 1
+        if not (isinstance(u, (int, float)) and math.isfinite(u) and u > 0):
+            raise ValueError(f"forecast_update_s must be a positive time or None, got {u!r}")
+        n = u / self.decision_dt
+        if abs(n - round(n)) > 1e-6 or round(n) < 1:
+            raise ValueError(
+                f"forecast_update_s ({u}) must be a whole multiple of decision_dt "
+                f"({self.decision_dt})"
+            )
+        return int(round(n))
 
     @property
     def pattern_range(self) -> tuple[float, float]:

@@ -184,6 +184,7 @@ class DeckLandingEnv(gym.Env):
             late_s=float(cfg.touchdown_search_s),
             approach=self.approach,
             geometry=self.geometry,
+            update_every=cfg.update_every(),
         )
         self._ttg = self.forecast_spec.ttg
         self._J = len(self._ttg)

@@ -202,6 +202,7 @@ class ForecastSpec:
     late_s: float
     approach: ApproachModel
     geometry: LandingGeometry
+    update_every: int = 1  # decision steps between predictor updates
 
     @property
     def ttg(self) -> np.ndarray:
@@ -229,6 +230,7 @@ class ForecastSpec:
             "late_s": repr(self.late_s),
             "approach": _jsonable(dataclasses.asdict(a)),
             "target": [repr(g.target_x), repr(g.target_y), repr(g.ramp_x)],
+            "update_every": int(self.update_every),
         }
 
 
@@ -364,6 +366,54 @@ def derive_tables(deck: np.ndarray, spec: ForecastSpec) -> dict[str, np.ndarray]
     return {"fc_td": fc_td, "fc_lead": fc_lead, "pred": pred}
 
 
+class _Tracker:
+    """Predictors of the three channels following a record in real time.
+
+    The predictors are updated at every ``update_every``-th grid time (by absolute grid index,
+    so cached and live forecasts share the schedule); at grid times in between the forecast is
+    the latest fit projected from its window end (leads shifted by the elapsed time). A jump
+    back in time, or forward by a full window or more, re-fits from scratch.
+    """
+
+    def __init__(self, record: MotionRecord, proto: Any, spec: ForecastSpec, grid: DecisionGrid):
+        self.record, self.spec, self.grid = record, spec, grid
+        self.series = channel_series(record, spec.channels, spec.geometry)
+        self.preds = [clone_predictor(proto) for _ in self.series]
+        self.every = max(1, int(spec.update_every))
+        self.prev = -1
+        self.ku: int | None = None
+
+    def reset(self) -> None:
+        self.prev, self.ku = -1, None
+
+    def advance(self, k: int) -> float:
+        """Bring the predictors to grid time ``k``; return the forecast origin's offset [s]
+        (grid time ``k`` minus the last sample the predictors have seen)."""
+        g = self.grid
+        ku = max(k - k % self.every, g.k_first)
+        if ku != self.ku:
+            end = int(g.last_sample(ku))
+            if self.prev < 0 or end < self.prev or end - self.prev >= g.n_window:
+                for p, s in zip(self.preds, self.series, strict=True):
+                    p.fit(np.asarray(s[end - g.n_window + 1 : end + 1]), g.fs)
+            elif end > self.prev:
+                for p, s in zip(self.preds, self.series, strict=True):
+                    p.update(np.asarray(s[self.prev + 1 : end + 1]))
+            self.prev, self.ku = end, ku
+        return float(g.time(k) - self.record.time[self.prev])
+
+    def deck(self, q: np.ndarray) -> np.ndarray:
+        """``(5, len(q))`` deck forecast at leads ``q`` from the predictors' window end."""
+        val = np.stack([np.asarray(p.predict(q), dtype=np.float64) for p in self.preds])
+        der = np.stack(
+            [np.asarray(p.predict(q, derivative=1), dtype=np.float64) for p in self.preds]
+        )
+        return deck_from_channels(self.spec.channels, self.spec.geometry, val, der)
+
+    def rmse(self) -> float:
+        return _fit_rmse_z(self.spec.channels, self.spec.geometry, self.preds)
+
+
 def _realtime_forecasts(
     record: MotionRecord,
     proto: Any,
@@ -374,30 +424,15 @@ def _realtime_forecasts(
     """Deck forecasts ``(n_k, 5, n_f)`` and fit RMSEs ``(n_k,)`` by the real-time mode."""
     from tqdm.auto import tqdm
 
-    series = channel_series(record, spec.channels, spec.geometry)
-    preds = [clone_predictor(proto) for _ in series]
+    tracker = _Tracker(record, proto, spec, grid)
     leads = spec.lead_grid
     deck = np.empty((grid.n_k, 5, len(leads)))
     rmse = np.empty(grid.n_k)
-    ks = np.arange(grid.k_first, grid.k_first + grid.n_k)
-    ends = grid.last_sample(ks)
     disable = (not sys.stderr.isatty()) if progress is None else (not progress)
-    prev = -1
     for i in tqdm(range(grid.n_k), desc="forecasts", unit="step", disable=disable, leave=False):
-        end = int(ends[i])
-        if prev < 0 or end - prev >= grid.n_window:
-            for p, s in zip(preds, series, strict=True):
-                p.fit(np.asarray(s[end - grid.n_window + 1 : end + 1]), grid.fs)
-        elif end > prev:
-            for p, s in zip(preds, series, strict=True):
-                p.update(np.asarray(s[prev + 1 : end + 1]))
-        prev = end
-        offset = float(grid.time(ks[i]) - record.time[end])
-        q = leads + offset
-        val = np.stack([np.asarray(p.predict(q), dtype=np.float64) for p in preds])
-        der = np.stack([np.asarray(p.predict(q, derivative=1), dtype=np.float64) for p in preds])
-        deck[i] = deck_from_channels(spec.channels, spec.geometry, val, der)
-        rmse[i] = _fit_rmse_z(spec.channels, spec.geometry, preds)
+        offset = tracker.advance(grid.k_first + i)
+        deck[i] = tracker.deck(leads + offset)
+        rmse[i] = tracker.rmse()
     return deck, rmse
 
 
@@ -448,57 +483,42 @@ def compute_tables(
 
 # ---------------------------------------------------------------------------- live mode
 class LiveForecaster:
-    """Forecasts step by step (``forecast_mode="live"``): fit at the first decision time of an
-    episode, ``update`` with the new samples at every later one."""
+    """Forecasts step by step (``forecast_mode="live"``): the same real-time schedule as the
+    cached tables, computed at each decision step for the current time-to-go only."""
 
     def __init__(self, record: MotionRecord, proto: Any, spec: ForecastSpec, grid: DecisionGrid):
         self.record, self.spec, self.grid = record, spec, grid
-        self._series = channel_series(record, spec.channels, spec.geometry)
-        self._preds = [clone_predictor(proto) for _ in self._series]
-        self._prev = -1
+        self._tracker = _Tracker(record, proto, spec, grid)
         self._leads = spec.lead_grid
+        fdt = spec.forecast_dt
+        self._n_lead_min = int(math.ceil(max(spec.lead_times_s) / fdt - 1e-9)) + 2
 
     def reset(self) -> None:
-        self._prev = -1
+        self._tracker.reset()
 
     def at(self, k: int, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """``fc_td (4,)``, ``fc_lead (L,)``, ``pred (5,)`` and fit RMSE at grid time ``k`` for
         time-to-go index ``j``."""
-        g = self.grid
-        end = int(g.last_sample(k))
-        if self._prev < 0 or end < self._prev or end - self._prev >= g.n_window:
-            for p, s in zip(self._preds, self._series, strict=True):
-                p.fit(np.asarray(s[end - g.n_window + 1 : end + 1]), g.fs)
-        elif end > self._prev:
-            for p, s in zip(self._preds, self._series, strict=True):
-                p.update(np.asarray(s[self._prev + 1 : end + 1]))
-        self._prev = end
         spec = self.spec
+        offset = self._tracker.advance(k)
         ttg = float(spec.ttg[j])
-        # only the leads this approach can still use
-        n_use = min(len(self._leads), int(math.ceil((max(ttg, 0.0) + spec.late_s + 1e-9)
-                                                     / spec.forecast_dt)) + 2)
-        n_use = max(n_use, int(math.ceil(max(spec.lead_times_s) / spec.forecast_dt)) + 2)
-        n_use = min(n_use, len(self._leads))
-        q = self._leads[:n_use] + float(g.time(k) - self.record.time[end])
-        val = np.stack([np.asarray(p.predict(q), dtype=np.float64) for p in self._preds])
-        der = np.stack(
-            [np.asarray(p.predict(q, derivative=1), dtype=np.float64) for p in self._preds]
-        )
-        deck = deck_from_channels(spec.channels, spec.geometry, val, der)
         fdt = spec.forecast_dt
+        # only the leads this approach can still use
+        n_use = int(math.ceil((max(ttg, 0.0) + spec.late_s) / fdt - 1e-9)) + 2
+        n_use = min(max(n_use, self._n_lead_min), len(self._leads))
+        leads = self._leads[:n_use]
+        deck = self._tracker.deck(leads + offset)
         fc_td = _interp_rows(deck[:4], fdt, np.array([max(ttg, 0.0)]))[:, 0]
         fc_lead = _interp_rows(deck[0], fdt, np.asarray(spec.lead_times_s))
-        d = self._leads[:n_use] - ttg
         td = solve_touchdown(
-            d, *deck, approach=spec.approach, ramp_dx=spec.geometry.ramp_dx, d_max=spec.late_s
+            leads - ttg, *deck, approach=spec.approach, ramp_dx=spec.geometry.ramp_dx,
+            d_max=spec.late_s,
         )
         pred = np.array(
             [td.sink_rate[0], td.touchdown_x[0], td.ramp_clearance[0], td.roll[0], td.pitch[0]]
         )
-        rmse = _fit_rmse_z(spec.channels, spec.geometry, self._preds)
         return (fc_td.astype(np.float32), fc_lead.astype(np.float32), pred.astype(np.float32),
-                float(np.float32(rmse)))
+                float(np.float32(self._tracker.rmse())))
 
 
 # ---------------------------------------------------------------------------- cache

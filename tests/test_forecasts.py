@@ -1,0 +1,235 @@
+"""Forecast provision: the predictor sees only the past, the update schedule, channel modes,
+and the on-disk cache (hit, stale, corrupt, atomic writes)."""
+
+from __future__ import annotations
+
+import logging
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import deck_env  # noqa: F401
+from deck_env import forecasts
+from deck_env.motion.record import MotionRecord
+
+FS = 20.0
+
+
+class Spy:
+    """Persistence forecaster that logs the last sample it saw at every fit and update."""
+
+    log: list[tuple[str, int, float]] = []
+
+    def __init__(self, tag: str = "spy") -> None:
+        self.tag = tag
+
+    def get_params(self, deep: bool = True) -> dict:
+        return {"tag": self.tag}
+
+    def fit(self, y, fs):
+        self.y = np.array(y, dtype=float)
+        self.fit_rmse_ = float(np.std(self.y))
+        Spy.log.append(("fit", len(y), float(self.y[-1])))
+        return self
+
+    def update(self, y_new):
+        y_new = np.asarray(y_new, dtype=float)
+        self.y = np.concatenate([self.y[len(y_new):], y_new])
+        Spy.log.append(("update", len(y_new), float(y_new[-1])))
+        return self
+
+    def predict(self, lead_times_s, derivative=0):
+        lead = np.asarray(lead_times_s, dtype=float)
+        return np.full(lead.shape, self.y[-1] if derivative == 0 else 0.0)
+
+
+def clock_record(duration=120.0) -> MotionRecord:
+    """Heave equal to the time itself, so a predictor's last value says what it has seen."""
+    t = np.arange(int(duration * FS) + 1) / FS
+    return MotionRecord(
+        t, {"heave": t.copy(), "roll": -t / 1000, "pitch": -t / 1000},
+        metadata={"source": "clock", "condition": "moderate", "realization": 0},
+    )
+
+
+def sine_record(duration=150.0, seed=0) -> MotionRecord:
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(duration * FS) + 1) / FS
+    ph = rng.uniform(0, 6.28, 3)
+    return MotionRecord(
+        t,
+        {"heave": 0.8 * np.sin(0.6 * t + ph[0]), "roll": 1.5 * np.sin(0.5 * t + ph[1]),
+         "pitch": 1.0 * np.sin(0.7 * t + ph[2])},
+        metadata={"source": "sine", "condition": "moderate", "realization": seed},
+    )
+
+
+def heave_log():
+    return [e for e in Spy.log if e[2] > 0]
+
+
+def test_predictor_sees_only_the_past_cached():
+    Spy.log.clear()
+    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False)
+    env.reset(seed=0)
+    log = heave_log()
+    grid = env.unwrapped._grids[0]
+    assert log[0][0] == "fit" and log[0][1] == grid.n_window
+    assert all(e[0] == "update" and e[1] == 10 for e in log[1:])  # 0.5 s of 20 Hz samples
+    seen = np.array([e[2] for e in log])
+    np.testing.assert_allclose(seen, grid.time(np.arange(grid.k_first, grid.k_first + grid.n_k)))
+    assert len(Spy.log) == 3 * grid.n_k  # one clone per channel
+
+
+def test_predictor_sees_only_the_past_live():
+    Spy.log.clear()
+    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
+                   forecast_mode="live")
+    obs, info = env.reset(seed=0)
+    times = [info["time_s"]]
+    for _ in range(10):
+        obs, r, term, trunc, info = env.step(0)
+        times.append(info["time_s"])
+    seen = [e[2] for e in heave_log()]
+    assert seen == pytest.approx(times)
+    # persistence: the forecast is the last value, the current deck height
+    v = env.unwrapped.layout.decode(obs)
+    assert v["fc_td_z"] == pytest.approx(v["deck_z"], rel=1e-5)
+
+
+def test_update_schedule():
+    Spy.log.clear()
+    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
+                   forecast_update_s=2.0)
+    env.reset(seed=0)
+    log = heave_log()
+    grid = env.unwrapped._grids[0]
+    assert all(e[1] == 40 for e in log[1:])  # 2 s of samples per update
+    seen = np.array([e[2] for e in log])
+    assert np.all(np.round(seen[1:] / 2.0, 9) % 1 == 0)  # on the absolute 2 s grid
+    assert len(log) == len(np.unique(grid.time(np.arange(grid.k_first, grid.k_first + grid.n_k))
+                                     // 2.0))
+    with pytest.raises(ValueError, match="multiple of decision_dt"):
+        gym.make("DeckLanding-v0", records=[clock_record()], forecast_update_s=0.7)
+
+
+@pytest.mark.parametrize("channels", ["dof", "deck_point"])
+def test_channel_modes_agree_for_persistence(channels):
+    env = gym.make("DeckLanding-v0", records=[sine_record()], predictor="persistence",
+                   use_cache=False, forecast_channels=channels)
+    obs, _ = env.reset(seed=0)
+    v = env.unwrapped.layout.decode(obs)
+    assert v["fc_z_lead"] == pytest.approx(np.full(10, v["deck_z"]), rel=1e-5, abs=1e-6)
+    assert v["fc_td_roll"] == pytest.approx(v["deck_roll"], abs=1e-5)
+
+
+def test_oracle_predicted_touchdown_matches_the_true_outcome():
+    from deck_env.touchdown import OUTCOMES, TouchdownBatch, classify
+
+    env = gym.make("DeckLanding-v0", records=[sine_record(duration=400.0)], predictor="oracle",
+                   use_cache=False)
+    u = env.unwrapped
+    agree = n = 0
+    for seed in range(60):
+        obs, info = env.reset(seed=seed)
+        v = u.layout.decode(obs)
+        td = TouchdownBatch(**{k: np.array([v[f]]) for k, f in [
+            ("sink_rate", "pred_sink_rate"), ("touchdown_x", "pred_touchdown_x"),
+            ("ramp_clearance", "pred_ramp_clearance"), ("roll", "pred_roll"),
+            ("pitch", "pred_pitch")]}, d=np.array([0.0]), contact=np.array([True]))
+        predicted = OUTCOMES[int(classify(td, u.limits)[0])]
+        agree += predicted == u.oracle_outcome()
+        n += 1
+    assert agree / n >= 0.95
+
+
+# ------------------------------------------------------------------------------- cache
+@pytest.fixture()
+def cache_env(tmp_path):
+    def make():
+        return gym.make("DeckLanding-v0", records=[sine_record()], predictor=Spy("cache"),
+                        cache_dir=str(tmp_path))
+
+    return make, tmp_path
+
+
+def first_obs(env):
+    return env.reset(seed=3, options={"record": 0})[0]
+
+
+def test_cache_hit(cache_env):
+    make, path = cache_env
+    Spy.log.clear()
+    o1 = first_obs(make())
+    files = list(path.glob("*.npz"))
+    assert len(files) == 1 and not list(path.glob("*.tmp"))
+    n_calls = len(Spy.log)
+    assert n_calls > 0
+    o2 = first_obs(make())
+    assert len(Spy.log) == n_calls  # loaded, not recomputed
+    np.testing.assert_array_equal(o1, o2)
+
+
+def test_cache_stale_is_rebuilt(cache_env, caplog):
+    make, path = cache_env
+    o1 = first_obs(make())
+    (f,) = path.glob("*.npz")
+    with np.load(f, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["key"] = np.array(str(arrays["key"]).replace('"code": "', '"code": "old-'))
+    np.savez(f, **arrays)
+    Spy.log.clear()
+    with caplog.at_level(logging.WARNING, logger="deck_env.forecasts"):
+        o2 = first_obs(make())
+    assert "stale" in caplog.text
+    assert len(Spy.log) > 0  # recomputed
+    np.testing.assert_array_equal(o1, o2)
+    with np.load(f, allow_pickle=False) as z:
+        assert '"code": "old-' not in str(z["key"])  # rewritten
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncate", "values"])
+def test_cache_corrupt_is_rebuilt(cache_env, caplog, damage):
+    make, path = cache_env
+    o1 = first_obs(make())
+    (f,) = path.glob("*.npz")
+    if damage == "garbage":
+        f.write_bytes(b"not an npz file at all")
+    elif damage == "truncate":
+        f.write_bytes(f.read_bytes()[:200])
+    else:  # valid file, same key, tampered numbers: the checksum catches it
+        with np.load(f, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        arrays["fc_lead"] = arrays["fc_lead"] + 1.0
+        np.savez(f, **arrays)
+    Spy.log.clear()
+    with caplog.at_level(logging.WARNING, logger="deck_env.forecasts"):
+        o2 = first_obs(make())
+    assert "corrupt" in caplog.text
+    assert len(Spy.log) > 0
+    np.testing.assert_array_equal(o1, o2)
+
+
+def test_cache_key_depends_on_record_predictor_and_settings(tmp_path):
+    cache = forecasts.ForecastCache(tmp_path)
+    env = gym.make("DeckLanding-v0", records=[sine_record()], predictor="persistence",
+                   use_cache=False)
+    u = env.unwrapped
+    rec, grid = u.records[0], u._grids[0]
+    p1, k1 = cache.key(rec, u._proto, "persistence", u.forecast_spec, grid)
+    p2, _ = cache.key(sine_record(seed=1), u._proto, "persistence", u.forecast_spec, grid)
+    p3, _ = cache.key(rec, Spy(), "custom", u.forecast_spec, grid)
+    import dataclasses
+
+    spec2 = dataclasses.replace(u.forecast_spec, window_s=40.0)
+    p4, _ = cache.key(rec, u._proto, "persistence", spec2, grid)
+    assert len({p1, p2, p3, p4}) == 4
+    assert '"code"' in k1 and rec.fingerprint() in k1
+
+
+def test_default_cache_dir(monkeypatch, tmp_path):
+    monkeypatch.setenv("DECK_LANDING_CACHE", str(tmp_path / "c"))
+    assert forecasts.default_cache_dir() == tmp_path / "c"
+    monkeypatch.delenv("DECK_LANDING_CACHE")
+    assert forecasts.default_cache_dir().name == "deck-landing"
