@@ -1,0 +1,195 @@
+"""Common machinery of every predictor: parameters, validation, cloning and the update protocol.
+
+Predictors follow the scikit-learn / sktime shape (``DEVELOPERS.md``): hyperparameters are the
+keyword arguments of ``__init__`` and are stored unchanged under the same names; ``fit(y, fs)``
+learns from a one-dimensional window sampled at ``fs`` Hz, sets trailing-underscore attributes and
+returns ``self``; ``predict(lead_times_s, derivative=0)`` forecasts at lead times in seconds after
+the window's last sample (``cutoff_``); ``update(y_new)`` appends new samples, drops as many of the
+oldest and re-fits cheaply (the paper's real-time mode).
+
+Time convention: ``fit`` puts the origin of time at the first sample of the window it is given, so
+``cutoff_ = (n - 1) / fs`` after ``fit`` and each ``update`` advances it by ``len(y_new) / fs``.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+from typing import Any
+
+import numpy as np
+
+
+class NotFittedError(ValueError, AttributeError):
+    """Raised when a predictor is used before ``fit`` (a ``ValueError``, like scikit-learn's)."""
+
+
+def check_series(y: Any, name: str = "y", min_samples: int = 1) -> np.ndarray:
+    """Return ``y`` as a 1-D float64 array of finite values, or raise ``ValueError``."""
+    try:
+        arr = np.asarray(y, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a 1-D array of numbers: {exc}") from exc
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be one-dimensional, got shape {arr.shape}")
+    if arr.size < min_samples:
+        raise ValueError(f"{name} needs at least {min_samples} samples, got {arr.size}")
+    if not np.all(np.isfinite(arr)):
+        n_bad = int(np.count_nonzero(~np.isfinite(arr)))
+        raise ValueError(f"{name} contains {n_bad} non-finite value(s) (NaN or inf)")
+    return arr
+
+
+def check_fs(fs: Any) -> float:
+    """Return the sample rate as a positive finite float, or raise ``ValueError``."""
+    try:
+        value = float(fs)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"fs must be a positive number of Hz, got {fs!r}") from exc
+    if not np.isfinite(value) or value <= 0.0:
+        raise ValueError(f"fs must be a positive finite sample rate in Hz, got {fs!r}")
+    return value
+
+
+def check_lead_times(lead_times_s: Any) -> np.ndarray:
+    """Return lead times [s] as a float64 array (any shape, scalars allowed), all finite."""
+    try:
+        lt = np.asarray(lead_times_s, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"lead_times_s must be numbers of seconds: {exc}") from exc
+    if not np.all(np.isfinite(lt)):
+        raise ValueError("lead_times_s must be finite (got NaN or inf)")
+    return lt
+
+
+def check_derivative(derivative: Any) -> int:
+    """Return the derivative order (0, 1 or 2), or raise ``ValueError``."""
+    if isinstance(derivative, bool) or derivative not in (0, 1, 2):
+        raise ValueError(f"derivative must be 0, 1 or 2, got {derivative!r}")
+    return int(derivative)
+
+
+class BasePredictor:
+    """Base class: ``get_params``/``set_params``/``clone``, validation and a default ``update``.
+
+    Subclasses implement ``_fit(y, fs)`` (``y`` already validated) and
+    ``_predict(lead_times_s, derivative)`` (validated array of leads after ``cutoff_``), and may
+    override ``_update(y, n_new)`` with a cheaper warm-started re-fit of the shifted window ``y``.
+    """
+
+    #: Smallest window ``fit`` accepts (subclasses raise it or check in ``_min_samples``).
+    _min_samples_default: int = 1
+
+    # ----------------------------------------------------------------------------- parameters
+    @classmethod
+    def _param_names(cls) -> list[str]:
+        sig = inspect.signature(cls.__init__)
+        return [
+            p.name
+            for p in sig.parameters.values()
+            if p.name != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+        ]
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Hyperparameters (the ``__init__`` arguments) as a dict."""
+        return {name: getattr(self, name) for name in self._param_names()}
+
+    def set_params(self, **params: Any) -> BasePredictor:
+        """Set hyperparameters by name; unknown names raise ``ValueError``."""
+        valid = set(self._param_names())
+        for key, value in params.items():
+            if key not in valid:
+                raise ValueError(f"{type(self).__name__} has no parameter {key!r}")
+            setattr(self, key, value)
+        return self
+
+    def clone(self) -> BasePredictor:
+        """Unfitted copy with the same hyperparameters."""
+        return clone(self)
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+        return f"{type(self).__name__}({args})"
+
+    # ----------------------------------------------------------------------------- state
+    @property
+    def is_fitted(self) -> bool:
+        return hasattr(self, "cutoff_")
+
+    def _check_fitted(self) -> None:
+        if not self.is_fitted:
+            raise NotFittedError(
+                f"this {type(self).__name__} is not fitted yet; call fit(y, fs) before "
+                "predict() or update()"
+            )
+
+    def _min_samples(self) -> int:
+        return self._min_samples_default
+
+    # ----------------------------------------------------------------------------- protocol
+    def fit(self, y: Any, fs: float) -> BasePredictor:
+        """Fit on the 1-D window ``y`` sampled at ``fs`` Hz; returns ``self``."""
+        fs_ = check_fs(fs)
+        arr = check_series(y, "y", self._min_samples())
+        self._validate_params()
+        for attr in [a for a in vars(self) if a.endswith("_") and not a.startswith("_")]:
+            delattr(self, attr)
+        self.fs_ = fs_
+        self.n_samples_ = int(arr.size)
+        self.window_ = arr.copy()
+        self.window_.flags.writeable = False
+        self._fit(self.window_, fs_)
+        self.cutoff_ = (arr.size - 1) / fs_
+        return self
+
+    def predict(self, lead_times_s: Any, derivative: int = 0) -> np.ndarray:
+        """Forecast (or its 1st/2nd time derivative) at ``lead_times_s`` seconds after the cutoff.
+
+        The result has the shape of ``lead_times_s`` and is always finite.
+        """
+        self._check_fitted()
+        lt = check_lead_times(lead_times_s)
+        d = check_derivative(derivative)
+        out = np.asarray(self._predict(lt.reshape(-1), d), dtype=np.float64).reshape(lt.shape)
+        return out
+
+    def update(self, y_new: Any) -> BasePredictor:
+        """Append ``y_new``, drop as many of the oldest samples, and re-fit cheaply."""
+        self._check_fitted()
+        new = check_series(y_new, "y_new", 0)
+        m = int(new.size)
+        if m == 0:
+            return self
+        n = self.n_samples_
+        window = np.concatenate([self.window_, new])[-n:]
+        window.flags.writeable = False
+        self.window_ = window
+        self._update(window, m)
+        self.cutoff_ = self.cutoff_ + m / self.fs_
+        return self
+
+    # ----------------------------------------------------------------------------- hooks
+    def _validate_params(self) -> None:
+        """Check hyperparameters; raise ``ValueError`` naming the bad one."""
+
+    def _fit(self, y: np.ndarray, fs: float) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def _update(self, y: np.ndarray, n_new: int) -> None:
+        """Default real-time step: a fresh fit of the shifted window."""
+        self._fit(y, self.fs_)
+
+
+def clone(predictor: Any) -> Any:
+    """Return an unfitted copy of ``predictor`` with the same hyperparameters.
+
+    Works for any object with ``get_params()`` (this package's predictors, scikit-learn-like
+    estimators); hyperparameter values are deep-copied.
+    """
+    if not hasattr(predictor, "get_params"):
+        raise ValueError(f"cannot clone {predictor!r}: it has no get_params()")
+    params = {k: copy.deepcopy(v) for k, v in predictor.get_params(deep=False).items()}
+    return type(predictor)(**params)

@@ -1,0 +1,145 @@
+"""Several channels (for example heave, roll and pitch), each with its own 1-D predictor."""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from predictor.base import BasePredictor, NotFittedError, check_fs, clone
+
+
+class MultiChannelPredictor:
+    """One independent predictor per named channel.
+
+    Parameters
+    ----------
+    base_or_factory : a predictor instance (cloned, unfitted, per channel), a predictor class
+        (instantiated with no arguments), a callable taking the channel name or no argument and
+        returning a predictor, or a mapping ``{channel: predictor}`` (each cloned).
+    channels : channel names, in order.
+
+    ``fit({name: y}, fs)``, ``predict(lead_times_s, derivative=0) -> {name: array}``,
+    ``update({name: y_new})``. Fitted attributes: ``predictors_`` (``{name: predictor}``),
+    ``cutoff_``, ``fit_rmse_`` (``{name: float}``).
+    """
+
+    def __init__(
+        self,
+        base_or_factory: Any,
+        channels: Iterable[str] = ("heave", "roll", "pitch"),
+    ) -> None:
+        self.base_or_factory = base_or_factory
+        self.channels = tuple(channels)
+
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        return {"base_or_factory": self.base_or_factory, "channels": self.channels}
+
+    def set_params(self, **params: Any) -> MultiChannelPredictor:
+        for key, value in params.items():
+            if key not in ("base_or_factory", "channels"):
+                raise ValueError(f"MultiChannelPredictor has no parameter {key!r}")
+            setattr(self, key, value)
+        return self
+
+    def clone(self) -> MultiChannelPredictor:
+        """Unfitted copy (predictor instances in the parameters are cloned, not shared)."""
+        base = self.base_or_factory
+        if isinstance(base, BasePredictor):
+            base = clone(base)
+        elif isinstance(base, Mapping):
+            base = {k: clone(v) for k, v in base.items()}
+        return MultiChannelPredictor(base, self.channels)
+
+    def __repr__(self) -> str:
+        return f"MultiChannelPredictor({self.base_or_factory!r}, channels={self.channels!r})"
+
+    # ----------------------------------------------------------------------------- helpers
+    def _make(self, name: str) -> Any:
+        base = self.base_or_factory
+        if isinstance(base, Mapping):
+            if name not in base:
+                raise ValueError(f"no predictor given for channel {name!r}")
+            return clone(base[name])
+        if isinstance(base, BasePredictor) or hasattr(base, "get_params") and not isinstance(
+            base, type
+        ):
+            return clone(base)
+        if isinstance(base, type):
+            return base()
+        if callable(base):
+            return _call_factory(base, name)
+        raise ValueError(
+            "base_or_factory must be a predictor, a predictor class, a factory or a mapping, "
+            f"got {base!r}"
+        )
+
+    def _check_channels(self, data: Mapping[str, Any], what: str) -> None:
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{what} must be a mapping {{channel: array}}, got {type(data)}")
+        missing = [c for c in self.channels if c not in data]
+        extra = [c for c in data if c not in self.channels]
+        if missing or extra:
+            raise ValueError(
+                f"{what} channels do not match {self.channels}: missing {missing}, extra {extra}"
+            )
+
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "predictors_"):
+            raise NotFittedError("this MultiChannelPredictor is not fitted yet; call fit first")
+
+    # ----------------------------------------------------------------------------- protocol
+    def fit(self, data: Mapping[str, Any], fs: float) -> MultiChannelPredictor:
+        """Fit one predictor per channel on ``data[channel]`` (1-D windows, same length)."""
+        if len(self.channels) == 0:
+            raise ValueError("channels must not be empty")
+        if len(set(self.channels)) != len(self.channels):
+            raise ValueError(f"channel names must be unique, got {self.channels}")
+        fs_ = check_fs(fs)
+        self._check_channels(data, "fit data")
+        lengths = {c: np.size(data[c]) for c in self.channels}
+        if len(set(lengths.values())) != 1:
+            raise ValueError(f"all channel windows must have the same length, got {lengths}")
+        predictors = {c: self._make(c).fit(data[c], fs_) for c in self.channels}
+        self.predictors_ = predictors
+        self.fs_ = fs_
+        self.cutoff_ = predictors[self.channels[0]].cutoff_
+        self.fit_rmse_ = {c: float(p.fit_rmse_) for c, p in predictors.items()}
+        return self
+
+    def predict(self, lead_times_s: Any, derivative: int = 0) -> dict[str, np.ndarray]:
+        """``{channel: forecast}`` at ``lead_times_s`` seconds after the cutoff."""
+        self._check_fitted()
+        return {c: p.predict(lead_times_s, derivative) for c, p in self.predictors_.items()}
+
+    def update(self, data: Mapping[str, Any]) -> MultiChannelPredictor:
+        """Append ``data[channel]`` to every channel (same number of samples) and re-fit."""
+        self._check_fitted()
+        self._check_channels(data, "update data")
+        lengths = {c: np.size(data[c]) for c in self.channels}
+        if len(set(lengths.values())) != 1:
+            raise ValueError(f"all channel updates must have the same length, got {lengths}")
+        for c in self.channels:
+            self.predictors_[c].update(data[c])
+        self.cutoff_ = self.predictors_[self.channels[0]].cutoff_
+        self.fit_rmse_ = {c: float(p.fit_rmse_) for c, p in self.predictors_.items()}
+        return self
+
+
+def _call_factory(factory: Callable[..., Any], name: str) -> Any:
+    try:
+        sig = inspect.signature(factory)
+        n_required = sum(
+            1
+            for p in sig.parameters.values()
+            if p.default is p.empty and p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)
+        )
+        takes_arg = n_required >= 1 or any(
+            p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD, p.VAR_POSITIONAL)
+            for p in sig.parameters.values()
+        )
+    except (TypeError, ValueError):
+        takes_arg = False
+    return factory(name) if takes_arg else factory()

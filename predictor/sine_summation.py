@@ -1,0 +1,363 @@
+"""Sine-summation deck-motion predictor (``../shared/reference/sine-summation-paper.md``, III).
+
+A window is approximated by ``z + sum_j A_j sin(w_j t + phi_j)`` (eq. 13), built greedily one sine
+per iteration from the FFT of the residual, and the summation is projected past the window's end
+(Step V). Two engines share this model:
+
+* ``mode="paper"``: the paper's start-up and real-time procedures literally (eq. 7-12, BFGS with a
+  numerical gradient on a down-sampled window); see :mod:`predictor._paper_fit`. It is the
+  reference for speed and accuracy.
+* ``mode="fast"`` (default): the same greedy structure with corrected initial guesses, a
+  parameterisation linear in the amplitudes, variable-projection Levenberg-Marquardt on the
+  frequencies with an analytic Jacobian, and guards against the failure modes of greedy fits;
+  see :mod:`predictor._fast_fit`.
+
+Forecasts are never NaN and never explode: if a fit fails (an exception, non-finite parameters,
+or a summation whose amplitudes exceed ``50 x`` the window's largest deviation from its mean) the
+predictor falls back to the window mean and records why in ``fallback_``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy.linalg import LinAlgError
+
+from predictor._fast_fit import FastSettings, fast_realtime, fast_startup, is_constant
+from predictor._paper_fit import DOWNSAMPLE_RULES, GUESS_RULES, paper_realtime, paper_startup
+from predictor._sines import canonical, evaluate_sines
+from predictor.base import BasePredictor
+
+MODES = ("fast", "paper")
+
+#: Default real-time iteration caps: BFGS iterations (paper; "drastically reduced" relative to the
+#: start-up, Real-Time Implementation) and Levenberg-Marquardt iterations (fast).
+DEFAULT_UPDATE_ITER = {"paper": 10, "fast": 2}
+#: Default start-up cap of the fast mode's Levenberg-Marquardt iterations per greedy step.
+DEFAULT_FAST_MAX_ITER = 1
+#: A summation whose total amplitude exceeds this multiple of the window's largest deviation from
+#: its mean is treated as a failed fit (its forecast could explode).
+EXPLOSION_RATIO = 50.0
+
+
+class SineSummationPredictor(BasePredictor):
+    """Greedy sine-summation fit of a window, projected forward (the paper's method).
+
+    Parameters
+    ----------
+    n_sines : maximum number of sines (the paper uses up to 10-15; Table I, Fig. 10).
+    mode : ``"fast"`` (engineered, default) or ``"paper"`` (literal reproduction).
+    rmse_tol : stop adding sines when the fit RMSE changes by less than ``rmse_tol`` times the
+        window's standard deviation (the paper's "threshold value", Step IV, made unit-free).
+    points_per_period : paper mode's down-sampling, points per shortest period (eq. 10; 4).
+    max_iter : start-up iteration cap per added sine: BFGS iterations (paper; ``None`` = scipy's
+        default ``200 x n_params``) or Levenberg-Marquardt iterations on each new frequency
+        (fast; ``None`` = 1; 4 joint iterations on all frequencies follow the greedy loop).
+    max_update_iter : real-time iteration cap (``None``: paper 10 BFGS, fast 2 LM iterations).
+    min_cycles : fast mode: admissible frequencies complete at least this many periods in the
+        window (slower "sines" are trends whose projection is unreliable).
+    max_frequency_hz : fast mode: upper frequency limit (``None`` = 0.98 x Nyquist).
+    min_separation : fast mode: minimum spacing of two frequencies, in Rayleigh resolutions
+        ``2 pi / T_window`` (closer pairs are the cancelling-amplitude failure mode).
+    max_amplitude_ratio : fast mode: reject a sine set with an amplitude above this multiple of the
+        window's largest deviation from its mean.
+    ridge : fast mode: relative ridge on the linear least-squares solve (conditioning).
+    zero_pad : fast mode: FFT zero-padding factor for the peak search.
+    refit_interval_s : fast mode: during ``update``, run the full start-up again once this many
+        seconds of new data have arrived since the last one, so new components are picked up
+        (``None`` = only when triggered by ``refit_rmse_ratio`` or a failed warm update).
+    refit_rmse_ratio : fast mode: full refit during ``update`` when the warm-started relative RMSE
+        exceeds this multiple of the last full fit's.
+    fit_rate_hz : fast mode: the window is block-mean decimated to about this rate before the
+        greedy fit (the block mean's known gain on each sinusoid is undone exactly); ``None`` = fit
+        at the full rate. 4 Hz keeps every period above 0.5 s, far below ship-motion frequencies
+        (peak periods 5-16 s, ``ship-and-approach-facts.md``, Sea states).
+    polish : fast mode: finish with two Levenberg-Marquardt iterations on the full-rate window.
+    paper_downsample : paper mode's reading of eq. (10): ``"upfront"`` (the paper's text: highest of
+        the ``n_sines`` strongest bins of the window's spectrum) or ``"so_far"`` (highest of the
+        frequencies chosen so far); see :mod:`predictor._paper_fit`.
+    paper_guess : paper mode's initial amplitude and phase: ``"as_written"`` (eq. 8-9 literally,
+        the default and the reference) or ``"corrected"`` (``2|X|/N`` and ``+ pi/2``; everything
+        else stays the paper's). As written, BFGS's first step (identity initial Hessian, gradient
+        in frequency scaled by time) usually throws the frequency far away, so the optimiser does
+        not "correct" the guesses; the benchmark measures both.
+
+    Fitted attributes
+    -----------------
+    ``amplitudes_`` (>= 0), ``frequencies_`` [rad/s, > 0 in fast mode], ``phases_`` [rad, relative
+    to the first sample of the current window], ``offset_``, ``n_sines_``, ``fit_rmse_`` (full-rate
+    RMS residual on the window), ``rmse_history_`` (RMSE after 0, 1, ... sines at start-up),
+    ``fallback_`` (``None`` or the reason the window mean is forecast instead), ``stop_reason_``,
+    ``rejected_`` (fast mode: candidate sines the guards rejected), ``n_full_fits_``,
+    ``n_warm_updates_``, ``cutoff_``.
+    """
+
+    def __init__(
+        self,
+        n_sines: int = 10,
+        mode: str = "fast",
+        rmse_tol: float = 1e-3,
+        points_per_period: int = 4,
+        max_iter: int | None = None,
+        max_update_iter: int | None = None,
+        min_cycles: float = 1.0,
+        max_frequency_hz: float | None = None,
+        min_separation: float = 0.05,
+        max_amplitude_ratio: float = 2.0,
+        ridge: float = 1e-8,
+        zero_pad: int = 4,
+        refit_interval_s: float | None = None,
+        refit_rmse_ratio: float = 1.5,
+        fit_rate_hz: float | None = 4.0,
+        polish: bool = False,
+        paper_downsample: str = "upfront",
+        paper_guess: str = "as_written",
+    ) -> None:
+        self.n_sines = n_sines
+        self.mode = mode
+        self.rmse_tol = rmse_tol
+        self.points_per_period = points_per_period
+        self.max_iter = max_iter
+        self.max_update_iter = max_update_iter
+        self.min_cycles = min_cycles
+        self.max_frequency_hz = max_frequency_hz
+        self.min_separation = min_separation
+        self.max_amplitude_ratio = max_amplitude_ratio
+        self.ridge = ridge
+        self.zero_pad = zero_pad
+        self.refit_interval_s = refit_interval_s
+        self.refit_rmse_ratio = refit_rmse_ratio
+        self.fit_rate_hz = fit_rate_hz
+        self.polish = polish
+        self.paper_downsample = paper_downsample
+        self.paper_guess = paper_guess
+
+    # ----------------------------------------------------------------------------- checks
+    def _validate_params(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+        if isinstance(self.n_sines, bool) or not isinstance(self.n_sines, (int, np.integer)):
+            raise ValueError(f"n_sines must be an integer >= 0, got {self.n_sines!r}")
+        if self.n_sines < 0:
+            raise ValueError(f"n_sines must be >= 0, got {self.n_sines}")
+        _check_nonneg("rmse_tol", self.rmse_tol)
+        if int(self.points_per_period) < 2:
+            raise ValueError(f"points_per_period must be >= 2, got {self.points_per_period!r}")
+        for name in ("max_iter", "max_update_iter"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or int(v) < 0):
+                raise ValueError(f"{name} must be None or an integer >= 0, got {v!r}")
+        _check_nonneg("min_cycles", self.min_cycles)
+        if self.max_frequency_hz is not None:
+            _check_positive("max_frequency_hz", self.max_frequency_hz)
+        _check_nonneg("min_separation", self.min_separation)
+        _check_positive("max_amplitude_ratio", self.max_amplitude_ratio)
+        _check_nonneg("ridge", self.ridge)
+        if int(self.zero_pad) < 1:
+            raise ValueError(f"zero_pad must be >= 1, got {self.zero_pad!r}")
+        if self.refit_interval_s is not None:
+            _check_positive("refit_interval_s", self.refit_interval_s)
+        _check_positive("refit_rmse_ratio", self.refit_rmse_ratio)
+        if self.fit_rate_hz is not None:
+            _check_positive("fit_rate_hz", self.fit_rate_hz)
+        if self.paper_downsample not in DOWNSAMPLE_RULES:
+            raise ValueError(
+                f"paper_downsample must be one of {DOWNSAMPLE_RULES}, got {self.paper_downsample!r}"
+            )
+        if self.paper_guess not in GUESS_RULES:
+            raise ValueError(f"paper_guess must be one of {GUESS_RULES}, got {self.paper_guess!r}")
+
+    def _min_samples(self) -> int:
+        # Strictly more samples than the 3 n + 1 parameters of eq. (13).
+        return 3 * int(self.n_sines) + 2
+
+    def _settings(self) -> FastSettings:
+        return FastSettings(
+            rmse_tol=float(self.rmse_tol),
+            min_cycles=float(self.min_cycles),
+            max_frequency_hz=self.max_frequency_hz,
+            min_separation=float(self.min_separation),
+            max_amplitude_ratio=float(self.max_amplitude_ratio),
+            ridge=float(self.ridge),
+            zero_pad=int(self.zero_pad),
+            max_iter=DEFAULT_FAST_MAX_ITER if self.max_iter is None else int(self.max_iter),
+            fit_rate_hz=self.fit_rate_hz,
+            polish=bool(self.polish),
+        )
+
+    def _update_iter(self) -> int:
+        if self.max_update_iter is not None:
+            return int(self.max_update_iter)
+        return DEFAULT_UPDATE_ITER[self.mode]
+
+    # ----------------------------------------------------------------------------- fitting
+    def _fit(self, y: np.ndarray, fs: float) -> None:
+        self.n_full_fits_ = 0
+        self.n_warm_updates_ = 0
+        self._full_fit(y, fs)
+
+    def _full_fit(self, y: np.ndarray, fs: float) -> None:
+        self.n_full_fits_ += 1
+        self._since_refit = 0
+        if is_constant(y):
+            self._set_flat(y, None, "constant window")
+            self.rmse_history_ = [self.fit_rmse_]
+            return
+        try:
+            if self.mode == "paper":
+                tol = float(self.rmse_tol) * float(np.std(y))
+                pf = paper_startup(
+                    y, fs, int(self.n_sines), tol, int(self.points_per_period), self.max_iter,
+                    self.paper_downsample, self.paper_guess,
+                )
+                self._set_paper(pf.params, pf.rmse, y)
+                self._stride = pf.stride
+                self.rmse_history_ = list(pf.rmse_history)
+                self.stop_reason_ = (
+                    f"reached n_sines={self.n_sines}"
+                    if self.n_sines_ >= self.n_sines
+                    else "RMSE changed by less than rmse_tol"
+                )
+                self.rejected_ = []
+            else:
+                ff = fast_startup(y, fs, int(self.n_sines), self._settings())
+                self._set_fast(ff, y)
+                self.rmse_history_ = list(ff.rmse_history)
+                self.stop_reason_ = ff.stop_reason
+                self.rejected_ = list(ff.rejected)
+        except (LinAlgError, FloatingPointError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            self._set_flat(y, f"fit failed ({type(exc).__name__}: {exc})", "fallback")
+            self.rmse_history_ = [self.fit_rmse_]
+            return
+        self._check_safe(y)
+        self._rel_rmse_full = self._relative_rmse(y)
+
+    def _update(self, y: np.ndarray, n_new: int) -> None:
+        fs = self.fs_
+        if self.fallback_ is not None or self.n_sines_ == 0:
+            self._full_fit(y, fs)
+            return
+        if self.mode == "paper":
+            try:
+                pf = paper_realtime(
+                    y, fs, self._params, n_new / fs, self._stride, self._update_iter(),
+                )
+            except (LinAlgError, FloatingPointError, ArithmeticError) as exc:
+                self._set_flat(y, f"update failed ({type(exc).__name__}: {exc})", "fallback")
+                return
+            self._set_paper(pf.params, pf.rmse, y)
+            self.n_warm_updates_ += 1
+            self._check_safe(y)
+            return
+        self._since_refit += n_new
+        due = self.refit_interval_s is not None and self._since_refit >= self.refit_interval_s * fs
+        if due or n_new >= y.size // 4:
+            self._full_fit(y, fs)
+            return
+        try:
+            ff = fast_realtime(
+                y, fs, self.frequencies_, self._settings(), self._update_iter(), int(self.n_sines)
+            )
+        except (LinAlgError, FloatingPointError, ArithmeticError):
+            ff = None
+        if ff is None:
+            self._full_fit(y, fs)
+            return
+        since = self._since_refit
+        self._set_fast(ff, y)
+        self._since_refit = since
+        self.n_warm_updates_ += 1
+        if self._relative_rmse(y) > self.refit_rmse_ratio * max(self._rel_rmse_full, 1e-12):
+            self._full_fit(y, fs)
+            return
+        self._check_safe(y)
+
+    # ----------------------------------------------------------------------------- state
+    def _set_paper(self, params: np.ndarray, rmse: float, y: np.ndarray) -> None:
+        self._params = np.asarray(params, dtype=np.float64).copy()
+        a, w, p = canonical(params[1::3], params[2::3], params[3::3])
+        self.offset_ = float(params[0])
+        self.amplitudes_, self.frequencies_, self.phases_ = a, w, p
+        self.n_sines_ = int(a.size)
+        self.fit_rmse_ = float(rmse)
+        self.fallback_ = None
+
+    def _set_fast(self, ff: Any, y: np.ndarray) -> None:
+        self.offset_ = float(ff.offset)
+        self.amplitudes_ = np.asarray(ff.amplitudes, dtype=np.float64)
+        self.frequencies_ = np.asarray(ff.frequencies, dtype=np.float64)
+        self.phases_ = np.asarray(ff.phases, dtype=np.float64)
+        self.n_sines_ = int(self.amplitudes_.size)
+        self.fit_rmse_ = float(ff.rmse)
+        self.fallback_ = None
+        self._params = _pack(self.offset_, self.amplitudes_, self.frequencies_, self.phases_)
+
+    def _set_flat(self, y: np.ndarray, fallback: str | None, stop_reason: str) -> None:
+        e = np.empty(0)
+        self.offset_ = float(np.mean(y))
+        self.amplitudes_, self.frequencies_, self.phases_ = e, e.copy(), e.copy()
+        self.n_sines_ = 0
+        self.fit_rmse_ = float(np.std(y))
+        self.fallback_ = fallback
+        self.stop_reason_ = stop_reason
+        self.rejected_ = getattr(self, "rejected_", [])
+        self._params = np.array([self.offset_])
+        self._rel_rmse_full = 1.0
+
+    def _check_safe(self, y: np.ndarray) -> None:
+        vals = np.concatenate([[self.offset_, self.fit_rmse_], self.amplitudes_,
+                               self.frequencies_, self.phases_])
+        if not np.all(np.isfinite(vals)):
+            self._set_flat(y, "fit produced non-finite parameters", "fallback")
+            return
+        scale = float(np.max(np.abs(y - np.mean(y))))
+        if float(np.sum(self.amplitudes_)) > EXPLOSION_RATIO * scale:
+            self._set_flat(
+                y, f"summed amplitude exceeds {EXPLOSION_RATIO:g}x the window's largest "
+                "deviation from its mean (forecast would explode)", "fallback",
+            )
+
+    def _relative_rmse(self, y: np.ndarray) -> float:
+        sd = float(np.std(y))
+        return self.fit_rmse_ / sd if sd > 0 else 0.0
+
+    # ----------------------------------------------------------------------------- forecasting
+    def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
+        t = (self.n_samples_ - 1) / self.fs_ + lead_times_s
+        return evaluate_sines(
+            t, self.offset_, self.amplitudes_, self.frequencies_, self.phases_, derivative
+        )
+
+    def fitted_values(self, derivative: int = 0) -> np.ndarray:
+        """The sine-summation fit on the current window (Step IV), sample by sample."""
+        self._check_fitted()
+        t = np.arange(self.n_samples_) / self.fs_
+        return evaluate_sines(
+            t, self.offset_, self.amplitudes_, self.frequencies_, self.phases_, derivative
+        )
+
+
+def _pack(offset: float, a: np.ndarray, w: np.ndarray, p: np.ndarray) -> np.ndarray:
+    params = np.empty(1 + 3 * a.size)
+    params[0] = offset
+    params[1::3], params[2::3], params[3::3] = a, w, p
+    return params
+
+
+def _check_nonneg(name: str, value: Any) -> None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number >= 0, got {value!r}") from exc
+    if not np.isfinite(v) or v < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def _check_positive(name: str, value: Any) -> None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number > 0, got {value!r}") from exc
+    if not np.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")

@@ -1,0 +1,262 @@
+"""Sine-summation predictor: recovery, paper-mode guesses, derivatives, real-time updates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from predictor import SineSummationPredictor
+from predictor._fast_fit import block_gain, corrected_initial_guess
+from predictor._paper_fit import paper_initial_guess, paper_spectra, upfront_w_max
+from predictor._sines import canonical, evaluate_sines
+
+FS = 20.0
+N = 1000  # 50 s at 20 Hz, the paper's window
+TRUE = {
+    "offset": 0.3,
+    "amp": np.array([1.0, 0.5, 0.2]),
+    "w": np.array([0.6, 1.1, 2.0]),
+    "phase": np.array([0.4, -1.0, 2.0]),
+}
+
+
+def _signal(n=N, noise=0.0, seed=0, fs=FS):
+    t = np.arange(n) / fs
+    y = evaluate_sines(t, TRUE["offset"], TRUE["amp"], TRUE["w"], TRUE["phase"])
+    rng = np.random.default_rng(seed)
+    return y + noise * rng.standard_normal(n)
+
+
+def _sorted_params(p):
+    order = np.argsort(p.frequencies_)
+    return p.amplitudes_[order], p.frequencies_[order], p.phases_[order]
+
+
+def _phase_err(a, b):
+    return np.abs((a - b + np.pi) % (2 * np.pi) - np.pi)
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.05])
+def test_fast_recovers_known_sinusoids(noise):
+    p = SineSummationPredictor(n_sines=3).fit(_signal(noise=noise), FS)
+    amp, w, ph = _sorted_params(p)
+    assert p.n_sines_ == 3 and p.fallback_ is None
+    tol = 1e-3 if noise == 0 else 2e-2
+    np.testing.assert_allclose(w, TRUE["w"], atol=tol)
+    np.testing.assert_allclose(amp, TRUE["amp"], atol=5 * tol)
+    assert np.all(_phase_err(ph, TRUE["phase"]) < 20 * tol)
+    assert abs(p.offset_ - TRUE["offset"]) < 5 * tol
+    assert p.fit_rmse_ == pytest.approx(noise, abs=2e-3 + 0.1 * noise)
+
+
+def test_fast_full_rate_matches_decimated():
+    y = _signal(noise=0.02)
+    a = SineSummationPredictor(n_sines=3).fit(y, FS)
+    b = SineSummationPredictor(n_sines=3, fit_rate_hz=None).fit(y, FS)
+    np.testing.assert_allclose(np.sort(a.frequencies_), np.sort(b.frequencies_), atol=2e-3)
+    leads = np.linspace(0, 10, 11)
+    np.testing.assert_allclose(a.predict(leads), b.predict(leads), atol=0.02)
+
+
+def test_block_gain_is_exact_for_block_means():
+    fs, block, w = 20.0, 5, 1.7
+    t = np.arange(500) / fs
+    y = np.sin(w * t + 0.3)
+    means = y.reshape(-1, block).mean(axis=1)
+    centres = t.reshape(-1, block).mean(axis=1)
+    expected = block_gain(np.array([w]), block, fs)[0] * np.sin(w * centres + 0.3)
+    np.testing.assert_allclose(means, expected, atol=1e-12)
+
+
+def test_paper_guesses_follow_eq_8_and_9_as_written():
+    # a cosine exactly on FFT bin k: FFT[k] = N A / 2 e^{i theta}
+    n, fs, k, amp, theta = 256, 4.0, 10, 2.0, 0.7
+    t = np.arange(n) / fs
+    w = 2 * np.pi * k * fs / n
+    x = amp * np.cos(w * t + theta)
+    spectra = paper_spectra(x, fs)
+    fft = np.fft.rfft(x)
+    np.testing.assert_allclose(spectra.power, np.abs(fft) ** 2 / fs**2)  # eq. (7)
+    np.testing.assert_allclose(spectra.amplitude, np.sqrt(2) * np.abs(fft) / n)  # eq. (8)
+    np.testing.assert_allclose(spectra.phase, np.arctan2(fft.imag, fft.real))  # eq. (9)
+    w0, a0, p0 = paper_initial_guess(x, fs)
+    assert w0 == pytest.approx(w)
+    assert a0 == pytest.approx(amp / np.sqrt(2))  # the RMS value, not the amplitude
+    assert p0 == pytest.approx(theta)  # the cosine phase, no +pi/2
+    # the fast mode's corrected guesses: amplitude 2|X|/N and sine phase angle + pi/2
+    a1, p1 = corrected_initial_guess(x, fs, w)
+    assert a1 == pytest.approx(amp)
+    assert _phase_err(p1, theta + np.pi / 2) < 1e-9
+
+
+def test_upfront_downsampling_frequency():
+    y = _signal()
+    w_max = upfront_w_max(y, FS, 3)
+    assert 0.5 < w_max < 2.2
+
+
+def _easy_signal():
+    t = np.arange(N) / FS
+    rng = np.random.default_rng(3)
+    return 0.1 + 1.2 * np.sin(0.628 * t + 0.5) + 0.01 * rng.standard_normal(N)
+
+
+def test_fast_and_paper_agree_on_easy_signal():
+    # The paper's procedure (eq. 7-12, down-sampling, BFGS with a numerical gradient) with the
+    # corrected initial amplitude and phase; as written, see the next test.
+    y = _easy_signal()
+    fast = SineSummationPredictor(n_sines=1).fit(y, FS)
+    paper = SineSummationPredictor(n_sines=1, mode="paper", paper_guess="corrected").fit(y, FS)
+    assert paper.frequencies_[0] == pytest.approx(fast.frequencies_[0], abs=5e-3)
+    assert paper.amplitudes_[0] == pytest.approx(fast.amplitudes_[0], abs=2e-2)
+    leads = np.linspace(0.5, 10, 20)
+    np.testing.assert_allclose(paper.predict(leads), fast.predict(leads), atol=0.05)
+    assert paper.fit_rmse_ == pytest.approx(fast.fit_rmse_, abs=5e-3)
+
+
+def test_paper_as_written_is_not_rescued_by_bfgs():
+    # Documents a measured property of the literal recipe: with eq. (8)-(9) as written (RMS value
+    # and cosine phase) BFGS's first step moves the frequency far from the FFT peak, and the fit
+    # of even one clean sinusoid fails (if this test breaks, paper mode stopped being literal).
+    y = _easy_signal()
+    literal = SineSummationPredictor(n_sines=1, mode="paper").fit(y, FS)
+    corrected = SineSummationPredictor(n_sines=1, mode="paper", paper_guess="corrected").fit(y, FS)
+    assert literal.fit_rmse_ > 10 * corrected.fit_rmse_
+
+
+@pytest.mark.parametrize("mode", ["fast", "paper"])
+def test_analytic_derivatives_match_numerical(mode):
+    p = SineSummationPredictor(n_sines=3, mode=mode, max_iter=30).fit(_signal(noise=0.01), FS)
+    lt = np.linspace(0.0, 12.0, 25)
+    h = 1e-4
+    d1 = (p.predict(lt + h) - p.predict(lt - h)) / (2 * h)
+    d2 = (p.predict(lt + h) - 2 * p.predict(lt) + p.predict(lt - h)) / h**2
+    np.testing.assert_allclose(p.predict(lt, derivative=1), d1, atol=1e-6)
+    np.testing.assert_allclose(p.predict(lt, derivative=2), d2, atol=1e-4)
+
+
+def test_update_matches_fresh_fit_on_shifted_window():
+    y = _signal(n=N + 40, noise=0.02, seed=5)
+    p = SineSummationPredictor(n_sines=3).fit(y[:N], FS)
+    for k in range(4):
+        p.update(y[N + 10 * k : N + 10 * (k + 1)])
+    fresh = SineSummationPredictor(n_sines=3).fit(y[40:], FS)
+    assert p.n_warm_updates_ >= 1
+    assert p.cutoff_ == pytest.approx(fresh.cutoff_ + 40 / FS)
+    np.testing.assert_array_equal(p.window_, y[40:])
+    leads = np.linspace(0, 15, 16)
+    np.testing.assert_allclose(p.predict(leads), fresh.predict(leads), atol=5e-3)
+
+
+def test_paper_update_is_warm_started_and_close():
+    y = _signal(n=N + 10, noise=0.02, seed=6)
+    p = SineSummationPredictor(n_sines=3, mode="paper", paper_guess="corrected").fit(y[:N], FS)
+    before = p.predict(np.linspace(0.5, 2.5, 5))
+    p.update(y[N:])
+    assert p.n_warm_updates_ == 1 and p.n_full_fits_ == 1
+    # the same sinusoids, re-optimised a little, projected to the same absolute times
+    np.testing.assert_allclose(p.predict(np.linspace(0.0, 2.0, 5)), before, atol=0.05)
+    fresh = SineSummationPredictor(n_sines=3, mode="paper", paper_guess="corrected").fit(y[10:], FS)
+    np.testing.assert_allclose(p.predict([1.0, 5.0]), fresh.predict([1.0, 5.0]), atol=0.05)
+
+
+def test_constant_and_zero_windows_give_flat_forecasts():
+    for mode in ("fast", "paper"):
+        for value in (0.0, 3.5):
+            p = SineSummationPredictor(mode=mode).fit(np.full(200, value), FS)
+            out = p.predict(np.linspace(0, 20, 21))
+            np.testing.assert_array_equal(out, value)
+            np.testing.assert_array_equal(p.predict([1.0, 2.0], derivative=1), 0.0)
+            assert p.fit_rmse_ == 0.0 and p.n_sines_ == 0
+
+
+def test_fallback_on_engine_failure(monkeypatch):
+    import predictor.sine_summation as ss
+
+    def boom(*args, **kwargs):
+        raise np.linalg.LinAlgError("forced failure")
+
+    monkeypatch.setattr(ss, "fast_startup", boom)
+    y = _signal(noise=0.1)
+    p = SineSummationPredictor().fit(y, FS)
+    assert p.fallback_ is not None and "forced failure" in p.fallback_
+    out = p.predict(np.linspace(0, 20, 5))
+    np.testing.assert_allclose(out, np.mean(y))
+    assert p.fit_rmse_ == pytest.approx(np.std(y))
+
+
+def test_fallback_on_exploding_fit(monkeypatch):
+    import predictor.sine_summation as ss
+    from predictor._fast_fit import FastFit
+
+    def explode(y, fs, n, settings):
+        return FastFit(0.0, np.array([1e9, 1e9]), np.array([0.5, 0.51]), np.zeros(2), 0.1)
+
+    monkeypatch.setattr(ss, "fast_startup", explode)
+    p = SineSummationPredictor().fit(_signal(), FS)
+    assert p.fallback_ is not None and "explode" in p.fallback_
+    assert np.all(np.abs(p.predict(np.linspace(0, 50, 11))) < 10)
+
+
+def test_guard_rejects_near_duplicates_and_forecast_stays_bounded():
+    # two sines 0.3 Rayleigh resolutions apart: an invitation to cancelling amplitudes
+    t = np.arange(N) / FS
+    rayleigh = 2 * np.pi / (N / FS)
+    y = np.sin(0.7 * t) + np.sin((0.7 + 0.3 * rayleigh) * t + 1.0)
+    y += 0.05 * np.random.default_rng(1).standard_normal(N)
+    p = SineSummationPredictor(n_sines=10, min_separation=0.5).fit(y, FS)
+    assert np.all(np.diff(np.sort(p.frequencies_)) >= 0.5 * rayleigh)
+    assert np.all(p.amplitudes_ <= 2.0 * np.max(np.abs(y - y.mean())) + 1e-9)
+    assert np.all(np.abs(p.predict(np.linspace(0, 60, 61))) < 3 * np.max(np.abs(y)))
+
+
+def test_frequencies_inside_band():
+    y = _signal(noise=0.3, seed=2)
+    p = SineSummationPredictor(n_sines=10, min_cycles=2.0).fit(y, FS)
+    assert np.all(p.frequencies_ >= 2.0 * 2 * np.pi / (N / FS))
+    assert np.all(p.frequencies_ < np.pi * 4.0)  # below the 4 Hz fit rate's Nyquist
+
+
+def test_canonical_form_preserves_function():
+    t = np.linspace(0, 30, 301)
+    a, w, p = np.array([-1.0, 0.5]), np.array([0.7, -1.3]), np.array([0.2, 2.9])
+    a2, w2, p2 = canonical(a, w, p)
+    assert np.all(a2 >= 0) and np.all(w2 >= 0)
+    np.testing.assert_allclose(evaluate_sines(t, 0, a, w, p), evaluate_sines(t, 0, a2, w2, p2),
+                               atol=1e-12)
+
+
+def test_bad_input_raises_value_error():
+    p = SineSummationPredictor(n_sines=10)
+    with pytest.raises(ValueError, match="non-finite"):
+        p.fit(np.array([1.0, np.nan] * 100), FS)
+    with pytest.raises(ValueError, match="at least 32"):
+        p.fit(np.ones(20), FS)
+    with pytest.raises(ValueError, match="fs"):
+        p.fit(np.ones(200), 0.0)
+    with pytest.raises(ValueError, match="fs"):
+        p.fit(np.ones(200), -5.0)
+    with pytest.raises(ValueError, match="one-dimensional"):
+        p.fit(np.ones((100, 3)), FS)
+    p.fit(_signal(), FS)
+    with pytest.raises(ValueError, match="finite"):
+        p.predict([1.0, np.inf])
+    with pytest.raises(ValueError, match="derivative"):
+        p.predict([1.0], derivative=3)
+    with pytest.raises(ValueError, match="mode"):
+        SineSummationPredictor(mode="slow").fit(_signal(), FS)
+
+
+def test_predict_before_fit_raises():
+    from predictor import NotFittedError
+
+    with pytest.raises(NotFittedError, match="not fitted"):
+        SineSummationPredictor().predict([1.0])
+    with pytest.raises(ValueError):
+        SineSummationPredictor().update([1.0])
+
+
+def test_predict_keeps_shape():
+    p = SineSummationPredictor(n_sines=2).fit(_signal(), FS)
+    assert p.predict(3.0).shape == ()
+    assert p.predict(np.ones((2, 3))).shape == (2, 3)
