@@ -19,7 +19,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from agents.baselines import AlwaysLand, RandomAgent
-from agents.evaluation import Costs, EpisodeRecord, resolve_seeds, run_many, summarize
+from agents.evaluation import (
+    Costs,
+    EpisodeRecord,
+    prepare_envs,
+    resolve_seeds,
+    run_many,
+    summarize,
+)
 from agents.stats import Estimate
 from agents.sweep import (
     DEFAULT_MARGINS,
@@ -89,11 +96,19 @@ def run_benchmark(
     seed_list = resolve_seeds(n_episodes, seeds)
     margins = sorted({float(m) for m in margins} | {DEFAULT_MARGIN})
     t0 = time.perf_counter()
+    # Forecast tables first (from the disk cache when warm), timed per predictor.
+    timings: dict[str, float] = {}
+    for pred in predictors:
+        tp = time.perf_counter()
+        prepare_envs([dict(env_kwargs, predictor=pred)], progress=progress)
+        timings[f"prepare {pred}"] = round(time.perf_counter() - tp, 1)
+    t_prep = time.perf_counter() - t0
+    t0s = time.perf_counter()
     sweep = threshold_sweep(
         predictors, margins, env_kwargs=env_kwargs, seeds=seed_list, n_episodes=None,
         n_jobs=n_jobs, costs=costs, include_oracle=True, progress=progress, n_boot=n_boot,
     )
-    t_sweep = time.perf_counter() - t0
+    t_sweep = time.perf_counter() - t0s
     # Baselines that ignore forecasts run with predictor "none" (cheapest; same outcomes).
     base_kw = dict(env_kwargs, predictor="none")
     baseline_agents: dict[str, Any] = {
@@ -138,6 +153,7 @@ def run_benchmark(
     }
     return BenchmarkResult(
         rows=rows, sweep=sweep, value_of_predictor=vop, settings=settings,
-        timings_s={"sweep": round(t_sweep, 1), "baselines": round(t_base, 1),
+        timings_s={**timings, "prepare (all)": round(t_prep, 1), "sweep": round(t_sweep, 1),
+                   "baselines and extra agents": round(t_base, 1),
                    "total": round(time.perf_counter() - t0, 1)},
     )

@@ -508,6 +508,22 @@ def evaluate(
     return EvaluationResult(episodes=tuple(episodes), summary=summary, details=details)
 
 
+def paired_cost_difference(
+    a: Sequence[EpisodeRecord],
+    b: Sequence[EpisodeRecord],
+    costs: Costs | None = None,
+    n_boot: int = 1000,
+    seed: int = 0,
+) -> Estimate:
+    """Mean per-episode cost of ``a`` minus that of ``b`` on the same seeds, with a paired
+    bootstrap 95 % interval (negative: ``a`` is cheaper)."""
+    costs = costs or Costs()
+    if [e.seed for e in a] != [e.seed for e in b]:
+        raise ValueError("paired comparison needs the same seeds in the same order")
+    diff = np.array([x.cost(costs) - y.cost(costs) for x, y in zip(a, b, strict=True)])
+    return estimate(lambda idx: float(diff[idx].mean()), len(diff), n_boot, seed)
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, str | int | float | bool) or value is None:
         return value

@@ -315,3 +315,62 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
         md += "\n" + appendix.strip() + "\n"
     paths["markdown"] = atomic_write_text(out / "decisions.md", md)
     return paths
+
+
+def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any] | None = None,
+                      title: str = "Trained policy against thresholds and the oracle") -> str:
+    """Markdown section comparing the ``agent`` row (e.g. PPO) with the best threshold agent on
+    its predictor, the best threshold overall and the oracle agent, with a paired bootstrap of
+    the expected-cost difference and a verdict computed from it."""
+    from agents.evaluation import paired_cost_difference
+
+    costs = bench.settings["costs"]
+    row = next(r for r in bench.rows if r.agent == agent)
+    sweep = bench.sweep
+    same = sweep.best(row.predictor) if row.predictor in sweep.predictors else None
+    deployable = [p for p in sweep.predictors if p != "oracle"]
+    overall = min((sweep.best(p) for p in deployable),
+                  key=lambda p: p.summary["expected_cost"].value)
+    lines = [f"## {title}", ""]
+    if config:
+        lines += [
+            f"`{agent}`: {config.get('algo', '?').upper()} trained with the default settings of "
+            f"`agents.sb3.train` (`agents/hyperparams/{config.get('algo', '?')}.yml`): "
+            f"{config.get('total_timesteps')} timesteps on {config.get('n_envs')} envs of the "
+            f"train split, seed {config.get('seed')}, predictor "
+            f"`{config.get('env_kwargs', {}).get('predictor', 'sine')}`; training wall time "
+            f"{config.get('wall_time_s')} s ({config.get('timesteps_per_s')} steps/s, "
+            f"{config.get('torch_threads')} torch thread).",
+            "",
+        ]
+    lines += ["| agent | expected cost | safe recovery | unsafe / episode | "
+              "cost difference vs the policy (paired bootstrap 95 %) |", "|---|---|---|---|---|"]
+    comparisons: list[tuple[str, Any]] = []
+    if same is not None:
+        label = PREDICTOR_LABELS.get(same.predictor, same.predictor)
+        comparisons.append((f"best threshold on {label} (margin {same.value:g})", same))
+    if overall is not same:
+        comparisons.append((f"best threshold overall: "
+                            f"{PREDICTOR_LABELS.get(overall.predictor, overall.predictor)} "
+                            f"(margin {overall.value:g})", overall))
+    if sweep.oracle is not None:
+        comparisons.append(("oracle agent", sweep.oracle))
+    lines.append(f"| {agent} | {_cell(row, 'expected_cost')} | "
+                 f"{_cell(row, 'safe_recovery_rate')} | {_cell(row, 'unsafe_landing_rate')} | - |")
+    verdicts = []
+    for label, p in comparisons:
+        d = paired_cost_difference(row.episodes, p.episodes, costs=costs)
+        r = Row(label, p.predictor, {}, p.summary, p.details)
+        lines.append(f"| {label} | {_cell(r, 'expected_cost')} | "
+                     f"{_cell(r, 'safe_recovery_rate')} | {_cell(r, 'unsafe_landing_rate')} | "
+                     f"{d.value:+.3f} [{d.low:+.3f}, {d.high:+.3f}] |")
+        if d.high < 0:
+            verdict = "beats"
+        elif d.low > 0:
+            verdict = "is worse than"
+        else:
+            verdict = "is not distinguishable from"
+        verdicts.append(f"{agent} {verdict} the {label} (cost difference {d.value:+.3f}, "
+                        f"95 % [{d.low:+.3f}, {d.high:+.3f}])")
+    lines += ["", "Verdict (computed): " + "; ".join(verdicts) + ".", ""]
+    return "\n".join(lines)
