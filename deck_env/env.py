@@ -145,10 +145,12 @@ class DeckLandingEnv(gym.Env):
     `info` after every step: `outcome` (str, or None while flying), `approach` (1-based index of
     the approach that ended at this step, else of the current one), `approaches_used`, `cost`,
     `touchdown` (dict with sink_rate, touchdown_x, ramp_clearance, roll, pitch, time_s, contact;
-    or None), `wave_off_ignored`, and for the state shown in the observation `time_s` (record
-    time), `elapsed_s` (since the episode start) and `time_to_go`; also `record_index` and
-    `condition`. `env.unwrapped.oracle_outcome()` (evaluation only) is the outcome the current
-    approach will have if the aircraft continues to touchdown.
+    an empty dict when no touchdown happened at this step -- not None, because Gymnasium's vector
+    envs cannot merge None with a dict across sub-envs), `wave_off_ignored`, and for the state
+    shown in the observation `time_s` (record time), `elapsed_s` (since the episode start) and
+    `time_to_go`; also `record_index` and `condition`. `env.unwrapped.oracle_outcome()`
+    (evaluation only) is the outcome the current approach will have if the aircraft continues
+    to touchdown.
 
     ## Version History
 
@@ -392,10 +394,10 @@ class DeckLandingEnv(gym.Env):
         self._done = False
         self._last_outcome = None
         obs = self._observe()
-        return obs, self._info(None, None, 0.0, False)
+        return obs, self._info(None, {}, 0.0, False)
 
     def _info(
-        self, outcome: str | None, touchdown: dict[str, Any] | None, cost: float,
+        self, outcome: str | None, touchdown: dict[str, Any], cost: float,
         ignored: bool, approach: int | None = None,
     ) -> dict[str, Any]:
         d = self._d
@@ -437,12 +439,12 @@ class DeckLandingEnv(gym.Env):
             if d.truth.d[i_s] <= -self._ttg[self._j] + _EPS:  # touchdown by the new step time
                 code = int(d.codes[i_s])
         if code < 0:
-            return self._observe(), 0.0, False, False, self._info(None, None, 0.0, ignored)
+            return self._observe(), 0.0, False, False, self._info(None, {}, 0.0, ignored)
 
         ended = self._approach
         outcome = OUTCOMES[code]
         rw = self.rewards
-        touchdown = None
+        touchdown: dict[str, Any] = {}
         if code != WAVE_OFF:
             i_s = self._k_s - d.start_lo
             t_nom = float(d.grid.time(self._k_s)) + self.config.groove_time_s

@@ -186,9 +186,12 @@ def test_gymnasium_make_vec_sync_and_async(records):
                             **kwargs(records))
         obs, info = envs.reset(seed=0)
         assert obs.shape == (2, envs.single_observation_space.shape[0])
-        for _ in range(40):
+        outcomes = set()
+        for _ in range(80):  # env 0 always lands (touchdowns), env 1 always waves off
             obs, r, term, trunc, info = envs.step(np.array([0, 1]))
+            outcomes |= {o for o in info["outcome"] if o is not None}
         assert obs.dtype == np.float32 and r.shape == (2,)
+        assert "wave_off" in outcomes and len(outcomes) >= 2
         envs.close()
 
 

@@ -100,7 +100,7 @@ def test_flying_steps_have_no_outcome_and_zero_reward():
     steps = fly(env)
     for obs, r, term, trunc, info in steps[:-1]:
         assert info["outcome"] is None and r == 0.0 and not term and not trunc
-        assert info["touchdown"] is None and info["cost"] == 0.0
+        assert info["touchdown"] == {} and info["cost"] == 0.0
         assert env.observation_space.contains(obs)
     ttg = [s[4]["time_to_go"] for s in steps]
     assert ttg[:3] == [17.5, 17.0, 16.5]
@@ -115,7 +115,7 @@ def test_wave_off_window():
     info = steps[-1][4]
     assert info["outcome"] == "wave_off" and not info["wave_off_ignored"]
     assert steps[-1][1] == env.unwrapped.rewards.wave_off
-    assert info["touchdown"] is None
+    assert info["touchdown"] == {}
     # at 1.0 s it is ignored (and said so), and the aircraft lands
     steps = fly(env, actions=[0] * (n_to_1p5 + 1) + [1])
     ignored = [s[4]["wave_off_ignored"] for s in steps]

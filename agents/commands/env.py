@@ -1,0 +1,30 @@
+"""``deck-landing benchmark-env``: measure DeckLanding-v0 and write its benchmark report.
+
+Logic lives in :mod:`deck_env.benchmarks.env`; this module only parses arguments and calls it.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "benchmark-env",
+        help="benchmark the DeckLanding-v0 environment (speed, forecast channels, calibration)",
+        description="Measure steps/s (cached, live, vectorised), forecast precompute time, the "
+        "per-DOF vs deck-point forecast choice and the calibration of the default limits; "
+        "write a Markdown report.",
+    )
+    p.add_argument("--quick", action="store_true", help="moderate condition only, short runs")
+    p.add_argument("-o", "--output", default="docs/benchmarks/env.md", help="report path")
+    p.add_argument("--cache-dir", default=None, help="forecast cache directory")
+    p.set_defaults(func=_benchmark_env)
+
+
+def _benchmark_env(args: argparse.Namespace) -> int:
+    from deck_env.benchmarks.env import run
+
+    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir)
+    print(f"wrote {args.output} in {res['run_time_s']:.0f} s")
+    return 0

@@ -1,0 +1,30 @@
+"""Benchmark DeckLanding-v0 and write docs/benchmarks/env.md (logic: deck_env.benchmarks.env).
+
+    python scripts/benchmark_env.py            # the committed report (about 10 minutes, 2 cores)
+    python scripts/benchmark_env.py --quick -o /tmp/env.md   # smoke run (about 2 minutes)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("-o", "--output", default=str(REPO / "docs" / "benchmarks" / "env.md"))
+    ap.add_argument("--quick", action="store_true", help="moderate only, short runs")
+    ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
+    args = ap.parse_args(argv)
+    from deck_env.benchmarks.env import run
+
+    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir)
+    print(f"wrote {args.output} in {res['run_time_s']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
