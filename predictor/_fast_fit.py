@@ -31,6 +31,7 @@ improving), but:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import scipy.fft
@@ -75,8 +76,8 @@ class FastSettings:
     ridge: float = 1e-8
     zero_pad: int = 4
     max_iter: int = 1  # LM iterations on each new frequency
-    final_iter: int = 4  # joint LM iterations after the greedy loop
-    fit_rate_hz: float | None = 4.0
+    final_iter: int = 2  # joint LM iterations after the greedy loop
+    fit_rate_hz: float | None = 2.0
     polish: bool = False
 
 
@@ -123,8 +124,9 @@ def _spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 class _Data:
     """One view of the normalised window: values and centred, uniformly spaced sample times.
 
-    Basis columns are interleaved: ``[1, sin(w_1 tau), cos(w_1 tau), sin(w_2 tau), ...]``, so the
-    coefficient vector is ``[z, a_1, b_1, a_2, b_2, ...]``.
+    The basis is stored transposed, one row per function (contiguous rows are cheaper to fill),
+    interleaved: ``[1, sin(w_1 tau), cos(w_1 tau), sin(w_2 tau), ...]``, so the coefficient vector
+    is ``[z, a_1, b_1, a_2, b_2, ...]``.
     """
 
     def __init__(self, y: np.ndarray, tau: np.ndarray, ridge: float) -> None:
@@ -135,75 +137,108 @@ class _Data:
         self.ridge = ridge * self.n + 1e-300
 
     def sincos(self, w: np.ndarray) -> np.ndarray:
-        """``(n, 2k)`` array of interleaved ``sin(w tau), cos(w tau)``, by the recurrence
+        """``(2k, n)`` array of interleaved rows ``sin(w tau), cos(w tau)``, by the recurrence
         ``e^{i w (tau + step)} = e^{i w tau} e^{i w step}`` (half the cost of sin + cos)."""
         k = w.size
-        e = np.empty((self.n, k), dtype=np.complex128)
-        e[0] = np.exp(1j * w * self.tau[0])
+        e = np.empty((k, self.n), dtype=np.complex128)
+        e[:, 0] = np.exp(1j * w * self.tau[0])
         if self.n > 1:
-            e[1:] = np.exp(1j * w * self.step)
-        np.cumprod(e, axis=0, out=e)
-        out = np.empty((self.n, 2 * k))
-        out[:, 0::2] = e.imag
-        out[:, 1::2] = e.real
+            e[:, 1:] = np.exp(1j * w * self.step)[:, None]
+        np.cumprod(e, axis=1, out=e)
+        out = np.empty((2 * k, self.n))
+        out[0::2] = e.imag
+        out[1::2] = e.real
         return out
 
     def basis(self, w: np.ndarray) -> np.ndarray:
-        phi = np.empty((self.n, 1 + 2 * w.size))
-        phi[:, 0] = 1.0
+        phi = np.empty((1 + 2 * w.size, self.n))
+        phi[0] = 1.0
         if w.size:
-            phi[:, 1:] = self.sincos(w)
+            phi[1:] = self.sincos(w)
         return phi
 
-    def lsq(self, phi: np.ndarray, gram: np.ndarray | None = None, rhs: np.ndarray | None = None):
-        """Ridged least-squares coefficients and residual for the basis ``phi``."""
-        if gram is None:
-            gram = phi.T @ phi
-            gram.flat[:: gram.shape[0] + 1] += self.ridge
-        if rhs is None:
-            rhs = phi.T @ self.y
+    def lsq(self, phi: np.ndarray):
+        """Ridged least-squares coefficients and residual for the (transposed) basis ``phi``."""
+        gram = phi @ phi.T
+        gram.flat[:: gram.shape[0] + 1] += self.ridge
+        rhs = phi @ self.y
         c = _spd_solve(gram, rhs)
-        r = self.y - phi @ c
+        r = self.y - c @ phi
         return gram, rhs, c, r
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    """Everything about a window that depends only on its length, rate and the settings."""
+
+    t_c: float
+    tau: np.ndarray
+    block: int
+    s0: int
+    tau_dec: np.ndarray
+    rayleigh: float
+    w_lo: float
+    w_hi: float
+    nfft: int
+    dw: float
+    band: np.ndarray
+
+
+@lru_cache(maxsize=32)
+def _geometry_cached(n: int, fs: float, fit_rate_hz: float | None, min_cycles: float,
+                     max_frequency_hz: float | None, zero_pad: int) -> _Geometry:
+    t_c = (n - 1) / (2.0 * fs)
+    tau = np.arange(n) / fs - t_c
+    block = decimation_factor(fs, fit_rate_hz)
+    n_blocks = n // block
+    if block > 1 and n_blocks >= 8:
+        s0 = n - n_blocks * block  # blocks end exactly at the window's last sample
+        tau_dec = tau[s0:].reshape(n_blocks, block).mean(axis=1)
+    else:
+        block, s0, tau_dec = 1, 0, tau
+    rayleigh = 2.0 * np.pi / (n / fs)
+    w_lo = max(min_cycles * rayleigh, 1e-9)
+    nyq = np.pi * fs / block
+    w_hi = nyq if max_frequency_hz is None else 2 * np.pi * max_frequency_hz
+    w_hi = min(w_hi, 0.98 * nyq)
+    nfft = scipy.fft.next_fast_len(zero_pad * tau_dec.size, real=True)
+    dw = 2.0 * np.pi * (fs / block) / nfft
+    omega = np.arange(nfft // 2 + 1) * dw
+    band = (omega >= w_lo) & (omega <= w_hi)
+    band[0] = band[-1] = False
+    for a in (tau, tau_dec, band):
+        a.flags.writeable = False
+    return _Geometry(t_c, tau, block, s0, tau_dec, rayleigh, w_lo, w_hi, nfft, dw, band)
+
+
+def _geometry(n: int, fs: float, s: FastSettings) -> _Geometry:
+    return _geometry_cached(n, float(fs), s.fit_rate_hz, float(s.min_cycles), s.max_frequency_hz,
+                            int(s.zero_pad))
 
 
 class _Workspace:
     """Normalised window (full rate and block-mean decimated), bounds and the refinements."""
 
     def __init__(self, y: np.ndarray, fs: float, settings: FastSettings) -> None:
+        g = _geometry(y.size, fs, settings)
         self.n = y.size
         self.fs = fs
+        self.settings = settings
         self.mu = float(np.mean(y))
         self.sd = float(np.std(y))
         yn = (y - self.mu) / self.sd
-        self.t_c = (self.n - 1) / (2.0 * fs)
-        tau = np.arange(self.n) / fs - self.t_c
-        self.settings = settings
-        self.full = _Data(yn, tau, settings.ridge)
-        block = decimation_factor(fs, settings.fit_rate_hz)
-        n_blocks = self.n // block
-        if block > 1 and n_blocks >= 8:
-            s0 = self.n - n_blocks * block  # blocks end exactly at the window's last sample
-            yd = yn[s0:].reshape(n_blocks, block).mean(axis=1)
-            taud = tau[s0:].reshape(n_blocks, block).mean(axis=1)
-            self.dec = _Data(yd, taud, settings.ridge)
+        self.t_c = g.t_c
+        self.full = _Data(yn, g.tau, settings.ridge)
+        self.block = g.block
+        if g.block > 1:
+            yd = yn[g.s0 :].reshape(-1, g.block).mean(axis=1)
+            self.dec = _Data(yd, g.tau_dec, settings.ridge)
         else:
-            block = 1
             self.dec = self.full
-        self.block = block
-        t_win = self.n / fs
-        self.rayleigh = 2.0 * np.pi / t_win
-        self.w_lo = max(settings.min_cycles * self.rayleigh, 1e-9)
-        nyq = np.pi * fs / block
-        w_hi = nyq if settings.max_frequency_hz is None else 2 * np.pi * settings.max_frequency_hz
-        self.w_hi = min(w_hi, 0.98 * nyq)
+        self.rayleigh = g.rayleigh
+        self.w_lo, self.w_hi = g.w_lo, g.w_hi
         self.amp_limit = settings.max_amplitude_ratio * float(np.max(np.abs(yn)))
-        # FFT grid of the candidate search (on the fitted data)
-        self._nfft = scipy.fft.next_fast_len(settings.zero_pad * self.dec.n, real=True)
-        self._dw = 2.0 * np.pi * (fs / block) / self._nfft
-        omega = np.arange(self._nfft // 2 + 1) * self._dw
-        self._band = (omega >= self.w_lo) & (omega <= self.w_hi)
-        self._band[0] = self._band[-1] = False
+        self._nfft, self._dw, self._band = g.nfft, g.dw, g.band
 
     # ------------------------------------------------------------------ joint refinement
     def refine(self, data: _Data, w: np.ndarray, max_iter: int):
@@ -220,10 +255,11 @@ class _Workspace:
         n_it = 0
         for _ in range(max_iter if k else 0):
             n_it += 1
-            d = data.tau[:, None] * (phi[:, 2::2] * c[1::2] - phi[:, 1::2] * c[2::2])
-            d_perp = d - phi @ _spd_solve(gram, phi.T @ d)
-            grad = d.T @ r
-            hess = d_perp.T @ d_perp
+            d = data.tau * (phi[2::2] * c[1::2, None] - phi[1::2] * c[2::2, None])
+            bmat = phi @ d.T
+            grad = d @ r
+            # hess = D_perp D_perp^T with D_perp = D - B^T G^-1 phi, without forming D_perp
+            hess = d @ d.T - bmat.T @ _spd_solve(gram, bmat)
             diag = np.diag(hess) + 1e-12
             accepted = False
             for _ in range(5):
@@ -254,36 +290,40 @@ class _Workspace:
 
         Returns ``(w, phi, gram, rhs, c, r, cost)`` for the enlarged set.
         """
-        m = phi_old.shape[1]
+        m = phi_old.shape[0]
         pty = rhs_old
+        gram = np.empty((m + 2, m + 2))
+        gram[:m, :m] = gram_old
+        rhs = np.empty(m + 2)
+        rhs[:m] = pty
 
         def evaluate(wn: float):
-            q = np.empty((data.n, 2))
+            q = np.empty((2, data.n))
             arg = data.tau * wn
-            np.sin(arg, out=q[:, 0])
-            np.cos(arg, out=q[:, 1])
-            gram = np.empty((m + 2, m + 2))
-            gram[:m, :m] = gram_old
-            cross = phi_old.T @ q
-            gram[:m, m:] = cross
-            gram[m:, :m] = cross.T
-            qq = q.T @ q
+            np.sin(arg, out=q[0])
+            np.cos(arg, out=q[1])
+            g = gram.copy()
+            cross = phi_old @ q.T
+            g[:m, m:] = cross
+            g[m:, :m] = cross.T
+            qq = q @ q.T
             qq.flat[::3] += data.ridge
-            gram[m:, m:] = qq
-            rhs = np.concatenate([pty, q.T @ data.y])
-            c = _spd_solve(gram, rhs)
-            r = data.y - phi_old @ c[:m] - q @ c[m:]
-            return q, gram, rhs, c, r
+            g[m:, m:] = qq
+            b = rhs.copy()
+            b[m:] = q @ data.y
+            c = _spd_solve(g, b)
+            r = data.y - c[:m] @ phi_old - c[m:] @ q
+            return q, g, b, c, r
 
         wn = float(w0)
-        q, gram, rhs, c, r = evaluate(wn)
+        q, g, b, c, r = evaluate(wn)
         cost = float(r @ r)
         lam = 0.0  # plain Gauss-Newton first; damped only after a failed trial
         for _ in range(max_iter):
-            a, b = c[m], c[m + 1]
-            d = data.tau * (q[:, 1] * a - q[:, 0] * b)
-            x = _spd_solve(gram, np.concatenate([phi_old.T @ d, q.T @ d]))
-            d_perp = d - phi_old @ x[:m] - q @ x[m:]
+            a, bc = c[m], c[m + 1]
+            d = data.tau * (q[1] * a - q[0] * bc)
+            x = _spd_solve(g, np.concatenate([phi_old @ d, q @ d]))
+            d_perp = d - x[:m] @ phi_old - x[m:] @ q
             grad = float(d @ r)
             hess = float(d_perp @ d_perp) + 1e-12
             accepted = False
@@ -302,12 +342,12 @@ class _Workspace:
                 break
             gain = cost - cost_t
             wn += step
-            q, gram, rhs, c, r = trial
+            q, g, b, c, r = trial
             cost = cost_t
             if gain <= FTOL * cost:
                 break
-        phi = np.concatenate([phi_old, q], axis=1)
-        return np.append(w_old, wn), phi, gram, rhs, c, r, cost
+        phi = np.concatenate([phi_old, q], axis=0)
+        return np.append(w_old, wn), phi, g, b, c, r, cost
 
     # ------------------------------------------------------------------ checks
     def guard(self, w: np.ndarray, c: np.ndarray) -> str:
@@ -323,6 +363,20 @@ class _Workspace:
                 return "two frequencies closer than the minimum separation"
         amp = np.hypot(c[1::2], c[2::2]) / block_gain(w, self.block, self.fs)
         if k and np.max(amp) > self.amp_limit:
+            return "amplitude blow-up (cancelling near-duplicate sines)"
+        return ""
+
+    def guard_new(self, w_old: np.ndarray, wn: float, c: np.ndarray, cost: float) -> str:
+        """:meth:`guard` for a greedy step, where only the new frequency ``wn`` moved."""
+        if not (np.isfinite(wn) and np.isfinite(cost)):
+            return "non-finite parameters"
+        if wn < self.w_lo or wn > self.w_hi:
+            return "frequency outside the admissible band"
+        if w_old.size and np.min(np.abs(w_old - wn)) < self.settings.min_separation * self.rayleigh:
+            return "two frequencies closer than the minimum separation"
+        w = np.append(w_old, wn)
+        amp = np.hypot(c[1::2], c[2::2]) / block_gain(w, self.block, self.fs)
+        if np.max(amp) > self.amp_limit:
             return "amplitude blow-up (cancelling near-duplicate sines)"
         return ""
 
@@ -348,11 +402,12 @@ class _Workspace:
         """Refined frequency of the strongest admissible local maximum of |FFT(r)| and the
         amplitude ``2|X|/N`` there (the corrected eq. 8), or ``None``."""
         n = r.size
-        nfft = self._nfft
-        mag = np.abs(scipy.fft.rfft(r, nfft))
+        spec = np.fft.rfft(r, self._nfft)
+        mag = spec.real * spec.real + spec.imag * spec.imag  # |X|^2: same peaks, no sqrt
         dw = self._dw
         ok = self._band.copy()
-        ok[1:-1] &= (mag[1:-1] >= mag[:-2]) & (mag[1:-1] >= mag[2:])
+        mid = mag[1:-1]
+        ok[1:-1] &= (mid >= mag[:-2]) & (mid >= mag[2:])
         for centre, half in exclude:
             lo = max(int(np.floor((centre - half) / dw)) + 1, 0)
             hi = int(np.ceil((centre + half) / dw))
@@ -361,10 +416,10 @@ class _Workspace:
         if not np.any(ok):
             return None
         k = int(np.argmax(np.where(ok, mag, -1.0)))
-        lm = np.log(mag[k - 1 : k + 2] + 1e-300)
+        lm = 0.5 * np.log(mag[k - 1 : k + 2] + 1e-300)  # log |X|
         den = lm[0] - 2.0 * lm[1] + lm[2]
         delta = 0.5 * (lm[0] - lm[2]) / den if den < 0 else 0.0
-        amp = 2.0 * float(mag[k]) / n
+        amp = 2.0 * float(np.sqrt(mag[k])) / n
         return float((k + float(np.clip(delta, -0.5, 0.5))) * dw), amp
 
     # ------------------------------------------------------------------ output
@@ -384,7 +439,7 @@ class _Workspace:
         fitted = offset
         if k:
             sc = self.full.sincos(w)
-            fitted = offset + sc[:, 0::2] @ a + sc[:, 1::2] @ b
+            fitted = offset + a @ sc[0::2] + b @ sc[1::2]
         resid = self.full.y - fitted
         rmse = self.sd * float(np.sqrt(np.mean(resid * resid)))
         amp = np.hypot(a, b) * self.sd
@@ -446,11 +501,11 @@ def _greedy(ws: _Workspace, data: _Data, w: np.ndarray, n_sines: int):
             reason = "no spectral peak can improve the RMSE by rmse_tol"
             break
         step = ws.add_sine(data, w, phi, gram, rhs, cand, settings.max_iter)
-        why = ws.guard(step[0], step[4])
+        why = ws.guard_new(w, step[0][-1], step[4], step[6])
         if why and settings.max_iter > 0:
             # the refinement may have drifted; the unrefined FFT peak may still be admissible
             step = ws.add_sine(data, w, phi, gram, rhs, cand, 0)
-            why = ws.guard(step[0], step[4])
+            why = ws.guard_new(w, step[0][-1], step[4], step[6])
         if why:
             rejected.append(f"{cand:.5g} rad/s: {why}")
             exclude.append((cand, reject_out))

@@ -33,7 +33,7 @@ MODES = ("fast", "paper")
 
 #: Default real-time iteration caps: BFGS iterations (paper; "drastically reduced" relative to the
 #: start-up, Real-Time Implementation) and Levenberg-Marquardt iterations (fast).
-DEFAULT_UPDATE_ITER = {"paper": 10, "fast": 2}
+DEFAULT_UPDATE_ITER = {"paper": 10, "fast": 1}
 #: Default start-up cap of the fast mode's Levenberg-Marquardt iterations per greedy step.
 DEFAULT_FAST_MAX_ITER = 1
 #: A summation whose total amplitude exceeds this multiple of the window's largest deviation from
@@ -53,8 +53,8 @@ class SineSummationPredictor(BasePredictor):
     points_per_period : paper mode's down-sampling, points per shortest period (eq. 10; 4).
     max_iter : start-up iteration cap per added sine: BFGS iterations (paper; ``None`` = scipy's
         default ``200 x n_params``) or Levenberg-Marquardt iterations on each new frequency
-        (fast; ``None`` = 1; 4 joint iterations on all frequencies follow the greedy loop).
-    max_update_iter : real-time iteration cap (``None``: paper 10 BFGS, fast 2 LM iterations).
+        (fast; ``None`` = 1; 2 joint iterations on all frequencies follow the greedy loop).
+    max_update_iter : real-time iteration cap (``None``: paper 10 BFGS, fast 1 LM iteration).
     min_cycles : fast mode: admissible frequencies complete at least this many periods in the
         window (slower "sines" are trends whose projection is unreliable).
     max_frequency_hz : fast mode: upper frequency limit (``None`` = 0.98 x Nyquist).
@@ -71,8 +71,8 @@ class SineSummationPredictor(BasePredictor):
         exceeds this multiple of the last full fit's.
     fit_rate_hz : fast mode: the window is block-mean decimated to about this rate before the
         greedy fit (the block mean's known gain on each sinusoid is undone exactly); ``None`` = fit
-        at the full rate. 4 Hz keeps every period above 0.5 s, far below ship-motion frequencies
-        (peak periods 5-16 s, ``ship-and-approach-facts.md``, Sea states).
+        at the full rate. 2 Hz admits periods down to about 1 s, far shorter than ship-motion
+        periods (wave peak periods 5-16 s, ``ship-and-approach-facts.md``, Sea states).
     polish : fast mode: finish with two Levenberg-Marquardt iterations on the full-rate window.
     paper_downsample : paper mode's reading of eq. (10): ``"upfront"`` (the paper's text: highest of
         the ``n_sines`` strongest bins of the window's spectrum) or ``"so_far"`` (highest of the
@@ -109,7 +109,7 @@ class SineSummationPredictor(BasePredictor):
         zero_pad: int = 4,
         refit_interval_s: float | None = None,
         refit_rmse_ratio: float = 1.5,
-        fit_rate_hz: float | None = 4.0,
+        fit_rate_hz: float | None = 2.0,
         polish: bool = False,
         paper_downsample: str = "upfront",
         paper_guess: str = "as_written",
