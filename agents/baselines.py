@@ -7,10 +7,13 @@
   from the *current* deck state only (what an observer without a predictor would use).
 * :class:`AlwaysLand` never waves off; :class:`RandomAgent` waves off at random (seeded).
 
-The threshold agents only wave off inside the automatic wave-off window, ``time_to_go <=
-decision_window_s`` (12.5 s by default: automatic carrier landing commands a wave-off between
-12.5 s and 1.5 s before touchdown, ``../shared/reference/ship-and-approach-facts.md``, "Landing
-limits and approach parameters"); earlier forecasts are too far ahead to trust.
+The threshold agents only wave off once ``time_to_go <= decision_window_s``. Automatic carrier
+landing may command a wave-off between 12.5 s and 1.5 s before touchdown
+(``../shared/reference/ship-and-approach-facts.md``, "Landing limits and approach parameters"),
+so the window may be up to 12.5 s; the default, 5 s, is the best of the grid 3, 5, 8, 12.5 s for
+the sine and AR forecasts in ``DeckLanding-v0`` (measured in ``docs/benchmarks/decisions.md``,
+"Decision window"): a rule that waves off at the first violation must not look at forecasts
+too far ahead, whose errors trigger needless wave-offs.
 """
 
 from __future__ import annotations
@@ -24,8 +27,10 @@ import numpy as np
 
 from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 
-#: Automatic wave-off window start [s before touchdown] (facts file, "Landing limits").
-DEFAULT_DECISION_WINDOW_S: float = 12.5
+#: Earliest automatic wave-off [s before touchdown] (facts file, "Landing limits").
+MAX_DECISION_WINDOW_S: float = 12.5
+#: Default decision window [s]: measured best of 3, 5, 8, 12.5 s (module docstring).
+DEFAULT_DECISION_WINDOW_S: float = 5.0
 #: Scale of the margin on ramp clearance [m]: the 10 ft (3.05 m) NATOPS minimum hook-to-ramp
 #: clearance (facts file, "Landing limits"), so ``margin=0.1`` asks for 0.305 m more clearance.
 DEFAULT_CLEARANCE_SCALE_M: float = 3.05
@@ -85,7 +90,8 @@ class ThresholdAgent(Agent):
             that limit (``None``: derive from the env's limits and ``margin``).
         wave_off_long: also wave off for a predicted touchdown beyond the zone (a bolter). A
             bolter is safe but costs a go-around like a wave-off.
-        decision_window_s: only wave off when ``time_to_go`` is at most this [s].
+        decision_window_s: only wave off when ``time_to_go`` is at most this [s] (default 5 s;
+            see the module docstring).
         rmse_gain: tighten the sink-rate and zone limits further by ``rmse_gain * fit_rmse``
             (metres of forecast error per metre / metre per second); 0 ignores the confidence.
         layout, limits: the env's ``ObservationLayout`` and ``LandingLimits``; taken from the env

@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from agents.baselines import AlwaysLand, RandomAgent
+from agents.baselines import DEFAULT_DECISION_WINDOW_S, AlwaysLand, RandomAgent
 from agents.evaluation import (
     Costs,
     EpisodeRecord,
@@ -39,6 +39,8 @@ from agents.sweep import (
 
 #: Margin of the "threshold agent at its default" rows (ThresholdAgent's default).
 DEFAULT_MARGIN: float = 0.1
+#: Decision windows [s] swept at the default margin (the default, 5 s, is in the margin sweep).
+DEFAULT_WINDOWS: tuple[float, ...] = (3.0, 5.0, 8.0, 12.5)
 
 
 @dataclass(frozen=True)
@@ -70,13 +72,14 @@ class BenchmarkResult:
 
 
 def _point_row(agent: str, p: SweepPoint) -> Row:
-    return Row(agent, p.predictor, {p.param: p.value}, p.summary, p.details, p.episodes)
+    return Row(agent, p.predictor, dict(p.params), p.summary, p.details, p.episodes)
 
 
 def run_benchmark(
     predictors: Sequence[str] = PREDICTORS,
     margins: Sequence[float] = DEFAULT_MARGINS,
     *,
+    windows: Sequence[float] = DEFAULT_WINDOWS,
     n_episodes: int = 200,
     seeds: Sequence[int] | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
@@ -86,7 +89,8 @@ def run_benchmark(
     progress: bool = True,
     n_boot: int = 1000,
 ) -> BenchmarkResult:
-    """Evaluate the baselines, the oracle and a margin sweep per predictor (see module doc).
+    """Evaluate the baselines, the oracle and a margin sweep per predictor (see module doc),
+    plus a sweep of the decision window at the default margin (``windows``; empty to skip).
 
     ``extra_agents`` maps a row name to an agent (evaluated with ``predictor`` from
     ``env_kwargs``, default ``"sine"``, since e.g. a PPO policy was trained with that predictor).
@@ -108,6 +112,15 @@ def run_benchmark(
         predictors, margins, env_kwargs=env_kwargs, seeds=seed_list, n_episodes=None,
         n_jobs=n_jobs, costs=costs, include_oracle=True, progress=progress, n_boot=n_boot,
     )
+    all_windows = sorted({float(w) for w in windows} | {DEFAULT_DECISION_WINDOW_S})
+    windows = [w for w in all_windows if w != DEFAULT_DECISION_WINDOW_S]
+    if windows:
+        sweep = sweep.merge(threshold_sweep(
+            predictors, windows, param="decision_window_s",
+            base_params={"margin": DEFAULT_MARGIN}, env_kwargs=env_kwargs, seeds=seed_list,
+            n_episodes=None, n_jobs=n_jobs, costs=costs, include_oracle=False,
+            progress=progress, n_boot=n_boot,
+        ))
     t_sweep = time.perf_counter() - t0s
     # Baselines that ignore forecasts run with predictor "none" (cheapest; same outcomes).
     base_kw = dict(env_kwargs, predictor="none")
@@ -144,6 +157,7 @@ def run_benchmark(
     settings = {
         "predictors": list(predictors),
         "margins": margins,
+        "windows": all_windows if windows else [],
         "n_episodes": len(seed_list),
         "seeds": f"agents.evaluation.TEST_SEEDS[:{len(seed_list)}]"
         if seeds is None else f"{len(seed_list)} given seeds",

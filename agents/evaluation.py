@@ -341,13 +341,11 @@ def _run_chunk(agent: Agent, env_kwargs: dict[str, Any], seeds: list[int]) -> li
 
 
 def _limit_threads() -> None:
-    """One torch thread per worker process (the workers are the parallelism)."""
-    try:
-        import torch
-
+    """One torch thread per worker process (the workers are the parallelism); only if torch
+    is loaded already (an SB3 agent was unpickled), so threshold agents never import it."""
+    torch = sys.modules.get("torch")
+    if torch is not None:
         torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover - torch is a dependency
-        pass
 
 
 def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[int]:

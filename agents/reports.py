@@ -236,6 +236,46 @@ def findings(bench: BenchmarkResult) -> list[str]:
     return out
 
 
+def window_table(bench: BenchmarkResult) -> list[str]:
+    """Markdown lines: expected cost (unsafe-landing rate) per predictor and decision window at
+    the default margin; empty if no window sweep ran."""
+    from agents.baselines import DEFAULT_DECISION_WINDOW_S
+    from agents.benchmark import DEFAULT_MARGIN
+
+    windows = bench.settings.get("windows") or []
+    if not windows:
+        return []
+    sweep = bench.sweep
+    lines = [
+        "",
+        "## Decision window",
+        "",
+        f"Expected cost (unsafe-landing rate per episode, wave-off rate per approach) of the "
+        f"threshold agent at margin {DEFAULT_MARGIN:g} when it may wave off only in the last "
+        "W seconds before the nominal touchdown (the env allows 12.5 s to 1.5 s). The default "
+        f"window is {DEFAULT_DECISION_WINDOW_S:g} s.",
+        "",
+        "| predictor | " + " | ".join(f"W = {w:g} s" for w in windows) + " |",
+        "|---|" + "---|" * len(windows),
+    ]
+    for pred in sweep.predictors:
+        cells = []
+        for w in windows:
+            if w == DEFAULT_DECISION_WINDOW_S:
+                pts = [p for p in sweep.curve(pred, "margin") if p.value == DEFAULT_MARGIN]
+            else:
+                pts = [p for p in sweep.curve(pred, "decision_window_s") if p.value == w]
+            if not pts:
+                cells.append("-")
+                continue
+            p = pts[0]
+            cells.append(f"{p.summary['expected_cost'].value:.3f} "
+                         f"({100 * p.summary['unsafe_landing_rate'].value:.1f} %, "
+                         f"{100 * p.details['wave_off_rate'].value:.0f} %)")
+        lines.append(f"| {PREDICTOR_LABELS.get(pred, pred)} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision benchmark",
                     preamble: str = "", plots_dir: str = "decisions") -> str:
     s = bench.settings
@@ -252,10 +292,12 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
         f"- Costs: c_unsafe={costs.c_unsafe:g}, c_waveoff={costs.c_waveoff:g}, "
         f"c_bolter={costs.c_bolter:g}, c_time={costs.c_time:g}/s, c_budget={costs.c_budget:g} "
         "(assumed; mirror the env's default rewards).",
-        f"- Threshold margins swept: {', '.join(f'{m:g}' for m in s['margins'])}; "
-        "'threshold' rows use the default margin 0.1, 'best' rows the margin with the lowest "
-        "expected cost on these episodes (chosen on the test episodes themselves, so slightly "
-        "optimistic).",
+        f"- Threshold margins swept: {', '.join(f'{m:g}' for m in s['margins'])} (decision "
+        "window 5 s); decision windows swept: "
+        f"{', '.join(f'{w:g} s' for w in s.get('windows') or []) or 'none'} (margin 0.1). "
+        "'threshold' rows use the defaults (margin 0.1, window 5 s), 'best' rows the swept "
+        "setting with the lowest expected cost on these episodes (chosen on the test episodes "
+        "themselves, so slightly optimistic).",
         f"- Wall time: {bench.timings_s.get('total', float('nan')):g} s "
         f"({s['n_jobs']} process(es)).",
         "- Intervals: Wilson 95 % for rates, bootstrap 95 % (1000 resamples, seed 0) for "
@@ -269,6 +311,7 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
         "",
     ]
     lines += [f"- {f}" for f in findings(bench)]
+    lines += window_table(bench)
     lines += [
         "",
         "## Trade-off curves",

@@ -62,13 +62,17 @@ class SweepPoint:
     episodes: tuple[EpisodeRecord, ...]
     summary: dict[str, Any]
     details: dict[str, Any]
+    #: every non-default parameter of the agent at this point
+    params: dict[str, Any] = field(default_factory=dict)
 
     def row(self) -> dict[str, float]:
         """Plain numbers for tables and JSON."""
         s, d = self.summary, self.details
         return {
             "predictor": self.predictor,
-            self.param: self.value,
+            "param": self.param,
+            "value": self.value,
+            **{k: v for k, v in self.params.items() if k != self.param},
             "unsafe_landing_rate": s["unsafe_landing_rate"].value,
             "unsafe_low": s["unsafe_landing_rate"].low,
             "unsafe_high": s["unsafe_landing_rate"].high,
@@ -99,13 +103,28 @@ class SweepResult:
                 out.append(p.predictor)
         return out
 
-    def curve(self, predictor: str) -> list[SweepPoint]:
-        """The points of one predictor, in parameter order."""
-        return sorted((p for p in self.points if p.predictor == predictor), key=lambda p: p.value)
+    def curve(self, predictor: str, param: str | None = None) -> list[SweepPoint]:
+        """The points of one predictor sweeping ``param`` (default: the sweep's own), in order."""
+        param = param or self.param
+        return sorted((p for p in self.points if p.predictor == predictor and p.param == param),
+                      key=lambda p: p.value)
+
+    def all_points(self, predictor: str) -> list[SweepPoint]:
+        """Every point of one predictor (including merged sweeps of other parameters)."""
+        return [p for p in self.points if p.predictor == predictor]
+
+    def merge(self, other: SweepResult) -> SweepResult:
+        """This sweep plus the points of ``other`` (same seeds and costs), e.g. a window sweep;
+        :meth:`best` and :func:`value_of_predictor` then choose among all of them."""
+        if other.seeds != self.seeds or other.costs != self.costs:
+            raise ValueError("can only merge sweeps run on the same seeds with the same costs")
+        return SweepResult(param=self.param, values=self.values,
+                           points=self.points + other.points, oracle=self.oracle or other.oracle,
+                           costs=self.costs, seeds=self.seeds, env_kwargs=self.env_kwargs)
 
     def best(self, predictor: str, key: str = "expected_cost") -> SweepPoint:
-        """The point of ``predictor`` with the lowest ``key`` (first on ties)."""
-        pts = self.curve(predictor)
+        """The point of ``predictor`` (any swept parameter) with the lowest ``key``."""
+        pts = self.all_points(predictor)
         if not pts:
             raise ValueError(f"predictor {predictor!r} is not in this sweep: {self.predictors}")
         return min(pts, key=lambda p: p.summary[key].value)
@@ -153,15 +172,15 @@ def threshold_sweep(
             params = dict(base_params or {})
             params[param] = v
             jobs.append((threshold_agent(pred, **params), kw, seed_list))
-            keys.append((pred, v))
+            keys.append((pred, v, params))
     if include_oracle:
         # The oracle agent ignores forecasts; "none" is the cheapest env to run it in.
         jobs.append((OracleAgent(), dict(env_kwargs, predictor="none"), seed_list))
     results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc=f"sweep {param}")
     points = []
-    for (pred, v), eps in zip(keys, results, strict=False):
+    for (pred, v, params), eps in zip(keys, results, strict=False):
         summary, details = summarize(eps, costs=costs, n_boot=n_boot)
-        points.append(SweepPoint(pred, param, v, tuple(eps), summary, details))
+        points.append(SweepPoint(pred, param, v, tuple(eps), summary, details, params))
     oracle = None
     if include_oracle:
         summary, details = summarize(results[-1], costs=costs, n_boot=n_boot)
@@ -190,7 +209,7 @@ def value_of_predictor(
     def cost_matrix(points: Sequence[SweepPoint]) -> np.ndarray:
         return np.array([[e.cost(costs) for e in p.episodes] for p in points])
 
-    base = cost_matrix(sweep.curve(baseline))
+    base = cost_matrix(sweep.all_points(baseline))
     oracle = cost_matrix([sweep.oracle])[0]
     n = oracle.size
     rng = np.random.default_rng(seed)
@@ -206,7 +225,7 @@ def value_of_predictor(
 
     out: dict[str, Estimate] = {}
     for pred in sweep.predictors:
-        mat = cost_matrix(sweep.curve(pred))
+        mat = cost_matrix(sweep.all_points(pred))
         value = gap_closed(mat, None)
         boots = np.array([gap_closed(mat, idx) for idx in boot_idx])
         boots = boots[np.isfinite(boots)]

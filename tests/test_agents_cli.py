@@ -37,7 +37,7 @@ def test_sweep_and_play(tmp_path, cache_dir) -> None:
                "--episodes", "8", "--cache-dir", cache_dir, "--no-progress"])
     assert rc == 0
     points = json.loads((tmp_path / "sw" / "sweep.json").read_text())["points"]
-    assert [p["margin"] for p in points] == [0.0, 0.5]
+    assert [p["value"] for p in points] == [0.0, 0.5]
     gif = tmp_path / "ep.gif"
     rc = main(["play", "--agent", "current-state", "--predictor", "none", "--max-frames", "3",
                "-o", str(gif), "--cache-dir", cache_dir])
