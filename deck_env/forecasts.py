@@ -215,8 +215,18 @@ class ForecastSpec:
     def lead_grid(self) -> np.ndarray:
         """Leads at which the forecast is sampled [s]."""
         horizon = max(self.groove_time_s + self.late_s, max(self.lead_times_s, default=0.0))
-        n = int(math.ceil(horizon / self.forecast_dt - 1e-9)) + 1
+        n = int(math.ceil(horizon / self.forecast_dt - 1e-9)) + 4
         return self.forecast_dt * np.arange(n)
+
+    def solve_rows(self) -> np.ndarray:
+        """``(J, W)`` lead-grid indices of the touchdown solve for each time-to-go: from just
+        before the ramp pass (no contact can happen earlier) to the end of the search."""
+        fdt = self.forecast_dt
+        d_r = self.geometry.ramp_dx / self.approach.closure_speed
+        width = int(math.ceil((self.late_s - d_r) / fdt - 1e-9)) + 3
+        l0 = np.maximum(np.floor((self.ttg + d_r) / fdt + 1e-9).astype(np.int64) - 1, 0)
+        idx = l0[:, None] + np.arange(width)[None, :]
+        return np.minimum(idx, len(self.lead_grid) - 1)
 
     def key_dict(self) -> dict[str, Any]:
         g, a = self.geometry, self.approach
@@ -346,17 +356,18 @@ def derive_tables(deck: np.ndarray, spec: ForecastSpec) -> dict[str, np.ndarray]
     """Observation tables from deck forecasts ``deck[m, 5, n_f]`` (sampled on ``lead_grid``)."""
     ttg = spec.ttg
     J = len(ttg)
-    m, _, n_f = deck.shape
+    m = deck.shape[0]
     lead_grid = spec.lead_grid
     fdt = spec.forecast_dt
     # forecast at the nominal touchdown (lead max(ttg, 0)) of z, vz, roll, pitch
     fc_td = _interp_rows(deck[:, :4, :], fdt, np.maximum(ttg, 0.0))  # (m, 4, J)
     fc_td = np.transpose(fc_td, (0, 2, 1))
     fc_lead = _interp_rows(deck[:, 0, :], fdt, np.asarray(spec.lead_times_s))  # (m, L)
-    d = lead_grid[None, :] - ttg[:, None]  # (J, n_f)
-    shape = (m, J, n_f)
-    rows = [np.broadcast_to(deck[:, i, None, :], shape).reshape(m * J, n_f) for i in range(5)]
-    dd = np.broadcast_to(d[None], shape).reshape(m * J, n_f)
+    idx = spec.solve_rows()  # (J, W)
+    W = idx.shape[1]
+    d = lead_grid[idx] - ttg[:, None]  # (J, W)
+    rows = [deck[:, i, :][:, idx].reshape(m * J, W) for i in range(5)]
+    dd = np.broadcast_to(d[None], (m, J, W)).reshape(m * J, W)
     td = solve_touchdown(
         dd, *rows, approach=spec.approach, ramp_dx=spec.geometry.ramp_dx, d_max=spec.late_s
     )
@@ -483,15 +494,21 @@ def compute_tables(
 
 # ---------------------------------------------------------------------------- live mode
 class LiveForecaster:
-    """Forecasts step by step (``forecast_mode="live"``): the same real-time schedule as the
-    cached tables, computed at each decision step for the current time-to-go only."""
+    """Forecasts step by step (``forecast_mode="live"``): the same real-time schedule and the
+    same arithmetic as the cached tables, evaluated at each decision step for the current
+    time-to-go only (and only at the leads that step needs)."""
 
     def __init__(self, record: MotionRecord, proto: Any, spec: ForecastSpec, grid: DecisionGrid):
         self.record, self.spec, self.grid = record, spec, grid
         self._tracker = _Tracker(record, proto, spec, grid)
         self._leads = spec.lead_grid
+        self._rows = spec.solve_rows()
         fdt = spec.forecast_dt
-        self._n_lead_min = int(math.ceil(max(spec.lead_times_s) / fdt - 1e-9)) + 2
+        n = len(self._leads)
+        lt = np.asarray(spec.lead_times_s)
+        i0 = np.minimum(np.floor(np.clip(lt / fdt, 0, n - 1)).astype(np.int64), n - 2)
+        self._lead_idx = np.unique(np.concatenate([i0, i0 + 1]))
+        self._buf = np.zeros((5, n))
 
     def reset(self) -> None:
         self._tracker.reset()
@@ -503,16 +520,18 @@ class LiveForecaster:
         offset = self._tracker.advance(k)
         ttg = float(spec.ttg[j])
         fdt = spec.forecast_dt
-        # only the leads this approach can still use
-        n_use = int(math.ceil((max(ttg, 0.0) + spec.late_s) / fdt - 1e-9)) + 2
-        n_use = min(max(n_use, self._n_lead_min), len(self._leads))
-        leads = self._leads[:n_use]
-        deck = self._tracker.deck(leads + offset)
-        fc_td = _interp_rows(deck[:4], fdt, np.array([max(ttg, 0.0)]))[:, 0]
-        fc_lead = _interp_rows(deck[0], fdt, np.asarray(spec.lead_times_s))
+        n = len(self._leads)
+        lead_td = np.array([max(ttg, 0.0)])
+        t0 = min(int(np.floor(lead_td[0] / fdt)), n - 2)
+        row = self._rows[j]
+        need = np.unique(np.concatenate([row, self._lead_idx, [t0, t0 + 1]]))
+        buf = self._buf
+        buf[:, need] = self._tracker.deck(self._leads[need] + offset)
+        fc_td = _interp_rows(buf[:4], fdt, lead_td)[:, 0]
+        fc_lead = _interp_rows(buf[0], fdt, np.asarray(spec.lead_times_s))
         td = solve_touchdown(
-            leads - ttg, *deck, approach=spec.approach, ramp_dx=spec.geometry.ramp_dx,
-            d_max=spec.late_s,
+            self._leads[row] - ttg, *buf[:, row], approach=spec.approach,
+            ramp_dx=spec.geometry.ramp_dx, d_max=spec.late_s,
         )
         pred = np.array(
             [td.sink_rate[0], td.touchdown_x[0], td.ramp_clearance[0], td.roll[0], td.pitch[0]]

@@ -118,7 +118,11 @@ def vector_speeds(record, cache_dir: str, quick: bool) -> dict[str, float]:
     res: dict[str, float] = {}
 
     def run_gym(envs) -> float:
-        envs.reset(seed=0)
+        if hasattr(envs, "seed") and not hasattr(envs, "single_observation_space"):
+            envs.seed(0)  # SB3 VecEnv
+            envs.reset()
+        else:
+            envs.reset(seed=0)
         rng = np.random.default_rng(0)
         acts = (rng.random((n, n_envs)) < 0.05).astype(np.int64)
         t0 = time.perf_counter()
