@@ -129,11 +129,37 @@ class DeckLandingEnv(gym.Env):
 
     ## Arguments
 
-    Every field of `deck_env.DeckLandingConfig` is a `gymnasium.make` keyword (records, split,
-    conditions, hull, predictor, predictor_window_s, forecast_channels, forecast_mode,
-    cache_dir, decision_dt, groove_time_s, wave_off_cutoff_s, pattern_time_s, approach_budget,
-    glideslope_deg, approach_speed_kn, wind_over_deck_kn, limits, rewards, obs_mode,
-    render_mode, ...); see its docstring for the defaults and their sources.
+    Every field of `deck_env.DeckLandingConfig` is a `gymnasium.make` keyword; its docstring
+    gives every default and its source. The main ones:
+
+    | Parameter | Default | Description |
+    |---|---|---|
+    | `records` | `None` | `MotionRecord`s or paths; `None`: the SCONE-like set |
+    | `split`, `conditions` | `"train"`, `("moderate",)` | realizations 0-2 / 3-4; sea conditions |
+    | `hull` | `"ddg51"` | geometry preset (`"cvn"`: carrier) |
+    | `predictor` | `"sine"` | `sine`, `sine-paper`, `ar`, `mean`, `persistence`, `oracle`, |
+    |  |  | `none`, or a predictor object |
+    | `predictor_window_s` | 50 | the predictor's window (the paper's) |
+    | `forecast_channels` | `"dof"` | `dof` (heave, roll, pitch) or `deck_point` |
+    | `forecast_mode` | `"cached"` | `cached` (precomputed, on-disk cache) or `live` |
+    | `forecast_update_s` | `None` | predictor update interval (`None`: every decision step) |
+    | `cache_dir`, `use_cache` | `None`, `True` | `$DECK_LANDING_CACHE` or `~/.cache/deck-landing` |
+    | `decision_dt` | 0.5 s | time between decisions |
+    | `groove_time_s` | 18 s | groove start to nominal touchdown |
+    | `wave_off_cutoff_s` | 1.5 s | last time-to-go at which a wave-off is possible |
+    | `pattern_time_s` | (60, 90) s | round the pattern, drawn from `np_random` (or fixed) |
+    | `approach_budget` | 5 | approaches per episode (fuel) |
+    | `glideslope_deg`, `approach_speed_kn`, `wind_over_deck_kn` | 3.5, 130, 25 | approach |
+    | `max_sink_rate`, `max_roll`, `max_pitch` | 7.3 m/s, 5 deg, 3 deg | landing limits |
+    | `min_ramp_clearance`, `zone_x_min`, `zone_x_max` | 0 m, hull default | ramp and zone |
+    | `reward_trap`, `reward_wave_off`, `reward_bolter` | 1, -0.05, -0.1 | rewards |
+    | `reward_unsafe`, `reward_budget_exhausted` | -10, -1 | |
+    | `obs_mode` | `"flat"` | `flat` (`Box`) or `dict` (`Dict`) |
+    | `render_mode` | `None` | `rgb_array` or `ansi` |
+
+    `env.unwrapped.prepare()` builds (or loads) every record's forecast tables at once; otherwise
+    a record's tables are built on its first use (precomputing a 30-minute record with the fast
+    sine predictor takes about 20 s, once; see docs/benchmarks/env.md).
 
     ```python
     >>> import deck_env, gymnasium as gym
@@ -151,6 +177,14 @@ class DeckLandingEnv(gym.Env):
     `time_to_go`; also `record_index` and `condition`. `env.unwrapped.oracle_outcome()`
     (evaluation only) is the outcome the current approach will have if the aircraft continues
     to touchdown.
+
+    ## Vectorized environment
+
+    `gymnasium.make_vec("deck_env:DeckLanding-v0", num_envs=n, vectorization_mode="sync" or
+    "async", **kwargs)` and SB3's `make_vec_env("deck_env:DeckLanding-v0", ...)` with
+    `DummyVecEnv` or `SubprocVecEnv` (`start_method` "spawn" or "forkserver") work; the
+    `"deck_env:"` prefix makes fresh worker processes import (and so register) the env. With a
+    warm disk cache every worker loads the forecast tables instead of recomputing them.
 
     ## Version History
 

@@ -284,3 +284,21 @@ def test_bad_records_raise_at_construction():
         gym.make("DeckLanding-v0", **kwargs([42]))
     with pytest.raises(ValueError, match="empty"):
         gym.make("DeckLanding-v0", **kwargs([]))
+
+
+def test_records_from_paths_and_the_carrier_hull(tmp_path, records):
+    from deck_env.motion import save_motion
+
+    path = save_motion(records[0], tmp_path / "rec.npz")
+    env = gym.make("DeckLanding-v0", **kwargs([str(path)]))
+    obs, info = env.reset(seed=0)
+    assert env.unwrapped.records[0].fingerprint() is not None
+    assert env.observation_space.contains(obs)
+    cvn = gym.make("DeckLanding-v0", **kwargs(records, hull="cvn"))
+    g = cvn.unwrapped.geometry
+    assert (g.target_x, g.target_y, g.ramp_x) == (-85.0, 5.0, -150.0)
+    assert (cvn.unwrapped.limits.zone_x_min, cvn.unwrapped.limits.zone_x_max) == (-20.0, 20.0)
+    obs, info = cvn.reset(seed=0)
+    v = cvn.unwrapped.layout.decode(obs)
+    # nominal hook-to-ramp clearance for the carrier is 65 m * tan(3.5 deg) = 4.0 m
+    assert -5.0 < v["pred_ramp_clearance"] < 12.0

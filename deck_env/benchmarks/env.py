@@ -211,11 +211,15 @@ def channel_results(u, predictor: str, channels: str, condition: str) -> Channel
                          safe_total)
 
 
-def forecast_section(records_by_cond, cache_dir: str, predictors: Sequence[str]):
+def forecast_section(records_by_cond, cache_dir: str, predictors: Sequence[str],
+                     paper: bool = False):
+    """Per-DOF and deck-point forecasts of each predictor; ``paper`` adds ``sine-paper``
+    (per DOF, moderate only: it is slow)."""
     results: list[ChannelResult] = []
     for cond, recs in records_by_cond.items():
-        for pred in predictors:
-            modes = ("dof", "deck_point") if pred not in ("oracle",) else ("dof",)
+        preds = list(predictors) + (["sine-paper"] if paper and cond == "moderate" else [])
+        for pred in preds:
+            modes = ("dof",) if pred in ("oracle", "sine-paper") else ("dof", "deck_point")
             for ch in modes:
                 u = _tables_env(recs, pred, ch, cache_dir)
                 results.append(channel_results(u, pred, ch, cond))
@@ -233,12 +237,12 @@ def update_interval_section(recs, cache_dir: str, cond: str) -> list[ChannelResu
 
 
 # ------------------------------------------------------------------------------- calibration
-def calibration_section(records_by_cond) -> dict[str, dict[str, Any]]:
+def calibration_section(records_by_cond, hull: str = "ddg51") -> dict[str, dict[str, Any]]:
     from deck_env.touchdown import OUTCOMES, UNSAFE_CODES
 
     out = {}
     for cond, recs in records_by_cond.items():
-        u = _make(records=recs, predictor="oracle", use_cache=False).unwrapped
+        u = _make(records=recs, predictor="oracle", use_cache=False, hull=hull).unwrapped
         codes = np.concatenate([u.approach_outcomes(i)[1] for i in range(len(recs))])
         rates = {o: float(np.mean(codes == i)) for i, o in enumerate(OUTCOMES[:5])}
         j_dec = int(round((u.config.groove_time_s - u.config.wave_off_cutoff_s)
@@ -340,23 +344,27 @@ def render(res: dict[str, Any]) -> str:
              "intervals. Target (issue 4): in `moderate`, always-land safe on 50-85 % of "
              "approaches, the oracle safe on >= 98 % of its landings.")
     L.append("")
-    L.append("| condition | approaches | trap | bolter | hard landing | ramp strike | attitude | "
-             "always-land safe | oracle landings | oracle safe |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|")
-    for cond, c in res["calibration"].items():
-        r = c["rates"]
-        lo, hi = c["always_safe_ci"]
-        olo, ohi = c["oracle_safe_ci"]
-        L.append(f"| {cond} | {c['n']} | {r['trap']:.1%} | {r['bolter']:.1%} | "
-                 f"{r['hard_landing']:.1%} | {r['ramp_strike']:.1%} | "
-                 f"{r['attitude_exceeded']:.1%} | {c['always_safe']:.1%} ({lo:.1%}-{hi:.1%}) | "
-                 f"{c['oracle_landings']} | {c['oracle_safe']:.2%} ({olo:.2%}-{ohi:.2%}) |")
+    L.append("| hull | condition | approaches | trap | bolter | hard landing | ramp strike | "
+             "attitude | always-land safe | oracle landings | oracle safe |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for hull, key in (("ddg51", "calibration"), ("cvn", "calibration_cvn")):
+        for cond, c in res[key].items():
+            r = c["rates"]
+            lo, hi = c["always_safe_ci"]
+            olo, ohi = c["oracle_safe_ci"]
+            L.append(f"| {hull} | {cond} | {c['n']} | {r['trap']:.1%} | {r['bolter']:.1%} | "
+                     f"{r['hard_landing']:.1%} | {r['ramp_strike']:.1%} | "
+                     f"{r['attitude_exceeded']:.1%} | {c['always_safe']:.1%} "
+                     f"({lo:.1%}-{hi:.1%}) | {c['oracle_landings']} | "
+                     f"{c['oracle_safe']:.2%} ({olo:.2%}-{ohi:.2%}) |")
     L.append("")
     L.append("Defaults (`deck_env.DeckLandingConfig`): glideslope 3.5 deg, 130 kn approach, 25 kn "
              "wind over deck (closure 54.0 m/s, sink 3.30 m/s), 18 s groove, wave-off until 1.5 s "
              "to go, max sink rate 7.3 m/s, roll 5 deg, pitch 3 deg, ramp clearance > 0 m, "
-             "landing zone (ddg51) -8 to +10 m about the target (assumed; the ramp is 10 m aft "
-             "of the target, nominal hook-to-ramp clearance 0.61 m).")
+             "landing zone -8 to +10 m about the target for ddg51 (the ramp is 10 m aft of the "
+             "target: nominal hook-to-ramp clearance 0.61 m) and -20 to +20 m for cvn (ramp 65 m "
+             "aft: 3.97 m), both assumed. The cvn rows use records synthesised for the carrier "
+             "hull. A bolter counts as safe (it is a go-around, not an accident).")
     L.append("")
     return "\n".join(L)
 
@@ -401,11 +409,17 @@ def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
     res["speed"] = speed_section(speed_rec, cache_dir, quick)
     predictors = ("sine", "mean", "persistence", "none") if quick else (
         "sine", "ar", "mean", "persistence", "none")
-    res["forecast"] = forecast_section(records_by_cond, cache_dir, predictors)
+    res["forecast"] = forecast_section(records_by_cond, cache_dir, predictors, paper=not quick)
     res["update_interval"] = update_interval_section(records_by_cond["moderate"], cache_dir,
                                                      "moderate")
     res["channel_verdict"] = channel_verdict(res["forecast"])
     res["calibration"] = calibration_section(records_by_cond)
+    cvn_recs = {c: scone_like_set(conditions=(c,), realizations=(3, 4), hull="cvn")
+                for c in conditions}
+    if quick:
+        cvn_recs = {c: [r.window(r.time[0], r.time[0] + 600.0) for r in v]
+                    for c, v in cvn_recs.items()}
+    res["calibration_cvn"] = calibration_section(cvn_recs, hull="cvn")
     res["machine"] = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, " \
                      f"Python {sys.version.split()[0]}"
     res["date"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
