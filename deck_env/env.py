@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from typing import Any
 
@@ -35,6 +36,7 @@ from deck_env.touchdown import (
 )
 
 _EPS = 1e-9
+_log = logging.getLogger("deck_env.env")
 
 
 @dataclasses.dataclass
@@ -244,6 +246,11 @@ class DeckLandingEnv(gym.Env):
             hull=cfg.hull,
             duration_s=cfg.record_duration_s,
         )
+        for i, r in enumerate(self.records):
+            h = r.metadata.hull
+            if h is not None and str(h) != self.geometry.hull:
+                _log.warning("record %d was made for hull %r but the env's geometry is %r", i,
+                             h, self.geometry.hull)
         self._grids = [make_grid(r, self.forecast_spec) for r in self.records]
         self._data: list[_RecordData | None] = [None] * len(self.records)
         self._cache = ForecastCache(cfg.cache_dir) if cfg.use_cache else None
