@@ -49,7 +49,7 @@ import numpy as np
 
 from deck_env.approach import ApproachModel, LandingGeometry
 from deck_env.motion.record import MotionRecord
-from deck_env.touchdown import solve_touchdown
+from deck_env.touchdown import solve_row, solve_touchdown
 
 log = logging.getLogger("deck_env.forecasts")
 
@@ -507,7 +507,13 @@ class LiveForecaster:
         n = len(self._leads)
         lt = np.asarray(spec.lead_times_s)
         i0 = np.minimum(np.floor(np.clip(lt / fdt, 0, n - 1)).astype(np.int64), n - 2)
-        self._lead_idx = np.unique(np.concatenate([i0, i0 + 1]))
+        lead_idx = np.concatenate([i0, i0 + 1])
+        td_idx = np.minimum(np.floor(np.maximum(spec.ttg, 0.0) / fdt).astype(np.int64), n - 2)
+        # lead-grid indices each time-to-go needs: its solve row, the lead times, its touchdown
+        self._need = [
+            np.unique(np.concatenate([self._rows[j], lead_idx, [td_idx[j], td_idx[j] + 1]]))
+            for j in range(len(spec.ttg))
+        ]
         self._buf = np.zeros((5, n))
 
     def reset(self) -> None:
@@ -520,22 +526,19 @@ class LiveForecaster:
         offset = self._tracker.advance(k)
         ttg = float(spec.ttg[j])
         fdt = spec.forecast_dt
-        n = len(self._leads)
         lead_td = np.array([max(ttg, 0.0)])
-        t0 = min(int(np.floor(lead_td[0] / fdt)), n - 2)
         row = self._rows[j]
-        need = np.unique(np.concatenate([row, self._lead_idx, [t0, t0 + 1]]))
+        need = self._need[j]
         buf = self._buf
         buf[:, need] = self._tracker.deck(self._leads[need] + offset)
         fc_td = _interp_rows(buf[:4], fdt, lead_td)[:, 0]
         fc_lead = _interp_rows(buf[0], fdt, np.asarray(spec.lead_times_s))
-        td = solve_touchdown(
-            self._leads[row] - ttg, *buf[:, row], approach=spec.approach,
-            ramp_dx=spec.geometry.ramp_dx, d_max=spec.late_s,
+        sub = buf[:, row]
+        sink, x, clr, roll, pitch, _, _ = solve_row(
+            self._leads[row] - ttg, sub[0], sub[1], sub[2], sub[3], sub[4],
+            approach=spec.approach, ramp_dx=spec.geometry.ramp_dx, d_max=spec.late_s,
         )
-        pred = np.array(
-            [td.sink_rate[0], td.touchdown_x[0], td.ramp_clearance[0], td.roll[0], td.pitch[0]]
-        )
+        pred = np.array([sink, x, clr, roll, pitch])
         return (fc_td.astype(np.float32), fc_lead.astype(np.float32), pred.astype(np.float32),
                 float(np.float32(self._tracker.rmse())))
 

@@ -187,6 +187,64 @@ def solve_touchdown(
     )
 
 
+def solve_row(
+    d: np.ndarray,
+    z: np.ndarray,
+    vz: np.ndarray,
+    roll: np.ndarray,
+    pitch: np.ndarray,
+    pitch_rate: np.ndarray,
+    approach: ApproachModel,
+    ramp_dx: float,
+    d_max: float | None = None,
+) -> tuple[float, float, float, float, float, float, bool]:
+    """:func:`solve_touchdown` for one row of 1-D arrays, with less overhead (live mode).
+
+    Returns ``(sink_rate, touchdown_x, ramp_clearance, roll, pitch, d, contact)``.
+    """
+    n = d.shape[0]
+    if n < 2:
+        raise ValueError(f"a touchdown row needs at least two samples, got {n}")
+    speed = approach.closure_speed
+    tan_gs = approach.tan_glideslope
+    gap = -speed * tan_gs * d - (z - speed * d * np.sin(np.deg2rad(pitch)))
+    d_r = ramp_dx / speed
+    ok = (gap <= 0.0) & (d >= d_r - 1e-12)
+    last = n - 1
+    if d_max is not None:
+        searched = d <= d_max + 1e-9
+        ok &= searched
+        last = max(int(np.count_nonzero(searched)) - 1, 0)
+    hits = np.flatnonzero(ok)
+    contact = hits.size > 0
+    i1 = int(hits[0]) if contact else last
+    i0 = max(i1 - 1, 0)
+    g0, g1 = float(gap[i0]), float(gap[i1])
+    denom = g0 - g1
+    frac = g0 / denom if (contact and i1 > i0 and denom > 0) else 1.0
+    frac = min(max(frac, 0.0), 1.0)
+
+    def at(a: np.ndarray) -> float:
+        a0 = float(a[i0])
+        return a0 + frac * (float(a[i1]) - a0)
+
+    d_td = at(d)
+    x_td = speed * d_td
+    p_td = at(pitch)
+    vz_point = at(vz) - x_td * math.cos(math.radians(p_td)) * math.radians(at(pitch_rate))
+    sink = speed * tan_gs + vz_point
+    fi = (d_r - float(d[0])) / (float(d[1]) - float(d[0]))
+    if 0.0 <= fi <= n - 1:
+        j0 = min(max(int(math.floor(fi)), 0), n - 2)
+        w = min(max(fi - j0, 0.0), 1.0)
+        z_r = float(z[j0]) + w * (float(z[j0 + 1]) - float(z[j0]))
+        p_r = float(pitch[j0]) + w * (float(pitch[j0 + 1]) - float(pitch[j0]))
+        clearance = -tan_gs * ramp_dx - (z_r - ramp_dx * math.sin(math.radians(p_r)))
+    else:
+        clearance = float("nan")
+    return sink, x_td, clearance, at(roll), p_td, d_td, contact
+
+
 def classify(td: TouchdownBatch, limits: LandingLimits) -> np.ndarray:
     """Outcome code (index into :data:`OUTCOMES`) of each touchdown, by this precedence:
 

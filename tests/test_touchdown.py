@@ -185,3 +185,20 @@ def test_geometry_validation():
     assert (g.target_x, g.ramp_x, g.zone_x_min, g.zone_x_max) == (-60.0, -70.0, -8.0, 10.0)
     with pytest.raises(ValueError, match="wind_over_deck"):
         ApproachModel(wind_over_deck_kn=140.0)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_solve_row_matches_batch_solver(seed):
+    from deck_env.touchdown import solve_row
+
+    rng = np.random.default_rng(seed)
+    d = np.arange(-0.4, 2.0, 0.1)
+    z = rng.normal(0, 0.8) + 0.5 * np.sin(2 * d + rng.uniform(0, 6))
+    vz = np.cos(2 * d)
+    roll, pitch, prate = rng.normal(0, 2, d.size), rng.normal(0, 1, d.size), np.zeros(d.size)
+    b = solve(z=z, vz=vz, roll=roll, pitch=pitch, prate=prate, d=d, d_max=2.0)
+    r = solve_row(d, z, vz, roll, pitch, prate, AP, RAMP_DX, d_max=2.0)
+    expect = (b.sink_rate[0], b.touchdown_x[0], b.ramp_clearance[0], b.roll[0], b.pitch[0],
+              b.d[0], bool(b.contact[0]))
+    assert r[:6] == pytest.approx(expect[:6], rel=1e-12, abs=1e-12, nan_ok=True)
+    assert r[6] == expect[6]

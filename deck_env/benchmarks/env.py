@@ -336,6 +336,14 @@ def render(res: dict[str, Any]) -> str:
     L.append("")
     L.append(res["channel_verdict"])
     L.append("")
+    L.append("The default is `forecast_channels=\"dof\"` (heave, roll and pitch each forecast by "
+             "its own predictor, as in the paper): both need three predictors (roll and pitch "
+             "are needed for the attitude limits and the deck slope either way), and forecasting "
+             "the combined deck-point signal directly was not better in these measurements. The "
+             "default predictor update interval is every decision step (`forecast_update_s=None`)"
+             "; the rows with 1 s and 2 s updates show what the faster live mode costs in "
+             "forecast quality.")
+    L.append("")
     L.append("## Calibration of the default limits")
     L.append("")
     L.append("Every approach start of the test records (one per 0.5 s), flown to touchdown "
