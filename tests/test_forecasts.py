@@ -233,3 +233,23 @@ def test_default_cache_dir(monkeypatch, tmp_path):
     assert forecasts.default_cache_dir() == tmp_path / "c"
     monkeypatch.delenv("DECK_LANDING_CACHE")
     assert forecasts.default_cache_dir().name == "deck-landing"
+
+
+@pytest.mark.parametrize("predictor", ["sine", "ar"])
+def test_real_predictor_tables_are_reproducible_bit_for_bit(predictor):
+    from deck_env.motion import synthesize
+
+    rec = synthesize("moderate", 3, duration=110.0)
+    envs = [gym.make("DeckLanding-v0", records=[rec], predictor=predictor, use_cache=False)
+            for _ in range(2)]
+    t1, t2 = (e.unwrapped.prepare()._data[0].phys for e in envs)
+    for k in t1:
+        np.testing.assert_array_equal(t1[k], t2[k])
+    # forecasts of a real predictor beat the window mean at 2 s in this sea
+    d = envs[0].unwrapped._data[0]
+    ks = np.arange(d.grid.k_first, d.grid.k_first + d.grid.n_k)
+    t = d.grid.time(ks) + 2.0
+    ok = t <= rec.time[-1]
+    truth = np.interp(t[ok], rec.time, d.deck[0])
+    err = t1["fc_lead"][ok, 1] - truth
+    assert np.sqrt(np.mean(err**2)) < np.std(d.deck[0])
