@@ -253,6 +253,8 @@ class DeckLandingEnv(gym.Env):
                              h, self.geometry.hull)
         self._grids = [make_grid(r, self.forecast_spec) for r in self.records]
         self._data: list[_RecordData | None] = [None] * len(self.records)
+        for i in range(len(self.records)):  # every record must hold an approach: fail now
+            self._start_range(i)
         self._cache = ForecastCache(cfg.cache_dir) if cfg.use_cache else None
         s = self.layout.slices
         self._s_cur = slice(s["deck_z"].start, s["deck_pitch"].stop)
@@ -273,7 +275,7 @@ class DeckLandingEnv(gym.Env):
         self._t_start = 0.0
         self._done = True
         self._last_outcome: str | None = None
-        self._last_obs_phys: np.ndarray | None = None
+        self._last_obs: np.ndarray | None = None
         self._fig = None
 
     # ------------------------------------------------------------------ record data
@@ -292,23 +294,29 @@ class DeckLandingEnv(gym.Env):
             d.tables = self._scale_tables(d, phys)
         return d
 
+    def _start_range(self, i: int) -> tuple[int, int]:
+        """First and last grid index an approach may start at on record ``i`` (a full predictor
+        window before it; its truth rows and all its decision steps inside the record)."""
+        rec, grid, spec = self.records[i], self._grids[i], self.forecast_spec
+        ks = np.arange(grid.k_first, grid.k_first + grid.n_k)
+        n_row = int(math.ceil((spec.groove_time_s + spec.late_s) * rec.fs)) + 2
+        i_start = np.floor((grid.time(ks) - grid.t0) * rec.fs + 1e-6).astype(np.int64)
+        ok = (i_start + n_row <= rec.n_samples) & (ks + self._J - 1 <= ks[-1])
+        if not ok.any():
+            raise ValueError(
+                f"record {i} is too short: {rec.duration:.1f} s holds no approach after the "
+                f"predictor window ({spec.window_s:g} s + {spec.groove_time_s:g} s groove + "
+                f"{spec.late_s:g} s touchdown search)"
+            )
+        return int(ks[0]), int(ks[ok][-1])
+
     def _build_record(self, i: int) -> _RecordData:
         rec, grid, spec = self.records[i], self._grids[i], self.forecast_spec
         deck = true_deck(rec, self.geometry)
         n_samples = rec.n_samples
         fs = rec.fs
         ks = np.arange(grid.k_first, grid.k_first + grid.n_k)
-        # last valid start: its truth rows and all J decision steps fit in the record
-        n_row = int(math.ceil((spec.groove_time_s + spec.late_s) * fs)) + 2
-        t_nom = grid.time(ks) + spec.groove_time_s
-        i_start = np.floor((grid.time(ks) - grid.t0) * fs + 1e-6).astype(np.int64)
-        ok = (i_start + n_row <= n_samples) & (ks + self._J - 1 <= ks[-1])
-        if not ok.any():
-            raise ValueError(
-                f"record {i} is too short for one approach after the predictor window"
-            )
-        lo = int(ks[0])
-        hi = int(ks[ok][-1])
+        lo, hi = self._start_range(i)
         starts = np.arange(lo, hi + 1)
         truth = solve_on_samples(
             deck, grid.t0, fs, grid.time(starts) + spec.groove_time_s, spec.groove_time_s,
@@ -322,9 +330,7 @@ class DeckLandingEnv(gym.Env):
         i0 = np.minimum(np.floor(f + 1e-9).astype(np.int64), n_samples - 2)
         w = np.clip(f - i0, 0.0, 1.0)
         cur_phys = (deck[:4, i0] * (1 - w) + deck[:4, i0 + 1] * w).T
-        del t_nom
-        sl = self._s_cur
-        cur = self._scale(cur_phys, sl)
+        cur = self._scale(cur_phys, self._s_cur)
         return _RecordData(rec, grid, deck, lo, hi, truth, codes, cur, cur_phys)
 
     def _scale(self, a: np.ndarray, sl: slice) -> np.ndarray:

@@ -302,3 +302,18 @@ def test_records_from_paths_and_the_carrier_hull(tmp_path, records):
     v = cvn.unwrapped.layout.decode(obs)
     # nominal hook-to-ramp clearance for the carrier is 65 m * tan(3.5 deg) = 4.0 m
     assert -5.0 < v["pred_ramp_clearance"] < 12.0
+
+
+@pytest.mark.parametrize("duration", [50.0 + 20.0, 50.0 + 20.0 + 0.05, 71.0])
+def test_records_at_the_edge_of_too_short_fail_at_construction_or_work(duration):
+    rec = sea_record(duration=duration)
+    try:
+        env = gym.make("DeckLanding-v0", **kwargs([rec]))
+    except ValueError as exc:
+        assert "too short" in str(exc)
+        return
+    obs, info = env.reset(seed=0)  # constructed: an episode must run
+    done = False
+    while not done:
+        obs, r, term, trunc, info = env.step(0)
+        done = term or trunc
