@@ -440,6 +440,7 @@ def run_many(
 def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = False) -> None:
     """Build each distinct env once and precompute its forecast tables (``env.prepare()``), so
     worker processes load them from the disk cache instead of all computing them at once."""
+    progress = progress and sys.stderr.isatty()
     seen = set()
     for kw in env_kwargs_list:
         key = _env_key(kw)

@@ -18,7 +18,7 @@ def test_evaluate_quick_end_to_end(tmp_path, cache_dir, capsys) -> None:
     out = tmp_path / "report"
     rc = main(["evaluate", "--quick", "-o", str(out), "--episodes", "20",
                "--predictors", "persistence,none,oracle", "--cache-dir", cache_dir,
-               "--no-progress"])
+               "--windows", "3", "--jobs", "1", "--no-progress"])
     assert rc == 0
     printed = capsys.readouterr().out
     assert "always-land" in printed and "oracle agent" in printed
@@ -30,11 +30,13 @@ def test_evaluate_quick_end_to_end(tmp_path, cache_dir, capsys) -> None:
     assert {r["agent"] for r in data["rows"]} >= {"always-land", "random", "oracle agent",
                                                   "threshold", "current-state"}
     assert data["settings"]["n_episodes"] == 20
+    assert data["settings"]["windows"] == [3.0, 5.0]
+    assert "## Decision window" in md
 
 
 def test_sweep_and_play(tmp_path, cache_dir) -> None:
     rc = main(["sweep", "-o", str(tmp_path / "sw"), "--predictors", "none", "--values", "0,0.5",
-               "--episodes", "8", "--cache-dir", cache_dir, "--no-progress"])
+               "--episodes", "8", "--cache-dir", cache_dir, "--jobs", "1", "--no-progress"])
     assert rc == 0
     points = json.loads((tmp_path / "sw" / "sweep.json").read_text())["points"]
     assert [p["value"] for p in points] == [0.0, 0.5]
@@ -54,6 +56,8 @@ def test_sweep_and_play(tmp_path, cache_dir) -> None:
         (["evaluate", "--episodes", "0"], "--episodes must be >= 1"),
         (["evaluate", "--predictors", "sine,crystal-ball"], "unknown predictor"),
         (["evaluate", "--margins", "0.1,abc"], "comma-separated numbers"),
+        (["evaluate", "--windows", "20"], "--windows must lie in"),
+        (["evaluate", "--jobs", "0"], "--jobs must be >= 1"),
         (["sweep", "--param", "colour", "--predictors", "none", "--episodes", "2"],
          "unknown sweep parameter"),
         (["play", "--agent", "genius"], "unknown agent"),

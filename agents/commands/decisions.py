@@ -6,18 +6,23 @@ Heavy imports happen inside the handlers so ``deck-landing --help`` stays fast.
 from __future__ import annotations
 
 import argparse
+import os
 from typing import Any
 
+#: Worker processes by default: two where there are two cores (episodes are independent).
+DEFAULT_JOBS: int = min(2, os.cpu_count() or 1)
 #: ``deck-landing evaluate`` defaults (a few minutes on 2 cores) and ``--quick`` (under a minute).
 EVALUATE_DEFAULTS: dict[str, Any] = {
     "episodes": 300,
     "predictors": "sine,sine-paper,ar,persistence,none,oracle",
     "margins": "-0.2,-0.1,0,0.1,0.2,0.3,0.45,0.6",
+    "windows": "3,5,8,12.5",
 }
 EVALUATE_QUICK: dict[str, Any] = {
     "episodes": 60,
     "predictors": "sine,persistence,none,oracle",
     "margins": "-0.1,0.1,0.3",
+    "windows": "3,5,8",
 }
 
 
@@ -62,7 +67,8 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--conditions", default=None,
                    help="sea conditions, comma-separated (default: the env's, 'moderate')")
     p.add_argument("--cache-dir", default=None, help="forecast cache directory")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--jobs", type=int, default=DEFAULT_JOBS,
+                   help=f"worker processes (default {DEFAULT_JOBS})")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -80,6 +86,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--episodes", type=int, default=None, help="episodes per agent")
     p.add_argument("--predictors", default=None, help="comma-separated predictor names")
     p.add_argument("--margins", default=None, help="comma-separated threshold margins")
+    p.add_argument("--windows", default=None,
+                   help="comma-separated decision windows [s] swept at margin 0.1 "
+                   "(default 3,5,8,12.5; 'none' to skip)")
     _add_common(p)
     p.set_defaults(func=cmd_evaluate)
 
@@ -142,10 +151,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     episodes = _positive(args.episodes, "--episodes") or defaults["episodes"]
     predictors = _predictors(args.predictors or defaults["predictors"])
     margins = _floats(args.margins or defaults["margins"], "--margins")
+    windows_text = args.windows or defaults["windows"]
+    windows = [] if windows_text == "none" else _floats(windows_text, "--windows")
+    if any(not 1.5 <= w <= 12.5 for w in windows):
+        raise ValueError(f"--windows must lie in [1.5, 12.5] s (the wave-off window): {windows}")
     _positive(args.jobs, "--jobs")
     kw = _env_kwargs(args)
-    bench = run_benchmark(predictors, margins, n_episodes=episodes, env_kwargs=kw,
-                          n_jobs=args.jobs, progress=not args.no_progress)
+    bench = run_benchmark(predictors, margins, windows=windows, n_episodes=episodes,
+                          env_kwargs=kw, n_jobs=args.jobs, progress=not args.no_progress)
     print(text_table(bench.rows))
     paths = write_report(bench, args.output)
     print(f"\n{len(bench.rows)} rows, {episodes} episodes each, {bench.timings_s['total']:g} s; "
