@@ -300,6 +300,7 @@ def channel_names(channels: str) -> tuple[str, str, str]:
 
 def channel_series(record: MotionRecord, channels: str, geometry: LandingGeometry) -> list:
     """The three series the predictors see, in :func:`channel_names` order."""
+    channel_names(channels)  # validates
     first = (
         record.displacement("heave")
         if channels == "dof"
@@ -486,7 +487,9 @@ def compute_tables(
     out = {k: np.concatenate(v).astype(np.float32) for k, v in parts.items()}
     out["fit_rmse"] = rmse.astype(np.float32)
     for k, v in out.items():
-        finite = np.isfinite(v) | (np.isnan(v) if k == "pred" else False)
+        finite = np.isfinite(v)
+        if k == "pred":  # NaN clearance = ramp already passed (filled by the env)
+            finite[..., 2] |= np.isnan(v[..., 2]) & np.isfinite(v[..., 0])
         if not np.all(finite):
             raise ValueError(f"predictor {name!r} produced non-finite forecasts ({k})")
     return out

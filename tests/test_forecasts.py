@@ -253,3 +253,14 @@ def test_real_predictor_tables_are_reproducible_bit_for_bit(predictor):
     truth = np.interp(t[ok], rec.time, d.deck[0])
     err = t1["fc_lead"][ok, 1] - truth
     assert np.sqrt(np.mean(err**2)) < np.std(d.deck[0])
+
+
+class Broken(Spy):
+    def predict(self, lead_times_s, derivative=0):
+        return np.full(np.shape(lead_times_s), np.nan)
+
+
+def test_non_finite_forecasts_are_an_error_naming_the_predictor():
+    env = gym.make("DeckLanding-v0", records=[sine_record()], predictor=Broken(), use_cache=False)
+    with pytest.raises(ValueError, match="non-finite"):
+        env.reset(seed=0)
