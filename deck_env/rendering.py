@@ -59,7 +59,8 @@ def rgb_frame(env: DeckLandingEnv) -> np.ndarray:
     ax.plot(tt, d.deck[0, i0 : i_now + 1], color="tab:blue", label="deck z at target (past)")
     leads = env.layout.lead_times_s
     ax.plot(
-        leads, v["fc_z_lead"], "o--", color="tab:orange", label=f"forecast ({env.predictor_name})"
+        np.concatenate([[0.0], leads]), np.concatenate([[v["deck_z"]], v["fc_z_lead"]]), "o--",
+        color="tab:orange", ms=4, label=f"forecast ({env.predictor_name})",
     )
     ttg = float(v["time_to_go"])
     speed_sink = env.approach.sink_rate
@@ -80,7 +81,7 @@ def rgb_frame(env: DeckLandingEnv) -> np.ndarray:
         f"x {v['pred_touchdown_x']:+.1f} m  last: {env._last_outcome or '-'}",
         fontsize=9,
     )
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="lower left", fontsize=7)
     fig.tight_layout()
     canvas = fig.canvas
     canvas.draw()
