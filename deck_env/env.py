@@ -102,7 +102,7 @@ class DeckLandingEnv(gym.Env):
     | 22 | `pred_ramp_clearance` | m | 2 | [-20, 20] | ... hook-to-ramp clearance |
     | 23 | `pred_roll` | deg | 2 | [-45, 45] | ... roll at touchdown |
     | 24 | `pred_pitch` | deg | 1 | [-20, 20] | ... pitch at touchdown |
-    | 25 | `fit_rmse` | m | 0.5 | [0, 20] | predictor's fit RMSE of the deck height |
+    | 25 | `fit_rmse` | m | 0.005 | [0, 20] | predictor's fit RMSE of the deck height |
 
     With `predictor="none"` the `fc_*`, `pred_*` and `fit_rmse` slots are 0. Once the aircraft has
     passed the ramp, `pred_ramp_clearance` is the realised clearance (it is in the past). After

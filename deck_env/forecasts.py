@@ -630,6 +630,7 @@ class ForecastCache:
                     checksum=np.array(_checksum(arrays)),
                     **{k: arrays[k] for k in _TABLE_SHAPES},
                 )
+            os.chmod(tmp, 0o644)  # mkstemp makes 0600; a cache file is not a secret
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)

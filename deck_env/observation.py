@@ -193,7 +193,10 @@ def build_layout(
         F("pred_ramp_clearance", 1, 2.0, -20.0, 20.0, "m", "predicted hook-to-ramp clearance"),
         F("pred_roll", 1, 2.0, -45.0, 45.0, "deg", "predicted deck roll at touchdown"),
         F("pred_pitch", 1, 1.0, -20.0, 20.0, "deg", "predicted deck pitch at touchdown"),
-        F("fit_rmse", 1, 0.5, 0.0, 20.0, "m",
+        # scale for the default fast sine, whose in-sample fit RMSE of the deck height is a few
+        # mm (median 2.3 mm, 99th percentile 10 mm in "moderate"); the window mean and
+        # persistence report the window's standard deviation (~1 m) instead
+        F("fit_rmse", 1, 0.005, 0.0, 20.0, "m",
           "predictor's fit RMSE of the deck height (confidence proxy)"),
     ]
     return ObservationLayout(fields, lead_times_s)
