@@ -28,8 +28,12 @@ from typing import Any
 KNOT = 0.514444  # m/s per knot (exact: 1852 m / 3600 s)
 
 #: Landing zone along the deck [m relative to the target point, + forward] per hull preset.
-#: *Assumed* (no primary source); calibrated so that an always-land policy in the "moderate"
-#: condition recovers safely on 50-85 % of approaches (see docs/benchmarks/env.md). For the
+#: *Assumed* (no primary source). With the other defaults (facts-file limits) an always-land
+#: policy in the "moderate" condition on the test split is safe (trap or bolter) on about 61 % of
+#: approaches with the ddg51 hull (ramp strikes are the main failure: the ramp is only 10 m aft of
+#: the target), and landing only when the true future says safe is safe on > 99 % of landings
+#: (docs/benchmarks/env.md, tests/test_env_calibration.py). The zone's aft end barely matters
+#: for the ddg51 (the clearance decides); its forward end splits traps from bolters. For the
 #: carrier the span loosely follows four arresting wires about 12 m (40 ft) apart with the target
 #: between wires 2 and 3.
 ZONE_DEFAULTS: dict[str, tuple[float, float]] = {

@@ -334,6 +334,8 @@ def render(res: dict[str, Any]) -> str:
                  + " | ".join(f"{r.rmse[x]:.3f}" for x in LEADS)
                  + f" | {landed} | {ul} | {missed} |")
     L.append("")
+    L.append(res["losses"])
+    L.append("")
     L.append(res["channel_verdict"])
     L.append("")
     L.append("The default is `forecast_channels=\"dof\"` (heave, roll and pitch each forecast by "
@@ -399,6 +401,30 @@ def channel_verdict(results: list[ChannelResult]) -> str:
             f"lead) comparisons. {text}.")
 
 
+def losses_paragraph(results: list[ChannelResult]) -> str:
+    """Where the sine-summation forecasts (fast and paper) lose to the baselines, per DOF."""
+    by = {(r.condition, r.predictor): r for r in results if r.channels == "dof"}
+    parts = []
+    for (cond, pred), r in sorted(by.items()):
+        if pred not in ("sine", "sine-paper"):
+            continue
+        losses = []
+        for base in ("ar", "mean", "persistence"):
+            b = by.get((cond, base))
+            if b is None:
+                continue
+            leads = [f"{x:g} s" for x in LEADS if b.rmse[x] < r.rmse[x]]
+            if leads:
+                losses.append(f"{base} at {', '.join(leads)}")
+        if r.landings and (cond, "ar") in by and by[(cond, "ar")].landings:
+            a = by[(cond, "ar")]
+            if a.unsafe_landings / a.landings < r.unsafe_landings / r.landings:
+                losses.append("ar in unsafe-landing rate")
+        parts.append(f"{cond}, {pred}: " + ("loses to " + "; ".join(losses) if losses
+                                             else "beats every baseline measured"))
+    return "Where the sine-summation forecasts lose (per DOF): " + " | ".join(parts) + "."
+
+
 def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
         cache_dir: str | None = None) -> dict[str, Any]:
     """Run the benchmark and write the Markdown report to ``output`` (if given)."""
@@ -421,6 +447,7 @@ def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
     res["update_interval"] = update_interval_section(records_by_cond["moderate"], cache_dir,
                                                      "moderate")
     res["channel_verdict"] = channel_verdict(res["forecast"])
+    res["losses"] = losses_paragraph(res["forecast"])
     res["calibration"] = calibration_section(records_by_cond)
     cvn_recs = {c: scone_like_set(conditions=(c,), realizations=(3, 4), hull="cvn")
                 for c in conditions}
@@ -428,8 +455,9 @@ def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
         cvn_recs = {c: [r.window(r.time[0], r.time[0] + 600.0) for r in v]
                     for c, v in cvn_recs.items()}
     res["calibration_cvn"] = calibration_section(cvn_recs, hull="cvn")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     res["machine"] = f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, " \
-                     f"Python {sys.version.split()[0]}"
+                     f"Python {sys.version.split()[0]}, load average {load:.1f} at the end"
     res["date"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     res["run_time_s"] = time.perf_counter() - t_start
     if output is not None:
