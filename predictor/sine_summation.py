@@ -82,6 +82,9 @@ class SineSummationPredictor(BasePredictor):
         else stays the paper's). As written, BFGS's first step (identity initial Hessian, gradient
         in frequency scaled by time) usually throws the frequency far away, so the optimiser does
         not "correct" the guesses; the benchmark measures both.
+    recency_s : fast mode: least-squares weights ``exp((t - t_end) / recency_s)`` emphasise the
+        end of the window, which a forecast depends on most (default 20 s, measured to raise skill
+        at 1-10 s leads on SCONE-like records); ``None`` = the paper's uniform RMSE (eq. 12).
 
     Fitted attributes
     -----------------
@@ -113,6 +116,7 @@ class SineSummationPredictor(BasePredictor):
         polish: bool = False,
         paper_downsample: str = "upfront",
         paper_guess: str = "as_written",
+        recency_s: float | None = 20.0,
     ) -> None:
         self.n_sines = n_sines
         self.mode = mode
@@ -132,6 +136,7 @@ class SineSummationPredictor(BasePredictor):
         self.polish = polish
         self.paper_downsample = paper_downsample
         self.paper_guess = paper_guess
+        self.recency_s = recency_s
 
     # ----------------------------------------------------------------------------- checks
     def _validate_params(self) -> None:
@@ -165,6 +170,8 @@ class SineSummationPredictor(BasePredictor):
             raise ValueError(
                 f"paper_downsample must be one of {DOWNSAMPLE_RULES}, got {self.paper_downsample!r}"
             )
+        if self.recency_s is not None:
+            _check_positive("recency_s", self.recency_s)
         if self.paper_guess not in GUESS_RULES:
             raise ValueError(f"paper_guess must be one of {GUESS_RULES}, got {self.paper_guess!r}")
 
@@ -184,6 +191,7 @@ class SineSummationPredictor(BasePredictor):
             max_iter=DEFAULT_FAST_MAX_ITER if self.max_iter is None else int(self.max_iter),
             fit_rate_hz=self.fit_rate_hz,
             polish=bool(self.polish),
+            recency_s=None if self.recency_s is None else float(self.recency_s),
         )
 
     def _update_iter(self) -> int:

@@ -260,3 +260,14 @@ def test_predict_keeps_shape():
     p = SineSummationPredictor(n_sines=2).fit(_signal(), FS)
     assert p.predict(3.0).shape == ()
     assert p.predict(np.ones((2, 3))).shape == (2, 3)
+
+
+def test_recency_weighting_keeps_clean_recovery_and_unweighted_fit_rmse():
+    y = _signal(noise=0.02, seed=9)
+    uniform = SineSummationPredictor(n_sines=3, recency_s=None).fit(y, FS)
+    weighted = SineSummationPredictor(n_sines=3, recency_s=10.0).fit(y, FS)
+    np.testing.assert_allclose(np.sort(weighted.frequencies_), TRUE["w"], atol=5e-3)
+    # fit_rmse_ is the unweighted full-rate residual in both cases
+    assert weighted.fit_rmse_ == pytest.approx(uniform.fit_rmse_, rel=0.1)
+    with pytest.raises(ValueError, match="recency_s"):
+        SineSummationPredictor(recency_s=0.0).fit(y, FS)
