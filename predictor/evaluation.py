@@ -35,7 +35,8 @@ class RollingResult:
     window_max_abs: np.ndarray
     window_mean: np.ndarray
     fit_rmse: np.ndarray
-    compute_time_s: np.ndarray
+    compute_time_s: np.ndarray  # wall clock of each fit / update
+    cpu_time_s: np.ndarray  # process CPU time of each fit / update
     fallbacks: int
 
     def rmse(self) -> np.ndarray:
@@ -157,6 +158,7 @@ def rolling_origin(
     wmean = np.empty(n_o)
     frmse = np.empty(n_o)
     ctime = np.empty(n_o)
+    cputime = np.empty(n_o)
     fallbacks = 0
     loop: Iterable[Any] = range(n_o)
     if iterate is not None:
@@ -165,13 +167,14 @@ def rolling_origin(
     for i in loop:
         o = int(org[i])
         win = series[o - window + 1 : o + 1]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if mode == "refit" or model is None:
             model = clone(predictor)
             model.fit(win, fs)
         else:
             model.update(series[int(org[i - 1]) + 1 : o + 1])
         ctime[i] = time.perf_counter() - t0
+        cputime[i] = time.process_time() - c0
         pred[i] = model.predict(leads, derivative)
         tru[i] = np.interp(t_all[o] + leads, t_all, truth_series)
         wmax[i] = float(np.max(np.abs(win)))
@@ -188,5 +191,6 @@ def rolling_origin(
         window_mean=wmean,
         fit_rmse=frmse,
         compute_time_s=ctime,
+        cpu_time_s=cputime,
         fallbacks=fallbacks,
     )

@@ -25,6 +25,12 @@ def register(subparsers) -> None:
 
 
 def _benchmark_predictor(args: argparse.Namespace) -> int:
+    import os
+    import sys
+
+    if "numpy" not in sys.modules:  # single-threaded BLAS, as scripts/benchmark_predictor.py
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
     from deck_env.benchmarks.predictor import run
 
     res = run(quick=args.quick, output_dir=args.output_dir, progress=not args.no_progress)

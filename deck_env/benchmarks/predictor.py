@@ -161,10 +161,11 @@ def _median(x: Any) -> float:
     return float(np.median(a)) if a.size else float("nan")
 
 
-def _timed_fit(p: Any, y: np.ndarray, fs: float) -> float:
-    t0 = time.perf_counter()
-    p.fit(y, fs)
-    return time.perf_counter() - t0
+def _timed(fn: Callable[[], Any]) -> tuple[float, float]:
+    """Wall-clock and process CPU seconds of ``fn()``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 # ------------------------------------------------------------------------------- 1 and 4
@@ -186,7 +187,7 @@ def sines_sweep(records: Sequence[Any], budget: Budget, progress: bool) -> dict[
     for w, n in _progress(jobs, "Fig. 10 fast", len(jobs), progress):
         vals = []
         for y in wins[w]:
-            p = _fast(n).fit(y, FS)
+            p = _fast(n, recency_s=None).fit(y, FS)  # uniform weights: the paper's objective
             vals.append(p.fit_rmse_ / np.max(np.abs(y)))
         fit_nd.setdefault(w, {})[n] = _median(vals)
     out["fit_nd_fast"] = fit_nd
@@ -208,13 +209,14 @@ def sines_sweep(records: Sequence[Any], budget: Budget, progress: bool) -> dict[
         for o in org[:k]:
             y = y_all[o - 999 : o + 1]
             p = _fast(n) if mode == "fast" else _paper(n, corrected=(mode == "paper corrected"))
-            starts.append(_timed_fit(p, y, FS))
+            starts.append(_timed(lambda p=p, y=y: p.fit(y, FS)))
             nds.append(p.fit_rmse_ / np.max(np.abs(y)))
             for j in range(3):  # three real-time steps of 0.5 s (10 samples)
-                t0 = time.perf_counter()
-                p.update(y_all[o + 1 + 10 * j : o + 11 + 10 * j])
-                updates.append(time.perf_counter() - t0)
-        timing[mode][n] = {"startup_s": _median(starts), "update_s": _median(updates),
+                new = y_all[o + 1 + 10 * j : o + 11 + 10 * j]
+                updates.append(_timed(lambda p=p, new=new: p.update(new)))
+        st, up = np.array(starts), np.array(updates)
+        timing[mode][n] = {"startup_s": _median(st[:, 0]), "update_s": _median(up[:, 0]),
+                           "startup_cpu_s": _median(st[:, 1]), "update_cpu_s": _median(up[:, 1]),
                            "n_windows": len(starts)}
         if mode == "paper":
             paper_fit_nd[n] = _median(nds)
@@ -410,7 +412,8 @@ def realtime_section(records: Sequence[Any], budget: Budget, progress: bool) -> 
         out["skill"][(ch, name)] = r.skill()
         t = r.compute_time_s[1:] * 1e3
         out["update_ms"][(ch, name)] = (float(np.median(t)), float(np.mean(t)),
-                                        float(np.percentile(t, 99)), float(np.max(t)))
+                                        float(np.percentile(t, 99)), float(np.max(t)),
+                                        float(np.median(r.cpu_time_s[1:] * 1e3)))
         out["n_updates"][(ch, name)] = int(t.size)
     # paper mode's real-time step (warm-started BFGS with the reduced cap), fewer updates
     y = channel_series(rec, "heave")
@@ -589,6 +592,7 @@ def _machine() -> dict[str, str]:
     import scipy
 
     return {"cpu": cpu, "cores": str(os.cpu_count()), "python": platform.python_version(),
+            "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS", "library default"),
             "numpy": np.__version__, "scipy": scipy.__version__,
             "platform": platform.platform()}
 
@@ -638,8 +642,10 @@ def targets(res: dict[str, Any]) -> list[tuple[str, str, str]]:
     p10 = tm["paper"].get(10)
     if f10:
         ms = f10["startup_s"] * 1e3
-        rows.append(("fast start-up, 50 s at 20 Hz, 10 sines, < 10 ms", f"{ms:.2f} ms (median)",
-                     "met" if ms < 10 else "NOT met"))
+        cpu = f10["startup_cpu_s"] * 1e3
+        rows.append(("fast start-up, 50 s at 20 Hz, 10 sines, < 10 ms",
+                     f"{ms:.2f} ms wall, {cpu:.2f} ms CPU (medians)",
+                     "met" if ms < 10 else "NOT met (wall clock)" if cpu < 10 else "NOT met"))
     if f10 and p10:
         ratio = p10["startup_s"] / f10["startup_s"]
         rows.append(("start-up >= 50x faster than paper mode (as written)", f"{ratio:.0f}x",
@@ -652,10 +658,13 @@ def targets(res: dict[str, Any]) -> list[tuple[str, str, str]]:
     rt = res["realtime"]["update_ms"]
     med = [v[0] for (c, n), v in rt.items() if n == "sine fast"]
     mean = [v[1] for (c, n), v in rt.items() if n == "sine fast"]
+    cpu = [v[4] for (c, n), v in rt.items() if n == "sine fast"]
     if med:
         rows.append(("fast real-time update < 2 ms (0.5 s of new data, along a record)",
-                     f"median {max(med):.2f} ms, mean {max(mean):.2f} ms (worst channel)",
-                     "met" if max(med) < 2 else "NOT met"))
+                     f"median {max(med):.2f} ms wall ({max(cpu):.2f} ms CPU), mean "
+                     f"{max(mean):.2f} ms wall, worst channel (the mean includes the full refits "
+                     "that the RMSE trigger starts)",
+                     "met (median)" if max(med) < 2 else "NOT met"))
     pv = res["skill"]["paper_vs_fast"]
     lit = [(f, p) for (c, n), (f, p) in pv.items() if n == "sine paper"]
     if lit:
@@ -678,7 +687,9 @@ def render(res: dict[str, Any], figs: Sequence[str], fig_rel: str) -> str:
     L.append(f"- date (UTC): {res['date']}; run time {res['run_time_s']:.0f} s; "
              f"{'QUICK smoke run' if res['quick'] else 'full run'}")
     L.append(f"- machine: {m['cpu']}, {m['cores']} cores; Python {m['python']}, numpy "
-             f"{m['numpy']}, scipy {m['scipy']}; {m['platform']}")
+             f"{m['numpy']}, scipy {m['scipy']}; {m['platform']}; OpenBLAS threads: "
+             f"{m['blas_threads']} (multi-threaded BLAS on small matrices is much slower when "
+             "the cores are shared)")
     L.append(f"- load average at start / end: {res['load_start']} / {res['load_end']} "
              "(timings were taken while other work shared the cores whenever the load exceeds "
              "1; wall-clock times then overstate single-core cost)")
@@ -709,7 +720,8 @@ def render(res: dict[str, Any], figs: Sequence[str], fig_rel: str) -> str:
     L.append("## 1. Fit RMSE against the number of sines (paper Fig. 10)")
     L.append("")
     L.append(f"Heave, low condition, median over {sw['fig10_n_windows']} windows per length "
-             "(fast mode); paper mode (as written) at 50 s on the timing windows "
+             "(fast mode with uniform weights, `recency_s=None`, the paper's objective); paper "
+             "mode (as written) at 50 s on the timing windows "
              f"({sw['timing_windows']['paper']} per point). Nondimensional = fit RMSE / "
              "max|window|.")
     L.append("")
@@ -784,13 +796,21 @@ def render(res: dict[str, Any], figs: Sequence[str], fig_rel: str) -> str:
     L.append("")
     modes = [mo for mo in ("fast", "paper", "paper corrected") if tm.get(mo)]
     head = " | ".join(f"{mo} start-up [ms] | {mo} real-time [ms]" for mo in modes)
+    L.append("Wall-clock medians; the fast mode's CPU-time medians are in brackets.")
+    L.append("")
     L.append(f"| sines | {head} | speed-up start-up | speed-up real-time |")
     L.append("|---|" + "---|---|" * len(modes) + "---|---|")
     for n in tm["fast"]:
         cells = []
         for mo in modes:
             d = tm[mo].get(n)
-            cells += [_f(d["startup_s"] * 1e3, 2), _f(d["update_s"] * 1e3, 2)] if d else ["", ""]
+            if d is None:
+                cells += ["", ""]
+            elif mo == "fast":
+                cells += [f"{d['startup_s'] * 1e3:.2f} ({d['startup_cpu_s'] * 1e3:.2f})",
+                          f"{d['update_s'] * 1e3:.2f} ({d['update_cpu_s'] * 1e3:.2f})"]
+            else:
+                cells += [_f(d["startup_s"] * 1e3, 1), _f(d["update_s"] * 1e3, 1)]
         p = tm["paper"].get(n)
         f = tm["fast"][n]
         su = _f(p["startup_s"] / f["startup_s"], 0) if p else ""
@@ -813,11 +833,11 @@ def render(res: dict[str, Any], figs: Sequence[str], fig_rel: str) -> str:
     L.append(f"`update` every 0.5 s (10 samples at 20 Hz) along record {rt['record']}, as the env "
              "does; times per update in ms.")
     L.append("")
-    L.append("| channel | predictor | updates | median | mean | p99 | max |")
-    L.append("|---|---|---|---|---|---|---|")
+    L.append("| channel | predictor | updates | median | mean | p99 | max | median CPU |")
+    L.append("|---|---|---|---|---|---|---|---|")
     for (ch, name), v in rt["update_ms"].items():
         L.append(f"| {ch} | {name} | {rt['n_updates'][(ch, name)]} | {v[0]:.3f} | {v[1]:.3f} | "
-                 f"{v[2]:.3f} | {v[3]:.3f} |")
+                 f"{v[2]:.3f} | {v[3]:.3f} | {v[4]:.3f} |")
     pu = rt["paper_update_ms"]
     L.append("")
     L.append(f"Paper mode real-time step (10 sines, warm-started BFGS capped at 10 iterations): "
