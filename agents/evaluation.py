@@ -493,8 +493,9 @@ def evaluate(
     """Evaluate ``agent`` on ``n_episodes`` episodes with the given seeds (default TEST_SEEDS).
 
     ``env_kwargs`` are ``gymnasium.make`` kwargs of ``DeckLanding-v0``; the split defaults to
-    ``"test"``. ``n_jobs > 1`` runs episodes on that many processes (the agent must pickle);
-    the result is identical to ``n_jobs=1``.
+    ``"test"``. ``n_jobs > 1`` runs episodes on that many spawned processes (the agent must
+    pickle; in a script, call it under ``if __name__ == "__main__":`` as multiprocessing
+    requires); the result is identical to ``n_jobs=1``.
     """
     if not hasattr(agent, "act"):
         raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")

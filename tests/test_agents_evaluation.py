@@ -91,6 +91,14 @@ def test_serial_and_parallel_give_identical_results(env_kwargs) -> None:
     assert a.episodes == b.episodes
 
 
+def test_dict_observations_give_the_same_decisions(env_kwargs) -> None:
+    kw = dict(env_kwargs, predictor="none")
+    flat = evaluate(CurrentStateThresholdAgent(0.0), kw, n_episodes=10, progress=False)
+    as_dict = evaluate(CurrentStateThresholdAgent(0.0), dict(kw, obs_mode="dict"),
+                       n_episodes=10, progress=False)
+    assert flat.episodes == as_dict.episodes
+
+
 def test_sweep_wave_offs_monotone_in_margin(env_kwargs) -> None:
     margins = (-0.3, 0.0, 0.3, 0.6)
     sweep = threshold_sweep(("persistence", "none"), margins, env_kwargs=env_kwargs,
