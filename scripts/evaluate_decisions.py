@@ -18,6 +18,12 @@ import tempfile
 import time
 from pathlib import Path
 
+# Single-threaded BLAS (as scripts/benchmark_predictor.py): the forecast fits use small matrices,
+# for which OpenBLAS threads only add latency on shared cores. Set before numpy is imported;
+# the evaluation's spawned workers inherit it.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 REPO = Path(__file__).resolve().parents[1]
 
 

@@ -26,6 +26,17 @@ EVALUATE_QUICK: dict[str, Any] = {
 }
 
 
+def _single_threaded_blas() -> None:
+    """Single-threaded BLAS (as ``scripts/benchmark_predictor.py``): the forecasts fit small
+    matrices, for which OpenBLAS threads only add latency on shared cores. Only effective
+    before numpy is imported; spawned evaluation workers inherit it."""
+    import sys
+
+    if "numpy" not in sys.modules:
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
+
+
 def _floats(text: str, what: str) -> list[float]:
     try:
         values = [float(x) for x in str(text).split(",") if x.strip()]
@@ -144,6 +155,7 @@ def register(subparsers: Any) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    _single_threaded_blas()
     from agents.benchmark import run_benchmark
     from agents.reports import text_table, write_report
 
@@ -167,6 +179,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    _single_threaded_blas()
     import json
     from pathlib import Path
 
@@ -196,6 +209,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    _single_threaded_blas()
     from agents.evaluation import evaluate
     from agents.sb3 import ALGOS, train
 
@@ -219,6 +233,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_play(args: argparse.Namespace) -> int:
+    _single_threaded_blas()
     from agents.evaluation import TEST_SEEDS
     from agents.play import play
     from agents.registry import make_agent
