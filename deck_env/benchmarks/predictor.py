@@ -410,6 +410,13 @@ def realtime_section(records: Sequence[Any], budget: Budget, progress: bool) -> 
         p = predictor_set()[name]()
         r = rolling_origin(p, y, FS, 50.0, leads, origins=org, mode="update")
         out["skill"][(ch, name)] = r.skill()
+        if name == "sine fast":  # fresh fits at every 10th origin: same record, same windows
+            sub = org[::10]
+            fresh = rolling_origin(predictor_set()[name](), y, FS, 50.0, leads, origins=sub)
+            e = r.errors[::10]
+            ref = r.window_mean[::10, None] - r.truth[::10]
+            warm = 1.0 - np.sqrt(np.mean(e**2, 0)) / np.sqrt(np.mean(ref**2, 0))
+            out.setdefault("warm_vs_fresh", {})[ch] = (warm, fresh.skill(), int(sub.size))
         t = r.compute_time_s[1:] * 1e3
         out["update_ms"][(ch, name)] = (float(np.median(t)), float(np.mean(t)),
                                         float(np.percentile(t, 99)), float(np.max(t)),
@@ -607,30 +614,50 @@ def verdicts(res: dict[str, Any]) -> list[str]:
     out: list[str] = []
     sk = res["skill"]
     leads = sk["leads"]
-    names = sorted({n for (_, n) in sk["skill"]})
+    n_full = max(sk["n_windows"].values())
+    full = sorted({n for (c, n), k in sk["n_windows"].items() if k == n_full})
     for ch in SKILL_CHANNELS:
-        avail = [n for n in names if (ch, n) in sk["skill"] and n != "window mean"]
+        avail = [n for n in full if (ch, n) in sk["skill"] and n != "window mean"]
         for lo, hi in ((1, 4), (5, 9), (10, 14), (15, 20)):
             sel = (leads >= lo) & (leads <= hi)
             means = {n: float(np.mean(sk["skill"][(ch, n)][sel])) for n in avail}
             best = max(means, key=means.get)
+            others = ", ".join(f"{n} {v:+.2f}" for n, v in sorted(means.items()) if n != best)
             if means[best] <= 0:
-                out.append(f"{ch}, {lo}-{hi} s: no predictor beats the window mean (best: {best}, "
-                           f"mean skill {means[best]:+.2f}).")
+                out.append(f"{ch}, {lo}-{hi} s: nothing beats the window mean (best {best} "
+                           f"{means[best]:+.2f}; {others}).")
             else:
-                out.append(f"{ch}, {lo}-{hi} s: {best} is best (mean skill {means[best]:+.2f}; "
-                           f"sine fast {means.get('sine fast', float('nan')):+.2f}, "
-                           f"AR {means.get('AR', float('nan')):+.2f}).")
+                out.append(f"{ch}, {lo}-{hi} s: {best} wins (mean skill {means[best]:+.2f}; "
+                           f"{others}).")
         s = sk["skill"].get((ch, "sine fast"))
         if s is not None:
             x = _first_below(leads, s)
-            out.append(f"{ch}: sine fast falls below the window mean at "
-                       + (f"{x:g} s." if x is not None else "no lead up to 20 s."))
-    pv = sk["paper_vs_fast"]
-    for (ch, name), (fast_m, paper_m) in pv.items():
-        rel = "no worse than" if fast_m <= paper_m else "WORSE than"
+            out.append(f"{ch}: sine fast is worse than the window mean from "
+                       + (f"{x:g} s on." if x is not None else "no lead up to 20 s."))
+    pairs = [(ch, x) for ch in SKILL_CHANNELS for x in range(leads.size)
+             if (ch, "AR") in sk["skill"] and (ch, "sine fast") in sk["skill"]]
+    ar_wins = sum(sk["skill"][(ch, "AR")][x] > sk["skill"][(ch, "sine fast")][x] for ch, x in pairs)
+    out.append(f"AR beats sine fast at {ar_wins} of {len(pairs)} (channel, lead) points "
+               f"({n_full} windows per channel).")
+    for (ch, name), (fast_m, paper_m) in sk["paper_vs_fast"].items():
+        rel = "lower than" if fast_m < paper_m else "HIGHER than"
         out.append(f"{ch}: on the same {sk['n_windows'][(ch, name)]} windows the fast mode's "
                    f"median RMSE over 1-15 s ({fast_m:.3g}) is {rel} {name}'s ({paper_m:.3g}).")
+    for ch, (warm, fresh, k) in res["realtime"].get("warm_vs_fresh", {}).items():
+        d = warm - fresh
+        out.append(f"{ch}: sine fast in real time (warm-started updates) minus fresh fits on the "
+                   f"same {k} windows, skill at 1/5/10 s: {d[0]:+.2f} / {d[4]:+.2f} / "
+                   f"{d[9]:+.2f}.")
+    hk = res.get("hakusan", {})
+    if "skill" in hk:
+        for ch in ("roll", "pitch"):
+            names = [n for (c, n) in hk["skill"] if c == ch and n != "window mean"]
+            for lo, hi in ((1, 5), (10, 20)):
+                m = {n: float(np.mean(hk["skill"][(ch, n)][lo - 1 : hi])) for n in names}
+                best = max(m, key=m.get)
+                out.append(f"HAKUSAN {ch}, {lo}-{hi} s: best {best} ({m[best]:+.2f}); sine fast "
+                           f"{m.get('sine fast', float('nan')):+.2f}, AR "
+                           f"{m.get('AR', float('nan')):+.2f}.")
     return out
 
 
