@@ -177,15 +177,35 @@ def _source_hash(objs: Sequence[Any]) -> str:
     return h.hexdigest()[:16]
 
 
+def _package_files(p: Any) -> list[Path]:
+    """Source files of the package a predictor's class comes from (all of ``predictor/`` for
+    the project's predictors: their numerics live in private helper modules)."""
+    top = type(p).__module__.split(".")[0]
+    mod = sys.modules.get(top)
+    paths = list(getattr(mod, "__path__", []) or [])
+    if paths:
+        return sorted(f for d in paths for f in Path(d).rglob("*.py"))
+    try:
+        src = inspect.getsourcefile(type(p))
+    except TypeError:
+        src = None
+    return [Path(src)] if src else []
+
+
 def code_version(p: Any | None) -> str:
-    """Hash of the code that determines the cached numbers (this module, the touchdown solver,
-    and the predictor's module)."""
+    """Hash of the code that determines the cached numbers: this module, the touchdown solver,
+    and every source file of the predictor's package."""
     import deck_env.touchdown as td_mod
 
-    objs: list[Any] = [sys.modules[__name__], td_mod]
+    h = hashlib.sha256(_source_hash([sys.modules[__name__], td_mod]).encode())
     if p is not None:
-        objs.append(sys.modules.get(type(p).__module__, type(p)))
-    return f"{FORMAT_VERSION}-{_source_hash(objs)}"
+        files = _package_files(p)
+        for f in files:
+            h.update(f.name.encode())
+            h.update(f.read_bytes())
+        if not files:
+            h.update(repr(type(p)).encode())
+    return f"{FORMAT_VERSION}-{h.hexdigest()[:16]}"
 
 
 # ---------------------------------------------------------------------------- specs

@@ -264,3 +264,11 @@ def test_non_finite_forecasts_are_an_error_naming_the_predictor():
     env = gym.make("DeckLanding-v0", records=[sine_record()], predictor=Broken(), use_cache=False)
     with pytest.raises(ValueError, match="non-finite"):
         env.reset(seed=0)
+
+
+def test_code_version_covers_the_whole_predictor_package():
+    from predictor import SineSummationPredictor
+
+    files = {f.name for f in forecasts._package_files(SineSummationPredictor())}
+    assert {"sine_summation.py", "_fast_fit.py", "base.py"} <= files
+    assert forecasts.code_version(SineSummationPredictor()) != forecasts.code_version(None)
