@@ -31,6 +31,8 @@ from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 MAX_DECISION_WINDOW_S: float = 12.5
 #: Default decision window [s]: measured best of 3, 5, 8, 12.5 s (module docstring).
 DEFAULT_DECISION_WINDOW_S: float = 5.0
+#: Default margin: every limit tightened by 10 % (*assumed*; the sweeps measure the others).
+DEFAULT_MARGIN: float = 0.1
 #: Scale of the margin on ramp clearance [m]: the 10 ft (3.05 m) NATOPS minimum hook-to-ramp
 #: clearance (facts file, "Landing limits"), so ``margin=0.1`` asks for 0.305 m more clearance.
 DEFAULT_CLEARANCE_SCALE_M: float = 3.05
@@ -108,7 +110,7 @@ class ThresholdAgent(Agent):
 
     def __init__(
         self,
-        margin: float = 0.1,
+        margin: float = DEFAULT_MARGIN,
         *,
         max_sink_rate: float | None = None,
         zone_x_min: float | None = None,
@@ -260,7 +262,7 @@ class CurrentStateThresholdAgent(ThresholdAgent):
 
     def __init__(
         self,
-        margin: float = 0.1,
+        margin: float = DEFAULT_MARGIN,
         *,
         glideslope_deg: float | None = None,
         aircraft_sink_rate: float | None = None,

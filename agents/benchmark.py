@@ -4,8 +4,9 @@
 
 * the always-land and random baselines and the oracle agent (upper bound);
 * a threshold sweep over the margin for every predictor (the current-state variant for
-  ``"none"``), which gives the trade-off curves, the threshold agent at the default margin, the
-  best threshold per predictor and the value of each predictor;
+  ``"none"``) at the default decision window, which gives the trade-off curves, and a sweep of
+  the decision window at the default margin; together they give the threshold agent at its
+  defaults, the best threshold per predictor and the value of each predictor;
 * optionally extra agents (e.g. a trained PPO policy).
 
 :mod:`agents.reports` turns the result into a table, markdown, JSON and PNG plots.
@@ -18,7 +19,12 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from agents.baselines import DEFAULT_DECISION_WINDOW_S, AlwaysLand, RandomAgent
+from agents.baselines import (
+    DEFAULT_DECISION_WINDOW_S,
+    DEFAULT_MARGIN,
+    AlwaysLand,
+    RandomAgent,
+)
 from agents.evaluation import (
     Costs,
     EpisodeRecord,
@@ -37,8 +43,6 @@ from agents.sweep import (
     value_of_predictor,
 )
 
-#: Margin of the "threshold agent at its default" rows (ThresholdAgent's default).
-DEFAULT_MARGIN: float = 0.1
 #: Decision windows [s] swept at the default margin (the default, 5 s, is in the margin sweep).
 DEFAULT_WINDOWS: tuple[float, ...] = (3.0, 5.0, 8.0, 12.5)
 

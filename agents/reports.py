@@ -239,8 +239,7 @@ def findings(bench: BenchmarkResult) -> list[str]:
 def window_table(bench: BenchmarkResult) -> list[str]:
     """Markdown lines: expected cost (unsafe-landing rate) per predictor and decision window at
     the default margin; empty if no window sweep ran."""
-    from agents.baselines import DEFAULT_DECISION_WINDOW_S
-    from agents.benchmark import DEFAULT_MARGIN
+    from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN
 
     windows = bench.settings.get("windows") or []
     if not windows:

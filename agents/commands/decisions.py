@@ -129,7 +129,8 @@ def register(subparsers: Any) -> None:
                    help="parallel envs (default from hyperparams)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--predictor", default="sine", help="predictor in the loop (default sine)")
-    p.add_argument("-o", "--output", default="models/ppo.zip", help="model path (.zip)")
+    p.add_argument("-o", "--output", default=None,
+                   help="model path (.zip; default models/<algo>.zip)")
     p.add_argument("--eval-episodes", type=int, default=100,
                    help="test episodes to evaluate the trained policy on (0: skip)")
     _add_common(p)
@@ -219,8 +220,9 @@ def cmd_train(args: argparse.Namespace) -> int:
     _positive(args.n_envs, "--n-envs")
     predictor = _predictors(args.predictor)[0]
     kw = dict(_env_kwargs(args), predictor=predictor)
+    output = args.output or f"models/{args.algo.lower()}.zip"
     agent = train(args.algo, env_kwargs=kw, total_timesteps=args.timesteps, n_envs=args.n_envs,
-                  seed=args.seed, path=args.output, progress=not args.no_progress)
+                  seed=args.seed, path=output, progress=not args.no_progress)
     cfg = agent.config
     print(f"trained {cfg['algo']} for {cfg['total_timesteps']} timesteps in "
           f"{cfg['wall_time_s']:g} s ({cfg['timesteps_per_s']:g} steps/s); saved {agent.path}")
