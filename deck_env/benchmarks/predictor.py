@@ -85,7 +85,7 @@ FULL = Budget(
     table_windows_per_record=7, table_paper=True,
     timing_sines=(1, 2, 3, 4, 5, 6, 8, 10, 12, 15), timing_fast_windows=20,
     timing_paper_windows=2, timing_corrected=True, case400_paper=True,
-    skill_windows_per_record=14, skill_paper_windows=12, skill_corrected_windows=6,
+    skill_windows_per_record=14, skill_paper_windows=12, skill_corrected_windows=12,
     realtime_duration_s=1800.0, paper_update_count=60, polish_windows=100,
     hakusan_paper_windows=8,
 )
