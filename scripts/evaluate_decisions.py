@@ -30,10 +30,11 @@ REPO = Path(__file__).resolve().parents[1]
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-o", "--output", default=str(REPO / "docs" / "benchmarks"))
-    ap.add_argument("--episodes", type=int, default=500, help="test episodes per agent")
-    ap.add_argument("--jobs", type=int, default=2, help="worker processes")
+    ap.add_argument("--episodes", type=int, default=400, help="test episodes per agent")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="worker processes (default 1: the cores are shared with other work)")
     ap.add_argument("--predictors", default="sine,sine-paper,ar,persistence,none,oracle")
-    ap.add_argument("--margins", default="-0.4,-0.2,-0.1,0,0.1,0.2,0.3,0.45,0.6")
+    ap.add_argument("--margins", default="-0.4,-0.2,-0.1,0,0.1,0.2,0.3,0.45")
     ap.add_argument("--timesteps", type=int, default=None,
                     help="PPO timesteps (default: agents.sb3.HYPERPARAMS, the default setting)")
     ap.add_argument("--no-ppo", action="store_true", help="skip training PPO")
