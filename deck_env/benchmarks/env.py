@@ -51,25 +51,26 @@ def _wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
 
 
 # ------------------------------------------------------------------------------- speed
-def _run_steps(env, n_steps: int, seed: int = 0, p_wave: float = 0.05) -> float:
-    """Steps per second of a policy waving off at random (5 % of steps), resets included."""
+def _run_steps(env, n_steps: int, seed: int = 0, p_wave: float = 0.05) -> tuple[float, float]:
+    """Steps per second of a policy waving off at random (5 % of steps), resets included:
+    ``(per wall-clock second, per CPU second of this process)``."""
     rng = np.random.default_rng(seed)
     actions = (rng.random(n_steps) < p_wave).astype(np.int64)
     env.reset(seed=seed)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for a in actions:
         _, _, term, trunc, _ = env.step(int(a))
         if term or trunc:
             env.reset()
-    return n_steps / (time.perf_counter() - t0)
+    return n_steps / (time.perf_counter() - t0), n_steps / (time.process_time() - c0)
 
 
-def precompute_time(record, predictor: str, **kw: Any) -> float:
-    """Seconds to compute one record's forecast tables (no cache)."""
+def precompute_time(record, predictor: str, **kw: Any) -> tuple[float, float]:
+    """``(wall, CPU)`` seconds to compute one record's forecast tables (no cache)."""
     env = _make(records=[record], predictor=predictor, use_cache=False, progress=False, **kw)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     env.unwrapped.prepare()
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def speed_section(record, cache_dir: str, quick: bool) -> dict[str, Any]:
@@ -83,13 +84,8 @@ def speed_section(record, cache_dir: str, quick: bool) -> dict[str, Any]:
     n_full = _make(records=[record], predictor="none", use_cache=False).unwrapped._grids[0].n_k
     out["precompute_paper_slice_s"] = t
     out["precompute_paper_slice_duration_s"] = sl.duration
-    out["precompute_paper_est_s"] = t * n_full / n_sl
-    for update in (None, 2.0):
-        key = "every step" if update is None else f"{update:g} s"
-        out[f"precompute_sine_update_{key}"] = (
-            out["precompute_sine_s"] if update is None
-            else precompute_time(record, "sine", forecast_update_s=update)
-        )
+    out["precompute_paper_est_s"] = (t[0] * n_full / n_sl, t[1] * n_full / n_sl)
+    out["precompute_sine_update_2 s"] = precompute_time(record, "sine", forecast_update_s=2.0)
 
     n = 20_000 if quick else 100_000
     env = _make(records=[record], predictor="sine", cache_dir=cache_dir, progress=False)
@@ -219,7 +215,7 @@ def forecast_section(records_by_cond, cache_dir: str, predictors: Sequence[str],
     for cond, recs in records_by_cond.items():
         preds = list(predictors) + (["sine-paper"] if paper and cond == "moderate" else [])
         for pred in preds:
-            modes = ("dof",) if pred in ("oracle", "sine-paper") else ("dof", "deck_point")
+            modes = ("dof",) if pred in ("oracle", "sine-paper", "none") else ("dof", "deck_point")
             for ch in modes:
                 u = _tables_env(recs, pred, ch, cache_dir)
                 results.append(channel_results(u, pred, ch, cond))
@@ -270,6 +266,11 @@ def _fmt(x: float, nd: int = 2) -> str:
     return f"{x:,.{nd}f}"
 
 
+def _wc(v: tuple[float, float], nd: int, unit: str) -> str:
+    """``(wall, cpu)`` as "wall unit (CPU cpu)"."""
+    return f"{_fmt(v[0], nd)} {unit} (CPU: {_fmt(v[1], nd)})"
+
+
 def render(res: dict[str, Any]) -> str:
     s = res["speed"]
     L = []
@@ -288,27 +289,31 @@ def render(res: dict[str, Any]) -> str:
     L.append("| What | Measured | Target (issue 4) |")
     L.append("|---|---|---|")
     L.append(f"| precompute one {s['record_duration_s'] / 60:.0f}-minute record, fast sine, "
-             f"predictor updated every decision step (default) | {_fmt(s['precompute_sine_s'], 1)}"
-             " s | < 30 s |")
+             f"predictor updated every decision step (default) | "
+             f"{_wc(s['precompute_sine_s'], 1, 's')} | < 30 s |")
     L.append(f"| the same, predictor updated every 2 s | "
-             f"{_fmt(s['precompute_sine_update_2 s'], 1)} s | |")
+             f"{_wc(s['precompute_sine_update_2 s'], 1, 's')} | |")
     L.append(f"| precompute, paper-mode sine (`sine-paper`), scaled from a "
              f"{s['precompute_paper_slice_duration_s']:.0f} s slice "
-             f"({_fmt(s['precompute_paper_slice_s'], 1)} s) | "
-             f"{_fmt(s['precompute_paper_est_s'], 0)} s per 30-min record (once; then cached) | |")
+             f"({_wc(s['precompute_paper_slice_s'], 1, 's')}) | "
+             f"{_wc(s['precompute_paper_est_s'], 0, 's')} per 30-min record (once; then cached)"
+             " | |")
     L.append(f"| single env, cached forecasts (`gymnasium.make`, all wrappers) | "
-             f"{_fmt(s['cached_steps_s'], 0)} steps/s | >= 20,000 |")
+             f"{_wc(s['cached_steps_s'], 0, 'steps/s')} | >= 20,000 |")
     L.append(f"| single env, cached forecasts (`env.unwrapped`) | "
-             f"{_fmt(s['cached_steps_s_unwrapped'], 0)} steps/s | |")
+             f"{_wc(s['cached_steps_s_unwrapped'], 0, 'steps/s')} | |")
     for key, label in (("every step", "every decision step (default)"), ("1 s", "every 1 s"),
                        ("2 s", "every 2 s")):
         L.append(f"| single env, live fast sine, predictor updated {label} | "
-                 f"{_fmt(s[f'live_steps_s_update_{key}'], 0)} steps/s | >= 300 |")
+                 f"{_wc(s[f'live_steps_s_update_{key}'], 0, 'steps/s')} | >= 300 |")
     for name, v in s["vector"].items():
         L.append(f"| {name}, cached sine | {_fmt(v, 0)} env steps/s | |")
     L.append("")
-    L.append("Steps/s include resets; the policy waves off on 5 % of steps at random. The machine "
-             "has 2 cores shared with other work, so parallel vector envs gain little here.")
+    L.append("Steps/s include resets; the policy waves off on 5 % of steps at random. Each "
+             "figure is per wall-clock second, with the rate per CPU second of the benchmark "
+             "process in brackets (the machine's 2 cores were shared with other jobs, see the load "
+             "average above, so wall-clock figures understate an idle machine). Parallel vector "
+             "envs gain little on 2 shared cores.")
     L.append("")
     L.append("## Forecast channels: per DOF (paper) or the deck point directly")
     L.append("")
