@@ -10,10 +10,12 @@
 The threshold agents only wave off once ``time_to_go <= decision_window_s``. Automatic carrier
 landing may command a wave-off between 12.5 s and 1.5 s before touchdown
 (``../shared/reference/ship-and-approach-facts.md``, "Landing limits and approach parameters"),
-so the window may be up to 12.5 s; the default, 5 s, is the best of the grid 3, 5, 8, 12.5 s for
-the sine and AR forecasts in ``DeckLanding-v0`` (measured in ``docs/benchmarks/decisions.md``,
-"Decision window"): a rule that waves off at the first violation must not look at forecasts
-too far ahead, whose errors trigger needless wave-offs.
+so the window may be up to 12.5 s. The default, 3 s, had the lowest expected cost of the windows
+3, 5, 8 and 12.5 s for the sine and AR forecasts at margin 0.1 (``docs/benchmarks/decisions.md``,
+"Decision window"; first measured with 400 test episodes: 0.300 and 0.297 at 3 s against 0.419
+and 0.353 at 5 s and 0.95 and 0.72 at 12.5 s): a rule that waves off at the first violation must
+not look at forecasts far ahead, whose errors trigger needless wave-offs, and nothing in the env
+penalises a late wave-off.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 #: Earliest automatic wave-off [s before touchdown] (facts file, "Landing limits").
 MAX_DECISION_WINDOW_S: float = 12.5
 #: Default decision window [s]: measured best of 3, 5, 8, 12.5 s (module docstring).
-DEFAULT_DECISION_WINDOW_S: float = 5.0
+DEFAULT_DECISION_WINDOW_S: float = 3.0
 #: Default margin: every limit tightened by 10 % (*assumed*; the sweeps measure the others).
 DEFAULT_MARGIN: float = 0.1
 #: Scale of the margin on ramp clearance [m]: the 10 ft (3.05 m) NATOPS minimum hook-to-ramp
@@ -92,7 +94,7 @@ class ThresholdAgent(Agent):
             that limit (``None``: derive from the env's limits and ``margin``).
         wave_off_long: also wave off for a predicted touchdown beyond the zone (a bolter). A
             bolter is safe but costs a go-around like a wave-off.
-        decision_window_s: only wave off when ``time_to_go`` is at most this [s] (default 5 s;
+        decision_window_s: only wave off when ``time_to_go`` is at most this [s] (default 3 s;
             see the module docstring).
         rmse_gain: tighten the sink-rate and zone limits further by ``rmse_gain * fit_rmse``
             (metres of forecast error per metre / metre per second); 0 ignores the confidence.

@@ -43,8 +43,8 @@ from agents.sweep import (
     value_of_predictor,
 )
 
-#: Decision windows [s] swept at the default margin (the default, 5 s, is in the margin sweep).
-DEFAULT_WINDOWS: tuple[float, ...] = (3.0, 5.0, 8.0, 12.5)
+#: Decision windows [s] swept at the default margin (the default, 3 s, is in the margin sweep).
+DEFAULT_WINDOWS: tuple[float, ...] = (2.0, 3.0, 5.0, 8.0, 12.5)
 
 
 @dataclass(frozen=True)

@@ -209,6 +209,15 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     return path
 
 
+def setting(point: Any) -> str:
+    """A sweep point's threshold setting, e.g. ``"margin 0.1, window 3 s"``."""
+    from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN
+
+    margin = point.params.get("margin", DEFAULT_MARGIN)
+    window = point.params.get("decision_window_s", DEFAULT_DECISION_WINDOW_S)
+    return f"margin {margin:g}, window {window:g} s"
+
+
 def findings(bench: BenchmarkResult) -> list[str]:
     """Plain statements computed from the numbers (no hand-written conclusions)."""
     out = []
@@ -217,7 +226,7 @@ def findings(bench: BenchmarkResult) -> list[str]:
     costs = {p: b.summary["expected_cost"].value for p, b in best.items()}
     order = sorted(costs, key=costs.get)
     out.append("Best threshold per predictor by expected cost (lower is better): " + ", ".join(
-        f"{PREDICTOR_LABELS.get(p, p)} {costs[p]:.3f} (margin {best[p].value:g})" for p in order
+        f"{PREDICTOR_LABELS.get(p, p)} {costs[p]:.3f} ({setting(best[p])})" for p in order
     ) + ".")
     if sweep.oracle is not None:
         out.append(f"Oracle agent expected cost: "
@@ -252,7 +261,8 @@ def window_table(bench: BenchmarkResult) -> list[str]:
         f"Expected cost (unsafe-landing rate per episode, wave-off rate per approach) of the "
         f"threshold agent at margin {DEFAULT_MARGIN:g} when it may wave off only in the last "
         "W seconds before the nominal touchdown (the env allows 12.5 s to 1.5 s). The default "
-        f"window is {DEFAULT_DECISION_WINDOW_S:g} s.",
+        f"window is {DEFAULT_DECISION_WINDOW_S:g} s. Nothing in the env penalises a late "
+        "wave-off, so waiting for the shortest forecast horizon costs nothing here.",
         "",
         "| predictor | " + " | ".join(f"W = {w:g} s" for w in windows) + " |",
         "|---|" + "---|" * len(windows),
@@ -277,6 +287,9 @@ def window_table(bench: BenchmarkResult) -> list[str]:
 
 def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision benchmark",
                     preamble: str = "", plots_dir: str = "decisions") -> str:
+    from agents.baselines import DEFAULT_DECISION_WINDOW_S as window
+    from agents.baselines import DEFAULT_MARGIN as margin
+
     s = bench.settings
     costs = s["costs"]
     lines = [f"# {title}", ""]
@@ -292,12 +305,14 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
         f"c_bolter={costs.c_bolter:g}, c_time={costs.c_time:g}/s, c_budget={costs.c_budget:g} "
         "(assumed; mirror the env's default rewards).",
         f"- Threshold margins swept: {', '.join(f'{m:g}' for m in s['margins'])} (decision "
-        "window 5 s); decision windows swept: "
-        f"{', '.join(f'{w:g} s' for w in s.get('windows') or []) or 'none'} (margin 0.1). "
-        "'threshold' rows use the defaults (margin 0.1, window 5 s), 'best' rows the swept "
+        f"window {window:g} s); decision windows swept: "
+        f"{', '.join(f'{w:g} s' for w in s.get('windows') or []) or 'none'} (margin "
+        f"{margin:g}). 'threshold' rows use the defaults (margin {margin:g}, window {window:g} s), "
+        "'best' rows the swept "
         "setting with the lowest expected cost on these episodes (chosen on the test episodes "
         "themselves, so slightly optimistic).",
-        f"- Wall time: {bench.timings_s.get('total', float('nan')):g} s "
+        f"- Evaluation wall time (forecast preparation, sweeps, baselines): "
+        f"{bench.timings_s.get('total', float('nan')):g} s "
         f"({s['n_jobs']} process(es)).",
         "- Intervals: Wilson 95 % for rates, bootstrap 95 % (1000 resamples, seed 0) for "
         "ratios, means and costs.",
@@ -390,11 +405,11 @@ def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any]
     comparisons: list[tuple[str, Any]] = []
     if same is not None:
         label = PREDICTOR_LABELS.get(same.predictor, same.predictor)
-        comparisons.append((f"best threshold on {label} (margin {same.value:g})", same))
+        comparisons.append((f"best threshold on {label} ({setting(same)})", same))
     if overall is not same:
         comparisons.append((f"best threshold overall: "
                             f"{PREDICTOR_LABELS.get(overall.predictor, overall.predictor)} "
-                            f"(margin {overall.value:g})", overall))
+                            f"({setting(overall)})", overall))
     if sweep.oracle is not None:
         comparisons.append(("oracle agent", sweep.oracle))
     lines.append(f"| {agent} | {_cell(row, 'expected_cost')} | "

@@ -28,7 +28,7 @@ def layout():
 def make_obs(layout, **values):
     """A flat observation from physical values; defaults describe a safe approach."""
     phys = {
-        "time_to_go": 5.0, "approaches_used": 0.0,
+        "time_to_go": 2.5, "approaches_used": 0.0,
         "deck_z": 0.0, "deck_vz": 0.0, "deck_roll": 0.0, "deck_pitch": 0.0,
         "fc_td_z": 0.0, "fc_td_vz": 0.0, "fc_td_roll": 0.0, "fc_td_pitch": 0.0,
         "fc_z_lead": np.zeros(len(layout.lead_times_s)),

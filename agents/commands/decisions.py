@@ -16,7 +16,7 @@ EVALUATE_DEFAULTS: dict[str, Any] = {
     "episodes": 300,
     "predictors": "sine,sine-paper,ar,persistence,none,oracle",
     "margins": "-0.2,-0.1,0,0.1,0.2,0.3,0.45,0.6",
-    "windows": "3,5,8,12.5",
+    "windows": "2,3,5,8,12.5",
 }
 EVALUATE_QUICK: dict[str, Any] = {
     "episodes": 60,
@@ -87,9 +87,11 @@ def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "evaluate",
         help="benchmark the landing-decision agents with each predictor (the main job)",
-        description="Evaluate always-land, random, threshold (per predictor, margin sweep), "
-        "current-state threshold and oracle agents on the test split's published seeds; print "
-        "a table and write decisions.md, decisions/results.json and PNG plots to -o DIR.",
+        description="Evaluate always-land, random, threshold (per predictor, margin and "
+        "decision-window sweeps), current-state threshold and oracle agents on the test split's "
+        "published seeds; print a table and write decisions.md, decisions/results.json and PNG "
+        "plots to -o DIR. A few minutes with a warm forecast cache; the first run also computes "
+        "each predictor's forecasts of the test records (several minutes for sine-paper).",
     )
     p.add_argument("-o", "--output", default="decisions-report", help="output folder")
     p.add_argument("--quick", action="store_true",
@@ -99,7 +101,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--margins", default=None, help="comma-separated threshold margins")
     p.add_argument("--windows", default=None,
                    help="comma-separated decision windows [s] swept at margin 0.1 "
-                   "(default 3,5,8,12.5; 'none' to skip)")
+                   "(default 2,3,5,8,12.5; 'none' to skip)")
     _add_common(p)
     p.set_defaults(func=cmd_evaluate)
 
