@@ -10,10 +10,10 @@
 The threshold agents only wave off once ``time_to_go <= decision_window_s``. Automatic carrier
 landing may command a wave-off between 12.5 s and 1.5 s before touchdown
 (``../shared/reference/ship-and-approach-facts.md``, "Landing limits and approach parameters"),
-so the window may be up to 12.5 s. The default, 3 s, had the lowest expected cost of the windows
-3, 5, 8 and 12.5 s for the sine and AR forecasts at margin 0.1 (``docs/benchmarks/decisions.md``,
-"Decision window"; first measured with 400 test episodes: 0.300 and 0.297 at 3 s against 0.419
-and 0.353 at 5 s and 0.95 and 0.72 at 12.5 s): a rule that waves off at the first violation must
+so the window may be up to 12.5 s. The default, 3 s, comes from the window sweep of
+``docs/benchmarks/decisions.md`` ("Decision window", 400 test episodes, margin 0.1): expected cost
+0.300 (sine) and 0.297 (AR) at 3 s against 0.419 and 0.353 at 5 s and 0.95 and 0.72 at 12.5 s;
+2 s was within noise of 3 s (0.286, 0.273). A rule that waves off at the first violation must
 not look at forecasts far ahead, whose errors trigger needless wave-offs, and nothing in the env
 penalises a late wave-off.
 """
@@ -31,7 +31,7 @@ from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 
 #: Earliest automatic wave-off [s before touchdown] (facts file, "Landing limits").
 MAX_DECISION_WINDOW_S: float = 12.5
-#: Default decision window [s]: measured best of 3, 5, 8, 12.5 s (module docstring).
+#: Default decision window [s]: measured in the window sweep (module docstring).
 DEFAULT_DECISION_WINDOW_S: float = 3.0
 #: Default margin: every limit tightened by 10 % (*assumed*; the sweeps measure the others).
 DEFAULT_MARGIN: float = 0.1
