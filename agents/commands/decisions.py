@@ -9,8 +9,10 @@ import argparse
 import os
 from typing import Any
 
-#: Worker processes by default: two where there are two cores (episodes are independent).
-DEFAULT_JOBS: int = min(2, os.cpu_count() or 1)
+#: Worker processes by default: 1. Threshold episodes take a few milliseconds, so spawning
+#: workers (each re-imports the packages and rebuilds its envs) did not pay on this 2-core machine:
+#: ``evaluate --quick`` took 11.8 s serial against 17.4 s on 2 processes.
+DEFAULT_JOBS: int = 1
 #: ``deck-landing evaluate`` defaults (a few minutes on 2 cores) and ``--quick`` (under a minute).
 EVALUATE_DEFAULTS: dict[str, Any] = {
     "episodes": 300,
