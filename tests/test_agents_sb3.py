@@ -42,7 +42,7 @@ def test_load_errors(tmp_path) -> None:
 
 
 def test_rl_zoo_files_match_the_defaults() -> None:
-    yaml = pytest.importorskip("yaml")
+    import yaml  # a dev dependency
     for algo in ("ppo", "dqn"):
         text = resources.files("agents").joinpath(f"hyperparams/{algo}.yml").read_text()
         params = yaml.safe_load(text)["DeckLanding-v0"]
