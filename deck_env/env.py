@@ -335,7 +335,8 @@ class DeckLandingEnv(gym.Env):
 
     def _scale(self, a: np.ndarray, sl: slice) -> np.ndarray:
         lay = self.layout
-        return (np.clip(a, lay.low[sl], lay.high[sl]) / lay.scales[sl]).astype(np.float32)
+        clipped = np.minimum(np.maximum(a, lay.low[sl]), lay.high[sl])  # np.clip, less overhead
+        return (clipped / lay.scales[sl]).astype(np.float32)
 
     def _fill_clearance(self, d: _RecordData, pred: np.ndarray) -> np.ndarray:
         """Replace NaN predicted clearances (ramp already passed) by the realised ones."""

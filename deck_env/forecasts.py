@@ -436,10 +436,11 @@ class _Tracker:
 
     def deck(self, q: np.ndarray) -> np.ndarray:
         """``(5, len(q))`` deck forecast at leads ``q`` from the predictors' window end."""
-        val = np.stack([np.asarray(p.predict(q), dtype=np.float64) for p in self.preds])
-        der = np.stack(
-            [np.asarray(p.predict(q, derivative=1), dtype=np.float64) for p in self.preds]
-        )
+        val = np.empty((len(self.preds), len(q)))
+        der = np.empty_like(val)
+        for i, p in enumerate(self.preds):
+            val[i] = p.predict(q)
+            der[i] = p.predict(q, derivative=1)
         return deck_from_channels(self.spec.channels, self.spec.geometry, val, der)
 
     def rmse(self) -> float:

@@ -20,12 +20,19 @@ def evaluate_sines(
 ) -> np.ndarray:
     """Evaluate the summation (or its ``derivative``-th time derivative) at times ``t`` [s]."""
     t = np.asarray(t, dtype=np.float64)
-    base = offset if derivative == 0 else 0.0
     if amplitudes.size == 0:
-        return np.full(t.shape, base, dtype=np.float64)
-    arg = np.multiply.outer(t, frequencies) + (phases + derivative * (np.pi / 2.0))
-    weights = amplitudes * frequencies**derivative
-    return base + np.sin(arg) @ weights
+        return np.full(t.shape, offset if derivative == 0 else 0.0, dtype=np.float64)
+    arg = np.multiply.outer(t, frequencies)
+    if derivative == 0:
+        arg += phases
+        weights = amplitudes
+    else:
+        arg += phases + derivative * (np.pi / 2.0)
+        weights = amplitudes * frequencies**derivative
+    out = np.sin(arg, out=arg) @ weights
+    if derivative == 0:
+        out += offset
+    return out
 
 
 def wrap_phase(phi: np.ndarray) -> np.ndarray:

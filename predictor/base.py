@@ -34,21 +34,36 @@ def check_series(y: Any, name: str = "y", min_samples: int = 1) -> np.ndarray:
         raise ValueError(f"{name} must be one-dimensional, got shape {arr.shape}")
     if arr.size < min_samples:
         raise ValueError(f"{name} needs at least {min_samples} samples, got {arr.size}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         n_bad = int(np.count_nonzero(~np.isfinite(arr)))
         raise ValueError(f"{name} contains {n_bad} non-finite value(s) (NaN or inf)")
     return arr
 
 
+def _check_number(name: str, value: Any, strict: bool, what: str) -> float:
+    bound = "> 0" if strict else ">= 0"
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a {what} {bound}, got {value!r}") from exc
+    if not np.isfinite(v) or v < 0 or (strict and v == 0):
+        raise ValueError(f"{name} must be a finite {what} {bound}, got {value!r}")
+    return v
+
+
+def check_positive(name: str, value: Any, what: str = "number") -> float:
+    """Return ``value`` as a finite float > 0, or raise ``ValueError`` naming ``name``."""
+    return _check_number(name, value, True, what)
+
+
+def check_nonneg(name: str, value: Any, what: str = "number") -> float:
+    """Return ``value`` as a finite float >= 0, or raise ``ValueError`` naming ``name``."""
+    return _check_number(name, value, False, what)
+
+
 def check_fs(fs: Any) -> float:
     """Return the sample rate as a positive finite float, or raise ``ValueError``."""
-    try:
-        value = float(fs)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"fs must be a positive number of Hz, got {fs!r}") from exc
-    if not np.isfinite(value) or value <= 0.0:
-        raise ValueError(f"fs must be a positive finite sample rate in Hz, got {fs!r}")
-    return value
+    return check_positive("fs", fs, "sample rate in Hz")
 
 
 def check_lead_times(lead_times_s: Any) -> np.ndarray:
@@ -57,7 +72,7 @@ def check_lead_times(lead_times_s: Any) -> np.ndarray:
         lt = np.asarray(lead_times_s, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"lead_times_s must be numbers of seconds: {exc}") from exc
-    if not np.all(np.isfinite(lt)):
+    if not np.isfinite(lt).all():
         raise ValueError("lead_times_s must be finite (got NaN or inf)")
     return lt
 

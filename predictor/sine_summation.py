@@ -19,6 +19,7 @@ predictor falls back to the window mean and records why in ``fallback_``.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,7 @@ from scipy.linalg import LinAlgError
 from predictor._fast_fit import FastSettings, fast_realtime, fast_startup, is_constant
 from predictor._paper_fit import DOWNSAMPLE_RULES, GUESS_RULES, paper_realtime, paper_startup
 from predictor._sines import canonical, evaluate_sines
-from predictor.base import BasePredictor
+from predictor.base import BasePredictor, check_nonneg, check_positive
 
 MODES = ("fast", "paper")
 
@@ -146,32 +147,32 @@ class SineSummationPredictor(BasePredictor):
             raise ValueError(f"n_sines must be an integer >= 0, got {self.n_sines!r}")
         if self.n_sines < 0:
             raise ValueError(f"n_sines must be >= 0, got {self.n_sines}")
-        _check_nonneg("rmse_tol", self.rmse_tol)
+        check_nonneg("rmse_tol", self.rmse_tol)
         if int(self.points_per_period) < 2:
             raise ValueError(f"points_per_period must be >= 2, got {self.points_per_period!r}")
         for name in ("max_iter", "max_update_iter"):
             v = getattr(self, name)
             if v is not None and (isinstance(v, bool) or int(v) < 0):
                 raise ValueError(f"{name} must be None or an integer >= 0, got {v!r}")
-        _check_nonneg("min_cycles", self.min_cycles)
+        check_nonneg("min_cycles", self.min_cycles)
         if self.max_frequency_hz is not None:
-            _check_positive("max_frequency_hz", self.max_frequency_hz)
-        _check_nonneg("min_separation", self.min_separation)
-        _check_positive("max_amplitude_ratio", self.max_amplitude_ratio)
-        _check_nonneg("ridge", self.ridge)
+            check_positive("max_frequency_hz", self.max_frequency_hz)
+        check_nonneg("min_separation", self.min_separation)
+        check_positive("max_amplitude_ratio", self.max_amplitude_ratio)
+        check_nonneg("ridge", self.ridge)
         if int(self.zero_pad) < 1:
             raise ValueError(f"zero_pad must be >= 1, got {self.zero_pad!r}")
         if self.refit_interval_s is not None:
-            _check_positive("refit_interval_s", self.refit_interval_s)
-        _check_positive("refit_rmse_ratio", self.refit_rmse_ratio)
+            check_positive("refit_interval_s", self.refit_interval_s)
+        check_positive("refit_rmse_ratio", self.refit_rmse_ratio)
         if self.fit_rate_hz is not None:
-            _check_positive("fit_rate_hz", self.fit_rate_hz)
+            check_positive("fit_rate_hz", self.fit_rate_hz)
         if self.paper_downsample not in DOWNSAMPLE_RULES:
             raise ValueError(
                 f"paper_downsample must be one of {DOWNSAMPLE_RULES}, got {self.paper_downsample!r}"
             )
         if self.recency_s is not None:
-            _check_positive("recency_s", self.recency_s)
+            check_positive("recency_s", self.recency_s)
         if self.paper_guess not in GUESS_RULES:
             raise ValueError(f"paper_guess must be one of {GUESS_RULES}, got {self.paper_guess!r}")
 
@@ -234,12 +235,15 @@ class SineSummationPredictor(BasePredictor):
                 self.rmse_history_ = list(ff.rmse_history)
                 self.stop_reason_ = ff.stop_reason
                 self.rejected_ = list(ff.rejected)
+                scale, sd = ff.window_scale, ff.window_sd
         except (LinAlgError, FloatingPointError, ArithmeticError, np.linalg.LinAlgError) as exc:
             self._set_flat(y, f"fit failed ({type(exc).__name__}: {exc})", "fallback")
             self.rmse_history_ = [self.fit_rmse_]
             return
-        self._check_safe(y)
-        self._rel_rmse_full = self._relative_rmse(y)
+        if self.mode == "paper":
+            scale = sd = None
+        self._check_safe(y, scale)
+        self._rel_rmse_full = self._relative_rmse(y, sd)
 
     def _update(self, y: np.ndarray, n_new: int) -> None:
         fs = self.fs_
@@ -263,9 +267,12 @@ class SineSummationPredictor(BasePredictor):
         if due or n_new >= y.size // 4:
             self._full_fit(y, fs)
             return
+        settings = self._settings()
+        # the last fit's basis is also this shifted window's (times are window-relative)
+        basis = self._basis[1] if self._basis is not None and self._basis[0] == settings else None
         try:
             ff = fast_realtime(
-                y, fs, self.frequencies_, self._settings(), self._update_iter(), int(self.n_sines)
+                y, fs, self.frequencies_, settings, self._update_iter(), int(self.n_sines), basis
             )
         except (LinAlgError, FloatingPointError, ArithmeticError):
             ff = None
@@ -276,13 +283,15 @@ class SineSummationPredictor(BasePredictor):
         self._set_fast(ff, y)
         self._since_refit = since
         self.n_warm_updates_ += 1
-        if self._relative_rmse(y) > self.refit_rmse_ratio * max(self._rel_rmse_full, 1e-12):
+        rel = self._relative_rmse(y, ff.window_sd)
+        if rel > self.refit_rmse_ratio * max(self._rel_rmse_full, 1e-12):
             self._full_fit(y, fs)
             return
-        self._check_safe(y)
+        self._check_safe(y, ff.window_scale)
 
     # ----------------------------------------------------------------------------- state
     def _set_paper(self, params: np.ndarray, rmse: float, y: np.ndarray) -> None:
+        self._basis = None
         self._params = np.asarray(params, dtype=np.float64).copy()
         a, w, p = canonical(params[1::3], params[2::3], params[3::3])
         self.offset_ = float(params[0])
@@ -300,6 +309,8 @@ class SineSummationPredictor(BasePredictor):
         self.fit_rmse_ = float(ff.rmse)
         self.fallback_ = None
         self._params = _pack(self.offset_, self.amplitudes_, self.frequencies_, self.phases_)
+        basis = getattr(ff, "basis", None)
+        self._basis = None if basis is None else (self._settings(), basis)
 
     def _set_flat(self, y: np.ndarray, fallback: str | None, stop_reason: str) -> None:
         e = np.empty(0)
@@ -312,22 +323,28 @@ class SineSummationPredictor(BasePredictor):
         self.rejected_ = getattr(self, "rejected_", [])
         self._params = np.array([self.offset_])
         self._rel_rmse_full = 1.0
+        self._basis = None
 
-    def _check_safe(self, y: np.ndarray) -> None:
-        vals = np.concatenate([[self.offset_, self.fit_rmse_], self.amplitudes_,
-                               self.frequencies_, self.phases_])
-        if not np.all(np.isfinite(vals)):
+    def _check_safe(self, y: np.ndarray, scale: float | None = None) -> None:
+        """Fall back to the window mean if the fit is non-finite or would explode; ``scale`` is
+        the window's largest deviation from its mean, if already known."""
+        total = (self.offset_ + self.fit_rmse_ + float(self.frequencies_.sum())
+                 + float(self.phases_.sum()))
+        amp_sum = float(self.amplitudes_.sum())
+        if not math.isfinite(total + amp_sum):  # a NaN or inf anywhere (or absurd magnitudes)
             self._set_flat(y, "fit produced non-finite parameters", "fallback")
             return
-        scale = float(np.max(np.abs(y - np.mean(y))))
-        if float(np.sum(self.amplitudes_)) > EXPLOSION_RATIO * scale:
+        if scale is None or not np.isfinite(scale):
+            scale = float(np.max(np.abs(y - np.mean(y))))
+        if amp_sum > EXPLOSION_RATIO * scale:
             self._set_flat(
                 y, f"summed amplitude exceeds {EXPLOSION_RATIO:g}x the window's largest "
                 "deviation from its mean (forecast would explode)", "fallback",
             )
 
-    def _relative_rmse(self, y: np.ndarray) -> float:
-        sd = float(np.std(y))
+    def _relative_rmse(self, y: np.ndarray, sd: float | None = None) -> float:
+        if sd is None or not np.isfinite(sd):
+            sd = float(np.std(y))
         return self.fit_rmse_ / sd if sd > 0 else 0.0
 
     # ----------------------------------------------------------------------------- forecasting
@@ -351,21 +368,3 @@ def _pack(offset: float, a: np.ndarray, w: np.ndarray, p: np.ndarray) -> np.ndar
     params[0] = offset
     params[1::3], params[2::3], params[3::3] = a, w, p
     return params
-
-
-def _check_nonneg(name: str, value: Any) -> None:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number >= 0, got {value!r}") from exc
-    if not np.isfinite(v) or v < 0:
-        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-
-
-def _check_positive(name: str, value: Any) -> None:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number > 0, got {value!r}") from exc
-    if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
