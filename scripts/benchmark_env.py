@@ -1,4 +1,5 @@
-"""Benchmark DeckLanding-v0 and write docs/benchmarks/env.md (logic: deck_env.benchmarks.env).
+"""Benchmark DeckLanding-v0 and write docs/benchmarks/env.md (logic: deck_env.benchmarks.env,
+SB3 vector-env timings: agents.vec_speed).
 
     python scripts/benchmark_env.py            # the committed report (about 10 minutes, 2 cores)
     python scripts/benchmark_env.py --quick -o /tmp/env.md   # smoke run (about 2 minutes)
@@ -19,9 +20,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="moderate only, short runs")
     ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
     args = ap.parse_args(argv)
+    from agents.vec_speed import sb3_vector_speeds
     from deck_env.benchmarks.env import run
 
-    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir)
+    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir,
+              vector_extra=sb3_vector_speeds)
     print(f"wrote {args.output} in {res['run_time_s']:.0f} s")
     return 0
 

@@ -23,8 +23,10 @@ def register(subparsers) -> None:
 
 
 def _benchmark_env(args: argparse.Namespace) -> int:
+    from agents.vec_speed import sb3_vector_speeds
     from deck_env.benchmarks.env import run
 
-    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir)
+    res = run(quick=args.quick, output=args.output, cache_dir=args.cache_dir,
+              vector_extra=sb3_vector_speeds)
     print(f"wrote {args.output} in {res['run_time_s']:.0f} s")
     return 0

@@ -4,7 +4,8 @@ Measures, in one run on this machine:
 
 1. speed: precomputing one 30-minute record's forecasts (fast sine, and the paper mode's cost),
    steps per second of a single env with cached forecasts and with live fast-sine forecasts,
-   and vectorised throughput (``gymnasium.make_vec`` sync/async, SB3 DummyVecEnv/SubprocVecEnv);
+   and vectorised throughput (``gymnasium.make_vec`` sync/async here; SB3 DummyVecEnv and
+   SubprocVecEnv through ``run(vector_extra=...)``, from :mod:`agents.vec_speed`);
 2. the forecast-channel choice: forecasting heave, roll and pitch separately (the paper) versus
    the deck-point height directly, by the RMSE of the deck height at the target at 5-10 s leads
    and by the decision it supports (land when the predicted touchdown is safe), with the window
@@ -22,13 +23,15 @@ import platform
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 CONDITIONS = ("low", "moderate", "high")
+#: ``(record, cache_dir, quick) -> {label: steps per second}``
+VectorTimer = Callable[[Any, str, bool], dict[str, float]]
 LEADS = (5.0, 8.0, 10.0)
 
 
@@ -73,7 +76,8 @@ def precompute_time(record, predictor: str, **kw: Any) -> tuple[float, float]:
     return time.perf_counter() - t0, time.process_time() - c0
 
 
-def speed_section(record, cache_dir: str, quick: bool) -> dict[str, Any]:
+def speed_section(record, cache_dir: str, quick: bool,
+                  vector_extra: VectorTimer | None = None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     out["precompute_sine_s"] = precompute_time(record, "sine")
     out["record_duration_s"] = record.duration
@@ -99,45 +103,55 @@ def speed_section(record, cache_dir: str, quick: bool) -> dict[str, Any]:
         key = "every step" if update is None else f"{update:g} s"
         out[f"live_steps_s_update_{key}"] = _run_steps(env, n_live)
     out["vector"] = vector_speeds(record, cache_dir, quick)
+    if vector_extra is not None:
+        out["vector"].update(vector_extra(record, cache_dir, quick))
     return out
 
 
+VECTOR_N_ENVS = 2
+
+
+def vector_steps_per_s(envs: Any, n_steps: int, n_envs: int = VECTOR_N_ENVS) -> float:
+    """Environment steps per second (all sub-envs) of a Gymnasium or SB3 vector env driven by a
+    policy waving off at random (5 % of steps); closes ``envs``."""
+    if hasattr(envs, "seed") and not hasattr(envs, "single_observation_space"):
+        envs.seed(0)  # SB3 VecEnv
+        envs.reset()
+    else:
+        envs.reset(seed=0)
+    rng = np.random.default_rng(0)
+    acts = (rng.random((n_steps, n_envs)) < 0.05).astype(np.int64)
+    t0 = time.perf_counter()
+    for a in acts:
+        envs.step(a)
+    dt = time.perf_counter() - t0
+    envs.close()
+    return n_steps * n_envs / dt
+
+
+def vector_env_kwargs(record: Any, cache_dir: str) -> dict[str, Any]:
+    """``gymnasium.make`` kwargs of the vector-env timings (cached fast sine forecasts)."""
+    return dict(records=[record], predictor="sine", cache_dir=cache_dir, progress=False)
+
+
+def vector_n_steps(quick: bool) -> int:
+    return 2_000 if quick else 10_000
+
+
 def vector_speeds(record, cache_dir: str, quick: bool) -> dict[str, float]:
-    """Environment steps per second (all sub-envs) of the vectorised wrappers, cached sine."""
+    """Steps per second (all sub-envs) of ``gymnasium.make_vec``, sync and async, cached sine.
+
+    (The SB3 vector envs are timed by :func:`agents.vec_speed.sb3_vector_speeds`:
+    ``deck_env`` does not depend on Stable-Baselines3.)"""
     import gymnasium as gym
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    kw = dict(records=[record], predictor="sine", cache_dir=cache_dir, progress=False)
-    n_envs = 2
-    n = 2_000 if quick else 10_000
+    kw = vector_env_kwargs(record, cache_dir)
+    n = vector_n_steps(quick)
     res: dict[str, float] = {}
-
-    def run_gym(envs) -> float:
-        if hasattr(envs, "seed") and not hasattr(envs, "single_observation_space"):
-            envs.seed(0)  # SB3 VecEnv
-            envs.reset()
-        else:
-            envs.reset(seed=0)
-        rng = np.random.default_rng(0)
-        acts = (rng.random((n, n_envs)) < 0.05).astype(np.int64)
-        t0 = time.perf_counter()
-        for a in acts:
-            envs.step(a)
-        dt = time.perf_counter() - t0
-        envs.close()
-        return n * n_envs / dt
-
     for mode in ("sync", "async"):
-        envs = gym.make_vec("deck_env:DeckLanding-v0", num_envs=n_envs,
+        envs = gym.make_vec("deck_env:DeckLanding-v0", num_envs=VECTOR_N_ENVS,
                             vectorization_mode=mode, **kw)
-        res[f"gymnasium make_vec {mode} ({n_envs} envs)"] = run_gym(envs)
-    for name, cls, vkw in (("DummyVecEnv", DummyVecEnv, {}),
-                           ("SubprocVecEnv forkserver", SubprocVecEnv,
-                            {"start_method": "forkserver"})):
-        venv = make_vec_env("deck_env:DeckLanding-v0", n_envs=n_envs, vec_env_cls=cls,
-                            vec_env_kwargs=vkw, env_kwargs=kw)
-        res[f"SB3 {name} ({n_envs} envs)"] = run_gym(venv)
+        res[f"gymnasium make_vec {mode} ({VECTOR_N_ENVS} envs)"] = vector_steps_per_s(envs, n)
     return res
 
 
@@ -311,9 +325,10 @@ def render(res: dict[str, Any]) -> str:
     L.append("")
     L.append("Steps/s include resets; the policy waves off on 5 % of steps at random. Each "
              "figure is per wall-clock second, with the rate per CPU second of the benchmark "
-             "process in brackets (the machine's 2 cores were shared with other jobs, see the load "
-             "average above, so wall-clock figures understate an idle machine). Parallel vector "
-             "envs gain little on 2 shared cores.")
+             "process in brackets (the load average in the header says how much else ran on the "
+             "2 cores; the benchmark itself accounts for about 1, and where the two figures differ "
+             "the machine was shared). Single-env figures run one process; parallel vector envs "
+             "gain little on 2 cores.")
     L.append("")
     L.append("## Forecast channels: per DOF (paper) or the deck point directly")
     L.append("")
@@ -431,8 +446,11 @@ def losses_paragraph(results: list[ChannelResult]) -> str:
 
 
 def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
-        cache_dir: str | None = None) -> dict[str, Any]:
-    """Run the benchmark and write the Markdown report to ``output`` (if given)."""
+        cache_dir: str | None = None, vector_extra: VectorTimer | None = None) -> dict[str, Any]:
+    """Run the benchmark and write the Markdown report to ``output`` (if given).
+
+    ``vector_extra(record, cache_dir, quick) -> {label: steps/s}`` adds vector-env timings
+    from outside ``deck_env`` (``scripts/benchmark_env.py`` passes the SB3 ones)."""
     from deck_env.motion import scone_like_set
 
     t_start = time.perf_counter()
@@ -445,7 +463,7 @@ def run(quick: bool = False, output: str | os.PathLike[str] | None = None,
         records_by_cond = {"moderate": [r.window(r.time[0], r.time[0] + 600.0)]}
     speed_rec = scone_like_set(conditions=("moderate",), realizations=(3,))[0]
     res: dict[str, Any] = {"quick": quick, "conditions": list(conditions)}
-    res["speed"] = speed_section(speed_rec, cache_dir, quick)
+    res["speed"] = speed_section(speed_rec, cache_dir, quick, vector_extra)
     predictors = ("sine", "mean", "persistence", "none") if quick else (
         "sine", "ar", "mean", "persistence", "none")
     res["forecast"] = forecast_section(records_by_cond, cache_dir, predictors, paper=not quick)
