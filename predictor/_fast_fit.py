@@ -57,10 +57,12 @@ MAX_REJECTIONS = 8
 EXCLUDE_ACCEPTED = 0.25
 EXCLUDE_REJECTED = 0.5
 #: Initial Levenberg-Marquardt damping (relative to the Hessian's diagonal) of the joint
-#: refinement. Warm-started Gauss-Newton steps overshoot about half the time at 1e-3; 0.1 was
-#: measured (real-time updates along SCONE-like records, 1-10 s leads) to keep the skill, halve
-#: the rejected trials and cut the RMSE-triggered full refits threefold.
-LAM0 = 0.1
+#: refinement. Measured on real-time updates along 8 SCONE-like records (heave, roll, pitch and
+#: deck height, 1700 updates each; mean skill at 5 / 8 / 10 s leads, mean update cost):
+#: 1e-3: 0.636 / 0.343 / 0.129, 1.00x; 0.01: 0.634 / 0.335 / 0.126, 0.80x; 0.03: 0.633 / 0.335 /
+#: 0.124, 0.74x; 0.1: 0.626 / 0.327 / 0.111, 0.70x. At 1e-3 warm-started Gauss-Newton steps
+#: overshoot about half the time (each rejected trial costs a basis and a solve).
+LAM0 = 0.03
 
 
 @dataclass
@@ -630,17 +632,23 @@ def is_constant(y: np.ndarray) -> bool:
 
 
 def _greedy(ws: _Workspace, data: _Data, w: np.ndarray, n_sines: int,
-            phi: np.ndarray | None = None, gram: np.ndarray | None = None):
+            phi: np.ndarray | None = None, gram: np.ndarray | None = None,
+            solution: tuple[np.ndarray, np.ndarray, float] | None = None):
     """Add sines one at a time (from the residual's FFT) to the set ``w`` until ``n_sines``
-    (``phi``, ``gram``: the basis at ``w`` and its ridged Gram matrix, if at hand).
+    (``phi``, ``gram``: the basis at ``w`` and its ridged Gram matrix, and ``solution``:
+    ``(c, r, cost)`` of the least squares with them, if at hand).
 
     Returns ``(w, c, cost, history, rejected, stop_reason, phi, gram)``.
     """
     settings = ws.settings
     if phi is None:
         phi, gram = data.basis(w), None
-    gram, rhs, c, r = data.lsq(phi, gram)
-    cost = float(r @ r)
+    if solution is None or gram is None:
+        gram, rhs, c, r = data.lsq(phi, gram)
+        cost = float(r @ r)
+    else:
+        c, r, cost = solution
+        rhs = phi @ data.y
     history = [float(np.sqrt(cost / data.wsum))]
     rejected: list[str] = []
     # Search exclusions: around accepted sines (leakage, not new components) and around rejected
@@ -741,12 +749,17 @@ def fast_realtime(
         if drop is None:
             return None
         notes.append(f"{w[drop]:.5g} rad/s dropped: {why}")
-        w, c, r, cost, it, phi, gram = ws.refine(data, np.delete(w, drop), 1)
+        # the basis without the dropped sine: the same rows and Gram entries, minus its two
+        rows = np.delete(np.arange(phi.shape[0]), [1 + 2 * drop, 2 + 2 * drop])
+        start = (phi[rows], gram[np.ix_(rows, rows)])
+        w, c, r, cost, it, phi, gram = ws.refine(data, np.delete(w, drop), 1, start)
         n_it += it
     history = [float(np.sqrt(cost / data.wsum))]
     reason = "real-time update"
     if w.size < n_sines:
-        w, c, cost, history, rejected, why, phi, gram = _greedy(ws, data, w, n_sines, phi, gram)
+        w, c, cost, history, rejected, why, phi, gram = _greedy(
+            ws, data, w, n_sines, phi, gram, (c, r, cost)
+        )
         notes += rejected
         reason = f"real-time update, topped up ({why})"
     return ws.finish(w, c, history, notes, n_it, reason, phi, gram)
