@@ -63,6 +63,10 @@ EXCLUDE_REJECTED = 0.5
 #: 0.124, 0.74x; 0.1: 0.626 / 0.327 / 0.111, 0.70x. At 1e-3 warm-started Gauss-Newton steps
 #: overshoot about half the time (each rejected trial costs a basis and a solve).
 LAM0 = 0.03
+#: The start-up's joint refinement (two iterations from the greedy frequencies, and the optional
+#: polish) keeps 1e-3: there the Gauss-Newton steps are short and larger damping measurably
+#: under-converges fresh fits (deck-height skill at 5 s: 0.60 at 1e-3, 0.52 at 0.03, 210 windows).
+LAM0_STARTUP = 1e-3
 
 
 @dataclass
@@ -330,10 +334,11 @@ class _Workspace:
 
     # ------------------------------------------------------------------ joint refinement
     def refine(self, data: _Data, w: np.ndarray, max_iter: int,
-               start: tuple[np.ndarray, np.ndarray] | None = None):
+               start: tuple[np.ndarray, np.ndarray] | None = None, lam0: float = LAM0):
         """Levenberg-Marquardt on all frequencies (variable projection, Kaufman Jacobian).
 
-        ``start``: ``(phi, gram)``, the basis at ``w`` and its ridged Gram matrix, if at hand.
+        ``start``: ``(phi, gram)``, the basis at ``w`` and its ridged Gram matrix, if at hand;
+        ``lam0``: the initial damping (:data:`LAM0` warm, :data:`LAM0_STARTUP` at start-up).
         Returns ``(w, c, r, cost, n_iterations, phi, gram)`` at the returned ``w``.
         """
         w = np.asarray(w, dtype=np.float64).copy()
@@ -341,7 +346,7 @@ class _Workspace:
         gram, _, c, r = data.lsq(phi, gram)
         cost = float(r @ r)
         k = w.size
-        lam = LAM0
+        lam = lam0
         n_it = 0
         for _ in range(max_iter if k else 0):
             n_it += 1
@@ -585,7 +590,7 @@ class _Workspace:
         g = np.array(_block_gains(w.tolist(), self.block, self.fs))
         resid = None
         if self.settings.polish and self.block > 1 and k:
-            w_p, c_p, r_p, _, it, _, _ = self.refine(self.full, w, 2)
+            w_p, c_p, r_p, _, it, _, _ = self.refine(self.full, w, 2, None, LAM0_STARTUP)
             if not self.guard(w_p, c_p * np.concatenate([[1.0], np.repeat(g, 2)])):
                 w, c = w_p, c_p
                 n_it += it
@@ -707,7 +712,7 @@ def fast_startup(y: np.ndarray, fs: float, n_sines: int, settings: FastSettings)
     n_it = 0
     if w.size and settings.final_iter:
         w_f, c_f, _, cost_f, n_it, phi_f, gram_f = ws.refine(
-            data, w, settings.final_iter, (phi, gram)
+            data, w, settings.final_iter, (phi, gram), LAM0_STARTUP
         )
         if not ws.guard(w_f, c_f) and cost_f <= cost:
             w, c, phi, gram = w_f, c_f, phi_f, gram_f
