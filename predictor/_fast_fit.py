@@ -311,8 +311,7 @@ class _Workspace:
         self.sd = float(np.sqrt(dev @ dev / n))
         hi, lo = float(dev.max()), float(dev.min())
         self.scale = max(hi, -lo)
-        # is_constant(y), from the numbers at hand
-        self.constant = self.sd <= 1e-12 * max(1.0, abs(self.mu + hi), abs(self.mu + lo))
+        self.constant = _negligible_spread(self.sd, max(abs(self.mu + hi), abs(self.mu + lo)))
         if self.constant:
             return
         yn = dev / self.sd
@@ -623,17 +622,21 @@ class _Workspace:
         )
 
 
-def _flat(y: np.ndarray, reason: str) -> FastFit:
+def _flat(ws: _Workspace, reason: str) -> FastFit:
+    """The window mean as the fit (no sines), from the workspace's statistics."""
     e = np.empty(0)
-    mu, sd = float(np.mean(y)), float(np.std(y))
-    return FastFit(mu, e, e.copy(), e.copy(), sd, [sd], [], 0, reason, sd,
-                   float(np.max(np.abs(y - mu))))
+    return FastFit(ws.mu, e, e.copy(), e.copy(), ws.sd, [ws.sd], [], 0, reason, ws.sd, ws.scale)
+
+
+def _negligible_spread(sd: float, max_abs: float) -> bool:
+    """True if a standard deviation ``sd`` is no variation worth fitting for values up to
+    ``max_abs`` in magnitude."""
+    return sd <= 1e-12 * max(1.0, max_abs)
 
 
 def is_constant(y: np.ndarray) -> bool:
     """True if ``y`` has no variation worth fitting (relative to its magnitude)."""
-    sd = float(np.std(y))
-    return sd <= 1e-12 * max(1.0, float(np.max(np.abs(y))))
+    return _negligible_spread(float(np.std(y)), float(np.max(np.abs(y))))
 
 
 def _greedy(ws: _Workspace, data: _Data, w: np.ndarray, n_sines: int,
@@ -706,7 +709,7 @@ def fast_startup(y: np.ndarray, fs: float, n_sines: int, settings: FastSettings)
     """Greedy start-up fit of up to ``n_sines`` sines, then a joint refinement."""
     ws = _Workspace(y, fs, settings)
     if ws.constant:
-        return _flat(y, "constant window")
+        return _flat(ws, "constant window")
     data = ws.dec
     w, c, cost, history, rejected, reason, phi, gram = _greedy(ws, data, np.empty(0), n_sines)
     n_it = 0
@@ -740,7 +743,7 @@ def fast_realtime(
     """
     ws = _Workspace(y, fs, settings)
     if ws.constant:
-        return _flat(y, "constant window")
+        return _flat(ws, "constant window")
     data = ws.dec
     w, c, r, cost, n_it, phi, gram = ws.refine(
         data, np.asarray(frequencies, dtype=np.float64), max_iter, basis

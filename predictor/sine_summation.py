@@ -230,8 +230,9 @@ class SineSummationPredictor(BasePredictor):
                 )
                 self.rejected_ = []
             else:
-                ff = fast_startup(y, fs, int(self.n_sines), self._settings())
-                self._set_fast(ff, y)
+                settings = self._settings()
+                ff = fast_startup(y, fs, int(self.n_sines), settings)
+                self._set_fast(ff, settings)
                 self.rmse_history_ = list(ff.rmse_history)
                 self.stop_reason_ = ff.stop_reason
                 self.rejected_ = list(ff.rejected)
@@ -280,7 +281,7 @@ class SineSummationPredictor(BasePredictor):
             self._full_fit(y, fs)
             return
         since = self._since_refit
-        self._set_fast(ff, y)
+        self._set_fast(ff, settings)
         self._since_refit = since
         self.n_warm_updates_ += 1
         rel = self._relative_rmse(y, ff.window_sd)
@@ -300,7 +301,7 @@ class SineSummationPredictor(BasePredictor):
         self.fit_rmse_ = float(rmse)
         self.fallback_ = None
 
-    def _set_fast(self, ff: Any, y: np.ndarray) -> None:
+    def _set_fast(self, ff: Any, settings: FastSettings) -> None:
         self.offset_ = float(ff.offset)
         self.amplitudes_ = np.asarray(ff.amplitudes, dtype=np.float64)
         self.frequencies_ = np.asarray(ff.frequencies, dtype=np.float64)
@@ -310,7 +311,7 @@ class SineSummationPredictor(BasePredictor):
         self.fallback_ = None
         self._params = _pack(self.offset_, self.amplitudes_, self.frequencies_, self.phases_)
         basis = getattr(ff, "basis", None)
-        self._basis = None if basis is None else (self._settings(), basis)
+        self._basis = None if basis is None else (settings, basis)
 
     def _set_flat(self, y: np.ndarray, fallback: str | None, stop_reason: str) -> None:
         e = np.empty(0)
