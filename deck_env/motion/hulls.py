@@ -32,7 +32,14 @@ class Hull:
     """A monohull's main particulars, roll parameters and reference landing geometry.
 
     Lengths in m, volume in m^3. ``roll_period`` defaults to :func:`imo_roll_period`;
-    ``roll_damping`` is the roll damping ratio, *assumed* 0.05-0.10 with bilge keels (facts file).
+    ``roll_damping`` is the linear roll damping ratio, *assumed* 0.05-0.10 with bilge keels (facts
+    file). ``roll_damping_quadratic`` is the quadratic (viscous, bilge-keel) roll damping
+    ``B2 / M44`` [1/rad] of ``B1 phi' + B2 phi'|phi'|``, *assumed* 2.0: with it the equivalent
+    linear ratio (stochastic linearisation, :func:`deck_env.motion.response.
+    equivalent_roll_damping`) of a harmonic roll of 5 deg at the natural frequency is about 0.14,
+    in the facts file's 0.1-0.2 at moderate amplitudes ("Realistic seas"; Himeno's components
+    are the classical reference). The short-crested synthesis uses it; the long-crested one
+    (``sea="long-crested"``) keeps roll damping linear.
     ``touchdown_x``, ``touchdown_y`` are the target touchdown point [m from the CG, x < 0 aft,
     y > 0 port]; ``ramp_x`` is the aft edge of the landing area (stern / ramp) [m from the CG].
     ``dataclasses.replace`` keeps the resolved ``roll_period``; pass ``roll_period=None`` with
@@ -52,6 +59,7 @@ class Hull:
     ramp_x: float
     roll_damping: float = 0.07
     roll_period: float | None = None
+    roll_damping_quadratic: float = 2.0
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -63,6 +71,10 @@ class Hull:
             raise ValueError(f"block coefficient must be in (0, 1], got {self.block_coefficient}")
         if not 0.0 < self.roll_damping < 1.0:
             raise ValueError(f"roll damping ratio must be in (0, 1), got {self.roll_damping}")
+        if not (math.isfinite(self.roll_damping_quadratic) and self.roll_damping_quadratic >= 0):
+            raise ValueError(
+                f"quadratic roll damping must be finite and >= 0, got "
+                f"{self.roll_damping_quadratic!r}")
         if self.ramp_x > self.touchdown_x:
             raise ValueError(
                 f"ramp_x ({self.ramp_x}) must be aft of (less than) touchdown_x "

@@ -32,7 +32,7 @@ import numpy as np
 
 from deck_env.motion.hulls import Hull
 
-__all__ = ["G", "RHO", "KNOT", "transfer_functions"]
+__all__ = ["G", "RHO", "KNOT", "equivalent_roll_damping", "transfer_functions"]
 
 G = 9.81  # gravity [m/s^2]
 RHO = 1025.0  # sea water density [kg/m^3]
@@ -62,7 +62,8 @@ def _pitch_shape(x: np.ndarray) -> np.ndarray:
 
 
 def transfer_functions(
-    omega: np.ndarray, beta: np.ndarray, speed: float, hull: Hull
+    omega: np.ndarray, beta: np.ndarray, speed: float, hull: Hull,
+    roll_damping: float | None = None,
 ) -> dict[str, np.ndarray]:
     """Complex responses per unit wave amplitude at the CG for each wave component.
 
@@ -75,6 +76,12 @@ def transfer_functions(
     ``sin(x)/x`` length factor as JMO's heave; yaw is the least-squares rotation that fits the
     lateral particle displacement along the hull (the same shape function as JMO's pitch). These
     have no restoring force, so a quasi-static "follow the water" model is the simple signed choice.
+
+    ``roll_damping`` is the roll damping ratio of the response (``None``: the hull's linear
+    ``roll_damping``); the wave excitation always uses the hull's linear (wave-radiation) ratio.
+    An equivalent ratio from stochastic linearisation of a quadratic damping term
+    (:func:`equivalent_roll_damping`) goes here: more damping lowers and broadens the roll
+    response, the excitation stays what the waves give.
     """
     omega = np.asarray(omega, dtype=np.float64)
     beta = np.asarray(beta, dtype=np.float64)
@@ -108,7 +115,8 @@ def transfer_functions(
     M44 = C44 / w4**2
     B44 = 2.0 * hull.roll_damping * w4 * M44
     excitation = np.sqrt(RHO * G**2 * B44 / omega_e)
-    roll = (-1j * sb) * excitation / (C44 - M44 * omega_e**2 + 1j * omega_e * B44)
+    B44_response = B44 if roll_damping is None else 2.0 * float(roll_damping) * w4 * M44
+    roll = (-1j * sb) * excitation / (C44 - M44 * omega_e**2 + 1j * omega_e * B44_response)
 
     # Horizontal particle displacement along the propagation direction: Re{-i a e^{i theta}}.
     horiz = -1j * kappa * _sinc_half(x)
@@ -128,3 +136,17 @@ def transfer_functions(
         "pitch": pitch,
         "yaw": yaw,
     }
+
+
+def equivalent_roll_damping(zeta_linear: float, quadratic: float, roll_rate_rms: float,
+                            roll_omega: float) -> float:
+    """The equivalent linear roll damping ratio of ``B1 phi' + B2 phi'|phi'|`` in a Gaussian sea.
+
+    Stochastic linearisation (Roberts & Spanos, *Random Vibration and Statistical
+    Linearization*): for a zero-mean Gaussian roll rate of RMS ``sigma``, the quadratic term
+    is replaced by ``sqrt(8/pi) sigma B2``. With ``quadratic = B2 / M44`` [1/rad] and the
+    roll rate RMS in rad/s this is ``zeta = zeta_linear + sqrt(8/pi) sigma quadratic /
+    (2 omega_4)``.
+    """
+    return float(zeta_linear + math.sqrt(8.0 / math.pi) * roll_rate_rms * quadratic
+                 / (2.0 * roll_omega))

@@ -23,6 +23,7 @@ __all__ = [
     "get_sea_state",
     "jonswap",
     "sample_cos2s_directions",
+    "sample_cos2s_directions_each",
 ]
 
 
@@ -118,3 +119,23 @@ def sample_cos2s_directions(rng: np.random.Generator, n: int, s: float) -> np.nd
     cdf = np.concatenate([[0.0], np.cumsum(0.5 * (pdf[1:] + pdf[:-1]) * np.diff(grid))])
     cdf /= cdf[-1]
     return np.interp(rng.random(n), cdf, grid)
+
+
+def sample_cos2s_directions_each(rng: np.random.Generator, s: np.ndarray,
+                                 n_grid: int = 1441) -> np.ndarray:
+    """One direction offset [rad] per entry of ``s``, each drawn from ``cos2s_spreading(., s_i)``
+    (inverse CDF on a grid of ``n_grid`` points; for frequency-dependent spreading)."""
+    s = np.asarray(s, dtype=np.float64)
+    if s.ndim != 1 or not np.all(np.isfinite(s) & (s > 0)):
+        raise ValueError("spreading exponents s must be a 1-D array of positive numbers")
+    grid = np.linspace(-math.pi, math.pi, int(n_grid))
+    u = rng.random(s.size)
+    log_c = np.abs(np.cos(grid / 2.0))
+    with np.errstate(divide="ignore"):
+        log_c = np.log(log_c)  # -inf at the ends: cos^(2s) -> 0 there
+    out = np.empty(s.size)
+    for i, si in enumerate(s):
+        pdf = np.exp(2.0 * si * log_c)
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (pdf[1:] + pdf[:-1]))])
+        out[i] = np.interp(u[i] * cdf[-1], cdf, grid)
+    return out

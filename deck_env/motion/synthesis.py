@@ -4,32 +4,62 @@ The seed paper's data (SCONE, LAMP simulations of a DDG-51-type hull) are 30-min
 six-DOF records in "low/moderate/high" heave- and roll-rate conditions with five random wave-phase
 realizations each (``../shared/reference/ship-and-approach-facts.md``, "The seed paper"). The
 files are not public, so :func:`synthesize` makes stand-ins from linear sea and ship-response
-physics:
+physics. Two sea models (:data:`SEA_MODELS`):
+
+**Short-crested** (``sea="short-crested"``, the default), as unpredictable as measured ship
+motion is (facts file, "Realistic seas"):
+
+- each realization draws its own sea (:mod:`deck_env.motion.seas`: ranges and sources): a
+  JONSWAP wind sea of its own Hs, Tp and gamma (Bales sea-state ranges), its own mean heading
+  and spreading, and a swell from another direction, so the splits differ in spectrum, not only
+  in phases;
+- the wind sea is discretised as in the long-crested model; every component has its own
+  direction drawn from Mitsuyasu's frequency-dependent cos-2s (narrow near the peak, broad in
+  the tail), so heave, roll and pitch are no longer driven by one coherent wave train; the
+  swell has ``n_components // 8`` components of its own;
+- the ship's heading and speed wander slowly (sums of slow sinusoids; RMS and time scale in
+  :class:`~deck_env.motion.seas.SeaRanges`, *assumed*): each component's encounter phase is
+  ``omega t - k e.P(t) + phi`` along the ship's track ``P(t)`` and its relative heading changes
+  with the heading, so encounter frequencies move along the record. The sum is taken over
+  6.4 s chunks with the phase linear between its exact values at the chunk edges and the
+  responses linear between theirs (continuous motion; the velocity's encounter frequency steps
+  at the edges by the wander's change over one chunk, below 1 % of the velocity);
+- roll damping is linear + quadratic (:class:`~deck_env.motion.hulls.Hull`
+  ``roll_damping_quadratic``), replaced by the equivalent linear ratio of **stochastic
+  linearisation** (:func:`deck_env.motion.response.equivalent_roll_damping`) at the record's
+  mean heading and speed, solved as a fixed point; the ratio is in
+  ``metadata.extra["roll_damping_equivalent"]``;
+- components whose encounter frequency falls below ``OMEGA_E_MIN`` anywhere on the record are
+  excluded (their energy share is recorded).
+
+**Long-crested** (``sea="long-crested"``): the project's first model, kept bit for bit so that
+earlier results can be reproduced:
 
 - a JONSWAP spectrum (:mod:`deck_env.motion.spectrum`) for a Bales sea state, discretised into
   ``n_components`` wave components, one per equal-width frequency bin at a jittered position
   inside the bin (so the frequencies are irregular and a 30-minute record never repeats);
-  optionally short-crested with cos-2s spreading (each component gets its own direction drawn
-  from the spreading function);
-- encounter frequencies for the ship's speed and heading; components whose encounter frequency is
-  below ``OMEGA_E_MIN`` (all following-sea components with ``omega_e <= 0`` and the nearly
-  stationary ones, where the closed-form responses are not valid) are **excluded**, and the
-  excluded fraction of wave energy is recorded in ``metadata.extra["excluded_energy_fraction"]``;
-- responses from :func:`deck_env.motion.response.transfer_functions` (Jensen-Mansour-Olsen heave
-  and pitch, a damped roll oscillator, simple surge/sway/yaw), all DOFs built from the same
-  components and phases;
-- velocity and acceleration as the exact time derivatives of the component sums.
+  optionally short-crested with cos-2s spreading of one ``s`` (each component gets its own
+  direction drawn from the spreading function);
+- encounter frequencies for the ship's fixed speed and heading; components whose encounter
+  frequency is below ``OMEGA_E_MIN`` (all following-sea components with ``omega_e <= 0`` and the
+  nearly stationary ones, where the closed-form responses are not valid) are **excluded**, and
+  the excluded fraction of wave energy is recorded in
+  ``metadata.extra["excluded_energy_fraction"]``; linear roll damping.
+
+Both: responses from :func:`deck_env.motion.response.transfer_functions` (Jensen-Mansour-Olsen
+heave and pitch, a damped roll oscillator, simple surge/sway/yaw), all DOFs built from the same
+components and phases; velocity and acceleration as the time derivatives of the component sums.
 
 Determinism: everything random about a record comes from one seed, the realization's
 ``SeedSequence([SEED_TAG, crc32(condition), realization])`` (:func:`condition_seed`), or
 ``SeedSequence(seed)`` when ``seed`` is given. The wave phases are drawn from it directly; the
-jitter of the component frequencies inside their bins and the cos-2s directions (with spreading)
-from two of its children (spawn keys 0 and 1), so the three streams are independent of each
-other. Every realization therefore has its own line spectrum (its own component frequencies and
-directions) as well as its own phases: a model fitted on some realizations knows neither the
-phases nor the exact frequencies of the others. The same realization (or ``seed``) gives the same
-record bit for bit. The sea spectrum, band, component count and responses do not depend on the
-realization.
+jitter of the component frequencies inside their bins and the cos-2s directions from its
+children 0 and 1; the short-crested sea's parameters, its swell and its wander from children
+2, 3 and 4, so the streams are independent of each other. Every realization therefore has its
+own line spectrum (its own component frequencies and directions) as well as its own phases (and,
+short-crested, its own sea): a model fitted on some realizations knows neither the phases nor
+the exact frequencies of the others. The same realization (or ``seed``) gives the same record
+bit for bit.
 """
 
 from __future__ import annotations
@@ -46,14 +76,22 @@ import numpy as np
 
 from deck_env.motion.hulls import Hull, get_hull
 from deck_env.motion.record import DOFS, MotionMetadata, MotionRecord
-from deck_env.motion.response import KNOT, G, transfer_functions
-from deck_env.motion.spectrum import get_sea_state, jonswap, sample_cos2s_directions
+from deck_env.motion.response import KNOT, G, equivalent_roll_damping, transfer_functions
+from deck_env.motion.seas import SeaDraw, SeaRanges, draw_sea, mitsuyasu_s
+from deck_env.motion.spectrum import (
+    get_sea_state,
+    jonswap,
+    sample_cos2s_directions,
+    sample_cos2s_directions_each,
+)
 
 __all__ = [
     "CONDITIONS",
     "CONDITION_NAMES",
     "Condition",
+    "DEFAULT_SEA",
     "OMEGA_E_MIN",
+    "SEA_MODELS",
     "SEED_TAG",
     "WaveComponents",
     "clear_cache",
@@ -68,6 +106,18 @@ __all__ = [
 SEED_TAG = 20_150_521  # fixed project tag mixed into every seed (an arbitrary stable integer)
 _FREQUENCY_CHILD = 0  # spawn key (child of the realization's seed) of the frequency jitter
 _DIRECTION_CHILD = 1  # spawn key of the cos-2s directions
+_SEA_CHILD = 2  # spawn key of the short-crested sea's parameters (deck_env.motion.seas)
+_SWELL_CHILD = 3  # spawn key of the swell's frequencies, directions and phases
+_WANDER_CHILD = 4  # spawn key of the heading and speed wander
+#: The sea models: ``"short-crested"`` (default: each realization its own directional wind sea
+#: and swell, heading and speed wander, nonlinear roll damping) and ``"long-crested"`` (the
+#: first model: one heading, the Bales mean sea for every realization, linear roll damping).
+SEA_MODELS: tuple[str, ...] = ("short-crested", "long-crested")
+DEFAULT_SEA = "short-crested"
+_SWELL_BAND = (0.6, 2.0)  # swell band in units of its peak frequency (gamma 5: narrow)
+_WANDER_CHUNK_S = 6.4  # [s] span over which the encounter phase is linear and H constant
+_WANDER_STEP_S = 0.25  # [s] step of the ship-track integration
+_WANDER_TONES = 8  # sinusoids in each wander process
 OMEGA_E_MIN = 0.1  # [rad/s] encounter period > 63 s: excluded (see module docstring)
 _BAND = (0.5, 4.0)  # discretised band in units of the peak frequency (< 0.5 % of m0 outside)
 _CHUNK = 2048  # samples per time chunk (bounds memory: chunk x 2 n_components floats)
@@ -183,15 +233,27 @@ def record_components(
     heading_deg: float | None = None,
     hs: float | None = None,
     tp: float | None = None,
-    gamma: float = 3.3,
+    gamma: float | None = None,
     spreading_s: float | None = None,
     n_components: int = 400,
+    sea: str = DEFAULT_SEA,
+    sea_ranges: SeaRanges | None = None,
 ) -> WaveComponents:
     """The wave components :func:`synthesize` uses for these arguments (same meaning), before
-    the exclusion of low encounter frequencies."""
+    the exclusion of low encounter frequencies; for the short-crested sea the wind sea's
+    components then the swell's, with their headings at the record's start (before the
+    wander)."""
+    if _check_sea(sea) == "short-crested":
+        heading_fixed = heading_deg is not None
+        cond, _, _, heading_deg, _, _ = _resolve(condition, None, heading_deg, hs, tp)
+        seed_seq = _seed_sequence(cond.name, realization, seed)
+        return _short_crested_components(
+            cond, hs, tp, heading_deg, gamma, spreading_s, n_components, seed_seq,
+            SeaRanges() if sea_ranges is None else sea_ranges, heading_fixed).comps
     cond, _, _, heading_deg, hs, tp = _resolve(condition, None, heading_deg, hs, tp)
     seed_seq = _seed_sequence(cond.name, realization, seed)
-    return wave_components(hs, tp, heading_deg, gamma, spreading_s, n_components, seed_seq)
+    return wave_components(hs, tp, heading_deg, 3.3 if gamma is None else gamma, spreading_s,
+                           n_components, seed_seq)
 
 
 def _seed_sequence(condition: str, realization: int, seed: int | None) -> np.random.SeedSequence:
@@ -297,6 +359,7 @@ def _build(
         speed_kn=speed_kn,
         hull=hull_obj.name,
         extra={
+            "sea": "long-crested",
             "hs_m": hs,
             "tp_s": tp,
             "gamma": gamma,
@@ -308,6 +371,250 @@ def _build(
             # the realization's seed (phases; its children: frequencies and directions)
             "phase_seed_entropy": [int(x) for x in np.atleast_1d(seed_seq.entropy)],
             "method": "JONSWAP + Jensen-Mansour-Olsen closed-form responses (deck_env.motion)",
+        },
+    )
+    return MotionRecord(t, disp, vel, acc, meta), np.ascontiguousarray(out[:, -1])
+
+
+# ------------------------------------------------------------------ the short-crested sea
+@dataclasses.dataclass(frozen=True)
+class _Sea:
+    """A short-crested realization's components (wind sea then swell) and its drawn sea."""
+
+    comps: WaveComponents
+    draw: SeaDraw
+    n_wind: int
+
+
+def _check_sea(sea: str) -> str:
+    if sea not in SEA_MODELS:
+        raise ValueError(f"unknown sea {sea!r}; known: {SEA_MODELS}")
+    return sea
+
+
+def _short_crested_components(cond, hs, tp, heading_deg, gamma, spreading_s, n_components,
+                              seed_seq, ranges, heading_fixed) -> _Sea:
+    n = int(n_components)
+    if n < 10:
+        raise ValueError(f"n_components must be at least 10, got {n_components!r}")
+    draw = draw_sea(np.random.default_rng(_child(seed_seq, _SEA_CHILD)),
+                    get_sea_state(cond.sea_state), heading_deg, ranges, hs=hs, tp=tp,
+                    gamma=gamma, heading_fixed=heading_fixed)
+    if spreading_s is not None:
+        draw = dataclasses.replace(draw, spreading_s_max=float(spreading_s))
+    # Wind sea: the long-crested discretisation (same bins, jitter and phase streams), each
+    # component with its own direction from Mitsuyasu's frequency-dependent cos-2s.
+    omega_p = 2.0 * math.pi / draw.tp_s
+    lo, hi = _BAND[0] * omega_p, _BAND[1] * omega_p
+    d_omega = (hi - lo) / n
+    jitter = np.random.default_rng(_child(seed_seq, _FREQUENCY_CHILD)).random(n)
+    omega = lo + (np.arange(n) + jitter) * d_omega
+    amplitude = np.sqrt(2.0 * jonswap(omega, draw.hs_m, draw.tp_s, draw.gamma) * d_omega)
+    s_each = np.maximum(mitsuyasu_s(omega, omega_p, draw.spreading_s_max), 1e-2)
+    beta = math.radians(draw.heading_deg) + sample_cos2s_directions_each(
+        np.random.default_rng(_child(seed_seq, _DIRECTION_CHILD)), s_each)
+    phase = np.random.default_rng(seed_seq).uniform(0.0, 2.0 * math.pi, n)
+    parts = [(omega, amplitude, beta, phase)]
+    if draw.swell_hs_m > 0:
+        ns = max(10, n // 8)
+        rng = np.random.default_rng(_child(seed_seq, _SWELL_CHILD))
+        wp = 2.0 * math.pi / draw.swell_tp_s
+        slo, shi = _SWELL_BAND[0] * wp, _SWELL_BAND[1] * wp
+        dw = (shi - slo) / ns
+        om = slo + (np.arange(ns) + rng.random(ns)) * dw
+        amp = np.sqrt(2.0 * jonswap(om, draw.swell_hs_m, draw.swell_tp_s, draw.swell_gamma) * dw)
+        s_sw = np.maximum(mitsuyasu_s(om, wp, draw.swell_spreading_s_max), 1e-2)
+        be = math.radians(draw.swell_heading_deg) + sample_cos2s_directions_each(rng, s_sw)
+        parts.append((om, amp, be, rng.uniform(0.0, 2.0 * math.pi, ns)))
+    cat = [np.concatenate(x) for x in zip(*parts, strict=True)]
+    return _Sea(WaveComponents(*cat), draw, n)
+
+
+def _wander(draw: SeaDraw, seed_seq, t_end: float, n_tones: int = _WANDER_TONES):
+    """Heading [rad] and speed [m/s] offsets as functions of time: sums of ``n_tones``
+    sinusoids with random periods between a third and three times the time scale and random
+    phases, scaled to the drawn RMS (smooth, zero-mean, stationary)."""
+    rng = np.random.default_rng(_child(seed_seq, _WANDER_CHILD))
+    T = draw.wander_timescale_s
+    nu = 2.0 * math.pi / (T * np.exp(rng.uniform(math.log(1 / 3), math.log(3.0), (2, n_tones))))
+    ph = rng.uniform(0.0, 2.0 * math.pi, (2, n_tones))
+    amp = math.sqrt(2.0 / n_tones)
+    sd = (math.radians(draw.wander_heading_sd_deg), draw.wander_speed_sd_kn * KNOT)
+
+    def process(i):
+        def f(t):
+            t = np.asarray(t, dtype=np.float64)
+            return sd[i] * amp * np.cos(np.multiply.outer(t, nu[i]) + ph[i]).sum(axis=-1)
+        return f
+
+    return process(0), process(1)
+
+
+def _chunk_edges(n: int, fs: float) -> tuple[np.ndarray, int]:
+    """Sample indices of the wander chunks' edges (first and last sample included) and the
+    chunk length in samples."""
+    m = max(2, int(round(_WANDER_CHUNK_S * fs)))
+    edges = np.append(np.arange(0, n, m), n - 1)
+    if edges[-1] == edges[-2]:
+        edges = edges[:-1]
+    return edges, m
+
+
+def _sum_wandering(t, fs, sea: _Sea, keep, speed0, heading_w, speed_w, hull, zeta_eq):
+    """Every output column over ``t`` for a ship whose heading and speed wander.
+
+    Each wave component's encounter phase is ``omega t - k e.P(t) + phi``, with ``P`` the
+    ship's track (integrated from the wandering heading and speed); its relative heading is
+    ``beta - dpsi(t)``. Over chunks of ``_WANDER_CHUNK_S`` the phase is taken linear between
+    its exact values at the chunk's ends (error below 0.02 rad for the wander's rates) and the
+    responses linear between their values at the ends (velocity and acceleration include the
+    responses' own rate of change), so every channel is continuous.
+    """
+    c = sea.comps
+    omega, amp, beta, phase = c.omega[keep], c.amplitude[keep], c.beta[keep], c.phase[keep]
+    k = omega**2 / G
+    n = t.shape[0]
+    edges, m = _chunk_edges(n, fs)
+    tb = t[edges]
+    # the ship's track, integrated finely (trapezoid) and read at the chunk edges
+    tt = np.arange(0.0, t[-1] + _WANDER_STEP_S, _WANDER_STEP_S)
+    psi = heading_w(tt)
+    u = speed0 + speed_w(tt)
+    vx, vy = u * np.cos(psi), u * np.sin(psi)
+    px = np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * _WANDER_STEP_S)])
+    py = np.concatenate([[0.0], np.cumsum(0.5 * (vy[1:] + vy[:-1]) * _WANDER_STEP_S)])
+    bx, by = np.interp(tb, tt, px), np.interp(tb, tt, py)
+    phi_b = (np.multiply.outer(tb, omega) - np.multiply.outer(bx, k * np.cos(beta))
+             - np.multiply.outer(by, k * np.sin(beta)) + phase)  # (n_edges, N)
+    n_ch = len(edges) - 1
+    # the responses at every chunk edge in one call ((n_edges, N) arrays, speed per edge);
+    # inside a chunk they are interpolated linearly, so the motion stays continuous
+    H = transfer_functions(np.broadcast_to(omega, (tb.size, omega.size)),
+                           beta[None, :] - heading_w(tb)[:, None],
+                           (speed0 + speed_w(tb))[:, None], hull, zeta_eq)
+    scale = [1.0 if d in ("surge", "sway", "heave") else 180.0 / math.pi for d in DOFS]
+    resp_all = np.stack([scale[i] * H[d] for i, d in enumerate(DOFS)], axis=2)  # (n_e, N, 6)
+    w_all = np.diff(phi_b, axis=0) / np.diff(tb)[:, None]  # mean encounter frequency per chunk
+    n_out = 3 * len(DOFS) + 1
+    out = np.empty((n, n_out), dtype=np.float64)
+    N = omega.size
+    sub = 16
+    n_big = -(-(m + 1) // sub)
+    fine_tau = np.arange(sub, dtype=np.float64) / fs
+    coarse_tau = np.arange(n_big, dtype=np.float64) * (sub / fs)
+    buf = np.empty((n_big * sub, 4 * N))
+    coef = np.empty((4 * N, n_out))
+    cols = np.empty((2, N, n_out), dtype=np.complex128)
+    for j in range(n_ch):
+        i0, i1 = int(edges[j]), int(edges[j + 1])
+        span = i1 - i0 + (1 if j == n_ch - 1 else 0)  # the last chunk includes its end sample
+        length = tb[j + 1] - tb[j]
+        w_e = w_all[j][:, None]
+        a = (amp * np.exp(1j * phi_b[j]))[:, None]
+        h0, h1 = resp_all[j] * a, resp_all[j + 1] * a
+        dh = (h1 - h0) / length  # d/dt of the interpolated response
+        for e, h in enumerate((h0, h1)):  # displacement, velocity, acceleration at each end
+            cols[e, :, 0:-1:3] = h
+            cols[e, :, 1:-1:3] = 1j * w_e * h + dh
+            cols[e, :, 2:-1:3] = -(w_e**2) * h + 2j * w_e * dh
+        cols[0, :, -1], cols[1, :, -1] = a[:, 0], a[:, 0]
+        # out(tau) = B(tau) @ C0 + (tau / length) B(tau) @ (C1 - C0)
+        coef[:N], coef[N:2 * N] = cols[0].real, cols[0].imag
+        diff = cols[1] - cols[0]
+        coef[2 * N:3 * N], coef[3 * N:] = diff.real, diff.imag
+        # [cos, -sin](w tau) with tau = coarse + fine: angle addition, trig on both grids only
+        we = w_all[j]
+        af, ac = np.multiply.outer(fine_tau, we), np.multiply.outer(coarse_tau, we)
+        cf, sf, cc, sc = np.cos(af), np.sin(af), np.cos(ac), np.sin(ac)
+        b3 = buf[:, :2 * N].reshape(n_big, sub, 2 * N)
+        np.subtract(cc[:, None, :] * cf[None], sc[:, None, :] * sf[None], out=b3[:, :, :N])
+        np.add(sc[:, None, :] * cf[None], cc[:, None, :] * sf[None], out=b3[:, :, N:])
+        np.negative(b3[:, :, N:], out=b3[:, :, N:])
+        frac = (np.arange(span, dtype=np.float64) / fs / length)[:, None]
+        np.multiply(buf[:span, :2 * N], frac, out=buf[:span, 2 * N:])
+        out[i0:i0 + span] = buf[:span] @ coef
+    return out
+
+
+def _roll_damping_eq(sea: _Sea, keep, speed, hull) -> float:
+    """Stochastic linearisation of the hull's linear + quadratic roll damping at the mean
+    heading and speed: the fixed point of ``zeta = zeta(sigma_rollrate(zeta))``."""
+    c = sea.comps
+    zeta = hull.roll_damping
+    keep = keep & (c.omega - c.omega**2 / G * speed * np.cos(c.beta) > OMEGA_E_MIN)
+    if hull.roll_damping_quadratic == 0 or not np.any(keep):
+        return float(zeta)
+    for _ in range(50):
+        H = transfer_functions(c.omega[keep], c.beta[keep], speed, hull, zeta)
+        sigma = math.sqrt(float(np.sum(np.abs(H["omega_e"] * H["roll"] * c.amplitude[keep]) ** 2)
+                                / 2.0))
+        new = min(equivalent_roll_damping(hull.roll_damping, hull.roll_damping_quadratic,
+                                          sigma, hull.roll_omega), 0.9)
+        if abs(new - zeta) < 1e-10:
+            return float(new)
+        zeta = new
+    return float(zeta)
+
+
+def _build_short_crested(
+    condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp, gamma,
+    spreading_s, n_components, ranges,
+):
+    heading_fixed = heading_deg is not None
+    cond, ss, speed_kn, heading_deg, _, _ = _resolve(condition, speed_kn, heading_deg, hs, tp)
+    ranges = SeaRanges() if ranges is None else ranges
+    if not isinstance(ranges, SeaRanges):
+        raise ValueError(f"sea_ranges must be a SeaRanges, got {type(ranges).__name__}")
+    hull_obj = get_hull(hull)
+    seed_seq = _seed_sequence(cond.name, realization, seed)
+    sea = _short_crested_components(cond, hs, tp, heading_deg, gamma, spreading_s,
+                                    n_components, seed_seq, ranges, heading_fixed)
+    t = _time_vector(duration, fs)
+    speed0 = speed_kn * KNOT
+    heading_w, speed_w = _wander(sea.draw, seed_seq, float(t[-1]))
+    # exclusion: a component whose encounter frequency falls below OMEGA_E_MIN anywhere on the
+    # record (every 2 s and at every chunk edge) is left out for the whole record
+    tq = np.union1d(np.arange(0.0, t[-1] + 2.0, 2.0), t[_chunk_edges(t.shape[0], fs)[0]])
+    c = sea.comps
+    k = c.omega**2 / G
+    rel = c.beta[None, :] - heading_w(tq)[:, None]
+    u = speed0 + speed_w(tq)
+    omega_e_min = (c.omega[None, :] - k[None, :] * u[:, None] * np.cos(rel)).min(axis=0)
+    keep = omega_e_min > OMEGA_E_MIN
+    if not np.any(keep):
+        raise ValueError(
+            f"every wave component has an encounter frequency below {OMEGA_E_MIN} rad/s at "
+            f"{speed_kn} kn, heading {heading_deg} deg (following seas); nothing to synthesise"
+        )
+    energy = c.amplitude**2
+    excluded = float(energy[~keep].sum() / energy.sum())
+    zeta_eq = _roll_damping_eq(sea, keep, speed0, hull_obj)
+    out = _sum_wandering(t, fs, sea, keep, speed0, heading_w, speed_w, hull_obj, zeta_eq)
+    disp = {d: out[:, 3 * i] for i, d in enumerate(DOFS)}
+    vel = {d: out[:, 3 * i + 1] for i, d in enumerate(DOFS)}
+    acc = {d: out[:, 3 * i + 2] for i, d in enumerate(DOFS)}
+    drawn = sea.draw.as_metadata()
+    meta = MotionMetadata(
+        source="synthetic-scone-like",
+        condition=cond.name,
+        realization=int(realization),
+        sea_state=ss.number,
+        heading_deg=drawn["heading_deg"],
+        speed_kn=speed_kn,
+        hull=hull_obj.name,
+        extra={
+            "sea": "short-crested",
+            **drawn,
+            "n_components": int(n_components),
+            "n_swell_components": int(c.omega.size - sea.n_wind),
+            "n_components_used": int(keep.sum()),
+            "excluded_energy_fraction": excluded,
+            "roll_damping_equivalent": zeta_eq,
+            "seed": None if seed is None else int(seed),
+            "phase_seed_entropy": [int(x) for x in np.atleast_1d(seed_seq.entropy)],
+            "method": ("short-crested JONSWAP wind sea (Mitsuyasu cos-2s) + swell, heading and "
+                       "speed wander, stochastically linearised roll damping; "
+                       "Jensen-Mansour-Olsen closed-form responses (deck_env.motion)"),
         },
     )
     return MotionRecord(t, disp, vel, acc, meta), np.ascontiguousarray(out[:, -1])
@@ -325,29 +632,51 @@ def synthesize(
     *,
     hs: float | None = None,
     tp: float | None = None,
-    gamma: float = 3.3,
+    gamma: float | None = None,
     spreading_s: float | None = None,
     n_components: int = 400,
     return_elevation: bool = False,
+    sea: str = DEFAULT_SEA,
+    sea_ranges: SeaRanges | None = None,
 ) -> MotionRecord | tuple[MotionRecord, np.ndarray]:
     """A SCONE-like six-DOF record (see the module docstring for the physics and seeding).
 
-    ``condition`` is one of :data:`CONDITIONS`; ``speed_kn``, ``heading_deg``, ``hs`` and ``tp``
-    override the condition's values (``None`` keeps them). ``gamma`` is the JONSWAP peak
-    enhancement (3.3, facts file; 1 = Pierson-Moskowitz); ``spreading_s`` turns on cos-2s
-    short-crested seas (``None`` = long-crested). With ``return_elevation=True`` also returns the
-    wave elevation at the CG [m] (of the components used) as a second value.
+    ``sea`` is the sea model (:data:`SEA_MODELS`):
+
+    - ``"short-crested"`` (default): each realization draws its own sea from ``sea_ranges``
+      (:class:`deck_env.motion.seas.SeaRanges`; its docstring gives every range and source): a
+      directional JONSWAP wind sea (Mitsuyasu's frequency-dependent cos-2s, each component its
+      own direction) and a swell from another direction; the ship's heading and speed wander
+      slowly along the record; roll damping is linear + quadratic, stochastically linearised
+      (:func:`deck_env.motion.response.equivalent_roll_damping`). ``hs``, ``tp``, ``gamma``
+      and ``heading_deg`` fix the wind sea's values instead of drawing them; ``spreading_s``
+      fixes its peak spreading ``s_max``. The drawn values are in ``metadata.extra``.
+    - ``"long-crested"``: the first model, bit for bit: one heading for every component (cos-2s
+      directions only with ``spreading_s``), the Bales mean Hs and most probable Tp for every
+      realization (``gamma`` 3.3 unless given), constant heading and speed, linear roll damping.
+
+    ``condition`` is one of :data:`CONDITIONS`; ``speed_kn`` overrides the condition's speed.
+    With ``return_elevation=True`` also returns the wave elevation at the CG [m] (of the
+    components used) as a second value.
 
     The record holds ``floor(duration * fs) + 1`` samples at ``t = i / fs`` (both ends included:
     36001 for the defaults). ``seed`` (a non-negative int) replaces the seed derived from
-    ``(condition, realization)`` (of the phases, the component frequencies and directions);
-    ``realization`` is then only a label in the metadata. Any non-negative ``realization`` is
-    accepted (the env's splits use 0-6, :data:`deck_env.records.SPLITS`).
+    ``(condition, realization)``; ``realization`` is then only a label in the metadata. Any
+    non-negative ``realization`` is accepted (the env's splits use 0-6,
+    :data:`deck_env.records.SPLITS`).
     """
-    rec, elev = _build(
-        condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp, gamma,
-        spreading_s, n_components,
-    )
+    if _check_sea(sea) == "long-crested":
+        if sea_ranges is not None:
+            raise ValueError('sea_ranges applies to sea="short-crested" only')
+        rec, elev = _build(
+            condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp,
+            3.3 if gamma is None else gamma, spreading_s, n_components,
+        )
+    else:
+        rec, elev = _build_short_crested(
+            condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp,
+            gamma, spreading_s, n_components, sea_ranges,
+        )
     return (rec, elev) if return_elevation else rec
 
 
@@ -379,7 +708,8 @@ def scone_like_set(
     The environment's default record set, one split per group of realizations
     (``deck_env.records.SPLITS``: "train" = 0-2, "validation" = 5-6, "test" = 3-4, "all" = 0-6);
     the default ``realizations`` are SCONE's five, 0-4. ``kw`` are passed to :func:`synthesize`
-    (not ``return_elevation``). A tqdm progress bar shows when ``progress`` is True, or when None
+    (not ``return_elevation``; ``sea="long-crested"`` gives the first model's set). A tqdm
+    progress bar shows when ``progress`` is True, or when None
     and stderr is a terminal.
     """
     if "return_elevation" in kw:

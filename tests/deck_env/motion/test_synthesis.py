@@ -1,9 +1,28 @@
+"""The long-crested sea model (``sea="long-crested"``, the project's first synthesis, kept bit
+for bit) and what both models share; ``test_seas.py`` tests the short-crested default."""
+
+import functools
+import json
+import pathlib
+
 import numpy as np
 import pytest
 
-from deck_env.motion import CONDITIONS, HULLS, scone_like_set, synthesize, wave_elevation
+from deck_env.motion import CONDITIONS, HULLS
+from deck_env.motion import scone_like_set as _scone_like_set
+from deck_env.motion import synthesize as _synthesize
+from deck_env.motion import wave_elevation as _wave_elevation
 from deck_env.motion.spectrum import get_sea_state
-from deck_env.motion.synthesis import clear_cache, record_components, wave_components
+from deck_env.motion.synthesis import SEA_MODELS, clear_cache, wave_components
+from deck_env.motion.synthesis import record_components as _record_components
+
+# every call in this file is of the long-crested model unless it says otherwise
+synthesize = functools.partial(_synthesize, sea="long-crested")
+wave_elevation = functools.partial(_wave_elevation, sea="long-crested")
+record_components = functools.partial(_record_components, sea="long-crested")
+scone_like_set = functools.partial(_scone_like_set, sea="long-crested")
+
+_REFERENCE = pathlib.Path(__file__).with_name("long_crested_reference.json")
 
 
 @pytest.fixture(scope="module")
@@ -308,13 +327,50 @@ def test_spreading_gives_roll_in_head_seas():
         ({"heading_deg": 0.0, "speed_kn": 60.0, "hs": 1.0, "tp": 4.0}, "following seas"),
     ],
 )
-def test_bad_arguments(kw, msg):
+@pytest.mark.parametrize("sea", SEA_MODELS)
+def test_bad_arguments(kw, msg, sea):
+    if sea == "short-crested" and msg == "following seas":
+        # a spread sea sends some energy from ahead: it synthesises (the excluded share is
+        # recorded), and only a sea with nothing left is refused
+        r = _synthesize(duration=10.0, sea=sea, **kw)
+        assert 0.5 < r.metadata.extra["excluded_energy_fraction"] < 1.0
+        from deck_env.motion.seas import SeaRanges
+
+        kw = {**kw, "spreading_s": 5000.0, "sea_ranges": SeaRanges(swell=False)}
     with pytest.raises(ValueError, match=msg):
-        synthesize(**{"duration": 10.0, **kw})
+        _synthesize(**{"duration": 10.0, "sea": sea, **kw})
+
+
+def test_unknown_sea_and_ranges_only_short_crested():
+    with pytest.raises(ValueError, match="unknown sea 'choppy'"):
+        _synthesize(duration=10.0, sea="choppy")
+    from deck_env.motion.seas import SeaRanges
+
+    with pytest.raises(ValueError, match="sea_ranges applies"):
+        synthesize(duration=10.0, sea_ranges=SeaRanges())
+
+
+def test_long_crested_reproduces_the_first_model():
+    # Values of the first synthesis (before the short-crested default), recorded at its last
+    # revision (4ac27e4), every 97th sample. The sums are matrix products and another BLAS
+    # kernel may round differently, so they are compared to 1e-12 (on the machine that
+    # recorded them they are equal bit for bit: the file's sha256 of every channel's bytes).
+    for case in json.loads(_REFERENCE.read_text()):
+        rec, el = synthesize(**case["kwargs"], return_elevation=True)
+        idx = case["idx"]
+        for name, got in (("heave", rec.displacement("heave")), ("roll", rec.displacement("roll")),
+                          ("pitch_velocity", rec.velocity("pitch")), ("elevation", el)):
+            want = np.array(case[name])
+            np.testing.assert_allclose(got[idx], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+        assert rec.metadata.extra["sea"] == "long-crested"
+        assert rec.metadata.extra["hs_m"] == get_sea_state(
+            CONDITIONS[case["kwargs"]["condition"]].sea_state).hs_m
 
 
 def test_scone_like_set_memoised_and_ordered():
     clear_cache()
+    short = _scone_like_set(("low",), range(1), duration=30.0)
+    assert short[0].metadata.extra["sea"] == "short-crested"  # the default, memoised apart
     a = scone_like_set(("low", "high"), range(2), duration=30.0)
     b = scone_like_set(("low", "high"), range(2), duration=30.0)
     assert [(r.metadata.condition, r.metadata.realization) for r in a] == [
