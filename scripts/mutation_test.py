@@ -1,7 +1,8 @@
 """Mutation testing of the core numerics: plant small plausible bugs one at a time in a temporary
 copy of the repository, run the tests that should catch each, and write docs/testing.md.
 
-The mutated modules: the touchdown solver and classifier, the wave-off manoeuvre's path, the
+The mutated modules: the short-crested sea's synthesis, spreading and roll-damping
+linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); the touchdown solver and classifier, the wave-off manoeuvre's path, the
 approach as flown and the aircraft's tracking error (``deck_env/touchdown.py``, ``flight.py``,
 ``approach.py``); the forecast cache key and its code version (``deck_env/forecasts/``); the
 interval and verdict rules (``predictor/intervals.py``, ``verdicts.py``), conformal intervals,
@@ -106,6 +107,7 @@ VERDICT_TESTS = ("tests/predictor/test_verdicts.py",)
 CONFORMAL_TESTS = ("tests/predictor/test_conformal.py",)
 SHRINK_TESTS = ("tests/predictor/test_shrinkage.py",)
 AR_TESTS = ("tests/predictor/test_ar_long_memory.py",)
+SEA_TESTS = ("tests/deck_env/motion/test_seas.py",)
 CACHE_TESTS = ("tests/deck_env/test_cache_key.py", "tests/deck_env/test_forecasts.py",
                "tests/deck_env/test_cache_hardening.py")
 
@@ -128,7 +130,30 @@ CA, SRC, GR, DS = ("deck_env/forecasts/cache.py", "deck_env/forecasts/sources.py
 _ATTITUDE_RULE = ("    codes[(np.abs(td.roll) > limits.max_roll) | (np.abs(td.pitch) > "
                   "limits.max_pitch)] = (\n        ATTITUDE_EXCEEDED\n    )\n")
 
+SY, SEAS, RESP = ("deck_env/motion/synthesis.py", "deck_env/motion/seas.py",
+                  "deck_env/motion/response.py")
+
 MUTATIONS: tuple[Mutation, ...] = (
+    # deck_env/motion: the short-crested sea ------------------------------------------------
+    _m("sea-track-sign", SY, "- np.multiply.outer(bx, k * np.cos(beta))",
+       "+ np.multiply.outer(bx, k * np.cos(beta))", SEA_TESTS,
+       "short-crested synthesis: the ship's track enters the encounter phase with the wrong "
+       "sign along X (encounter frequencies of a ship going astern)"),
+    _m("sea-response-not-interpolated", SY,
+       "np.multiply(buf[:span, :2 * N], frac, out=buf[:span, 2 * N:])",
+       "np.multiply(buf[:span, :2 * N], 0.0 * frac, out=buf[:span, 2 * N:])", SEA_TESTS,
+       "short-crested synthesis: the responses held constant over each wander chunk (the "
+       "motion jumps at every chunk edge)"),
+    _m("sea-mitsuyasu-exponent", SEAS, "np.where(r <= 1.0, r**5, r**-2.5)",
+       "np.where(r <= 1.0, r**2, r**-2.5)", SEA_TESTS,
+       "Mitsuyasu spreading: the exponent below the peak 2 instead of 5"),
+    _m("sea-linearisation-constant", RESP, "math.sqrt(8.0 / math.pi) * roll_rate_rms",
+       "math.sqrt(2.0 / math.pi) * roll_rate_rms", SEA_TESTS,
+       "stochastic linearisation: sqrt(2/pi) instead of sqrt(8/pi) (the mean of |x| instead of "
+       "E[x|x|x] / E[x^2] for a Gaussian rate)"),
+    _m("sea-roll-damping-ignored", RESP,
+       "B44_response = B44 if roll_damping is None else", "B44_response = B44 if True else",
+       SEA_TESTS, "transfer_functions: the equivalent roll damping ratio ignored"),
     # deck_env/touchdown.py: classification --------------------------------------------------
     _m("td-no-contact-bolter", TD, "    codes[~td.contact] = BOLTER\n", "", TOUCHDOWN_TESTS,
        "classify: the 'no contact -> bolter' rule dropped"),

@@ -72,6 +72,9 @@ def register(subparsers) -> None:
     p.add_argument("--heading-deg", type=float, default=None,
                    help="override the wave heading (180 = head seas)")
     p.add_argument("--seed", type=int, default=None, help="phase seed instead of the default")
+    p.add_argument("--sea", default="short-crested", choices=("short-crested", "long-crested"),
+                   help="sea model: short-crested (default: each realization its own sea, "
+                        "swell, wander) or long-crested (the first model, bit for bit)")
     p.add_argument("-o", "--output", required=True, help="output file, .csv or .npz")
     p.set_defaults(func=_synth)
 
@@ -116,6 +119,7 @@ def _synth(args: argparse.Namespace) -> int:
         speed_kn=args.speed_kn,
         heading_deg=args.heading_deg,
         seed=args.seed,
+        sea=args.sea,
     )
     path = save_motion(rec, args.output)
     print(f"wrote {path}")

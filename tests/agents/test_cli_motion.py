@@ -39,6 +39,18 @@ def test_synth_options_npz_and_point(tmp_path, capsys):
     assert "deck point x=-30 m, y=2 m" in capsys.readouterr().out
 
 
+def test_synth_sea_model(tmp_path, capsys):
+    for sea in ("short-crested", "long-crested"):
+        p = tmp_path / f"{sea}.npz"
+        assert main(["synth", "--duration", "30", "--sea", sea, "-o", str(p)]) == 0
+        rec = load_motion(p)
+        assert rec.metadata.extra["sea"] == sea
+        assert rec.fingerprint() == synthesize("moderate", 0, duration=30.0, sea=sea).fingerprint()
+    with pytest.raises(SystemExit):
+        main(["synth", "--sea", "choppy", "-o", str(tmp_path / "x.csv")])
+    assert "invalid choice: 'choppy'" in capsys.readouterr().err
+
+
 def test_info_foreign_file_with_column_map(tmp_path, capsys):
     p = tmp_path / "f.csv"
     p.write_text("Rolling,Pitching\n1,2\n2,3\n3,1\n0,0\n")

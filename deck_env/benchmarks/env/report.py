@@ -92,6 +92,14 @@ def speed_lines(s: dict[str, Any]) -> list[str]:
          f"| single env, live `sine`, 5 % wave-offs | {_wc(s['live_steps_s_p0.05'], 0, 'steps/s')}"
          f" | >= {sp.TARGET_LIVE_STEPS_S:,.0f} | {_met(live >= sp.TARGET_LIVE_STEPS_S)} |",
          f"| the same, never waving off | {_wc(s['live_steps_s_p0'], 0, 'steps/s')} | | |"]
+    if "synthesis_short-crested_s" in s:
+        syn = s["synthesis_short-crested_s"][0]
+        L.append(f"| synthesise one {dur:.0f}-minute 20 Hz record, short-crested (the default; "
+                 f"median of 5 realizations) | {_wc(s['synthesis_short-crested_s'], 2, 's')} | "
+                 f"<= {sp.TARGET_SYNTHESIS_S:g} s (issue 19) | "
+                 f"{_met(syn <= sp.TARGET_SYNTHESIS_S)} |")
+        L.append(f"| the same, long-crested (`sea=\"long-crested\"`) | "
+                 f"{_wc(s['synthesis_long-crested_s'], 2, 's')} | | |")
     for name, v in s["vector"].items():
         L.append(f"| {name}, cached `sine` | {_fmt(v, 0)} env steps/s | | |")
     L += ["",

@@ -14,6 +14,8 @@ from deck_env.benchmarks.env.common import make_env
 TARGET_PRECOMPUTE_S = 3.0
 TARGET_CACHED_STEPS_S = 100_000.0
 TARGET_LIVE_STEPS_S = 1_000.0
+#: Target (issue 19): synthesis of one 30-minute 20 Hz record, short-crested default [s].
+TARGET_SYNTHESIS_S = 1.0
 VECTOR_N_ENVS = 2
 
 
@@ -45,6 +47,22 @@ def run_steps(env: Any, n_steps: int, p_wave: float, seed: int = 0,
 #: Precompute timings are the median of this many runs (single runs of a few seconds vary
 #: from run to run on a shared machine).
 PRECOMPUTE_REPEATS = 3
+
+
+def synthesis_time(sea: str, repeats: int = PRECOMPUTE_REPEATS, duration: float = 1800.0
+                   ) -> tuple[float, float]:
+    """``(wall, CPU)`` seconds to synthesise one ``duration``-second moderate record of the sea
+    model ``sea`` (20 Hz, six DOFs with velocities and accelerations): medians of ``repeats``
+    runs, each a different realization (no memo: :func:`deck_env.motion.synthesize`)."""
+    from deck_env.motion import synthesize
+
+    walls, cpus = [], []
+    for r in range(max(1, int(repeats))):
+        t0, c0 = time.perf_counter(), time.process_time()
+        synthesize("moderate", r, duration=duration, sea=sea)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return float(np.median(walls)), float(np.median(cpus))
 
 
 def precompute_time(record: Any, predictor: str, repeats: int = PRECOMPUTE_REPEATS,
@@ -102,6 +120,8 @@ def speed_section(records: dict[str, list[Any]], cache_dir: str, quick: bool
     record, train = records["test"][0], list(records["train"])
 
     out: dict[str, Any] = {"record_duration_s": record.duration}
+    for sea in ("short-crested", "long-crested"):
+        out[f"synthesis_{sea}_s"] = synthesis_time(sea, 1 if quick else 5, record.duration)
     with tempfile.TemporaryDirectory() as empty:
         out["weights_sine_s"] = weight_fit_time(record, train, "sine", empty)
     reps = 1 if quick else PRECOMPUTE_REPEATS
