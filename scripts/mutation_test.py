@@ -2,8 +2,8 @@
 copy of the repository, run the tests that should catch each, and write docs/testing.md.
 
 The mutated modules: the short-crested sea's synthesis, spreading and roll-damping
-linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); the touchdown solver and classifier, the wave-off manoeuvre's path, the
-approach as flown and the aircraft's tracking error (``deck_env/touchdown.py``, ``flight.py``,
+linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); the touchdown
+solver and classifier, the wave-off manoeuvre's path, the approach as flown and the aircraft's tracking error (``deck_env/touchdown.py``, ``flight.py``,
 ``approach.py``); the forecast cache key and its code version (``deck_env/forecasts/``); the
 interval and verdict rules (``predictor/intervals.py``, ``verdicts.py``), conformal intervals,
 per-lead shrinkage, the long-memory AR's stabilisation and the sine engine's update path
