@@ -3,11 +3,12 @@ copy of the repository, run the tests that should catch each, and write docs/tes
 
 The mutated modules: the short-crested sea's synthesis, spreading and roll-damping
 linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); the touchdown
-solver and classifier, the wave-off manoeuvre's path, the approach as flown and the aircraft's tracking error (``deck_env/touchdown.py``, ``flight.py``,
-``approach.py``); the forecast cache key and its code version (``deck_env/forecasts/``); the
-interval and verdict rules (``predictor/intervals.py``, ``verdicts.py``), conformal intervals,
-per-lead shrinkage, the long-memory AR's stabilisation and the sine engine's update path
-(``predictor/``); the evaluation summary and the threshold agents (``agents/``).
+solver and classifier, the wave-off manoeuvre's path, the approach as flown and the aircraft's
+tracking error (``deck_env/touchdown.py``, ``flight.py``, ``approach.py``); the forecast cache
+key and its code version (``deck_env/forecasts/``); the interval and verdict rules
+(``predictor/intervals.py``, ``verdicts.py``), conformal intervals, per-lead shrinkage, the
+long-memory AR's stabilisation and the sine engine's update path (``predictor/``); the
+evaluation summary and the threshold agents (``agents/``).
 
     python scripts/mutation_test.py                    # every mutation, writes docs/testing.md
     python scripts/mutation_test.py --list             # the mutations, nothing run
