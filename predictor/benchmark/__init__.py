@@ -20,7 +20,11 @@ and measures where the sine summation wins and loses against AR, the window mean
    fast and AR (and their shrunk variants) in real-time mode: calibrated on the VALIDATION
    realizations (``Budget.calibration_realizations``, 5-6; kept out of sections 1-7), scored on
    the test ones (HAKUSAN: its first half / second half): coverage of the 50/80/90/95 %
-   intervals at leads 1-15 s with Wilson intervals, width, interval score, CRPS, reliability.
+   intervals at leads 1-15 s with Wilson intervals, width, interval score, CRPS, reliability;
+9. predictability (issue 19, item 7): the synthetic test records against HAKUSAN under one
+   protocol (1 Hz, 500 s history, 10 s lead, held-out origins): spectral bandwidth ``nu``, the
+   10 s skill of the best linear predictor and of the default AR, the records' drawn sea, and
+   the targets on them.
 
 It takes *series*, never motion records: :class:`BenchmarkSeries` (values, sample rate,
 channel, quantity, record) grouped by :class:`SeriesSet`. ``deck_env.motion.benchmark_series``
@@ -36,8 +40,9 @@ The caller synthesises the records of ``budget.record_realizations`` (the budget
 and the validation ones).
 
 Modules: ``series`` (the input), ``settings`` (budgets, channels, predictors), ``compute`` (the
-measurements of sections 1-6), ``longmem`` (section 7), ``calibration`` (section 8), ``bound``
-(the best achievable linear predictor), ``tuning`` (the train-split measurements behind
+measurements of sections 1-6), ``longmem`` (section 7), ``calibration`` (section 8),
+``predictability`` (section 9), ``bandwidth`` (the spectral bandwidth ``nu``), ``bound`` (the
+best achievable linear predictor), ``tuning`` (the train-split measurements behind
 ``ARPredictor``'s defaults), ``verdicts`` (statements and targets from the numbers), ``plots``
 (PNGs), ``report`` (Markdown), ``runner`` (``measure``, ``write_report``, ``run``).
 

@@ -23,6 +23,10 @@ oracle: a bound in kind, not a forecast anyone could make; the record's mean is 
   unbiased residual variance ``RSS / (rows - p)``. It agrees with the
   Toeplitz estimate on a continuous spectrum (an AR(1) in the tests) and stays valid on line
   spectra.
+
+:func:`held_out_linear_errors` is the same least-squares estimator used as a forecaster: fitted
+at each origin on the ``history_s`` seconds before it only (its mean included), then applied to
+the block means ending at the origin, so its errors are out of sample (section 9's protocol).
 """
 
 from __future__ import annotations
@@ -31,9 +35,10 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.linalg import solve_toeplitz
+from scipy.linalg import lstsq, solve_toeplitz
 
-__all__ = ["METHODS", "optimal_linear_mse", "sample_autocovariance"]
+__all__ = ["METHODS", "held_out_linear_errors", "optimal_linear_mse",
+           "sample_autocovariance"]
 
 METHODS = ("regression", "toeplitz")
 
@@ -57,12 +62,7 @@ def optimal_linear_mse(y: np.ndarray, fs: float, lead_times_s: Sequence[float],
     """``MSE(h)`` (module docstring) at each lead [s] for a predictor with ``memory_s`` seconds of
     block means at about ``fit_rate_hz`` (block length ``D = round(fs / fit_rate_hz)``, at least
     1; ``p = round(memory_s x fs / D)`` blocks, at least 1). Leads are rounded to whole samples."""
-    fs = float(fs)
-    d = max(1, int(round(fs / float(fit_rate_hz))))
-    p = max(1, int(round(float(memory_s) * fs / d)))
-    h = np.rint(np.asarray(lead_times_s, dtype=np.float64) * fs).astype(np.int64)
-    if np.any(h < 0):
-        raise ValueError("lead_times_s must be >= 0")
+    d, p, h = _sizes(fs, lead_times_s, memory_s, fit_rate_hz)
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if method == "regression":
@@ -83,16 +83,70 @@ def optimal_linear_mse(y: np.ndarray, fs: float, lead_times_s: Sequence[float],
     return out
 
 
-def _regression_mse(y: np.ndarray, d: int, p: int, h: np.ndarray) -> np.ndarray:
-    x = y - np.mean(y)
-    c = np.concatenate([[0.0], np.cumsum(x)])
-    t = np.arange(p * d - 1, x.size - 1 - int(h.max(initial=0)), max(1, d // 2))
+def _sizes(fs: float, lead_times_s: Sequence[float], memory_s: float,
+           fit_rate_hz: float) -> tuple[int, int, np.ndarray]:
+    """Block length ``D``, number of blocks ``p`` and the leads in samples."""
+    fs = float(fs)
+    d = max(1, int(round(fs / float(fit_rate_hz))))
+    p = max(1, int(round(float(memory_s) * fs / d)))
+    h = np.rint(np.asarray(lead_times_s, dtype=np.float64) * fs).astype(np.int64).reshape(-1)
+    if np.any(h < 0):
+        raise ValueError("lead_times_s must be >= 0")
+    return d, p, h
+
+
+def _design(x: np.ndarray, d: int, p: int, max_lead: int) -> tuple[np.ndarray, np.ndarray]:
+    """The regression rows of a de-meaned series ``x``: the admissible ``t`` (every
+    ``max(1, D // 2)`` samples) and the ``p`` block means ending at each, ``(rows, p)``."""
+    t = np.arange(p * d - 1, x.size - 1 - max_lead, max(1, d // 2))
     if t.size <= p:
         raise ValueError(f"a series of {x.size} samples gives {t.size} rows for {p} block means "
                          "of memory; the regression needs more rows than that")
+    return t, _block_means(np.concatenate([[0.0], np.cumsum(x)]), t, d, p)
+
+
+def _block_means(c: np.ndarray, t: np.ndarray, d: int, p: int) -> np.ndarray:
+    """``(len(t), p)``: the means of the ``p`` blocks of ``d`` samples ending at each ``t``
+    (block 0 last), from the cumulative sum ``c`` (``c[0] = 0``)."""
     ends = t[:, None] - d * np.arange(p)[None, :]  # last sample of block j
-    z = (c[ends + 1] - c[ends + 1 - d]) / d
+    return (c[ends + 1] - c[ends + 1 - d]) / d
+
+
+def _regression_mse(y: np.ndarray, d: int, p: int, h: np.ndarray) -> np.ndarray:
+    x = y - np.mean(y)
+    t, z = _design(x, d, p, int(h.max(initial=0)))
     q, _ = np.linalg.qr(z)
     targets = x[t[:, None] + h[None, :]]
     resid = targets - q @ (q.T @ targets)
     return np.sum(resid**2, axis=0) / (t.size - p)
+
+
+def held_out_linear_errors(y: np.ndarray, fs: float, origins: Sequence[int],
+                           lead_times_s: Sequence[float], history_s: float,
+                           memory_s: float = 60.0, fit_rate_hz: float = 2.5) -> np.ndarray:
+    """Errors (forecast minus truth, ``(origins, leads)``) of the regression estimator of
+    :func:`optimal_linear_mse` used as a forecaster: at each origin (a sample index) it is fitted
+    on the ``history_s`` seconds ending there only (de-meaned by that window's mean; least
+    squares, ``scipy.linalg.lstsq``'s pivoted QR, so exact fits stay accurate) and applied to the
+    block means ending at the origin. Leads are rounded to whole samples; ``ValueError`` when an
+    origin leaves no full history or no truth, or the history gives too few rows."""
+    x_all = np.asarray(y, dtype=np.float64)
+    d, p, h = _sizes(fs, lead_times_s, memory_s, fit_rate_hz)
+    n_hist = int(round(float(history_s) * float(fs)))
+    org = np.asarray(origins, dtype=np.int64).reshape(-1)
+    h_max = int(h.max(initial=0))
+    if org.size and (org.min() < n_hist - 1 or org.max() + h_max > x_all.size - 1):
+        raise ValueError(f"origins must lie in [{n_hist - 1}, {x_all.size - 1 - h_max}] for a "
+                         f"{history_s:g} s history and {h_max} samples of lead, got "
+                         f"{org.min()}-{org.max()}")
+    out = np.empty((org.size, h.size))
+    for i, o in enumerate(org):
+        win = x_all[o - n_hist + 1 : o + 1]
+        m = float(np.mean(win))
+        x = win - m
+        t, z = _design(x, d, p, h_max)
+        coef = lstsq(z, x[t[:, None] + h[None, :]], lapack_driver="gelsy",
+                     check_finite=False)[0]
+        z0 = _block_means(np.concatenate([[0.0], np.cumsum(x)]), np.array([n_hist - 1]), d, p)
+        out[i] = m + (z0 @ coef)[0] - x_all[o + h]
+    return out

@@ -32,6 +32,7 @@ from predictor.benchmark.bound import optimal_linear_mse
 from predictor.benchmark.series import SeriesSet, record_label
 from predictor.benchmark.settings import (
     BOUND,
+    BOUND_MEMORY_S,
     ENV_WINDOW_S,
     HAKUSAN_HISTORY_S,
     LONG_MEAN,
@@ -47,16 +48,14 @@ from predictor.evaluation import rolling_origin
 from predictor.intervals import bootstrap_indices
 from predictor.progress import bar
 
-__all__ = ["BLOCK_S", "N_BOOT", "STEP_S", "longmem_section", "method_names",
-           "pooled_block_skill"]
+__all__ = ["BLOCK_S", "N_BOOT", "STEP_S", "block_starts", "block_sums", "longmem_section",
+           "method_names", "pooled_block_skill"]
 
 #: Bootstrap unit: this many seconds of consecutive origins.
 BLOCK_S = 60.0
 N_BOOT = 1000
 #: The environment's update interval [s].
 STEP_S = 0.5
-#: Memory of the "bound" [s] (the AR's default, ``predictor/ar.py``).
-BOUND_MEMORY_S = 60.0
 #: Leads [s] and CPU timing of the env's forecast request: 300 leads, 0.1 s apart.
 TIMING_LEADS = np.arange(300) * 0.1
 
@@ -94,9 +93,16 @@ def _origins(n: int, fs: float, window_s: float, start: int | None,
     return np.arange(first, last + 1, step)
 
 
-def _block_starts(origins: np.ndarray, fs: float) -> np.ndarray:
+def block_starts(origins: np.ndarray, fs: float) -> np.ndarray:
+    """Indices into ``origins`` (sample indices at ``fs``) where each bootstrap block of
+    :data:`BLOCK_S` seconds of origins starts."""
     block = (origins - origins[0]) // max(1, int(round(BLOCK_S * fs)))
     return np.flatnonzero(np.r_[True, np.diff(block) != 0])
+
+
+def block_sums(errors: np.ndarray, origins: np.ndarray, fs: float) -> np.ndarray:
+    """Per-block sums of squared ``errors`` (``(origins, leads)`` -> ``(blocks, leads)``)."""
+    return np.add.reduceat(errors * errors, block_starts(origins, fs), axis=0)
 
 
 def _score_series(y: np.ndarray, fs: float, origins: np.ndarray, windows: dict[str, float],
@@ -104,11 +110,10 @@ def _score_series(y: np.ndarray, fs: float, origins: np.ndarray, windows: dict[s
     """Per-block sums of squared errors ``(blocks, leads)`` of every row on one series, and the
     50 s window mean's under ``"reference"``."""
     leads = np.asarray(SKILL_LEADS)
-    starts = _block_starts(origins, fs)
     sums: dict[str, np.ndarray] = {}
 
     def add(name: str, err: np.ndarray) -> None:
-        sums[name] = np.add.reduceat(err * err, starts, axis=0)
+        sums[name] = block_sums(err, origins, fs)
 
     for name, (factory, _) in longmem_set().items():
         r = rolling_origin(factory(), y, fs, windows[name], leads, origins=origins,
@@ -130,18 +135,23 @@ def _bound_sums(y: np.ndarray, fs: float, origins: np.ndarray) -> np.ndarray:
         mse = optimal_linear_mse(y, fs, SKILL_LEADS, BOUND_MEMORY_S, ARPredictor().fit_rate_hz)
     except ValueError:
         mse = np.full(len(SKILL_LEADS), np.nan)
-    starts = _block_starts(origins, fs)
+    starts = block_starts(origins, fs)
     counts = np.diff(np.r_[starts, origins.size])
     return counts[:, None] * mse[None, :]
 
 
 def pooled_block_skill(sums: np.ndarray, reference: np.ndarray,
-                       n_boot: int = N_BOOT, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+                       n_boot: int = N_BOOT, seed: int = 0,
+                       mse: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Skill per lead from per-block sums of squared errors, and its bootstrap replicates
-    ``(n_boot, leads)`` (the same block resamples for every row, ``seed``)."""
-    point = 1.0 - np.sqrt(sums.sum(axis=0) / reference.sum(axis=0))
+    ``(n_boot, leads)`` (the same block resamples for every row, ``seed``): ``1 - RMSE /
+    RMSE(reference)``, or ``1 - MSE / MSE(reference)`` with ``mse``."""
+    def skill(ratio: np.ndarray) -> np.ndarray:
+        return 1.0 - (ratio if mse else np.sqrt(ratio))
+
+    point = skill(sums.sum(axis=0) / reference.sum(axis=0))
     idx = bootstrap_indices(sums.shape[0], n_boot, seed)
-    boot = 1.0 - np.sqrt(sums[idx].sum(axis=1) / reference[idx].sum(axis=1))
+    boot = skill(sums[idx].sum(axis=1) / reference[idx].sum(axis=1))
     return point, boot
 
 
@@ -151,10 +161,13 @@ def _part(label: str, scored: list[tuple[str, np.ndarray, float, np.ndarray, np.
           desc: str) -> dict[str, Any]:
     """Weights from ``fitting`` (record label, series, fs), skill on ``scored`` (record label,
     series, fs, origins, the series whose autocovariance gives the bound), per channel; the
-    lists hold one entry per (record, channel) in ``channels`` order."""
+    lists hold one entry per (record, channel) in ``channels`` order. ``record_sums[(record
+    label, channel)]`` keeps each scored record's per-block sums of squared errors by row (the
+    50 s window mean's under ``"reference"``), for skills of a subset of the records."""
     out: dict[str, Any] = {"label": label, "channels": list(channels), "windows": windows,
                            "skill": {}, "boot": {}, "weights": {}, "raw_weights": {},
                            "weight_origins": {}, "n_origins": {}, "n_blocks": {},
+                           "record_sums": {},
                            "records": sorted({e[0] for e in scored}),
                            "fit_records": sorted({r for r, _, _ in fitting})}
     per_ch = len(channels)
@@ -171,11 +184,12 @@ def _part(label: str, scored: list[tuple[str, np.ndarray, float, np.ndarray, np.
         out["weight_origins"][(ch, base)] = d["n_origins"]
     for i, ch in enumerate(bar(list(channels), f"{desc}: skill", per_ch, progress)):
         sums: dict[str, list[np.ndarray]] = {}
-        for _, y, fs, org, y_bound in scored[i::per_ch]:
+        for rec, y, fs, org, y_bound in scored[i::per_ch]:
             w = {b: out["weights"][(ch, b)] for b in SHRUNK_BASES}
-            for name, s in _score_series(y, fs, org, windows, w).items():
+            one = {**_score_series(y, fs, org, windows, w), BOUND: _bound_sums(y_bound, fs, org)}
+            out["record_sums"][(rec, ch)] = one
+            for name, s in one.items():
                 sums.setdefault(name, []).append(s)
-            sums.setdefault(BOUND, []).append(_bound_sums(y_bound, fs, org))
         ref = np.concatenate(sums.pop("reference"))
         for name, parts in sums.items():
             point, boot = pooled_block_skill(np.concatenate(parts), ref)

@@ -17,6 +17,7 @@ from predictor.benchmark.verdicts import (
     BOUND_FRACTION_LEADS,
     bound_fractions,
     interval,
+    predictability_targets,
     targets,
     verdicts,
 )
@@ -31,6 +32,7 @@ __all__ = [
     "section_header",
     "section_longmem",
     "section_polish",
+    "section_predictability",
     "section_realtime",
     "section_skill",
     "section_table1",
@@ -516,6 +518,117 @@ def section_calibration(res: Res, fig_rel: str) -> list[str]:
     return lines + [f"![section 8]({fig_rel}/calibration_reliability.png)", ""]
 
 
+def _ci(value: float, boot: Any) -> str:
+    lo, hi = interval(np.asarray(boot))
+    return f"{_signed(value)} [{_signed(lo)}, {_signed(hi)}]"
+
+
+def _param(v: Any) -> str:
+    if v is None:
+        return "none"
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return str(v)
+
+
+def _parameters_table(params: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """One column per test record, one row per parameter any of them has."""
+    names = list(dict.fromkeys(k for p in params.values() for k in p))
+    if not names:
+        return ["The test records' metadata name no sea parameters."]
+    recs = list(params)
+    return (["| parameter | " + " | ".join(recs) + " |", "|---|" + "---|" * len(recs)]
+            + [f"| {k} | " + " | ".join(_param(params[r][k]) if k in params[r] else ""
+                                         for r in recs) + " |" for k in names])
+
+
+def _predictability_rows(pr: Res, name: str, group: Res, channels: Sequence[str],
+                         main_key: str) -> list[str]:
+    main = pr["main"]
+    lines = []
+    for ch in channels:
+        row = group["rows"][ch]
+        key = (main_key, ch)
+        m = (_ci(main["skill"][key], main["boot"][key]) if "skill" in main
+             and key in main["skill"] else "n/a")
+        lines.append(f"| {name} | {ch} | " + " / ".join(f"{v:.2f}" for v in row["nu"]) + " | "
+                     + " | ".join(_ci(row["skill"][r], row["boot"][r])
+                                  for r in ("best linear", "AR"))
+                     + f" | {m} | {row['n_origins']} ({row['n_blocks']}) |")
+    return lines
+
+
+def section_predictability(res: Res) -> list[str]:
+    pr = res.get("predictability")
+    lines = ["## 9. Predictability: the synthetic test seas against HAKUSAN (one protocol)", ""]
+    if pr is None or "skipped" in pr:
+        return lines + [f"Skipped: {(pr or {}).get('skipped', 'not measured')}", ""]
+    p = pr["protocol"]
+    syn, hk, main = pr["synthetic"], pr["measured"], pr["main"]
+    seg = pr.get("n_segments", {})
+    segs = "; ".join(f"{k} {', '.join(map(str, v))}" for k, v in seg.items())
+    al = pr.get("aliased")
+    tr = pr["test_realizations"]
+    realz = f"realization{'s' if len(tr) != 1 else ''} {', '.join(map(str, tr))}"
+    lines += [
+        f"The synthetic test records ({realz}; heave, roll, pitch, deck_z) and "
+        "HAKUSAN's measured roll and pitch under one protocol. Every series is sampled at "
+        f"{p.fs_hz:g} Hz (every k-th sample, no filter, as HAKUSAN is logged"
+        + (f"; the synthetic records' variance above {p.fs_hz / 2:g} Hz, from their native-rate "
+           f"Welch spectra, is at most {al:.1e} of the total, so nothing aliases"
+           if al is not None else "") + "). "
+        f"Forecasts at {p.lead_s:g} s from origins that leave {p.history_s:g} s of history "
+        f"(every {p.stride_s:g} s on the synthetic records, every {p.measured_stride_s:g} s on "
+        "HAKUSAN, whose record is short: the stride sets only how many origins are averaged), "
+        "each predictor fitted on that history only (held-out origins): `best linear` = the "
+        "bound's least-squares estimator of section 7 "
+        f"(`predictor.benchmark.bound.held_out_linear_errors`: {p.memory_s:g} s of block means "
+        "at the AR's rate) fitted on the history, not the in-sample oracle of section 7; `AR` = "
+        "the default `ARPredictor()` fitted on the same window at every origin. Skill = "
+        f"1 - MSE / MSE(mean of the {p.reference_window_s:g} s window ending at the origin), "
+        "pooled over a condition's records (the rest of the report uses 1 - RMSE / RMSE, "
+        "i.e. 1 - sqrt(1 - this)); in brackets the 95 % percentile bootstrap interval over "
+        f"blocks of {pr['block_s']:g} s of origins ({pr['n_boot']} resamples; seed 0 synthetic, "
+        "1 HAKUSAN). The last skill column is the main protocol's: section 7's `AR` row "
+        f"({res.get('data', {}).get('fs', 'native')} Hz, real-time updates, its own "
+        + (f"{main['window_s']:g} s history" if "window_s" in main else "history")
+        + ", 1 - RMSE / RMSE), pooled per condition"
+        + (f"; for HAKUSAN section 7's figure on its second half, with a "
+           f"{main['measured']['window_s']:g} s history" if "measured" in main else "")
+        + ".",
+        "",
+        "nu = sqrt(m0 m2 / m1^2 - 1) (Longuet-Higgins 1975), m_k = sum of f^k S(f) over the "
+        f"frequencies 0 < f <= {p.fs_hz / 2:g} Hz of the {p.fs_hz:g} Hz series' Welch PSD "
+        "(`predictor.benchmark.bandwidth`: `scipy.signal.welch`, Hann window, "
+        f"{p.welch_segment_s:g} s segments, {100 * p.welch_overlap:g} % overlap, each segment's "
+        "mean removed, density scaling" + (f"; segments averaged: {segs}" if segs else "")
+        + "); one value per record (in the order of the records column).",
+        "",
+        f"| records | channel | nu | best linear {p.lead_s:g} s | AR {p.lead_s:g} s "
+        f"| AR {p.lead_s:g} s, main protocol | origins (blocks) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    if "skipped" in syn:
+        lines.append(f"| synthetic | | skipped: {syn['skipped']} | | | | |")
+    else:
+        for c, g in syn.items():
+            name = f"{c} " + ", ".join(r.removeprefix(f"{c} ") for r in g["records"])
+            lines += _predictability_rows(pr, name, g, pr["channels"], c)
+    if "skipped" in hk:
+        lines.append(f"| HAKUSAN | | skipped: {hk['skipped']} | | | | |")
+    else:
+        lines += _predictability_rows(pr, hk["records"][0], hk, pr["measured_channels"],
+                                      "measured")
+    if "skipped" in main:
+        lines += ["", f"Main protocol column: {main['skipped']}."]
+    lines += ["", "### Drawn sea of each test record (record metadata)", "",
+              *_parameters_table(pr["parameters"]), "",
+              "### Targets of this section (also in the table at the top)", "",
+              "| target | measured | |", "|---|---|---|"]
+    lines += [f"| {t} | {v} | {ok} |" for t, v, ok in predictability_targets(pr)]
+    return lines + [""]
+
+
 def render(res: Res, fig_rel: str = "predictor") -> str:
     """The whole report; figures are linked as ``<fig_rel>/<name>.png``."""
     parts = [
@@ -524,5 +637,6 @@ def render(res: Res, fig_rel: str = "predictor") -> str:
         section_timing(res, fig_rel), section_realtime(res), section_polish(res),
         section_skill(res, fig_rel), section_hakusan(res, fig_rel),
         section_longmem(res, fig_rel), section_calibration(res, fig_rel),
+        section_predictability(res),
     ]
     return "\n".join(line for part in parts for line in part) + "\n"

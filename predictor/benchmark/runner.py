@@ -21,6 +21,7 @@ from predictor.atomic_io import ReportSet, check_writable_dir
 from predictor.benchmark import compute as m
 from predictor.benchmark.calibration import calibration_section
 from predictor.benchmark.longmem import longmem_section
+from predictor.benchmark.predictability import predictability_section
 from predictor.benchmark.report import render
 from predictor.benchmark.series import BenchmarkSeries, SeriesSet
 from predictor.benchmark.settings import (
@@ -141,6 +142,8 @@ def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUIC
         ("longmem", lambda: longmem_section(data, budget, progress, measured, hakusan_skipped)),
         ("calibration", lambda: calibration_section(data, validation, budget, progress, measured,
                                                     hakusan_skipped, res.get("longmem"))),
+        ("predictability", lambda: predictability_section(data, budget, progress, measured,
+                                                          hakusan_skipped, res.get("longmem"))),
     ]
     with single_threaded_blas():
         res["machine"]["blas_threads"] = blas_threads()

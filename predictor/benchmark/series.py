@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterable, Sequence
+import types
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -50,6 +51,10 @@ class BenchmarkSeries:
     description:
         What the channel is, for channels that are not a plain degree of freedom (quoted in the
         report), e.g. ``"the deck height at the hull's touchdown point (x = -60 m)"``.
+    parameters:
+        How the record was made, quoted in the report (section 9), e.g. a synthetic record's
+        drawn sea: ``{"hs_m": 3.25, "tp_s": 9.7, "heading_deg": 135.0}``. Names are non-empty
+        strings, values numbers, strings, booleans or ``None``; stored as a read-only mapping.
     """
 
     channel: str
@@ -60,6 +65,7 @@ class BenchmarkSeries:
     quantity: str = "displacement"
     source: str = ""
     description: str = ""
+    parameters: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         where = f"benchmark series {self.channel!r}"
@@ -86,6 +92,7 @@ class BenchmarkSeries:
         object.__setattr__(self, "fs", fs)
         object.__setattr__(self, "realization", None if r is None else int(r))
         object.__setattr__(self, "values", _check_values(self.values, where))
+        object.__setattr__(self, "parameters", _check_parameters(self.parameters, where))
 
     @property
     def record(self) -> RecordKey:
@@ -117,6 +124,21 @@ def _check_values(values: Any, where: str) -> np.ndarray:
                          f"the first at index {int(bad[0])}")
     arr.setflags(write=False)
     return arr
+
+
+def _check_parameters(parameters: Any, where: str) -> Mapping[str, Any]:
+    if not isinstance(parameters, Mapping):
+        raise ValueError(f"{where}: parameters must be a mapping, got "
+                         f"{type(parameters).__name__}")
+    out: dict[str, Any] = {}
+    for k, v in parameters.items():
+        if not isinstance(k, str) or not k.strip():
+            raise ValueError(f"{where}: parameter names must be non-empty strings, got {k!r}")
+        if v is not None and not isinstance(v, (bool, int, float, str, np.integer, np.floating)):
+            raise ValueError(f"{where}: parameter {k!r} must be a number, a string, a boolean "
+                             f"or None, got {type(v).__name__}")
+        out[k] = v.item() if isinstance(v, (np.integer, np.floating)) else v
+    return types.MappingProxyType(out)
 
 
 def record_label(record: RecordKey) -> str:
@@ -205,6 +227,16 @@ class SeriesSet:
 
     def sources(self) -> list[str]:
         return list(dict.fromkeys(s.source for s in self._items if s.source))
+
+    def parameters(self, record: RecordKey) -> dict[str, Any]:
+        """How ``record`` was made (:attr:`BenchmarkSeries.parameters`), merged over its series
+        in the order given (usually every series of a record carries the same)."""
+        self.fs(record)  # ValueError for an unknown record
+        out: dict[str, Any] = {}
+        for s in self._items:
+            if s.record == record:
+                out.update(s.parameters)
+        return out
 
     def descriptions(self) -> dict[str, str]:
         """``channel -> description`` for the channels that have one."""

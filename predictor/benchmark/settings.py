@@ -22,6 +22,7 @@ from predictor import (
 
 __all__ = [
     "BOUND",
+    "BOUND_MEMORY_S",
     "CALIBRATED_BASES",
     "CALIBRATION_COVERAGES",
     "CALIBRATION_LEADS",
@@ -33,6 +34,10 @@ __all__ = [
     "HAKUSAN_HISTORY_S",
     "LONG_MEAN",
     "MEASURED_CHANNELS",
+    "PREDICTABILITY_AR_BAND",
+    "PREDICTABILITY_HAKUSAN_TOLERANCE",
+    "PREDICTABILITY_MIN_BANDWIDTH",
+    "PREDICTABILITY_NU_CHANNELS",
     "QUICK",
     "SKILL_CHANNELS",
     "SHRINK_LEADS",
@@ -42,6 +47,7 @@ __all__ = [
     "RELIABILITY_NOMINAL",
     "WINDOWS_S",
     "Budget",
+    "PredictabilityProtocol",
     "calibration_set",
     "fast",
     "longmem_set",
@@ -65,6 +71,42 @@ SYNTHETIC_CHANNELS: tuple[tuple[str, str], ...] = (
 #: ``(channel, quantity)`` the measured record (HAKUSAN) must provide.
 MEASURED_CHANNELS: tuple[tuple[str, str], ...] = (("roll", "displacement"),
                                                    ("pitch", "displacement"))
+
+
+#: Memory [s] of the best achievable linear predictor (sections 7 and 9): the AR's default
+#: ``memory_s`` (``predictor/ar.py``).
+BOUND_MEMORY_S = 60.0
+
+
+@dataclasses.dataclass(frozen=True)
+class PredictabilityProtocol:
+    """Section 9's one protocol for the synthetic and the measured records (issue 19, item 7).
+
+    Every series is sampled at ``fs_hz`` (every k-th sample; ``fs`` must be a whole multiple);
+    forecasts from origins that leave ``history_s`` seconds before them (each predictor is fitted
+    on that history only) at ``lead_s``; skill ``1 - MSE / MSE`` of the mean of the
+    ``reference_window_s`` window ending at the origin. The best linear predictor has
+    ``memory_s`` of memory; the spectral bandwidth uses Welch segments of ``welch_segment_s``
+    sharing ``welch_overlap`` (:mod:`predictor.benchmark.bandwidth`).
+
+    Origins are ``stride_s`` apart on the synthetic records and ``measured_stride_s`` apart on
+    the measured one: the stride sets only how many of the possible origins are averaged (cost
+    against sampling error), not what is measured. A 30 min synthetic record leaves 1290 s of
+    origins and each condition has two test records, so one origin per 10 s (about a wave
+    period, over which 10 s forecast errors stay correlated) is enough and keeps the section
+    cheap (each origin is two fits); HAKUSAN's 999 s leave only 490 s of origins, so all of them
+    are used.
+    """
+
+    fs_hz: float = 1.0
+    history_s: float = 500.0
+    lead_s: float = 10.0
+    reference_window_s: float = 50.0
+    memory_s: float = BOUND_MEMORY_S
+    stride_s: float = 10.0
+    measured_stride_s: float = 1.0
+    welch_segment_s: float = 256.0
+    welch_overlap: float = 0.5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,6 +151,8 @@ class Budget:
     calibration_realizations: tuple[int, ...] = (5, 6)
     calibration_duration_s: float | None = None
     calibration_test_duration_s: float | None = None
+    #: Section 9 (predictability, synthetic test records against HAKUSAN): its protocol.
+    predictability: PredictabilityProtocol = PredictabilityProtocol()
 
     @property
     def record_realizations(self) -> tuple[int, ...]:
@@ -140,6 +184,7 @@ QUICK = Budget(
     shrink_fit_duration_s=150.0, longmem_timing_updates=100,
     calibration_realizations=(5,), calibration_duration_s=300.0,
     calibration_test_duration_s=300.0,
+    predictability=PredictabilityProtocol(stride_s=20.0, measured_stride_s=2.0),
 )
 
 
@@ -165,6 +210,16 @@ CALIBRATION_COVERAGES = (0.5, 0.8, 0.9, 0.95)
 RELIABILITY_NOMINAL = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
 CALIBRATION_TARGET = (0.9, 0.87, 0.93)
 CALIBRATED_BASES = ("sine fast", "AR")
+
+
+#: Section 9's targets (issue 19, item 7): the default AR's 10 s skill on ``deck_z`` in the
+#: moderate and high test records within this band (the report's main protocol, section 7); the
+#: spectral bandwidth of these channels at least this in every test record; the best linear 10 s
+#: skill of every condition within this of HAKUSAN's, per measured channel.
+PREDICTABILITY_AR_BAND = (0.30, 0.65)
+PREDICTABILITY_NU_CHANNELS = ("heave", "pitch", "deck_z")
+PREDICTABILITY_MIN_BANDWIDTH = 0.25
+PREDICTABILITY_HAKUSAN_TOLERANCE = 0.2
 
 
 def calibration_set() -> dict[str, tuple[Callable[[], Any], float | None]]:

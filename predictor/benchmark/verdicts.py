@@ -18,12 +18,17 @@ from predictor.benchmark.settings import (
     CALIBRATED_BASES,
     CALIBRATION_TARGET,
     LONG_MEAN,
+    PREDICTABILITY_AR_BAND,
+    PREDICTABILITY_HAKUSAN_TOLERANCE,
+    PREDICTABILITY_MIN_BANDWIDTH,
+    PREDICTABILITY_NU_CHANNELS,
     SKILL_CHANNELS,
 )
 
 __all__ = [
     "BANDS_S",
     "BOUND_FRACTION_LEADS",
+    "band_status",
     "band_verdict",
     "bound_fractions",
     "calibration_reason",
@@ -36,9 +41,11 @@ __all__ = [
     "longmem_targets",
     "longmem_verdicts",
     "paper_vs_fast_target",
+    "predictability_targets",
     "realtime_target",
     "startup_targets",
     "targets",
+    "tolerance_status",
     "verdicts",
     "worse_than",
 ]
@@ -206,7 +213,8 @@ def targets(res: Mapping[str, Any]) -> list[Target]:
             + realtime_target(res["realtime"]["update_ms"])
             + paper_vs_fast_target(res["skill"]["paper_vs_fast"])
             + longmem_targets(res.get("longmem", {"skipped": "not measured"}))
-            + calibration_targets(res.get("calibration", {"skipped": "not measured"})))
+            + calibration_targets(res.get("calibration", {"skipped": "not measured"}))
+            + predictability_targets(res.get("predictability", {"skipped": "not measured"})))
 
 
 # ------------------------------------------------------------------------------- section 7
@@ -517,3 +525,140 @@ def calibration_targets(cs: Mapping[str, Any]) -> list[Target]:
                      + (f" ({where})" if where else ""),
                      "met" if n_off == 0 else "NOT met"))
     return rows
+
+
+# ------------------------------------------------------------------------------- section 9
+def band_status(value: float, lo: float, hi: float,
+                ci: tuple[float, float] | None = None) -> str:
+    """``"met"`` when ``lo <= value <= hi``, else ``"NOT met"``; with a 95 % interval ``ci``, a
+    note when the interval does not agree (it reaches across an edge of the band: the decision
+    is within sampling error of that edge)."""
+    ok = lo <= value <= hi
+    status = "met" if ok else "NOT met"
+    if ci is not None:
+        agrees = (lo <= ci[0] and ci[1] <= hi) if ok else (ci[1] < lo or ci[0] > hi)
+        if not agrees:
+            status += " (the 95 % interval crosses the band's edge)"
+    return status
+
+
+def tolerance_status(diffs: Mapping[str, float], tol: float,
+                     cis: Mapping[str, tuple[float, float]] | None = None) -> str:
+    """``"met"`` when every ``|diff| <= tol``, else ``"NOT met"`` and by how much beyond ``tol``
+    where not; with 95 % intervals ``cis``, the names whose interval reaches across ``+-tol``."""
+    over = {k: abs(d) - tol for k, d in diffs.items() if abs(d) > tol}
+    status = ("met" if not over else f"NOT met (beyond +-{tol:g} by " + ", ".join(
+        f"{v:.2f} at {k}" for k, v in over.items()) + ")")
+    if cis:
+        edge = [k for k, (a, b) in cis.items()
+                if not ((-tol <= a and b <= tol) if abs(diffs[k]) <= tol
+                        else (a > tol or b < -tol))]
+        if edge:
+            status += (f"; within sampling error of +-{tol:g} at {', '.join(edge)} (the 95 % "
+                       "interval of the difference crosses it)")
+    return status
+
+
+def _skill_ci(value: float, boot: np.ndarray) -> str:
+    lo, hi = interval(np.asarray(boot))
+    return f"{value:+.2f} [{lo:+.2f}, {hi:+.2f}]"
+
+
+def _ar_band_target(pr: Mapping[str, Any]) -> list[Target]:
+    """Target (1): the default AR's 10 s skill on ``deck_z`` in the moderate and high test
+    records within :data:`PREDICTABILITY_AR_BAND`, main protocol; the 1 Hz figure alongside."""
+    lo, hi = PREDICTABILITY_AR_BAND
+    lead = pr["protocol"].lead_s
+    main = pr["main"]
+    want = ("moderate", "high")
+    text = (f"default AR {lead:g} s skill on deck_z within {lo:.2f}-{hi:.2f}, moderate and high "
+            "test records (main protocol: section 7, real-time, the AR's own history, "
+            "1 - RMSE / RMSE of the 50 s window mean; section 9's 1 Hz protocol alongside)")
+    if "skipped" in main:
+        return [(text, f"not measured: {main['skipped']}", "not decided")]
+    cells, status, missing = [], {}, []
+    syn = pr["synthetic"] if "skipped" not in pr["synthetic"] else {}
+    for c in want:
+        key = (c, "deck_z")
+        if key not in main["skill"]:
+            missing.append(c)
+            continue
+        v, boot = main["skill"][key], main["boot"][key]
+        ci = interval(boot)
+        st = band_status(v, lo, hi, (float(ci[0]), float(ci[1])))
+        good, crosses = st.startswith("met"), "interval" in st
+        note = [] if good else ["above the band" if v > hi else "below the band"]
+        note += ["its 95 % interval crosses the band's edge"] if crosses else []
+        status[c] = (good, f"{c} {', '.join(note)}" if note else "")
+        cell = f"{c} {_skill_ci(v, boot)}"
+        if c in syn:
+            m = syn[c]["rows"]["deck_z"]["skill"]["AR"]
+            cell += (f" (1 Hz protocol, 1 - MSE / MSE: {m:+.2f}, i.e. "
+                     f"{1 - math.sqrt(max(1 - m, 0.0)):+.2f} as 1 - RMSE / RMSE)")
+        cells.append(cell)
+    measured = "; ".join(cells) if cells else "no moderate or high test record"
+    if missing:
+        measured += f"; no {' or '.join(missing)} test record in this run"
+    if not status:
+        return [(text, measured, "not decided")]
+    ok = all(v[0] for v in status.values())
+    verdict = ("met" if ok else "NOT met") + (" where measured" if missing else "")
+    notes = [note for _, note in status.values() if note]
+    return [(text, measured, verdict + (f" ({'; '.join(notes)})" if notes else ""))]
+
+
+def _bandwidth_targets(pr: Mapping[str, Any]) -> list[Target]:
+    """Target (2): ``nu >= PREDICTABILITY_MIN_BANDWIDTH`` for the channels of
+    :data:`PREDICTABILITY_NU_CHANNELS` in every test record, one row per condition."""
+    syn = pr["synthetic"]
+    thr = PREDICTABILITY_MIN_BANDWIDTH
+    chans = ", ".join(PREDICTABILITY_NU_CHANNELS)
+    if "skipped" in syn:
+        return [(f"spectral bandwidth nu >= {thr:g} for {chans}", f"not measured: "
+                 f"{syn['skipped']}", "not decided")]
+    rows: list[Target] = []
+    for c, g in syn.items():
+        recs = g["records"]
+        cells, low = [], []
+        for ch in PREDICTABILITY_NU_CHANNELS:
+            nus = g["rows"][ch]["nu"]
+            cells.append(f"{ch} " + " / ".join(f"{v:.2f}" for v in nus))
+            low += [f"{ch} {r} {v:.2f}" for r, v in zip(recs, nus, strict=True) if v < thr]
+        rows.append((f"spectral bandwidth nu >= {thr:g} for {chans}, {c} test records "
+                     "(Welch, 1 Hz)", "; ".join(cells) + f" ({' / '.join(recs)})",
+                     "met" if not low else f"NOT met (below at {', '.join(low)})"))
+    return rows
+
+
+def _hakusan_targets(pr: Mapping[str, Any]) -> list[Target]:
+    """Target (3): the best linear 10 s skill of every condition within
+    :data:`PREDICTABILITY_HAKUSAN_TOLERANCE` of HAKUSAN's, per measured channel."""
+    tol = PREDICTABILITY_HAKUSAN_TOLERANCE
+    syn, hk = pr["synthetic"], pr["measured"]
+    lead = pr["protocol"].lead_s
+    rows: list[Target] = []
+    for ch in pr["measured_channels"]:
+        text = (f"best linear {lead:g} s skill of the synthetic test records within {tol:g} of "
+                f"HAKUSAN's, {ch} (section 9's 1 Hz protocol, each condition)")
+        if "skipped" in syn or "skipped" in hk:
+            why = syn.get("skipped") or hk.get("skipped")
+            rows.append((text, f"not measured: {why}", "not decided"))
+            continue
+        h = hk["rows"][ch]
+        hv, hb = h["skill"]["best linear"], h["boot"]["best linear"]
+        diffs, cis, cells = {}, {}, [f"HAKUSAN {_skill_ci(hv, hb)}"]
+        for c, g in syn.items():
+            v = g["rows"][ch]["skill"]["best linear"]
+            d = v - hv
+            lo_d, hi_d = interval(g["rows"][ch]["boot"]["best linear"] - hb)
+            diffs[c], cis[c] = d, (float(lo_d), float(hi_d))
+            cells.append(f"{c} {v:+.2f} (difference {d:+.2f} [{lo_d:+.2f}, {hi_d:+.2f}])")
+        rows.append((text, "; ".join(cells), tolerance_status(diffs, tol, cis)))
+    return rows
+
+
+def predictability_targets(pr: Mapping[str, Any]) -> list[Target]:
+    """Section 9's targets (issue 19, item 7), each with the numbers and met / not met."""
+    if "skipped" in pr:
+        return []
+    return _ar_band_target(pr) + _bandwidth_targets(pr) + _hakusan_targets(pr)

@@ -27,7 +27,7 @@ from predictor.benchmark import (
 )
 from predictor.benchmark.longmem import pooled_block_skill
 from predictor.benchmark.report import render
-from predictor.benchmark.settings import BOUND, SHRINK_LEADS
+from predictor.benchmark.settings import BOUND, SHRINK_LEADS, PredictabilityProtocol
 from predictor.benchmark.verdicts import (
     interval,
     lead_ranges,
@@ -77,6 +77,9 @@ def test_series_keeps_a_read_only_float64_copy():
         ({"realization": 1.5}, "realization must be a non-negative int"),
         ({"channel": ""}, "channel must be a non-empty string"),
         ({"condition": None}, "condition must be a non-empty string"),
+        ({"parameters": [("hs_m", 1.0)]}, "parameters must be a mapping"),
+        ({"parameters": {"": 1.0}}, "parameter names must be non-empty strings"),
+        ({"parameters": {"swell": [1.0, 2.0]}}, "parameter 'swell' must be a number"),
     ],
 )
 def test_series_rejects_bad_input(kw, message):
@@ -106,6 +109,22 @@ def test_series_set_groups_by_record_in_first_seen_order():
 def test_series_set_rejects_bad_input(items, message):
     with pytest.raises(ValueError, match=message):
         SeriesSet(items)
+
+
+def test_series_parameters_are_read_only_and_merged_per_record():
+    sea = {"hs_m": np.float64(2.5), "sea_state": np.int64(5), "spreading_s_max": None}
+    a = _series(parameters=sea)
+    sea["hs_m"] = 9.0
+    assert dict(a.parameters) == {"hs_m": 2.5, "sea_state": 5, "spreading_s_max": None}
+    assert type(a.parameters["sea_state"]) is int
+    with pytest.raises(TypeError):
+        a.parameters["hs_m"] = 1.0
+    s = SeriesSet([a, _series(channel="roll", parameters={"tp_s": 9.7}), _series(realization=1)])
+    assert s.parameters(("moderate", 0)) == {"hs_m": 2.5, "sea_state": 5,
+                                             "spreading_s_max": None, "tp_s": 9.7}
+    assert s.parameters(("moderate", 1)) == {}
+    with pytest.raises(ValueError, match="no series of record low r0"):
+        s.parameters(("low", 0))
 
 
 def test_series_set_names_what_is_missing():
@@ -198,6 +217,8 @@ TINY = dataclasses.replace(
     train_realizations=(0,), test_realizations=(3,), longmem_duration_s=10.0,
     shrink_fit_duration_s=10.0, longmem_timing_updates=3,
     calibration_realizations=(5,), calibration_duration_s=20.0, calibration_test_duration_s=20.0,
+    predictability=PredictabilityProtocol(history_s=100.0, memory_s=20.0, stride_s=20.0,
+                                          measured_stride_s=10.0, welch_segment_s=64.0),
 )
 
 
@@ -241,7 +262,8 @@ def test_tiny_run_writes_the_report_and_figures(tiny_run):
                     "## 4. Compute time", "## 5. Skill", "## 6. HAKUSAN",
                     "## 7. Long-memory AR", "### Shrinkage weights", "### Synthetic test split",
                     "### Cost of the long-memory AR",
-                    "## 8. Calibrated forecast intervals (split conformal)"):
+                    "## 8. Calibrated forecast intervals (split conformal)",
+                    "## 9. Predictability", "### Drawn sea of each test record"):
         assert heading in text
     assert all(f"- {s}" in text for s in verdicts(res))
     assert "records: sums of sines, conditions low, moderate, realizations 0, 3, 430 s at 4 Hz" \
