@@ -36,8 +36,15 @@ from deck_env.forecasts import (
     forecast_source,
 )
 from deck_env.motion.hulls import get_hull
+from deck_env.motion.sensor import SensorNoise, get_sensor_noise
 from deck_env.observation import DEFAULT_LEAD_TIMES_S
-from deck_env.records import DEFAULT_SPLIT, check_records, check_split_and_conditions
+from deck_env.records import (
+    DEFAULT_SEA,
+    DEFAULT_SPLIT,
+    check_records,
+    check_sea,
+    check_split_and_conditions,
+)
 
 OBS_MODES = ("flat", "dict")
 FORECAST_MODES = ("cached", "live")
@@ -52,10 +59,12 @@ COMMON_SETTING_TYPES: dict[str, str] = {
     **dict.fromkeys(("forecast_update_s", "history_s"), "real or None"),
     "use_cache": "bool",
     "progress": "bool or None",
-    **dict.fromkeys(("forecast_channels", "forecast_mode", "obs_mode"), "str"),
+    **dict.fromkeys(("forecast_channels", "forecast_mode", "obs_mode", "sea"), "str"),
     "render_mode": "str or None",
     "cache_dir": "path or None",
     "lead_times_s": "reals",
+    "sensor_noise": "sensor noise",
+    "sensor_seed": "int",
 }
 #: The type each setting of ``DeckLanding-v0`` must have (checked first by
 #: :meth:`DeckLandingConfig.validate`): the common ones and the fixed-wing approach's.
@@ -103,6 +112,9 @@ def _type_ok(kind: str, v: Any) -> bool:
     if base == "real or (low, high)":
         return (_is_real(v) and math.isfinite(v)) or (
             _is_reals(v) and len(v) == 2 and all(math.isfinite(x) for x in v))
+    if base == "sensor noise":  # its values are checked by get_sensor_noise
+        return (v is None or isinstance(v, (str, Mapping, SensorNoise))
+                or (_is_real(v) and v == 0))
     raise AssertionError(kind)
 
 
@@ -162,6 +174,10 @@ class ReplayConfig:
     hull: Any = "ddg51"
     geometry: Any = "carrier"
     record_duration_s: float = 1800.0
+    sea: str = DEFAULT_SEA
+
+    sensor_noise: Any = "mru"
+    sensor_seed: int = 0
 
     predictor: Any = "sine"
     predictor_window_s: float = 50.0
@@ -193,6 +209,11 @@ class ReplayConfig:
         check_records(self.records, self.split)
         get_hull(self.hull)  # a bad hull is an error even where the records are given
         self.check_types()
+        check_sea(self.sea)  # an error even where the records are given (it then has no effect)
+        self.sensor()
+        if self.sensor_seed < 0:
+            raise ValueError(f"setting sensor_seed must be an integer >= 0, got "
+                             f"{self.sensor_seed!r}")
         if self.records is None:
             self.conditions = check_split_and_conditions(self.split, self.conditions)
         source = self.forecast_source()
@@ -240,7 +261,9 @@ class ReplayConfig:
                 what = {"real": "a finite number", "int": "an integer", "bool": "True or False",
                         "str": "a string", "path": "a path", "reals": "a non-empty sequence of "
                         "finite numbers", "real or (low, high)": "a finite number or a (low, "
-                        "high) pair of finite numbers"}[kind.removesuffix(" or None")]
+                        "high) pair of finite numbers", "sensor noise": "a preset name "
+                        "('mru', 'none'), a SensorNoise, a mapping of its fields, or 0 / None "
+                        "(no noise)"}[kind.removesuffix(" or None")]
                 if kind.endswith(" or None"):
                     what += " or None"
                 raise ValueError(f"setting {name} must be {what}, got {v!r} "
@@ -278,6 +301,14 @@ class ReplayConfig:
         """The forecast source of the ``predictor`` setting (a new object on every call)."""
         return forecast_source(self.predictor)
 
+    def sensor(self) -> SensorNoise:
+        """The motion reference unit's error (the ``sensor_noise`` setting resolved,
+        :func:`deck_env.motion.sensor.get_sensor_noise`); ``ValueError`` naming the setting."""
+        try:
+            return get_sensor_noise(self.sensor_noise)
+        except ValueError as exc:
+            raise ValueError(f"setting sensor_noise: {exc}") from None
+
 
 @dataclasses.dataclass
 class DeckLandingConfig(ReplayConfig):
@@ -305,6 +336,23 @@ class DeckLandingConfig(ReplayConfig):
             (target 70 m past the ramp, 4.3 m nominal hook-to-ramp clearance, four wires) or a
             ``LandingGeometry``.
         record_duration_s: 1800 s, the paper's 30-minute records (facts, "The seed paper").
+        sea: ``"short-crested"`` (default) or ``"long-crested"`` (the earlier synthesis): the
+            sea model of the synthesised set (``deck_env.motion.synthesis.SEA_MODELS``; facts,
+            "Realistic seas": real seas are short-crested). Only used with ``records=None``.
+    Measurement (:mod:`deck_env.motion.sensor`)
+        sensor_noise: the error of the ship's motion reference unit, which turns the true record
+            (what the aircraft meets: outcomes, rewards, the oracle) into the measured one (what
+            the predictors and the observation's deck state see). ``"mru"`` (default): 0.02 deg
+            in roll, pitch and yaw, ``max(5 cm, 5 % of the channel's RMS)`` in heave, surge and
+            sway (facts, "Realistic seas": "0.01-0.03 deg in roll and pitch and 5 cm or 5 % in
+            heave", *recalled* vendor figures, *assumed*), a per-record angle bias of 0.01 deg,
+            rate errors of 0.02 deg/s and 0.02 m/s, coloured with a 2 s correlation time (no
+            source: *assumed*). ``"none"``, ``0`` or ``None``: no noise (the observations are
+            then the truth's, bit for bit); a :class:`deck_env.motion.SensorNoise` or a mapping
+            of its fields (the others keep the ``"mru"`` values) for other figures.
+        sensor_seed: 0, the integer seed of the noise (mixed with a digest of each record's
+            content, so every record has its own noise and the same settings give the same
+            measured record bit for bit).
     Predictor in the loop
         predictor: ``"sine"`` (fast sine summation), ``"sine-paper"``, ``"ar"``, ``"mean"``,
             ``"persistence"``, ``"oracle"`` (true future), ``"none"`` (zeros), or an object with

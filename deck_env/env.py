@@ -108,6 +108,19 @@ class DeckLandingEnv(ReplayEnv):
     aircraft's current deviation, and a forecast by the predictor in the loop (which has seen only
     the past), and decides to continue or to wave off.
 
+    Truth and measurement: the record is the ship's *true* motion, which the aircraft meets (the
+    touchdown, every outcome and reward, the realised ramp clearance, the oracle). What the agent
+    and the predictor see is the motion as the ship's motion reference unit (MRU) *measures* it
+    (`deck_env.motion.sensor`, `sensor_noise="mru"` by default): the truth plus a per-record
+    bias and coloured Gauss-Markov noise of the order of the facts' vendor figures, 0.02 deg in
+    roll and pitch and 5 cm or 5 % in heave (*assumed*, configurable). The observation's deck
+    state "now" (`deck_z` ... `deck_pitch`), every forecast field and `fit_rmse` come from the
+    measured record; the predictors fit and update on it in both forecast modes (and the
+    shrinkage weights and interval calibration are fitted on measured train / validation
+    records). `sensor_noise=0` turns the noise off (observations then equal the truth's, bit for
+    bit); `sensor_seed` draws another noise realisation. `env.unwrapped.scenario(i).record` is
+    the truth and `.measured` the measurement.
+
     A wave-off is a manoeuvre, not a teleport (`deck_env.approach.WaveOffManoeuvre`): after the
     call the aircraft keeps its path for `wave_off_delay_s` (1 s), then accelerates upward at
     `wave_off_accel` (2 m/s^2) up to `wave_off_max_climb` (5 m/s), losing about
@@ -235,6 +248,9 @@ class DeckLandingEnv(ReplayEnv):
     | `records` | `None` | `MotionRecord`s/paths, or `{split: [...]}`; `None`: SCONE-like set |
     | `split`, `conditions` | `"train"`, `("moderate",)` | train 0-2, validation 5-6, test 3-4 |
     | `hull` | `"ddg51"` | hull of the synthesised records (DDG-51: the proxy) |
+    | `sea` | `"short-crested"` | sea model of the synthesised records (or `"long-crested"`) |
+    | `sensor_noise` | `"mru"` | MRU error of what is seen (`"none"`/0: off; a mapping) |
+    | `sensor_seed` | 0 | seed of the sensor noise (mixed with each record's content) |
     | `geometry` | `"carrier"` | landing deck preset (`"carrier"`, `"ddg51"`) |
     | `predictor` | `"sine"` | `sine`, `sine-paper`, `ar`, `mean`, `persistence`, `oracle`, |
     |  |  | `none`, or a predictor object |
@@ -312,6 +328,10 @@ class DeckLandingEnv(ReplayEnv):
       `pred_wave_off_clearance`).
       `forecast_intervals=True` (optional fields `fc_z_lead_halfwidth`, `fc_td_z_halfwidth`,
       `p_unsafe`, `p_wave_off_contact`; the default observation is unchanged).
+      Truth and measured motion (issue 19): the observation and the forecasts now come from the
+      MRU-measured record (`sensor_noise="mru"` by default; `sensor_noise=0` gives the earlier
+      noise-free observations exactly); the synthesised set's sea is `sea="short-crested"` by
+      default (`"long-crested"`: the earlier synthesis).
     """
 
     ENV_ID = "DeckLanding-v0"
@@ -369,7 +389,8 @@ class DeckLandingEnv(ReplayEnv):
         self._error_models: dict[str | None, DeckErrorModel] = {}
         self._calibrator = ForecastCalibrator(
             self._validation_records, self._plain_tables, self._deck_z, self._grid_of,
-            (cfg.cache_dir or default_cache_dir()) if cfg.use_cache else None)
+            (cfg.cache_dir or default_cache_dir()) if cfg.use_cache else None,
+            measure=self.measured)
         if self._live:
             assert isinstance(self.forecast_source, PredictorForecasts)  # the config checks it
             self._observer: TableObserver = LiveObserver(self.layout, self.forecast_spec,
@@ -393,7 +414,8 @@ class DeckLandingEnv(ReplayEnv):
         cfg = self.config
         if cfg.records is None:
             return records_for_split(None, "validation", (condition,) if condition else
-                                     tuple(cfg.conditions), cfg.hull, cfg.record_duration_s)
+                                     tuple(cfg.conditions), cfg.hull, cfg.record_duration_s,
+                                     sea=cfg.sea)
         val = records_for_split(cfg.records, "validation")  # the config checked it exists
         same = [r for r in val if r.metadata.condition == condition]
         if not same:
@@ -402,6 +424,7 @@ class DeckLandingEnv(ReplayEnv):
         return same or val
 
     def _deck_z(self, record: MotionRecord) -> np.ndarray:
+        """The deck height at the target of a record (true, or measured: the same formula)."""
         return true_deck(record, self.geometry)[0]
 
     def _grid_of(self, record: MotionRecord) -> Any:
@@ -461,7 +484,7 @@ class DeckLandingEnv(ReplayEnv):
             index, self.records[index], spec=spec, limits=self.limits,
             layout=self.layout, source=self.forecast_source, cache=self._cache,
             live=self._live, progress=self.config.progress, grid=self._grids[index],
-            error_model=model,
+            error_model=model, measured=self.measured(self.records[index]),
         )
 
     def scenario(self, index: int) -> Scenario:

@@ -2,8 +2,10 @@
 
 :class:`TableObserver` reads the scenario's precomputed observation blocks (cached mode: a few
 array lookups per step). :class:`LiveObserver` forecasts at each step instead
-(``forecast_mode="live"``) with the same arithmetic as the tables. Both return the flat, scaled
-float32 observation of :class:`deck_env.observation.ObservationLayout`, and both add what the
+(``forecast_mode="live"``) with the same arithmetic as the tables, from the same measured record
+(``scenario.measured``: the ship's sensor, :mod:`deck_env.motion.sensor`). Both return the
+flat, scaled float32 observation of :class:`deck_env.observation.ObservationLayout`, and both
+add what the
 approach itself contributes (:class:`ApproachView`): the aircraft's current glidepath deviation
 and rate, and, once the hook has passed the ramp, the realised hook-to-ramp clearance (it is in
 the past). With ``forecast_intervals=True`` both add the interval half-widths (precomputed per
@@ -121,8 +123,8 @@ class LiveObserver(TableObserver):
 
     def start(self, scenario: Scenario) -> None:
         f = self.forecaster
-        if f is None or f.record is not scenario.record:
-            self.forecaster = LiveForecaster(scenario.record, self.source, self.spec,
+        if f is None or f.record is not scenario.measured:  # the predictor sees the sensor
+            self.forecaster = LiveForecaster(scenario.measured, self.source, self.spec,
                                              scenario.grid)
 
     def observe(self, scenario: Scenario, k_start: int, j: int, used: int,

@@ -9,7 +9,9 @@ than the one replayed (fitting on train, calibrating and selecting on validation
 The ``records`` setting is one of
 
 - ``None``: the synthesised SCONE-like set (:func:`deck_env.motion.scone_like_set`) of
-  ``conditions``, each split its realizations in :data:`SPLITS`;
+  ``conditions``, each split its realizations in :data:`SPLITS`, synthesised with the sea model
+  ``sea`` (:data:`DEFAULT_SEA`, ``"short-crested"``; ``"long-crested"`` is the earlier
+  synthesis; :func:`sea_models`). ``sea`` applies to this case only;
 - a list of :class:`MotionRecord` s or paths (loaded with :func:`deck_env.motion.load_motion`):
   one pool without splits. The env replays all of them; ``split`` must stay at its default
   (``"train"``) or be ``"all"``, and asking for a named split of it is an error;
@@ -26,6 +28,7 @@ from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
+from deck_env.motion import synthesis
 from deck_env.motion.record import MotionRecord
 from deck_env.motion.synthesis import CONDITION_NAMES
 
@@ -59,6 +62,8 @@ RECORD_SPLITS: tuple[str, ...] = tuple(s for s in SPLITS if s != "all")
 DEFAULT_SPLIT = "train"
 #: DOFs the touchdown model needs.
 REQUIRED_DOFS: tuple[str, ...] = ("heave", "roll", "pitch")
+#: The sea model of the synthesised set when ``sea`` is not given (the env's ``sea`` setting).
+DEFAULT_SEA = "short-crested"
 
 _NAMING_HINT = (
     'name each record\'s split: records={"train": [...], "validation": [...], "test": [...]} '
@@ -85,6 +90,20 @@ def check_split_and_conditions(split: str, conditions: Sequence[str]) -> tuple[s
         if c not in CONDITION_NAMES:
             raise ValueError(f"unknown condition {c!r}; known: {CONDITION_NAMES}")
     return conds
+
+
+def sea_models() -> tuple[str, ...]:
+    """The sea models the synthesis knows (``deck_env.motion.synthesis.SEA_MODELS``:
+    ``"short-crested"``, ``"long-crested"``)."""
+    return tuple(synthesis.SEA_MODELS)
+
+
+def check_sea(sea: Any) -> str:
+    """Validate a sea model name (:func:`sea_models`); return it."""
+    known = sea_models()
+    if not isinstance(sea, str) or sea not in known:
+        raise ValueError(f"unknown sea {sea!r}; known: {known}")
+    return sea
 
 
 def _is_one(r: Any) -> bool:
@@ -197,15 +216,16 @@ def records_for_split(
     conditions: Sequence[str] = ("moderate",),
     hull: Any = "ddg51",
     duration_s: float = 1800.0,
+    sea: str = DEFAULT_SEA,
 ) -> list[MotionRecord]:
     """The records of the named ``split`` (a key of :data:`SPLITS`) of a ``records`` setting.
 
     Use it with an env's own settings to get another split than the one the env replays, e.g.
-    ``records_for_split(cfg.records, "train", cfg.conditions, cfg.hull, cfg.record_duration_s)``
-    to fit on train, ``"validation"`` to calibrate or select.
+    ``records_for_split(cfg.records, "train", cfg.conditions, cfg.hull, cfg.record_duration_s,
+    sea=cfg.sea)`` to fit on train, ``"validation"`` to calibrate or select.
 
-    - ``records=None``: the synthesised set of ``conditions`` (``hull``, ``duration_s``) for the
-      realizations ``SPLITS[split]``, condition-major.
+    - ``records=None``: the synthesised set of ``conditions`` (``hull``, ``duration_s``, the sea
+      model ``sea``) for the realizations ``SPLITS[split]``, condition-major.
     - a mapping ``{split: [...]}``: the records of that key (``"all"``: of every key given, in
       the order of :data:`RECORD_SPLITS`); ``ValueError`` when the key is missing.
     - a plain list: one pool without splits, so only ``split="all"`` (the whole list) is
@@ -215,13 +235,15 @@ def records_for_split(
     and pitch (``ValueError`` otherwise).
     """
     check_split(split)
+    check_sea(sea)
     if records is None:
         conds = check_split_and_conditions(split, conditions)
         from deck_env.motion import scone_like_set
 
         out = list(
             scone_like_set(
-                conditions=conds, realizations=SPLITS[split], duration=duration_s, hull=hull
+                conditions=conds, realizations=SPLITS[split], duration=duration_s, hull=hull,
+                sea=sea,
             )
         )
         labels = [
@@ -261,11 +283,13 @@ def resolve_records(
     conditions: Sequence[str] = ("moderate",),
     hull: Any = "ddg51",
     duration_s: float = 1800.0,
+    sea: str = DEFAULT_SEA,
 ) -> list[MotionRecord]:
     """The records an env replays: those of ``split`` (:func:`records_for_split`); for a plain
     list, all of them (``split`` must then be the default or ``"all"``, :func:`check_records`).
+    ``sea`` applies to the synthesised set (``records=None``) only.
     """
     check_records(records, split)
     if records is not None and not isinstance(records, Mapping):
         split = "all"  # a plain list is one pool
-    return records_for_split(records, split, conditions, hull, duration_s)
+    return records_for_split(records, split, conditions, hull, duration_s, sea=sea)

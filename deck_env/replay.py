@@ -8,11 +8,20 @@ turns a config (:class:`deck_env.config.ReplayConfig` or a subclass) into the re
 disk cache, and keeps one scenario per record, built on first use by the subclass's
 :meth:`ReplayEnv._build_scenario` (:meth:`scenario`, :meth:`prepare`). It also draws an
 episode's record and start (:meth:`_choose_start`) and owns the renderer.
+
+Truth and measurement: ``records`` are the ship's *true* motion (what the aircraft meets: the
+outcomes, the touchdown solve, the oracle). :meth:`measured` gives a record as the ship's motion
+reference unit measures it (:func:`deck_env.motion.sensor.measure` with the ``sensor_noise`` and
+``sensor_seed`` settings): what the predictors fit and update on and what the observation's
+deck state "now" shows. Each scenario holds both (``record``, ``measured``; the same object
+when the noise is off). The predictors' own train-split fitting (shrinkage weights) runs on
+measured records too, as it would on board.
 """
 
 from __future__ import annotations
 
 import logging
+from collections import OrderedDict
 from collections.abc import Mapping
 from typing import Any
 
@@ -23,9 +32,13 @@ from deck_env.forecasts import ForecastCache, PredictorForecasts, default_cache_
 from deck_env.forecasts.grid import check_memory
 from deck_env.forecasts.shrinkage import Shrinkage
 from deck_env.motion.record import MotionRecord
+from deck_env.motion.sensor import measure
 from deck_env.records import records_for_split, resolve_records
 
 _log = logging.getLogger("deck_env.replay")
+#: How many measured records an env keeps in memory besides its scenarios' (train and
+#: validation records are measured again when evicted: the result is the same).
+MEASURED_MEMO = 32
 
 __all__ = ["ReplayEnv"]
 
@@ -70,8 +83,27 @@ class ReplayEnv(gym.Env):
         self.predictor_name = self.forecast_source.name
         self.records: list[MotionRecord] = resolve_records(
             cfg.records, split=cfg.split, conditions=cfg.conditions, hull=cfg.hull,
-            duration_s=cfg.record_duration_s,
+            duration_s=cfg.record_duration_s, sea=cfg.sea,
         )
+        #: the motion reference unit's error (``sensor_noise``, resolved)
+        self.sensor_noise = cfg.sensor()
+        #: id(true record) -> (true record, measured record): the latest records measured
+        self._measured_memo: OrderedDict[int, tuple[MotionRecord, MotionRecord]] = OrderedDict()
+
+    def measured(self, record: MotionRecord) -> MotionRecord:
+        """``record`` (true motion) as the env's motion reference unit measures it (``record``
+        itself when ``sensor_noise`` is off): :func:`deck_env.motion.sensor.measure` with the
+        ``sensor_noise`` and ``sensor_seed`` settings; the latest :data:`MEASURED_MEMO` record
+        objects are memoised, and a record is measured the same however often)."""
+        memo = self._measured_memo
+        hit = memo.get(id(record))
+        if hit is None or hit[0] is not record:
+            hit = (record, measure(record, self.sensor_noise, self.config.sensor_seed))
+            memo[id(record)] = hit
+            while len(memo) > MEASURED_MEMO:
+                memo.popitem(last=False)
+        memo.move_to_end(id(record))
+        return hit[1]
 
     def _init_grids(self, spec: Any) -> None:
         """``forecast_spec``, every record's decision grid (a record too short for one episode
@@ -97,13 +129,17 @@ class ReplayEnv(gym.Env):
     def _train_records(self, condition: str | None) -> list[MotionRecord]:
         """The train split's records of a sea condition (for fitting shrinkage weights): the
         synthesised set's, or those of a ``records={"train": [...]}`` mapping (all of them
-        when none has that condition); none for a plain list (logged once)."""
+        when none has that condition); none for a plain list (logged once). As measured
+        (:meth:`measured`): the predictors are fitted on what the ship's sensor gives."""
+        return [self.measured(r) for r in self._true_train_records(condition)]
+
+    def _true_train_records(self, condition: str | None) -> list[MotionRecord]:
         cfg = self.config
         if cfg.records is None:
             if condition is None:
                 return []
             return records_for_split(None, "train", (condition,), cfg.hull,
-                                     cfg.record_duration_s)
+                                     cfg.record_duration_s, sea=cfg.sea)
         if not (isinstance(cfg.records, Mapping) and "train" in cfg.records):
             if not getattr(self, "_told_unshrunk", False):
                 _log.info("predictor %r runs unshrunk: the records have no train split "

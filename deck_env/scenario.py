@@ -7,14 +7,24 @@
 - the true deck at the touchdown target (z, vz, roll, pitch, pitch rate);
 - the true touchdown and outcome code of the approach starting at every valid start, if flown
   to touchdown (:func:`deck_env.touchdown.solve_on_samples` and ``classify``);
-- the current deck state at every decision time (interpolated between samples);
-- the forecast tables (cached mode): computed or loaded from the disk cache, the predicted ramp
-  clearance filled where the ramp was already passed (then it is in the past: the realised
-  clearance of that approach), and scaled into observation blocks;
+- the current deck state at every decision time, as measured (interpolated between samples);
+- the forecast tables (cached mode) of the predictor run on the measured record: computed or
+  loaded from the disk cache, the predicted ramp clearance filled where the ramp was already
+  passed (then it is in the past: the realised clearance of that approach, true), and scaled
+  into observation blocks;
 - with an error model (``forecast_intervals=True``, :mod:`deck_env.forecasts.uncertainty`): the
-  spread ``s`` of the deck height over the predictor's window at each decision time, the
-  half-widths of the calibrated intervals (both modes) and the risk arrays (cached mode; ``spec``
-  then carries a :class:`~deck_env.forecasts.RiskSpec`).
+  spread ``s`` of the measured deck height over the predictor's window at each decision time,
+  the half-widths of the calibrated intervals (both modes) and the risk arrays (cached mode;
+  ``spec`` then carries a :class:`~deck_env.forecasts.RiskSpec`).
+
+Truth and measurement: ``record`` is the ship's true motion and ``measured`` the same record as
+the ship's motion reference unit measures it (:mod:`deck_env.motion.sensor`; the same object
+when the env's ``sensor_noise`` is off). Truth decides what happens: ``deck``, the touchdown
+solve (``truth``, ``codes``), the realised clearance and everything the oracle reads. The
+measurement is what is seen: ``current`` (the observation's deck state now), the forecast tables
+(the predictors fit and update on the measured channels, so the cache key follows the measured
+record's content), the fit RMSE and the window spreads. The ``"oracle"`` source's forecast is
+the true future (evaluation only), so its tables come from ``record``.
 
 A scenario is frozen and its arrays are read-only, so benchmarks and tests can use the env's
 scenarios (``env.unwrapped.scenario(i)``) without touching its state. ``reset`` only picks a
@@ -37,6 +47,7 @@ from deck_env.forecasts import (
     ForecastSource,
     ForecastSpec,
     ForecastTables,
+    OracleForecasts,
     make_grid,
     tables_for_record,
     true_deck,
@@ -46,8 +57,8 @@ from deck_env.motion.record import MotionRecord
 from deck_env.observation import ObservationLayout
 from deck_env.touchdown import OUTCOMES, TouchdownBatch, classify, solve_on_samples
 
-__all__ = ["ObservedTables", "RecordScenario", "Scenario", "build_scenario", "current_state",
-           "read_only"]
+__all__ = ["ObservedTables", "RecordScenario", "Scenario", "build_scenario", "check_measured",
+           "current_state", "forecast_record", "read_only"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,13 +81,16 @@ class ObservedTables:
 @dataclasses.dataclass(frozen=True)
 class RecordScenario:
     """What every env's scenario of one record has: ``index`` (the record's index in the env),
-    ``record`` and its decision ``grid``; the condition label and episode starts by time.
+    ``record`` (the true motion) and its decision ``grid``, ``measured`` (the record as the
+    ship's sensor measures it: what predictors and the observation see; ``record`` itself
+    without sensor noise); the condition label and episode starts by time.
     :class:`Scenario` (the fixed-wing env's) and ``deck_env.rotorcraft.scenario.
     RotorcraftScenario`` extend it."""
 
     index: int
     record: MotionRecord
     grid: DecisionGrid
+    measured: MotionRecord
 
     @functools.cached_property
     def condition(self) -> str:
@@ -101,14 +115,16 @@ class RecordScenario:
 class Scenario(RecordScenario):
     """Everything an episode on one record looks up (see the module docstring).
 
-    Attributes: ``index`` (the record's index in the env), ``record``, ``grid``, ``deck``
-    ``(5, n_samples)``, ``truth`` (a :class:`~deck_env.touchdown.TouchdownBatch` per approach
-    start ``grid.first_start ... grid.last_start``), ``codes`` (their outcome codes),
-    ``current`` ``(n_k, 4)`` (deck z, vz, roll, pitch at each decision time, physical),
-    ``forecasts`` (physical :class:`~deck_env.forecasts.ForecastTables` with the clearance
-    filled; ``None`` in live mode) and ``observed`` (:class:`ObservedTables`); with an error
-    model, ``error_scale`` ``(n_k,)`` (the spread ``s`` of the deck height over the predictor's
-    window at each decision time, floored as the calibration says) and ``error_model``.
+    Attributes: ``index`` (the record's index in the env), ``record`` (truth), ``grid``,
+    ``measured`` (the measured record), ``deck`` ``(5, n_samples)`` (the true deck),
+    ``truth`` (a :class:`~deck_env.touchdown.TouchdownBatch` per approach start
+    ``grid.first_start ... grid.last_start``, on the true deck), ``codes`` (their outcome
+    codes), ``current`` ``(n_k, 4)`` (deck z, vz, roll, pitch at each decision time as
+    measured, physical), ``forecasts`` (physical :class:`~deck_env.forecasts.ForecastTables`
+    with the clearance filled; ``None`` in live mode) and ``observed``
+    (:class:`ObservedTables`); with an error model, ``error_scale`` ``(n_k,)`` (the spread ``s``
+    of the measured deck height over the predictor's window at each decision time, floored as
+    the calibration says) and ``error_model``.
     """
 
     deck: np.ndarray
@@ -177,6 +193,25 @@ def current_state(channels: np.ndarray, grid: DecisionGrid, n_samples: int) -> n
     return (channels[:, i0] * (1 - w) + channels[:, i0 + 1] * w).T
 
 
+def check_measured(record: MotionRecord, measured: MotionRecord) -> None:
+    """``ValueError`` unless ``measured`` can be the measurement of ``record`` (the same time
+    vector and DOFs)."""
+    if measured is record:
+        return
+    if measured.n_samples != record.n_samples or not np.array_equal(measured.time, record.time):
+        raise ValueError("the measured record must have the true record's time vector")
+    if measured.dofs != record.dofs:
+        raise ValueError(f"the measured record has the DOFs {measured.dofs}, the true record "
+                         f"{record.dofs}")
+
+
+def forecast_record(record: MotionRecord, measured: MotionRecord,
+                    source: ForecastSource) -> MotionRecord:
+    """The record a source forecasts from: the measured one, except for the ``"oracle"``,
+    whose forecast is the true future."""
+    return record if isinstance(source, OracleForecasts) else measured
+
+
 def build_scenario(
     index: int,
     record: MotionRecord,
@@ -190,24 +225,30 @@ def build_scenario(
     progress: bool | None = None,
     grid: DecisionGrid | None = None,
     error_model: DeckErrorModel | None = None,
+    measured: MotionRecord | None = None,
 ) -> Scenario:
     """Build the scenario of one record (see the module docstring).
 
     ``live=True`` leaves out the forecast tables (the env forecasts step by step).
     ``grid`` may be passed when already made (it must be ``make_grid(record, spec)``).
     ``error_model`` (with a ``spec`` carrying a risk spec) adds the interval and risk fields.
+    ``measured``: the record as measured (:func:`deck_env.motion.sensor.measure`; the same time
+    vector); ``None``: no sensor noise, the record itself.
     """
     approach: ApproachModel = spec.approach
     geometry: LandingGeometry = spec.geometry
     grid = grid or make_grid(record, spec)
+    measured = record if measured is None else measured
+    check_measured(record, measured)
     deck = true_deck(record, geometry)
+    seen = deck if measured is record else true_deck(measured, geometry)
     starts = grid.starts
     truth = solve_on_samples(
         deck, grid.t0, grid.fs, grid.time(starts) + spec.groove_time_s, spec.groove_time_s,
         spec.late_s, approach, geometry.ramp_dx,
     )
     codes = classify(truth, limits)
-    current = current_state(deck[:4], grid, record.n_samples)
+    current = current_state(seen[:4], grid, record.n_samples)
     s = layout.slices
     observed = {"current": layout.scale_clip(current, layout.block("deck_z", "deck_pitch"))}
     forecasts = None
@@ -217,7 +258,7 @@ def build_scenario(
             scale = np.ones(grid.n_k)
         else:
             n_window = source.window_samples(spec, grid.fs)
-            scale = window_spreads(deck[0], window_ends(grid, spec.update_every), n_window,
+            scale = window_spreads(seen[0], window_ends(grid, spec.update_every), n_window,
                                    error_model)
         observed.update(
             fc_z_lead_halfwidth=layout.scale_clip(
@@ -228,7 +269,8 @@ def build_scenario(
                 s["fc_td_z_halfwidth"]),
         )
     if not live:
-        tables = tables_for_record(record, source, spec, grid, cache, progress)
+        tables = tables_for_record(forecast_record(record, measured, source), source, spec,
+                                   grid, cache, progress)
         forecasts = _fill_clearance(grid, truth, tables)
         observed.update(
             fc_td=layout.scale_clip(forecasts.fc_td, layout.block("fc_td_z", "fc_td_pitch")),
@@ -243,6 +285,7 @@ def build_scenario(
         index=int(index),
         record=record,
         grid=grid,
+        measured=measured,
         deck=read_only(deck),
         truth=TouchdownBatch(**{f.name: read_only(getattr(truth, f.name))
                                 for f in dataclasses.fields(truth)}),

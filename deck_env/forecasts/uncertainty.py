@@ -388,11 +388,14 @@ def window_spreads(deck_z: np.ndarray, ends: np.ndarray, n_window: int,
 
 
 def residual_set(record: Any, tables: Any, deck_z: np.ndarray, spec: Any, grid: Any,
-                 n_window: int, base: dict[str, Any], index: int = 0) -> ResidualSet:
+                 n_window: int, base: dict[str, Any], index: int = 0,
+                 seen_z: np.ndarray | None = None) -> ResidualSet:
     """The residuals ``truth - forecast`` of the env's deck-height forecast on one record at the
     calibration leads (:func:`calibration_leads`), at every decision time whose longest lead is
     still inside the record. ``tables``: the record's forecast tables; ``deck_z``: the true deck
-    height at the target on the record's samples."""
+    height at the target on the record's samples; ``seen_z``: the deck height the predictor saw
+    there (the measured one, :mod:`deck_env.motion.sensor`; default ``deck_z``), whose window
+    spreads and means scale the residuals."""
     leads = calibration_leads(spec)
     steps = np.maximum(np.asarray(spec.ttg, dtype=np.float64), 0.0)
     field = [float(x) for x in spec.lead_times_s]
@@ -410,8 +413,9 @@ def residual_set(record: Any, tables: Any, deck_z: np.ndarray, spec: Any, grid: 
         raise ValueError("record too short to calibrate the forecast at its longest lead")
     truth = np.interp(t[ok, None] + leads[None, :], record.time, deck_z)
     ends = window_ends(grid, spec.update_every)[ok]
-    spreads = window_spreads(deck_z, ends, n_window)
-    means = np.array([float(np.mean(deck_z[max(0, e - n_window + 1): e + 1])) for e in ends])
+    seen = deck_z if seen_z is None else seen_z
+    spreads = window_spreads(seen, ends, n_window)
+    means = np.array([float(np.mean(seen[max(0, e - n_window + 1): e + 1])) for e in ends])
     return ResidualSet(lead_times_s=leads, predictions=pred[ok], truth=truth, spreads=spreads,
                        window_means=means, series_index=np.full(int(ok.sum()), index),
                        origins=ends, window_s=n_window / grid.fs,
@@ -435,16 +439,21 @@ class ForecastCalibrator:
     validation records of that condition; cached as JSON in ``cache_dir`` (``None``: in this
     process only).
 
-    ``validation_records(condition)`` gives the records (``ValueError`` naming the split when
-    there are none); ``tables_of(record)`` the env's forecast tables of one (plain tables, no
-    risk arrays; from the forecast cache where it is on); ``deck_z_of(record)`` its true deck
-    height at the target; ``grid_of(record)`` its decision grid."""
+    ``validation_records(condition)`` gives the (true) records (``ValueError`` naming the split
+    when there are none); ``measure(record)`` the record as the ship's sensor measures it
+    (``None``: the record itself); ``tables_of(record)`` the env's forecast tables of a
+    (measured) record (plain tables, no risk arrays; from the forecast cache where it is on);
+    ``deck_z_of(record)`` a record's deck height at the target (of the true record: the truth
+    the residuals are taken against; of the measured one: the window spreads);
+    ``grid_of(record)`` its decision grid. The key holds the measured records' fingerprints,
+    which are the true ones' without sensor noise."""
 
     validation_records: Callable[[str | None], Sequence[Any]]
     tables_of: Callable[[Any], Any]
     deck_z_of: Callable[[Any], np.ndarray]
     grid_of: Callable[[Any], Any]
     cache_dir: str | os.PathLike[str] | None = None
+    measure: Callable[[Any], Any] | None = None
 
     def calibration(self, source: Any, spec: Any, condition: str | None,
                     code: str) -> ConformalCalibration:
@@ -454,8 +463,9 @@ class ForecastCalibrator:
         if not records:
             raise ValueError(f"no validation records of condition {condition!r} to calibrate "
                              f"the forecast intervals on (the 'validation' split)")
-        ident = {"source": source.identity(records[0], spec), "spec": spec.key_dict(),
-                 "condition": condition, "validation": [r.fingerprint() for r in records],
+        seen = records if self.measure is None else [self.measure(r) for r in records]
+        ident = {"source": source.identity(seen[0], spec), "spec": spec.key_dict(),
+                 "condition": condition, "validation": [r.fingerprint() for r in seen],
                  "code": code, "scale": CALIBRATION_SCALE, "format": _FORMAT}
         key = json.loads(json.dumps(to_jsonable(ident), sort_keys=True))
         digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
@@ -471,13 +481,14 @@ class ForecastCalibrator:
                      source.name, len(records), condition or "every condition")
             n_window = None
             sets = []
-            for i, r in enumerate(records):
+            for i, (r, m) in enumerate(zip(records, seen, strict=True)):
                 grid = self.grid_of(r)
                 n_window = source.window_samples(spec, grid.fs) if hasattr(
                     source, "window_samples") else int(round(spec.window_s * grid.fs))
-                sets.append(residual_set(r, self.tables_of(r), self.deck_z_of(r), spec, grid,
+                sets.append(residual_set(r, self.tables_of(m), self.deck_z_of(r), spec, grid,
                                          n_window, {"class": "deck_env.forecasts fc_z_lead",
-                                                    "params": key["source"]}, index=i))
+                                                    "params": key["source"]}, index=i,
+                                         seen_z=None if m is r else self.deck_z_of(m)))
             cal = calibration_from_residuals(_pool(sets), scale=CALIBRATION_SCALE)
             if path is not None:
                 try:

@@ -73,3 +73,11 @@ __all__ = [
     "synthesize",
     "wave_elevation",
 ]
+from deck_env.motion.sensor import (  # noqa: E402
+    SENSOR_NOISE_PRESETS,
+    SensorNoise,
+    get_sensor_noise,
+    measure,
+)
+
+__all__ += ["SENSOR_NOISE_PRESETS", "SensorNoise", "get_sensor_noise", "measure"]

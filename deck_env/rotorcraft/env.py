@@ -104,6 +104,14 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     only the past) to at least 10 s ahead, what the touchdown model says a landing now (or the
     descent in progress) ends in on that forecast, and the forecast quiescent period.
 
+    Truth and measurement, as in `DeckLanding-v0`: every contact, outcome and reward and the
+    oracle are solved on the record's *true* motion; the deck state "now" (`deck_z` ...
+    `deck_pitch_rate`), the forecasts and `fit_rmse` come from the motion as the ship's motion
+    reference unit measures it (`sensor_noise="mru"` by default: 0.02 deg in roll and pitch,
+    5 cm or 5 % in heave, coloured, *assumed*; `deck_env.motion.sensor`). `sensor_noise=0` turns
+    it off; `sensor_seed` draws another realisation. The aircraft's own `height` is its true
+    height (on the deck while securing: the true deck's).
+
     Phases (`info["phase"]`):
 
     1. `"approach"` (`approach_time_s`, 10 s): along a 3 deg path to the hover point; actions
@@ -244,6 +252,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     docstring gives every default and its source; the facts' illustrative values are all
     *assumed*, and none was tuned to the calibration bands). The shared ones (`records`,
     `split`, `conditions` (default `("moderate",)`), `hull`, `geometry` (default `"ddg51"`),
+    `sea` (default `"short-crested"`), `sensor_noise` (default `"mru"`), `sensor_seed` (0),
     `predictor`, `predictor_window_s`, `history_s`, `forecast_channels`, `forecast_mode`,
     `forecast_dt`, `forecast_update_s`, `lead_times_s`, `cache_dir`, `use_cache`, `decision_dt`,
     `obs_mode`, `render_mode`, `progress`) mean what they mean for `DeckLanding-v0`; the
@@ -287,7 +296,10 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
 
     ## Version History
 
-    * v0: initial version (issue 15).
+    * v0: initial version (issue 15). Truth and measured motion (issue 19): the observation
+      and the forecasts come from the MRU-measured record (`sensor_noise="mru"` by default;
+      `sensor_noise=0`: the earlier noise-free observations exactly); `sea="short-crested"` is
+      the synthesised set's default sea.
     """
 
     ENV_ID = ROTORCRAFT_ENV_ID
@@ -346,6 +358,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
             index, self.records[index], spec=self.forecast_spec, layout=self.layout,
             source=self.forecast_source, cache=self._cache, live=self._live,
             progress=self.config.progress, grid=self._grids[index],
+            measured=self.measured(self.records[index]),
         )
 
     def scenario(self, index: int) -> RotorcraftScenario:
@@ -496,8 +509,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         if ep.mode == "abort":
             d, h = ep.abort_path
             return float(np.interp(t - ep.t_abort, d, h))
-        sc = ep.scenario  # securing: on the deck
-        return float(sc.current[sc.row_index(ep.k0 + ep.j), 0])
+        sc = ep.scenario  # securing: on the (true) deck
+        return float(sc.true_z[sc.row_index(ep.k0 + ep.j)])
 
     def _observe(self) -> np.ndarray | dict[str, np.ndarray]:
         ep, m = self._ep, self.model

@@ -1,6 +1,7 @@
 """The forecast part of rotorcraft observations: from the scenario's scaled tables (cached mode)
 or forecast step by step by the shared :class:`deck_env.forecasts.LiveForecaster` (live mode,
-the same arithmetic, so both give identical observations)."""
+the same arithmetic on the same measured record, ``scenario.measured``, so both give identical
+observations)."""
 
 from __future__ import annotations
 
@@ -36,8 +37,8 @@ class RotorcraftObserver:
         if self.source is None:
             return
         f = self.forecaster
-        if f is None or f.record is not scenario.record:
-            self.forecaster = LiveForecaster(scenario.record, self.source, self.spec,
+        if f is None or f.record is not scenario.measured:  # the predictor sees the sensor
+            self.forecaster = LiveForecaster(scenario.measured, self.source, self.spec,
                                              scenario.grid)
 
     def rows(self, scenario: RotorcraftScenario, k: int) -> ForecastRows:

@@ -5,14 +5,21 @@
 - the decision grid (the shared :func:`deck_env.forecasts.make_grid` with the rotorcraft's
   :class:`~deck_env.rotorcraft.tables.RotorcraftSpec`);
 - the true deck at the landing spot (z, vz, roll, pitch, pitch rate; ``deck_env.forecasts.
-  true_deck``) and the current deck state at every decision time (those and the roll rate);
+  true_deck``) and the current deck state at every decision time as measured (those and the
+  roll rate; from ``measured``, the record as the ship's motion reference unit measures it,
+  :mod:`deck_env.motion.sensor`);
 - the land-now truth: the true contact and outcome code of a land-now call at every decision
   time (:func:`deck_env.rotorcraft.physics.solve_contact` on the record's samples), and when
   each outcome is known;
 - the samples at which the deck is at or above the hovering aircraft (for uncommanded contacts
   in the hover);
-- the forecast tables (cached mode; :func:`deck_env.forecasts.tables_for_record`), scaled into
-  observation blocks.
+- the forecast tables (cached mode; :func:`deck_env.forecasts.tables_for_record`) of the
+  predictor run on the measured record (the oracle's: the true future), scaled into observation
+  blocks.
+
+Truth decides what happens (``deck``, the land-now truth, ``above``, every contact the env
+solves, the oracle); the measurement is what is seen (``current``, the forecasts, the fit
+RMSE), as in :mod:`deck_env.scenario`.
 
 A scenario is frozen and its arrays are read-only; ``reset`` only picks a record and a start.
 """
@@ -46,7 +53,13 @@ from deck_env.rotorcraft.physics import (
     solve_contact,
 )
 from deck_env.rotorcraft.tables import RotorcraftSpec, RotorcraftTables
-from deck_env.scenario import RecordScenario, current_state, read_only
+from deck_env.scenario import (
+    RecordScenario,
+    check_measured,
+    current_state,
+    forecast_record,
+    read_only,
+)
 from deck_env.touchdown import sample_rows
 
 __all__ = ["RotorcraftObserved", "RotorcraftScenario", "build_rotorcraft_scenario"]
@@ -73,9 +86,11 @@ class RotorcraftObserved:
 class RotorcraftScenario(RecordScenario):
     """Everything a rotorcraft episode on one record looks up (module docstring).
 
-    Attributes besides ``index``, ``record``, ``grid``: ``deck`` ``(5, n_samples)`` (z, vz,
-    roll, pitch, pitch rate at the spot), ``current`` ``(n_k, 6)`` (z, vz, roll, pitch, roll
-    rate, pitch rate at each decision time, physical), ``land`` (a
+    Attributes besides ``index``, ``record`` (truth), ``grid``, ``measured``: ``deck``
+    ``(5, n_samples)`` (true z, vz, roll, pitch, pitch rate at the spot), ``current``
+    ``(n_k, 6)`` (z, vz, roll, pitch, roll rate, pitch rate at each decision time as measured,
+    physical), ``true_z`` ``(n_k,)`` (the true deck height at the spot at each decision time:
+    the aircraft's height while it is on the deck), ``land`` (a
     :class:`~deck_env.rotorcraft.physics.ContactBatch` of a land-now call at each decision
     time, ``d`` from the call), ``land_codes`` (their outcome codes; ``NO_CONTACT`` where the
     row does not fit in the record), ``land_resolved`` (when each outcome is known, s after the
@@ -86,6 +101,7 @@ class RotorcraftScenario(RecordScenario):
 
     deck: np.ndarray
     current: np.ndarray
+    true_z: np.ndarray
     land: ContactBatch
     land_codes: np.ndarray
     land_resolved: np.ndarray
@@ -172,19 +188,26 @@ def build_rotorcraft_scenario(
     live: bool = False,
     progress: bool | None = None,
     grid: DecisionGrid | None = None,
+    measured: MotionRecord | None = None,
 ) -> RotorcraftScenario:
     """Build the scenario of one record (module docstring). ``live=True`` leaves out the
-    forecast tables; ``grid`` may be passed when already made (``make_grid(record, spec)``)."""
+    forecast tables; ``grid`` may be passed when already made (``make_grid(record, spec)``);
+    ``measured``: the record as measured (``None``: no sensor noise, the record itself)."""
     grid = grid or make_grid(record, spec)
+    measured = record if measured is None else measured
+    check_measured(record, measured)
     deck = true_deck(record, spec.geometry)
-    channels = np.vstack([deck[:4], record.velocity("roll")[None], deck[4:5]])
+    seen = deck if measured is record else true_deck(measured, spec.geometry)
+    channels = np.vstack([seen[:4], measured.velocity("roll")[None], seen[4:5]])
     current = current_state(channels, grid, record.n_samples)
+    true_z = current_state(deck[:1], grid, record.n_samples)[:, 0]
     land, codes, resolved = land_now_truth(deck, grid, spec.model, spec.limits)
     above = np.concatenate([[0], np.cumsum(deck[0] >= spec.model.hover_height_m)])
     observed = {"current": layout.scale_clip(current, layout.block("deck_z", "deck_pitch_rate"))}
     forecasts = None
     if not live:
-        tables = tables_for_record(record, source, spec, grid, cache, progress)
+        tables = tables_for_record(forecast_record(record, measured, source), source, spec,
+                                   grid, cache, progress)
         s = layout.slices
         n_k = grid.n_k
         observed.update(
@@ -202,8 +225,10 @@ def build_rotorcraft_scenario(
         index=int(index),
         record=record,
         grid=grid,
+        measured=measured,
         deck=read_only(deck),
         current=read_only(current),
+        true_z=read_only(true_z),
         land=ContactBatch(**{f.name: read_only(getattr(land, f.name))
                              for f in dataclasses.fields(land)}),
         land_codes=read_only(codes),

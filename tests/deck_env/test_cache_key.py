@@ -166,3 +166,29 @@ def test_the_code_version_does_not_hold_the_benchmarks():
     files = [str(f) for f in source_closure(("deck_env.forecasts",))]
     assert any(f.endswith("deck_env/forecasts/tables.py") for f in files)
     assert not [f for f in files if "/benchmark" in f], files
+
+
+def test_the_key_follows_the_measured_record_noise_settings_and_seed(tmp_path):
+    rec = sine_record()
+    kw = dict(records=[rec], predictor="persistence", cache_dir=str(tmp_path))
+
+    def key_of(**settings):
+        u = gym.make("DeckLanding-v0", **kw, **settings).unwrapped
+        sc = u.scenario(0)  # computes and stores the tables
+        path, _ = forecasts.ForecastCache(tmp_path).key(sc.measured, u.forecast_source,
+                                                        u.forecast_spec, sc.grid)
+        assert path.is_file()  # the tables were stored under the measured record's key
+        return path, u
+
+    off, u_off = key_of(sensor_noise=0)
+    # without noise: the key of the true record itself (what it was before measurement existed)
+    sc = u_off.scenario(0)
+    truth_key, _ = forecasts.ForecastCache(tmp_path).key(rec, u_off.forecast_source,
+                                                         u_off.forecast_spec, sc.grid)
+    assert off == truth_key and key_of(sensor_noise=None)[0] == off
+    mru, _ = key_of()
+    other_seed, _ = key_of(sensor_seed=1)
+    other_noise, _ = key_of(sensor_noise={"angle_sd_deg": 0.03})
+    assert len({off, mru, other_seed, other_noise}) == 4
+    assert key_of()[0] == mru  # deterministic: the same settings find the same file
+    assert len(list(tmp_path.glob("*.npz"))) == 4

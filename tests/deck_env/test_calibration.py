@@ -2,7 +2,13 @@
 always-land policy is unsafe on 10-40 % of approaches, every outcome class occurs on at least
 0.5 % of approaches in some condition, the oracle (the true future of deck and aircraft) is
 unsafe on at most 2 % of its landings, and the median realised hook-to-ramp clearance in low
-seas is at least 3 m. The limits are the facts file's, not tuned to these bands."""
+seas is at least 3 m. The limits are the facts file's, not tuned to these bands.
+
+The approach and touchdown physics were calibrated on the long-crested sea (issue 11), so these
+bands are pinned there (``sea="long-crested"``, noise-free). The short-crested default draws
+each record's own sea, and its rates vary from record to record (docs/benchmarks/env.md has
+them); its test below checks what holds whatever the draw: unsafe rates rise with the
+condition."""
 
 from __future__ import annotations
 
@@ -17,7 +23,8 @@ from deck_env.touchdown import OUTCOMES
 @pytest.fixture(scope="module")
 def envs():
     return {c: gym.make("DeckLanding-v0", split="test", conditions=(c,), predictor="none",
-                        use_cache=False) for c in ("low", "moderate", "high")}
+                        use_cache=False, sea="long-crested", sensor_noise=0)
+            for c in ("low", "moderate", "high")}
 
 
 def always_land_rates(env):
@@ -33,6 +40,16 @@ def test_always_land_is_unsafe_on_10_to_40_percent_in_the_default_condition(envs
     unsafe = sum(rates[o] for o in deck_env.UNSAFE_OUTCOMES)
     assert 0.10 <= unsafe <= 0.40, rates
     assert rates["wave_off"] == 0.0
+
+
+def test_short_crested_default_unsafe_rates_rise_with_the_condition():
+    rates = {}
+    for c in ("low", "moderate", "high"):
+        env = gym.make("DeckLanding-v0", split="test", conditions=(c,), predictor="none",
+                       use_cache=False)
+        r = always_land_rates(env)
+        rates[c] = sum(r[o] for o in deck_env.UNSAFE_OUTCOMES)
+    assert rates["low"] < 0.02 < rates["moderate"] < rates["high"] < 0.6, rates
 
 
 def test_every_outcome_class_occurs_in_some_condition(envs):

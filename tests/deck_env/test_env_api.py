@@ -93,15 +93,20 @@ def test_layout_matches_contract_and_decodes(records):
     v = lay.decode(obs)
     assert v["time_to_go"] == pytest.approx(18.0, abs=1e-5)
     assert isinstance(v["deck_z"], float) and v["fc_z_lead"].shape == lay.lead_times_s.shape
-    # current deck state in physical units equals the record at the decision time
+    # current deck state in physical units equals the *measured* record at the decision time
+    # (the ship's sensor, default sensor noise), not the true one
     u = env.unwrapped
     rec = u.records[info["record_index"]]
+    measured = u.scenario(info["record_index"]).measured
+    assert measured is not rec
     i = int(round((info["time_s"] - rec.time[0]) * rec.fs))
+    seen = measured.point_motion(u.geometry.target_x, u.geometry.target_y)
+    assert v["deck_z"] == pytest.approx(seen.z[i], abs=1e-5)
+    assert v["deck_vz"] == pytest.approx(seen.vz[i], abs=1e-5)
+    assert v["deck_pitch"] == pytest.approx(measured.displacement("pitch")[i], abs=1e-5)
     pm = rec.point_motion(u.geometry.target_x, u.geometry.target_y)
-    assert v["deck_z"] == pytest.approx(pm.z[i], abs=1e-5)
-    assert v["deck_vz"] == pytest.approx(pm.vz[i], abs=1e-5)
-    assert v["deck_pitch"] == pytest.approx(rec.displacement("pitch")[i], abs=1e-5)
-    # the oracle's forecast at the nominal touchdown is the truth then
+    assert abs(v["deck_z"] - pm.z[i]) > 1e-4
+    # the oracle's forecast at the nominal touchdown is the (true) truth then
     j = int(round((info["time_s"] + 18.0 - rec.time[0]) * rec.fs))
     assert v["fc_td_z"] == pytest.approx(pm.z[j], abs=1e-4)
     assert v["fc_z_lead"][0] == pytest.approx(pm.z[i + 20], abs=1e-4)

@@ -26,7 +26,8 @@ from deck_env.touchdown import UNSAFE_OUTCOMES
 
 @pytest.fixture(scope="module")
 def short_records():
-    r = scone_like_set(conditions=("moderate",), realizations=(3,))[0]
+    # the long-crested sea: every oracle episode on this 400 s slice ends before the record does
+    r = scone_like_set(conditions=("moderate",), realizations=(3,), sea="long-crested")[0]
     return [r.window(r.time[0], r.time[0] + 400.0)]
 
 

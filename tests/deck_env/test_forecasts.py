@@ -72,7 +72,9 @@ def heave_log():
 
 def test_predictor_sees_only_the_past_cached():
     Spy.log.clear()
-    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False)
+    # the clock's exact values say what was seen: no sensor noise
+    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
+                   sensor_noise=0)
     env.reset(seed=0)
     log = heave_log()
     u = env.unwrapped
@@ -88,7 +90,7 @@ def test_predictor_sees_only_the_past_cached():
 def test_predictor_sees_only_the_past_live():
     Spy.log.clear()
     env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
-                   forecast_mode="live")
+                   forecast_mode="live", sensor_noise=0)
     obs, info = env.reset(seed=0)
     for _ in range(10):
         seen = [e[2] for e in heave_log()]
@@ -107,7 +109,7 @@ def test_predictor_sees_only_the_past_live():
 def test_update_schedule():
     Spy.log.clear()
     env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
-                   forecast_update_s=2.0)
+                   forecast_update_s=2.0, sensor_noise=0)
     env.reset(seed=0)
     log = heave_log()
     grid = env.unwrapped.scenario(0).grid
@@ -118,6 +120,26 @@ def test_update_schedule():
                                      // 2.0))
     with pytest.raises(ValueError, match="multiple of decision_dt"):
         gym.make("DeckLanding-v0", records=[clock_record()], forecast_update_s=0.7)
+
+
+@pytest.mark.parametrize("mode", ["cached", "live"])
+def test_predictor_sees_the_measured_record_not_the_truth(mode):
+    # with sensor noise (the default) the predictor fits and updates on the measured channels:
+    # at every update it has seen the measured clock up to the window end, never the true one
+    Spy.log.clear()
+    env = gym.make("DeckLanding-v0", records=[clock_record()], predictor=Spy(), use_cache=False,
+                   forecast_mode=mode)
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(0)
+    sc = env.unwrapped.scenario(0)
+    assert sc.measured is not sc.record
+    seen = np.array([e[2] for e in Spy.log[0::3]])  # the heave clone (channels in order)
+    g = sc.grid
+    ends = g.last_sample(g.k_first + np.arange(seen.size))
+    assert seen.size > 5
+    np.testing.assert_array_equal(seen, sc.measured.displacement("heave")[ends])
+    assert np.all(seen != sc.record.displacement("heave")[ends])
 
 
 @pytest.mark.parametrize("channels", ["dof", "deck_point"])
@@ -302,14 +324,20 @@ def test_live_observations_equal_cached_ones_exactly(predictor, update):
     rec = sine_record(duration=260.0, seed=4)
     kw = dict(records=[rec], predictor=predictor, use_cache=False, forecast_update_s=update,
               pattern_time_s=(20.0, 30.0))
+    assert_live_equals_cached(kw)
+
+
+def assert_live_equals_cached(kw, seeds=(5, 1, 9, 2), min_obs=40):
+    """Same seeds and actions in a cached and a live env of settings ``kw``: identical
+    observations, rewards and ends; returns the cached env's observations."""
     envs = [gym.make("DeckLanding-v0", forecast_mode=m, **kw) for m in ("cached", "live")]
     rng = np.random.default_rng(0)
-    n_obs = 0
-    for seed in (5, 1, 9, 2):  # random starts: forward and backward moves of the live tracker
+    seen = []
+    for seed in seeds:  # random starts: forward and backward moves of the live tracker
         obs = [e.reset(seed=seed)[0] for e in envs]
         while True:
             np.testing.assert_array_equal(obs[0], obs[1])
-            n_obs += 1
+            seen.append(obs[0])
             a = int(rng.random() < 0.15)
             out = [e.step(a) for e in envs]
             obs = [o[0] for o in out]
@@ -317,7 +345,21 @@ def test_live_observations_equal_cached_ones_exactly(predictor, update):
             if out[0][2] or out[0][3]:
                 np.testing.assert_array_equal(obs[0], obs[1])
                 break
-    assert n_obs > 40
+    assert len(seen) > min_obs
+    return np.stack(seen)
+
+
+def test_live_observations_equal_cached_ones_with_sensor_noise():
+    """Live mode forecasts from the measured record as the tables do, whatever the noise."""
+    rec = sine_record(duration=260.0, seed=4)
+    kw = dict(records=[rec], predictor="ar", use_cache=False, pattern_time_s=(20.0, 30.0))
+    loud = {"angle_sd_deg": 0.2, "linear_sd_m": 0.2, "correlation_time_s": 0.5}
+    noisy = assert_live_equals_cached(dict(kw, sensor_noise=loud, sensor_seed=7), seeds=(5, 1),
+                                      min_obs=15)
+    u = gym.make("DeckLanding-v0", sensor_noise=loud, sensor_seed=7, **kw).unwrapped
+    assert u.scenario(0).measured is not u.scenario(0).record
+    clean = assert_live_equals_cached(dict(kw, sensor_noise=0), seeds=(5, 1), min_obs=15)
+    assert noisy.shape == clean.shape and not np.array_equal(noisy, clean)
 
 
 def test_live_snapshots_stay_bounded_and_restores_are_exact():
@@ -355,7 +397,7 @@ class LongSpy(Spy):
 def test_each_predictor_gets_the_history_it_asks_for_and_the_same_approaches():
     Spy.log.clear()
     rec = clock_record(duration=400.0)
-    kw = dict(records=[rec], use_cache=False, history_s=150.0)
+    kw = dict(records=[rec], use_cache=False, history_s=150.0, sensor_noise=0)
     long_env = gym.make("DeckLanding-v0", predictor=LongSpy(), **kw)
     long_env.reset(seed=0)
     fit = heave_log()[0]
@@ -408,6 +450,10 @@ def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_pa
     # the weights are cached as JSON beside the tables, and are part of the tables' key
     (f,) = tmp_path.glob("shrinkage-ar-moderate-*.json")
     assert set(json.loads(f.read_text())["weights"]) == {"heave", "roll", "pitch"}
+    # fitted on the train records as the ship's sensor measures them (what the predictor sees)
+    key_train = json.loads(f.read_text())["key"]["train"]
+    assert key_train == [u.measured(r).fingerprint() for r in train]
+    assert key_train != [r.fingerprint() for r in train]
     assert "shrinkage" in src.identity(test[0], u.forecast_spec)
     env.reset(seed=0)
     # a second env loads the weights instead of fitting them again

@@ -4,6 +4,7 @@ hand-computed cases)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -273,3 +274,92 @@ def test_calibration_outcome_table_api():
     _, c2 = env.unwrapped.approach_outcomes(0, seed=1)
     np.testing.assert_array_equal(c1, c2)
     assert 0 < np.mean(c1 == deck_env.OUTCOMES.index("trap")) < 1
+
+
+# ------------------------------------------------------------------ truth and measurement
+def spiked(record, t0, t1, heave=3.0, pitch=1.5):
+    """``record`` as a faulty sensor might measure it: heave and pitch displaced by a large
+    spike between ``t0`` and ``t1`` (the velocities stay the true ones)."""
+    t = record.time
+    on = ((t >= t0) & (t <= t1)).astype(float)
+    disp = {d: record.displacement(d) for d in record.dofs}
+    disp["heave"] = disp["heave"] + heave * on
+    disp["pitch"] = disp["pitch"] + pitch * on
+    return MotionRecord(t, disp, velocity={d: record.velocity(d) for d in record.dofs},
+                        metadata=record.metadata, fs=record.fs)
+
+
+def test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome(monkeypatch):
+    rec = make_record(heave=lambda t: 0.6 * np.sin(0.6 * t),
+                      pitch=lambda t: 0.3 * np.sin(0.5 * t))
+    planted = spiked(rec, START + 4.0, T_NOM + 2.0)  # over the approach and its touchdown
+    clean = make_env(rec, predictor="persistence", sensor_noise=0)
+    faulty = make_env(rec, predictor="persistence", sensor_noise=0)
+    monkeypatch.setattr(faulty.unwrapped, "measured", lambda r: planted)
+    a, b = clean.unwrapped.scenario(0), faulty.unwrapped.scenario(0)
+    assert a.measured is a.record and b.measured is planted and b.record is a.record
+    # truth: the deck, every approach's touchdown and code, the realised clearances
+    assert np.array_equal(a.deck, b.deck) and np.array_equal(a.codes, b.codes)
+    for f in dataclasses.fields(a.truth):
+        np.testing.assert_array_equal(getattr(a.truth, f.name), getattr(b.truth, f.name),
+                                      err_msg=f.name)
+    ks = np.arange(a.grid.first_start, a.grid.last_start + 1)
+    assert np.array_equal(a.realised_clearance(ks), b.realised_clearance(ks))
+    assert np.array_equal(clean.unwrapped.approach_outcomes(0, seed=3)[1],
+                          faulty.unwrapped.approach_outcomes(0, seed=3)[1])
+    # measurement: the deck state now and the forecasts made from it
+    assert not np.array_equal(a.observed.current, b.observed.current)
+    assert not np.array_equal(a.forecasts.fc_td, b.forecasts.fc_td)
+    # an always-land episode: the same outcome, touchdown and rewards, other observations
+    for env in (clean, faulty):
+        env.reset(seed=0, options={"record": 0, "start_time": START})
+    assert clean.unwrapped.oracle_outcome() == faulty.unwrapped.oracle_outcome()
+    sa, sb = fly(clean), fly(faulty)
+    assert len(sa) == len(sb)
+    assert [s[1:4] for s in sa] == [s[1:4] for s in sb]
+    assert [s[4] for s in sa] == [s[4] for s in sb]
+    assert sa[-1][4]["outcome"] is not None and sa[-1][4]["touchdown"]
+    lay = clean.unwrapped.layout
+    z_a = np.array([lay.decode(s[0])["deck_z"] for s in sa])
+    z_b = np.array([lay.decode(s[0])["deck_z"] for s in sb])
+    assert np.abs(z_b - z_a).max() > 2.0  # the spike is in what the agent sees
+
+
+def test_sensor_noise_off_reproduces_the_noise_free_observations_exactly():
+    rec = make_record(heave=lambda t: 0.6 * np.sin(0.6 * t),
+                      pitch=lambda t: 0.3 * np.sin(0.5 * t))
+    from deck_env.scenario import build_scenario
+
+    runs = {}
+    for off in (0, 0.0, None, "none", {"angle_sd_deg": 0.0, "angle_bias_sd_deg": 0.0,
+                                        "angle_rate_sd_deg_s": 0.0, "linear_sd_m": 0.0,
+                                        "linear_sd_fraction": 0.0, "linear_rate_sd_m_s": 0.0}):
+        env = make_env(rec, predictor="persistence", sensor_noise=off, glidepath_sd_m=0.5)
+        u = env.unwrapped
+        sc = u.scenario(0)
+        assert sc.measured is sc.record  # the same object: nothing measured differently
+        # the scenario equals one built without any measurement (the noise-free build)
+        ref = build_scenario(0, rec, spec=u.forecast_spec, limits=u.limits, layout=u.layout,
+                             source=u.forecast_source, grid=sc.grid)
+        for name in ("current", "fc_td", "fc_lead", "pred", "wave_off", "fit_rmse"):
+            assert np.array_equal(getattr(sc.observed, name), getattr(ref.observed, name)), name
+        obs, _ = env.reset(seed=4)
+        steps = [obs] + [s[0] for s in fly_all(env)]
+        runs[repr(off)] = np.stack(steps)
+    first = next(iter(runs.values()))
+    for v in runs.values():
+        assert np.array_equal(v, first)
+    noisy = make_env(rec, predictor="persistence", glidepath_sd_m=0.5)
+    obs, _ = noisy.reset(seed=4)
+    other = np.stack([obs] + [s[0] for s in fly_all(noisy)])
+    assert other.shape == first.shape and not np.array_equal(other, first)
+
+
+def fly_all(env, n=60):
+    """``n`` always-land steps (or up to the episode's end) from the current state."""
+    out = []
+    for _ in range(n):
+        out.append(env.step(0))
+        if out[-1][2] or out[-1][3]:
+            break
+    return out

@@ -167,3 +167,37 @@ def test_records_missing_dofs_are_named(pools):
     bad = MotionRecord(t, {"heave": np.zeros(100)}, metadata={"source": "test"})
     with pytest.raises(ValueError, match=r"records\['validation'\]\[0\] cannot be used"):
         records_for_split({"validation": [bad]}, "validation")
+
+
+def test_the_sea_setting_reaches_the_synthesis_and_only_it(monkeypatch, pools):
+    import deck_env.motion as motion
+    from deck_env.records import DEFAULT_SEA, sea_models
+
+    calls = []
+
+    def fake_set(conditions, realizations, **kw):
+        calls.append(kw)
+        return [sea_record(r, duration=400.0).with_metadata(condition=c)
+                for c in conditions for r in realizations]
+
+    monkeypatch.setattr(motion, "scone_like_set", fake_set)
+    assert DEFAULT_SEA == "short-crested" == DeckLandingConfig.sea
+    assert set(sea_models()) >= {"short-crested", "long-crested"}
+    records_for_split(None, "train")
+    resolve_records(None, split="test", sea="long-crested")
+    records_for_split(None, "validation", ("moderate",), "ddg51", 400.0, sea="short-crested")
+    seas = [kw.get("sea") for kw in calls]
+    if hasattr(motion.synthesis, "SEA_MODELS"):  # (a synthesis without sea models: no keyword)
+        assert seas == ["short-crested", "long-crested", "short-crested"]
+    # an env's sea goes to its synthesised records; given records ignore it
+    calls.clear()
+    env = gym.make("DeckLanding-v0", predictor="none", use_cache=False, sea="long-crested",
+                   record_duration_s=400.0)
+    assert env.unwrapped.records[0].n_samples == 8001 and len(calls) == 1
+    assert calls[0].get("sea", "long-crested") == "long-crested"
+    calls.clear()
+    gym.make("DeckLanding-v0", records=pools, predictor="none", use_cache=False,
+             sea="long-crested")
+    assert calls == []
+    with pytest.raises(ValueError, match="unknown sea 'choppy'"):
+        records_for_split(None, "train", sea="choppy")

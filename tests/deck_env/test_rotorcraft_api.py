@@ -161,11 +161,12 @@ def test_sb3_vec_envs(records):
         venv.close()
 
 
-@pytest.mark.parametrize("predictor", ["persistence", "ar"])
-def test_live_observations_equal_cached_ones(predictor):
+@pytest.mark.parametrize("predictor,noise", [("persistence", "mru"), ("ar", "mru"),
+                                             ("ar", {"angle_sd_deg": 0.2, "linear_sd_m": 0.2})])
+def test_live_observations_equal_cached_ones(predictor, noise):
     rec = sea_record(duration=240.0, seed=4)
     kw = dict(records=[rec], predictor=predictor, use_cache=False, history_s=50.0,
-              hover_budget_s=30.0)
+              hover_budget_s=30.0, sensor_noise=noise, sensor_seed=3)
     envs = [gym.make(ID, forecast_mode=m, **kw) for m in ("cached", "live")]
     rng = np.random.default_rng(0)
     n = 0
@@ -181,6 +182,8 @@ def test_live_observations_equal_cached_ones(predictor):
             if out[0][2] or out[0][3]:
                 break
     assert n > 30
+    sc = envs[1].unwrapped.scenario(0)
+    assert sc.measured is not sc.record  # the live predictor ran on the measured record
 
 
 def test_tables_go_through_the_shared_cache(tmp_path):
@@ -289,3 +292,27 @@ def test_the_oracle_matches_what_happens(records):
             if term or trunc:
                 break
     assert checked["land"] >= 15 and checked["abort"] >= 5
+
+
+def test_the_deck_state_now_is_measured_and_the_oracle_forecast_is_true(records):
+    env = gym.make(ID, **kwargs(records))  # default sensor noise, the oracle's forecast
+    obs, info = env.reset(seed=2)
+    u = env.unwrapped
+    sc = u.scenario(info["record_index"])
+    rec, meas = sc.record, sc.measured
+    assert meas is not rec and meas.metadata.extra["sensor_noise"]["seed"] == 0
+    for d in rec.dofs:  # distinct arrays, truth untouched
+        assert not np.shares_memory(meas.displacement(d), rec.displacement(d))
+        assert not np.array_equal(meas.displacement(d), rec.displacement(d))
+    v = u.layout.decode(obs)
+    i = int(round((info["time_s"] - rec.time[0]) * rec.fs))
+    x, y = u.geometry.target_x, u.geometry.target_y
+    seen, true = meas.point_motion(x, y), rec.point_motion(x, y)
+    assert v["deck_z"] == pytest.approx(seen.z[i], abs=1e-5)
+    assert v["deck_roll_rate"] == pytest.approx(meas.velocity("roll")[i], abs=1e-4)
+    assert abs(v["deck_z"] - true.z[i]) > 1e-4
+    # the oracle's forecast is the true future, not the measured one
+    assert v["fc_z_lead"][0] == pytest.approx(true.z[i + int(u.layout.lead_times_s[0] * FS)],
+                                              abs=1e-4)
+    # the truth deck is the true record's
+    np.testing.assert_array_equal(sc.deck[0], true.z)

@@ -2,7 +2,12 @@
 condition a land-now call at the first hover moment is unsafe on 10-40 % of attempts, the oracle
 (landing exactly when the true future says the landing will be secured) is unsafe on at most 2 %
 of its landings, low seas are benign, and every unsafe outcome class occurs. The parameters are
-the facts' illustrative ones, not tuned to these bands (the env docstring's "Calibration")."""
+the facts' illustrative ones, not tuned to these bands (the env docstring's "Calibration").
+
+They were calibrated on the long-crested sea, so these bands are pinned there
+(``sea="long-crested"``, noise-free); the short-crested default's rates vary with each record's
+drawn sea (docs/benchmarks/rotorcraft/decisions.md), and its test checks that they rise with
+the condition."""
 
 from __future__ import annotations
 
@@ -19,7 +24,8 @@ SEEDS = range(1_000_000, 1_000_300)  # agents.evaluation.TEST_SEEDS[:300]
 @pytest.fixture(scope="module")
 def envs():
     return {c: gym.make("DeckLandingRotorcraft-v0", split="test", conditions=(c,),
-                        predictor="none", use_cache=False) for c in ("low", "moderate", "high")}
+                        predictor="none", use_cache=False, sea="long-crested", sensor_noise=0)
+            for c in ("low", "moderate", "high")}
 
 
 def first_hover_outcomes(env):
@@ -44,6 +50,14 @@ def test_landing_at_the_first_hover_moment_is_unsafe_on_10_to_40_percent(envs):
     assert all(o in OUTCOMES for o in out) and "timeout" not in out
     assert 0.10 <= unsafe_share(out) <= 0.40, {o: out.count(o) for o in set(out)}
     assert unsafe_share(first_hover_outcomes(envs["low"])) < 0.02
+
+
+def test_short_crested_default_first_hover_unsafe_share_rises_with_the_condition():
+    share = {c: unsafe_share(first_hover_outcomes(gym.make(
+        "DeckLandingRotorcraft-v0", split="test", conditions=(c,), predictor="none",
+        use_cache=False))) for c in ("low", "moderate", "high")}
+    assert share["low"] <= share["moderate"] < share["high"], share
+    assert share["high"] > 0.05, share
 
 
 def test_the_oracle_is_unsafe_on_at_most_2_percent_of_its_landings(envs):

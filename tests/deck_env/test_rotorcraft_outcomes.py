@@ -5,6 +5,7 @@ centreline, so roll does not move the deck height there)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium as gym
@@ -269,3 +270,38 @@ def test_quiescent_fields_on_a_rising_deck():
     v = lay.decode(obs)  # 3.5 s into the hover: inside the rise, out of limits for 1.5 s more
     assert v["fc_quiescent_s"] == 0.0
     assert v["fc_next_quiescent_s"] == pytest.approx(1.5, abs=0.11)
+
+
+# ------------------------------------------------------------------ truth and measurement
+def test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome(monkeypatch):
+    rec = make_record(heave=lambda t: 0.8 * np.sin(0.6 * t),
+                      pitch=lambda t: 0.4 * np.sin(0.5 * t))
+    t = rec.time
+    on = ((t >= T_HOVER - 2.0) & (t <= T_HOVER + T_TD + S + 1.0)).astype(float)
+    disp = {d: rec.displacement(d) for d in rec.dofs}
+    disp["heave"] = disp["heave"] + 3.0 * on  # a faulty sensor over the hover and the descent
+    disp["pitch"] = disp["pitch"] + 2.0 * on
+    planted = MotionRecord(t, disp, velocity={d: rec.velocity(d) for d in rec.dofs},
+                           metadata=rec.metadata)
+    clean = make_env(rec, predictor="persistence", sensor_noise=0)
+    faulty = make_env(rec, predictor="persistence", sensor_noise=0)
+    monkeypatch.setattr(faulty.unwrapped, "measured", lambda r: planted)
+    a, b = clean.unwrapped.scenario(0), faulty.unwrapped.scenario(0)
+    assert b.measured is planted and b.record is a.record
+    # truth: the deck, every land-now contact and code, when it is known, the hover contacts
+    for name in ("deck", "true_z", "land_codes", "land_resolved", "above"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    for f in dataclasses.fields(a.land):
+        np.testing.assert_array_equal(getattr(a.land, f.name), getattr(b.land, f.name),
+                                      err_msg=f.name)
+    assert not np.array_equal(a.observed.current, b.observed.current)
+    assert not np.array_equal(a.forecasts.fc_lead, b.forecasts.fc_lead)
+    sa, sb = run(clean, land_at_first_hover), run(faulty, land_at_first_hover)
+    assert [s[1:] for s in sa] == [s[1:] for s in sb]  # rewards, ends and infos
+    assert outcomes(sa) == outcomes(sb) and len(outcomes(sa)) == 1
+    lay = clean.unwrapped.layout
+    dz = [lay.decode(x[0])["deck_z"] - lay.decode(y[0])["deck_z"] for x, y in zip(sa, sb,
+                                                                               strict=True)]
+    assert max(abs(float(v)) for v in dz) > 2.0  # the spike is in what the agent sees
+    # the aircraft's own height (on the deck while securing: the true deck) is unchanged
+    assert [lay.decode(x[0])["height"] for x in sa] == [lay.decode(y[0])["height"] for y in sb]

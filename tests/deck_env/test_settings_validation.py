@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import deck_env
+from deck_env.motion import SensorNoise, get_sensor_noise
 from deck_env.motion.record import MotionRecord
 
 FS = 20.0
@@ -81,6 +82,8 @@ BAD_TYPES = [
     ("forecast_update_s", "1"), ("approach_budget", 5.0), ("obs_mode", 1),
     ("forecast_mode", None), ("forecast_channels", 0), ("cache_dir", 5),
     ("min_ramp_clearance", math.nan), ("wave_off_cutoff_s", "1.5"),
+    ("sensor_noise", 0.5), ("sensor_noise", True), ("sensor_noise", [0.02]),
+    ("sensor_seed", 1.5), ("sensor_seed", "0"), ("sensor_seed", None), ("sea", 2),
 ]
 
 
@@ -98,6 +101,31 @@ def test_every_setting_is_type_checked_naming_it(records, name, value):
                                         ("cache_dir", None)])
 def test_numbers_of_any_real_type_are_fine(records, name, value, tmp_path):
     deck_env.DeckLandingEnv(**kwargs(records, **{name: value}))
+
+
+BAD_MEASUREMENT = [
+    (dict(sensor_noise="loud"), r"sensor_noise.*unknown sensor_noise preset 'loud'"),
+    (dict(sensor_noise={"angle_sd": 0.1}), r"sensor_noise.*unknown sensor_noise field"),
+    (dict(sensor_noise={"angle_sd_deg": -0.1}), r"sensor_noise.*angle_sd_deg"),
+    (dict(sensor_noise={"correlation_time_s": math.inf}), r"sensor_noise.*correlation_time_s"),
+    (dict(sensor_seed=-1), r"sensor_seed must be an integer >= 0"),
+    (dict(sea="choppy"), r"unknown sea 'choppy'"),
+]
+
+
+@pytest.mark.parametrize("env_id", ["DeckLanding-v0", "DeckLandingRotorcraft-v0"])
+@pytest.mark.parametrize("kw,match", BAD_MEASUREMENT, ids=[m for _, m in BAD_MEASUREMENT])
+def test_bad_measurement_and_sea_settings_are_refused_naming_them(records, env_id, kw, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make(env_id, **kwargs(records, **kw))
+
+
+@pytest.mark.parametrize("value", ["mru", "none", 0, 0.0, None, {"angle_sd_deg": 0.05},
+                                   SensorNoise(correlation_time_s=1.0)])
+def test_every_form_of_the_sensor_noise_setting_is_accepted(records, value):
+    env = deck_env.DeckLandingEnv(**kwargs(records, sensor_noise=value, sensor_seed=np.int64(2)))
+    assert env.sensor_noise == get_sensor_noise(value)
+    assert env.config.sensor_seed == 2 and type(env.config.sensor_seed) is int
 
 
 def test_pattern_time_string_is_not_split_into_characters(records):

@@ -12,7 +12,7 @@ import pytest
 from scipy.stats import norm
 
 import deck_env  # noqa: F401
-from deck_env.forecasts import ForecastCache, RiskSpec, derive_tables
+from deck_env.forecasts import ForecastCache, RiskSpec, derive_tables, true_deck
 from deck_env.forecasts.uncertainty import DeckErrorModel, calibration_leads, residual_set
 from deck_env.motion import synthesize
 from deck_env.motion.record import MotionRecord
@@ -104,7 +104,8 @@ def test_unsafe_set_matches_monte_carlo_through_the_touchdown_solver():
         exact = np.sum(bad * norm.pdf(xs / sd) / sd) * (xs[1] - xs[0])
         assert abs(exact - p[k, j]) < 0.005, (k, j, exact, p[k, j])
     ok = allowed  # where no wave-off can be called the env's table says 0 (meets)
-    assert np.abs(p_wo[ok] - meets[ok]).max() < 0.08
+    # MC standard error <= 0.025 per row: the largest of ~1000 rows stays within 4 of them
+    assert np.abs(p_wo[ok] - meets[ok]).max() < 0.1
     assert np.abs(p_wo[ok] - meets[ok]).mean() < 0.01
 
 
@@ -180,19 +181,25 @@ def test_calibration_is_on_validation_cached_as_json_and_keys_the_tables(interva
     files = sorted(cache.glob("calibration-ar-moderate-*.json"))
     assert len(files) == 1
     data = json.loads(files[0].read_text())
-    assert data["key"]["validation"] == [split_records()["validation"][0].fingerprint()]
+    # the key holds the validation record as measured (the forecast is made on it)
+    val = split_records()["validation"][0]
+    assert u.measured(val) is not val
+    assert data["key"]["validation"] == [u.measured(val).fingerprint()]
     from predictor.conformal import ConformalCalibration
 
     assert ConformalCalibration.from_dict(data["calibration"]).fingerprint() == cal.fingerprint()
-    # the calibration is that of the env's own forecast on the validation record
-    val = split_records()["validation"][0]
+    # the calibration is that of the env's own forecast on the validation record: forecast
+    # on the measured record, residuals against the true deck, scaled by the measured spread
     venv = gym.make("DeckLanding-v0", records=split_records(), split="validation",
                     predictor="ar", cache_dir=str(cache))
     s = venv.unwrapped.scenario(0)
+    assert s.record.fingerprint() == val.fingerprint()
+    assert s.measured.fingerprint() == u.measured(val).fingerprint()
+    seen_z = true_deck(s.measured, u.geometry)[0]
     rs = residual_set(val, s.forecasts, s.deck[0], u.forecast_spec, s.grid,
                       u.forecast_source.window_samples(u.forecast_spec, FS),
                       {"class": "deck_env.forecasts fc_z_lead",
-                       "params": data["key"]["source"]})
+                       "params": data["key"]["source"]}, seen_z=seen_z)
     assert calibration_from_residuals(rs).fingerprint() == cal.fingerprint()
     # split-conformal: in-sample coverage of the 90 % interval is at least 90 % at every lead
     hw = cal.halfwidth(rs.lead_times_s, 0.9) * np.maximum(rs.spreads, cal.min_spread)[:, None]
@@ -203,7 +210,7 @@ def test_calibration_is_on_validation_cached_as_json_and_keys_the_tables(interva
 
     spec = dataclasses.replace(u.forecast_spec, risk=dataclasses.replace(
         u.forecast_spec.risk, calibration=cal.fingerprint()))
-    path, ckey = ForecastCache(cache).key(u.records[0], u.forecast_source, spec,
+    path, ckey = ForecastCache(cache).key(u.scenario(0).measured, u.forecast_source, spec,
                                           u.scenario(0).grid)
     assert cal.fingerprint() in ckey and path.is_file() and "-risk-" in path.name
     again = gym.make("DeckLanding-v0", records=split_records(), split="test", predictor="ar",

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from deck_env.benchmarks.env.common import make_env
+from deck_env.forecasts import true_deck
 from deck_env.forecasts.uncertainty import residual_set
 from predictor.calibration_stats import (
     crps_from_quantiles,
@@ -67,9 +68,10 @@ def score_intervals(u: Any, condition: str) -> dict[str, Any]:
     sets = []
     for i in range(len(u.records)):
         s = u.scenario(i)
+        seen = None if s.measured is s.record else true_deck(s.measured, u.geometry)[0]
         sets.append(residual_set(s.record, s.forecasts, s.deck[0], spec, s.grid,
                                  u.forecast_source.window_samples(spec, s.grid.fs),
-                                 {"class": "test"}, index=i))
+                                 {"class": "test"}, index=i, seen_z=seen))
     leads = np.asarray(spec.lead_times_s, dtype=np.float64)
     cols = [int(np.flatnonzero(sets[0].lead_times_s == x)[0]) for x in leads]
     pred = np.concatenate([r.predictions[:, cols] for r in sets])
