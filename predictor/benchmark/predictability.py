@@ -101,8 +101,8 @@ def protocol_origins(n: int, protocol: PredictabilityProtocol, stride_s: float) 
 def measure_series(y: Sequence[float], fs: float, protocol: PredictabilityProtocol,
                    stride_s: float) -> dict[str, Any]:
     """One series under the protocol, origins ``stride_s`` apart: ``nu`` (and the Welch
-    segments averaged), the share of the native spectrum above the new Nyquist frequency
-    (``None`` at the protocol's rate), and per-block sums of squared errors at the lead of each
+    segments averaged), ``sd`` (the series' standard deviation, its units), the share of the
+    native spectrum above the new Nyquist frequency (``None`` at the protocol's rate), and per-block sums of squared errors at the lead of each
     of :data:`ROWS` and of the reference."""
     f1 = protocol.fs_hz
     y1 = sample_at(y, fs, f1)
@@ -118,7 +118,7 @@ def measure_series(y: Sequence[float], fs: float, protocol: PredictabilityProtoc
     }
     aliased = (None if float(fs) == f1 else
                power_above(y, fs, f1 / 2, protocol.welch_segment_s, protocol.welch_overlap))
-    return {"nu": spectral_bandwidth(f, s), "n_segments": int(n_seg),
+    return {"nu": spectral_bandwidth(f, s), "sd": float(np.std(y1)), "n_segments": int(n_seg),
             "n_origins": int(org.size), "aliased": aliased,
             "sums": {k: block_sums(e, org, f1) for k, e in errors.items()}}
 
@@ -133,7 +133,8 @@ def group_skill(parts: Sequence[Mapping[str, Any]], seed: int,
         point, reps = pooled_block_skill(np.concatenate([p["sums"][row] for p in parts]), ref,
                                          n_boot, seed, mse=True)
         skill[row], boot[row] = float(point[0]), reps[:, 0]
-    return {"nu": [float(p["nu"]) for p in parts], "skill": skill, "boot": boot,
+    return {"nu": [float(p["nu"]) for p in parts], "sd": [float(p["sd"]) for p in parts],
+            "skill": skill, "boot": boot,
             "n_origins": int(sum(p["n_origins"] for p in parts)), "n_blocks": int(ref.shape[0])}
 
 

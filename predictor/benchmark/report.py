@@ -551,7 +551,9 @@ def _predictability_rows(pr: Res, name: str, group: Res, channels: Sequence[str]
         key = (main_key, ch)
         m = (_ci(main["skill"][key], main["boot"][key]) if "skill" in main
              and key in main["skill"] else "n/a")
-        lines.append(f"| {name} | {ch} | " + " / ".join(f"{v:.2f}" for v in row["nu"]) + " | "
+        sd = " / ".join(f"{v:.2g}" for v in row.get("sd", ()))
+        lines.append(f"| {name} | {ch} | {sd} | "
+                     + " / ".join(f"{v:.2f}" for v in row["nu"]) + " | "
                      + " | ".join(_ci(row["skill"][r], row["boot"][r])
                                   for r in ("best linear", "AR"))
                      + f" | {m} | {row['n_origins']} ({row['n_blocks']}) |")
@@ -602,20 +604,25 @@ def section_predictability(res: Res) -> list[str]:
         "(`predictor.benchmark.bandwidth`: `scipy.signal.welch`, Hann window, "
         f"{p.welch_segment_s:g} s segments, {100 * p.welch_overlap:g} % overlap, each segment's "
         "mean removed, density scaling" + (f"; segments averaged: {segs}" if segs else "")
-        + "); one value per record (in the order of the records column).",
+        + "); one value per record (in the order of the records column). SD: each series' "
+        "standard deviation at the protocol's rate (m for heave and deck_z, deg for roll and "
+        "pitch; HAKUSAN's units are not documented, degrees by their size): HAKUSAN is a "
+        "merchant ship crossing the Pacific, measured by its own navigation system at 1 Hz, not "
+        "a destroyer; read its row as a lower reference of predictability, as the facts file "
+        "does.",
         "",
-        f"| records | channel | nu | best linear {p.lead_s:g} s | AR {p.lead_s:g} s "
+        f"| records | channel | SD | nu | best linear {p.lead_s:g} s | AR {p.lead_s:g} s "
         f"| AR {p.lead_s:g} s, main protocol | origins (blocks) |",
-        "|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|",
     ]
     if "skipped" in syn:
-        lines.append(f"| synthetic | | skipped: {syn['skipped']} | | | | |")
+        lines.append(f"| synthetic | | skipped: {syn['skipped']} | | | | | |")
     else:
         for c, g in syn.items():
             name = f"{c} " + ", ".join(r.removeprefix(f"{c} ") for r in g["records"])
             lines += _predictability_rows(pr, name, g, pr["channels"], c)
     if "skipped" in hk:
-        lines.append(f"| HAKUSAN | | skipped: {hk['skipped']} | | | | |")
+        lines.append(f"| HAKUSAN | | skipped: {hk['skipped']} | | | | | |")
     else:
         lines += _predictability_rows(pr, hk["records"][0], hk, pr["measured_channels"],
                                       "measured")

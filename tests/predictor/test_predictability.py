@@ -72,7 +72,9 @@ def test_measure_series_on_a_sine_and_on_white_noise():
     for m in (sine, noise):
         assert set(m["sums"]) == {"best linear", "AR", "reference"}
         assert all(v.shape[1] == 1 for v in m["sums"].values())
+    assert noise["sd"] == pytest.approx(1.0, rel=0.15)  # unit white noise, 401 samples
     s = group_skill([sine], seed=0, n_boot=50)
+    assert s["sd"] == [sine["sd"]]
     assert s["skill"]["best linear"] > 0.999 and s["skill"]["AR"] > 0.99
     w = group_skill([noise], seed=0, n_boot=50)
     assert w["skill"]["best linear"] < 0.1 and w["skill"]["AR"] < 0.1
