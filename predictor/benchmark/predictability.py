@@ -102,8 +102,9 @@ def measure_series(y: Sequence[float], fs: float, protocol: PredictabilityProtoc
                    stride_s: float) -> dict[str, Any]:
     """One series under the protocol, origins ``stride_s`` apart: ``nu`` (and the Welch
     segments averaged), ``sd`` (the series' standard deviation, its units), the share of the
-    native spectrum above the new Nyquist frequency (``None`` at the protocol's rate), and per-block sums of squared errors at the lead of each
-    of :data:`ROWS` and of the reference."""
+    native spectrum above the new Nyquist frequency (``None`` at the protocol's rate), and
+    per-block sums of squared errors at the lead of each of :data:`ROWS` and of the
+    reference."""
     f1 = protocol.fs_hz
     y1 = sample_at(y, fs, f1)
     f, s, n_seg = welch_psd(y1, f1, protocol.welch_segment_s, protocol.welch_overlap)
