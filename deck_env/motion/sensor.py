@@ -34,8 +34,9 @@ All are configurable.
 
 Determinism: the error of a record is a pure function of the record's content, the noise
 settings and an integer ``seed``: a ``numpy.random.SeedSequence`` of :data:`SENSOR_SEED_TAG`,
-the record's SHA-256 content fingerprint (:meth:`MotionRecord.fingerprint`: time vector,
-every channel, metadata) and ``seed``, with one independent child stream per ``(DOF,
+the record's :func:`noise_identity` (SHA-256 of the time vector, the metadata and every channel
+rounded to 1e-6 of its RMS, so that the last-bit rounding of another BLAS kernel or thread
+count does not draw another noise) and ``seed``, with one independent child stream per ``(DOF,
 quantity)`` (spawn key: the DOF's position in :data:`~deck_env.motion.record.DOFS` and the
 quantity's), so every channel's error is independent of the others'. Never Python's ``hash()``:
 the same inputs give the same measured record bit for bit in every process. Zero noise returns
@@ -56,7 +57,7 @@ from scipy.signal import lfilter
 from deck_env.motion.record import ANGULAR_DOFS, DOFS, MotionRecord
 
 __all__ = ["SENSOR_NOISE_PRESETS", "SENSOR_SEED_TAG", "SensorNoise", "get_sensor_noise",
-           "measure"]
+           "measure", "noise_identity"]
 
 #: A fixed project tag mixed into every sensor-noise seed (keeps these streams apart from the
 #: synthesis', which uses its own tag).
@@ -185,6 +186,34 @@ def _gauss_markov(rng: np.random.Generator, n: int, sd: float, phi: float) -> np
     return lfilter([1.0], [1.0, -phi], x)
 
 
+#: Resolution of the channels in :func:`noise_identity`, relative to each channel's RMS.
+IDENTITY_RESOLUTION = 1e-6
+
+
+def noise_identity(record: MotionRecord) -> str:
+    """SHA-256 of what identifies a record to its noise: the time vector, the metadata, the
+    DOFs and every displacement rounded to :data:`IDENTITY_RESOLUTION` of its RMS.
+
+    Not :meth:`MotionRecord.fingerprint`: the synthesis' sums are matrix products, and another
+    BLAS kernel or thread count rounds their last bits differently (measured here: 3e-16 m
+    between one and two threads). A digest of the exact bytes would then draw a different
+    noise realisation for the same record in another process or on another machine; rounded,
+    a last-bit difference moves the digest only when a value sits within one ulp of a rounding
+    boundary (about 1e-10 per value at this resolution)."""
+    import hashlib
+    import json
+
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(record.time).tobytes())
+    h.update(json.dumps(record.metadata.to_dict(), sort_keys=True, default=str).encode())
+    for dof in record.dofs:
+        x = record.displacement(dof)
+        q = IDENTITY_RESOLUTION * (float(np.std(x)) or 1.0)
+        h.update(dof.encode())
+        h.update(np.round(x / q).astype(np.int64).tobytes())
+    return h.hexdigest()
+
+
 def measure(record: MotionRecord, noise: Any = "mru", seed: int = 0) -> MotionRecord:
     """The record as the MRU measures it (module docstring): a new :class:`MotionRecord` with
     the same time vector, sample rate and metadata, whose displacements and velocities are the
@@ -198,7 +227,8 @@ def measure(record: MotionRecord, noise: Any = "mru", seed: int = 0) -> MotionRe
     if noise.is_zero:
         return record
     digest = record.fingerprint()
-    entropy = [SENSOR_SEED_TAG, *(int(digest[i:i + 8], 16) for i in range(0, 64, 8)), seed]
+    ident = noise_identity(record)
+    entropy = [SENSOR_SEED_TAG, *(int(ident[i:i + 8], 16) for i in range(0, 64, 8)), seed]
     dt = record.dt
     tau = noise.correlation_time_s
     phi = math.exp(-dt / tau) if tau > 0 else 0.0

@@ -38,6 +38,25 @@ def errors(meas, truth, quantity="displacement"):
     return {d: meas.get(d, quantity) - truth.get(d, quantity) for d in truth.dofs}
 
 
+def test_the_noise_does_not_move_with_the_last_bits_of_the_truth():
+    # another BLAS kernel or thread count rounds the synthesis' last bits differently: the same
+    # record must still get the same noise (an exact content digest would draw another one)
+    r = six_dof()
+    bits = MotionRecord(r.time, {d: np.nextafter(r.displacement(d), np.inf) for d in r.dofs},
+                        metadata=r.metadata)
+    assert not np.array_equal(bits.displacement("heave"), r.displacement("heave"))
+    a, b = measure(r, "mru", seed=3), measure(bits, "mru", seed=3)
+    for d in r.dofs:
+        np.testing.assert_allclose(errors(a, r)[d], errors(b, bits)[d], rtol=0, atol=1e-12)
+    # while a change a sensor could see (1e-4 of the RMS in one sample) draws another noise
+    x = r.displacement("pitch").copy()
+    x[100] += 1e-4 * np.std(x)
+    moved = MotionRecord(r.time, {**{d: r.displacement(d) for d in r.dofs}, "pitch": x},
+                         metadata=r.metadata)
+    assert not np.allclose(errors(measure(moved, "mru", seed=3), moved)["heave"],
+                           errors(a, r)["heave"])
+
+
 def test_same_seed_same_noise_bit_for_bit_other_seed_or_record_other_noise():
     r = six_dof()
     a, b = measure(r, "mru", seed=3), measure(r, "mru", seed=3)
