@@ -316,6 +316,19 @@ def _sum_components(t: np.ndarray, omega_e: np.ndarray, coef: np.ndarray) -> np.
     return out
 
 
+def _excluded_energy(comps: WaveComponents, keep: np.ndarray, speed_kn: float,
+                     heading_deg: float) -> float:
+    """The share of wave energy in the components left out (``~keep``); ``ValueError`` when
+    every component is (following seas: nothing to synthesise)."""
+    if not np.any(keep):
+        raise ValueError(
+            f"every wave component has an encounter frequency below {OMEGA_E_MIN} rad/s at "
+            f"{speed_kn} kn, heading {heading_deg} deg (following seas); nothing to synthesise"
+        )
+    energy = comps.amplitude**2
+    return float(energy[~keep].sum() / energy.sum())
+
+
 def _build(
     condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp, gamma,
     spreading_s, n_components,
@@ -330,13 +343,7 @@ def _build(
     k = comps.omega**2 / G
     omega_e_all = comps.omega - k * speed * np.cos(comps.beta)
     keep = omega_e_all > OMEGA_E_MIN
-    if not np.any(keep):
-        raise ValueError(
-            f"every wave component has an encounter frequency below {OMEGA_E_MIN} rad/s at "
-            f"{speed_kn} kn, heading {heading_deg} deg (following seas); nothing to synthesise"
-        )
-    energy = comps.amplitude**2
-    excluded = float(energy[~keep].sum() / energy.sum())
+    excluded = _excluded_energy(comps, keep, speed_kn, heading_deg)
     H = transfer_functions(comps.omega[keep], comps.beta[keep], speed, hull_obj)
     omega_e = H["omega_e"]
     a = comps.amplitude[keep] * np.exp(1j * comps.phase[keep])
@@ -581,13 +588,7 @@ def _build_short_crested(
     u = speed0 + speed_w(tq)
     omega_e_min = (c.omega[None, :] - k[None, :] * u[:, None] * np.cos(rel)).min(axis=0)
     keep = omega_e_min > OMEGA_E_MIN
-    if not np.any(keep):
-        raise ValueError(
-            f"every wave component has an encounter frequency below {OMEGA_E_MIN} rad/s at "
-            f"{speed_kn} kn, heading {heading_deg} deg (following seas); nothing to synthesise"
-        )
-    energy = c.amplitude**2
-    excluded = float(energy[~keep].sum() / energy.sum())
+    excluded = _excluded_energy(c, keep, speed_kn, heading_deg)
     zeta_eq = _roll_damping_eq(sea, keep, speed0, hull_obj)
     out = _sum_wandering(t, fs, sea, keep, speed0, heading_w, speed_w, hull_obj, zeta_eq)
     disp = {d: out[:, 3 * i] for i, d in enumerate(DOFS)}
