@@ -23,7 +23,8 @@ motion is (facts file, "Realistic seas"):
   with the heading, so encounter frequencies move along the record. The sum is taken over
   6.4 s chunks with the phase linear between its exact values at the chunk edges and the
   responses linear between theirs (continuous motion; the velocity's encounter frequency steps
-  at the edges by the wander's change over one chunk, below 1 % of the velocity);
+  at the edges by the wander's change over one chunk; tests/deck_env/motion/test_seas.py
+  bounds the effect on the velocity);
 - roll damping is linear + quadratic (:class:`~deck_env.motion.hulls.Hull`
   ``roll_damping_quadratic``), replaced by the equivalent linear ratio of **stochastic
   linearisation** (:func:`deck_env.motion.response.equivalent_roll_damping`) at the record's
