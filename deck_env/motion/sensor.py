@@ -197,8 +197,8 @@ def noise_identity(record: MotionRecord) -> str:
     Not :meth:`MotionRecord.fingerprint`: the synthesis' sums are matrix products, and another
     BLAS kernel or thread count rounds their last bits differently (one and two threads
     differ in the last bits of the same record). A digest of the exact bytes would then draw a
-    different
-    noise realisation for the same record in another process or on another machine; rounded,
+    different noise realisation for the same record in another process or on another machine;
+    rounded,
     a last-bit difference moves the digest only when a value sits within one ulp of a rounding
     boundary (about 1e-10 per value at this resolution)."""
     import hashlib
