@@ -26,7 +26,7 @@ from agents.evaluation import (
 )
 from agents.oracle import OracleAgent
 from agents.risk_aware import RiskAwareAgent
-from predictor.provenance import package_version
+from predictor._lib.provenance import package_version
 
 #: The installed ``deck-landing`` version (``"unknown"`` when not installed).
 __version__ = package_version()

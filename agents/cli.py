@@ -60,7 +60,7 @@ def configure_logging(quiet: bool = False) -> None:
 
 
 def _version() -> str:
-    from predictor.provenance import git_revision, package_version
+    from predictor._lib.provenance import git_revision, package_version
 
     rev, dirty = git_revision()
     where = "" if rev is None else f" (git {rev}{', uncommitted changes' if dirty else ''})"

@@ -59,7 +59,7 @@ from agents.stats import Estimate, Rate, UnsafeLandingRate, estimate, rate
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 from deck_env.rotorcraft.physics import UNSAFE_OUTCOMES as ROTORCRAFT_UNSAFE
 from deck_env.touchdown import SAFE_LANDING_OUTCOMES, UNSAFE_OUTCOMES
-from predictor.jsonable import to_jsonable
+from predictor._lib.jsonable import to_jsonable
 
 #: Published evaluation seeds (test split, reports only): episode ``i`` uses ``TEST_SEEDS[i]``.
 TEST_SEEDS: tuple[int, ...] = tuple(range(1_000_000, 1_010_000))
@@ -392,7 +392,7 @@ def _run_chunk(agent: Agent, env_kwargs: dict[str, Any], seeds: list[int],
                env_id: str = ENV_ID) -> list[EpisodeRecord]:
     """Worker: bind the agent to this process's env, run the seeds in order (one BLAS and one
     torch thread: the workers are the parallelism)."""
-    from predictor.blas import single_threaded_blas
+    from predictor._lib.blas import single_threaded_blas
 
     _limit_torch_threads()
     with single_threaded_blas():
@@ -446,7 +446,7 @@ def run_many(
     env per distinct ``env_kwargs`` once); each episode depends only on its seed, so the result
     is identical to the serial run.
     """
-    from predictor.progress import Progress
+    from predictor._lib.progress import Progress
 
     env_id = check_env_id(env_id)
     jobs = [(agent, dict(kw or {}), [int(s) for s in seeds]) for agent, kw, seeds in jobs]

@@ -39,7 +39,7 @@ What it does, and why:
   cost) is the one returned and saved. The learning curve (validation cost against training
   steps) is kept in the config. Nothing here looks at the test split.
 
-CPU, one torch thread and single-threaded BLAS (:mod:`predictor.blas`; the MLP is small and the
+CPU, one torch thread and single-threaded BLAS (:mod:`predictor._lib.blas`; the MLP is small and the
 machine's two cores are shared with the env). Defaults: :data:`POLICY_HYPERPARAMS` and
 :data:`POLICY_SETTINGS`; the rl-zoo3 file ``agents/hyperparams/ppo_mask.yml`` holds the same
 hyperparameters (a test keeps them equal).
@@ -74,9 +74,9 @@ from agents.sb3_zip import (
     read_model_zip,
     supplies_from_config,
 )
-from predictor.atomic_io import atomic_write_bytes, atomic_write_text, check_writable_file
-from predictor.blas import single_threaded_blas
-from predictor.jsonable import to_jsonable
+from predictor._lib.atomic_io import atomic_write_bytes, atomic_write_text, check_writable_file
+from predictor._lib.blas import single_threaded_blas
+from predictor._lib.jsonable import to_jsonable
 
 _log = logging.getLogger(__name__)
 
@@ -107,7 +107,8 @@ POLICY_HYPERPARAMS: dict[str, Any] = {
 #: Settings of :func:`train_policy` beyond the algorithm's hyperparameters.
 POLICY_SETTINGS: dict[str, Any] = {
     #: predictor in the loop: the one whose selected threshold agent was cheapest on validation
-    #: when these defaults were set (agents.benchmark.run_benchmark, 400 validation episodes:
+    #: when these defaults were set (agents.benchmark.decisions.run_benchmark, 400 validation
+    #: episodes:
     #: ar 0.1025, sine 0.1218, none 0.361); scripts/evaluate_decisions.py takes the benchmark's
     #: own choice instead
     "predictor": "ar",
@@ -208,9 +209,9 @@ BASE_PARAMS: tuple[str, ...] = (
 
 def base_agent(predictor: str, params: Mapping[str, Any] | None, where: str = "base") -> Any:
     """The threshold agent a residual policy starts from (``None`` for ``params=None``): the
-    current-state variant for ``predictor="none"`` (:func:`agents.sweep.threshold_agent`).
+    current-state variant for ``predictor="none"`` (:func:`agents.registry.threshold_agent`).
     ``params`` may set only :data:`BASE_PARAMS`, each a finite number."""
-    from agents.sweep import threshold_agent
+    from agents.registry import threshold_agent
 
     if params is None:
         return None

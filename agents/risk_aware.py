@@ -14,7 +14,7 @@ avoids, and the env flies it). Like :class:`~agents.baselines.ThresholdAgent` it
 predicted bolter (``wave_off_long``: the forecast touchdown, corrected for the glidepath
 deviation, past the last wire) when ``p_wave_off_contact < 1/2``: a bolter costs a go-around like
 a wave-off. ``alpha`` is swept and selected on the validation split like the threshold margins
-(:mod:`agents.risk_benchmark`); the default decision window is the threshold agent's.
+(:mod:`agents.benchmark.risk`); the default decision window is the threshold agent's.
 """
 
 from __future__ import annotations

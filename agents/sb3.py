@@ -51,13 +51,13 @@ from agents.sb3_zip import (
     read_model_zip,
     supplies_from_config,
 )
-from predictor.atomic_io import (
+from predictor._lib.atomic_io import (
     atomic_write_bytes,
     atomic_write_text,
     check_writable_dir,
     check_writable_file,
 )
-from predictor.jsonable import to_jsonable
+from predictor._lib.jsonable import to_jsonable
 
 _log = logging.getLogger(__name__)
 

@@ -1,5 +1,5 @@
 """Interval estimates for evaluation summaries: Wilson score intervals and seeded bootstraps
-(:mod:`predictor.intervals`, the project's one implementation) wrapped as result objects.
+(:mod:`predictor._lib.intervals`, the project's one implementation) wrapped as result objects.
 
 Rates (a count ``k`` of ``n`` trials) get the Wilson score interval (Wilson 1927; recommended by
 Newcombe 1998 and by ``../shared/reference/ship-and-approach-facts.md``, "Evaluating decision
@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from predictor.intervals import Z_95, bootstrap_interval, wilson_interval
+from predictor._lib.intervals import Z_95, bootstrap_interval, wilson_interval
 
 __all__ = ["Z_95", "Estimate", "Rate", "UnsafeLandingRate", "bootstrap_interval", "estimate",
            "format_interval", "rate", "wilson_interval"]

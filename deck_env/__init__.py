@@ -60,7 +60,7 @@ _EXPORTS: dict[str, str] = {
 
 def __getattr__(name: str) -> Any:
     if name == "__version__":  # the installed version, "unknown" when not installed
-        from predictor.provenance import package_version
+        from predictor._lib.provenance import package_version
 
         return package_version()
     module = _EXPORTS.get(name)

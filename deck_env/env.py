@@ -288,7 +288,7 @@ class DeckLandingEnv(ReplayEnv):
 
     Every setting's type is checked (`deck_env.config.SETTING_TYPES`; numbers must be finite),
     an unknown keyword names the closest valid setting, and settings whose tables would need
-    more than `deck_env.forecasts.grid.MAX_MEMORY_BYTES` (4 GiB; e.g. `decision_dt=1e-3`) are
+    more than `deck_env.grid.MAX_MEMORY_BYTES` (4 GiB; e.g. `decision_dt=1e-3`) are
     refused at construction with the estimate in the message. `render_mode="human"` is refused
     (no window; Gymnasium would otherwise wrap `rgb_array` in `HumanRendering`, which needs
     pygame): render `rgb_array` frames instead (`deck-landing play` writes a GIF).

@@ -29,8 +29,8 @@ import gymnasium as gym
 
 from deck_env.config import ReplayConfig, check_setting_names
 from deck_env.forecasts import ForecastCache, PredictorForecasts, default_cache_dir, make_grid
-from deck_env.forecasts.grid import check_memory
 from deck_env.forecasts.shrinkage import Shrinkage
+from deck_env.grid import check_memory
 from deck_env.motion.record import MotionRecord
 from deck_env.motion.sensor import measure
 from deck_env.records import records_for_split, resolve_records

@@ -8,18 +8,18 @@ longer window than the environment's 50 s says so in ``history_s`` (``ARPredicto
 predictor toward the window mean per lead; ``fit_shrinkage`` fits those weights.
 ``ConformalPredictor(base)`` adds calibrated (split-conformal) intervals, quantiles and
 exceedance probabilities per lead to any predictor (``calibrate`` on validation series; the
-tables are a JSON-safe ``ConformalCalibration``); ``predictor.calibration_stats`` scores them
+tables are a JSON-safe ``ConformalCalibration``); ``predictor._lib.calibration_stats`` scores them
 (coverage with Wilson intervals, interval score, CRPS, reliability-diagram data).
 """
 
+from predictor._lib.metrics import nondimensional_rmse, rmse, skill
+from predictor._lib.provenance import package_version
+from predictor._lib.rolling_origin import RollingResult, rolling_origin
 from predictor.ar import ARPredictor
 from predictor.base import BasePredictor, NotFittedError, WrappedPredictor, clone
 from predictor.conformal import ConformalCalibration, ConformalPredictor
-from predictor.evaluation import RollingResult, rolling_origin
-from predictor.metrics import nondimensional_rmse, rmse, skill
 from predictor.multichannel import MultiChannelPredictor
 from predictor.naive import PersistencePredictor, WindowMeanPredictor
-from predictor.provenance import package_version
 from predictor.shrinkage import ShrunkPredictor, fit_shrinkage, preferred_window_s
 from predictor.sine_summation import SineSummationPredictor
 

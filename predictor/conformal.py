@@ -69,9 +69,9 @@ from typing import Any
 
 import numpy as np
 
+from predictor._lib.jsonable import to_jsonable
+from predictor._lib.rolling_origin import rolling_origin, stepped_origins
 from predictor.base import WrappedPredictor, check_fs, check_lead_times, check_series
-from predictor.evaluation import rolling_origin, stepped_origins
-from predictor.jsonable import to_jsonable
 from predictor.shrinkage import preferred_window_s
 
 __all__ = [

@@ -1,6 +1,6 @@
 """No-skill reference forecasts: the window mean and persistence of the last sample.
 
-Skill scores (``predictor.metrics.skill``) are measured against the window mean, because on
+Skill scores (``predictor._lib.metrics.skill``) are measured against the window mean, because on
 continuous-spectrum seas a sine summation falls behind it beyond about 10 s
 (``../shared/reference/ship-and-approach-facts.md``, "The seed paper").
 """

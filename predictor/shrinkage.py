@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from predictor._lib.rolling_origin import rolling_origin, stepped_origins
 from predictor.base import (
     NotFittedError,
     WrappedPredictor,
@@ -29,7 +30,6 @@ from predictor.base import (
     check_lead_times,
     check_series,
 )
-from predictor.evaluation import rolling_origin, stepped_origins
 
 __all__ = ["DEFAULT_WINDOW_S", "ShrunkPredictor", "fit_shrinkage", "preferred_window_s"]
 

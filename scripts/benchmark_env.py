@@ -1,8 +1,9 @@
 """Benchmark DeckLanding-v0 and write docs/benchmarks/env.md.
 
-The measurements are :func:`deck_env.benchmarks.env.measure` (Gymnasium only); this script adds
-the Stable-Baselines3 vector-env timings of :func:`agents.vec_speed.sb3_vector_speeds` to the
-speed table and writes the report with :func:`deck_env.benchmarks.env.write_report`.
+The measurements are :func:`deck_env.benchmark.measure` (Gymnasium only); this script adds
+the Stable-Baselines3 vector-env timings of :func:`agents.benchmark.vec_speed.sb3_vector_speeds` to
+the
+speed table and writes the report with :func:`deck_env.benchmark.write_report`.
 
     python scripts/benchmark_env.py            # the committed report (about 10 minutes, 2 cores)
     python scripts/benchmark_env.py --quick -o /tmp/env.md   # smoke run (about 2 minutes)
@@ -23,8 +24,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="moderate only, short runs")
     ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
     args = ap.parse_args(argv)
-    from agents.vec_speed import run_env_benchmark
-    from predictor.atomic_io import check_writable_file
+    from agents.benchmark.vec_speed import run_env_benchmark
+    from predictor._lib.atomic_io import check_writable_file
 
     check_writable_file(args.output, "report path")  # before the work
 

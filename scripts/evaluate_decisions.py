@@ -1,6 +1,7 @@
 """Generate docs/benchmarks/decisions.md: landing-decision agents with each predictor in the loop.
 
-Runs ``agents.benchmark.run_benchmark`` (selection on the validation split, report on the test
+Runs ``agents.benchmark.decisions.run_benchmark`` (selection on the validation split, report on the
+test
 split: baselines, threshold sweeps per predictor, oracle agent), then trains the learned policy
 with the default settings of ``agents.policy.train_policy`` (MaskablePPO, residual on the
 threshold setting the benchmark selected on validation for the best deployable predictor, model
@@ -27,9 +28,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Single-threaded BLAS (:mod:`predictor.blas`) around :func:`run`: the forecast fits use
+    """Single-threaded BLAS (:mod:`predictor._lib.blas`) around :func:`run`: the forecast fits use
     small matrices, for which OpenBLAS threads only add latency on shared cores."""
-    from predictor.blas import single_threaded_blas
+    from predictor._lib.blas import single_threaded_blas
 
     with single_threaded_blas():
         return run(argv)
@@ -59,15 +60,15 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
     args = ap.parse_args(argv)
 
-    from agents.benchmark import add_agent, run_benchmark
-    from agents.reports import (
+    from agents.benchmark.decisions import add_agent, run_benchmark
+    from agents.benchmark.reports import (
         REPORT_SUBDIR,
         best_deployable,
         policy_comparison,
         text_table,
         write_report,
     )
-    from predictor.atomic_io import check_writable_dir
+    from predictor._lib.atomic_io import check_writable_dir
 
     check_writable_dir(args.output)  # before the work
     check_writable_dir(Path(args.output) / REPORT_SUBDIR)

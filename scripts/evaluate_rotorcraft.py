@@ -1,10 +1,10 @@
 """Generate docs/benchmarks/rotorcraft/decisions.md: rotorcraft recovery agents x predictors.
 
-Runs ``agents.rotorcraft_benchmark.run`` (``DeckLandingRotorcraft-v0``: the always-land-now and
+Runs ``agents.benchmark.rotorcraft.run`` (``DeckLandingRotorcraft-v0``: the always-land-now and
 random baselines, each predictor's threshold agent and the Energy Index agent with margins
 selected on the validation split, the oracle agent; report on the test split) and writes the
 report, JSON, episodes and plots, with the issue-15 target against the Energy Index agent
-computed from the numbers (``agents.rotorcraft_benchmark.target_lines``).
+computed from the numbers (``agents.benchmark.rotorcraft.target_lines``).
 
     python scripts/evaluate_rotorcraft.py                    # the committed report
     python scripts/evaluate_rotorcraft.py --episodes 40 -o /tmp/rc   # smoke run
@@ -35,10 +35,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-progress", action="store_true", help="no progress bars")
     args = ap.parse_args(argv)
 
-    from agents.reports import REPORT_SUBDIR, text_table, write_report
-    from agents.rotorcraft_benchmark import run, target_lines
-    from predictor.atomic_io import check_writable_dir
-    from predictor.blas import single_threaded_blas
+    from agents.benchmark.reports import REPORT_SUBDIR, text_table, write_report
+    from agents.benchmark.rotorcraft import run, target_lines
+    from predictor._lib.atomic_io import check_writable_dir
+    from predictor._lib.blas import single_threaded_blas
 
     check_writable_dir(args.output)  # before the work
     check_writable_dir(Path(args.output) / REPORT_SUBDIR)

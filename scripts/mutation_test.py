@@ -6,7 +6,7 @@ linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); 
 solver and classifier, the wave-off manoeuvre's path, the approach as flown and the aircraft's
 tracking error (``deck_env/touchdown.py``, ``flight.py``, ``approach.py``); the forecast cache
 key and its code version (``deck_env/forecasts/``); the interval and verdict rules
-(``predictor/intervals.py``, ``verdicts.py``), conformal intervals, per-lead shrinkage, the
+(``predictor/_lib/intervals.py``, ``verdicts.py``), conformal intervals, per-lead shrinkage, the
 long-memory AR's stabilisation and the sine engine's update path (``predictor/``); the
 evaluation summary and the threshold agents (``agents/``).
 
@@ -104,7 +104,8 @@ WAVE_OFF_TESTS = TOUCHDOWN_TESTS
 FLIGHT_TESTS = ("tests/deck_env/test_flight_pinned.py", "tests/deck_env/test_outcomes.py",
                 "tests/deck_env/test_calibration.py")
 DISPERSION_TESTS = FLIGHT_TESTS
-VERDICT_TESTS = ("tests/predictor/test_verdicts.py",)
+VERDICT_TESTS = ("tests/agents/benchmark/test_verdicts.py",)
+LIB_VERDICT_TESTS = ("tests/predictor/_lib/test_verdicts.py",)
 CONFORMAL_TESTS = ("tests/predictor/test_conformal.py",)
 SHRINK_TESTS = ("tests/predictor/test_shrinkage.py",)
 AR_TESTS = ("tests/predictor/test_ar_long_memory.py",)
@@ -118,14 +119,15 @@ def _m(id: str, file: str, snippet: str, replacement: str, tests: tuple[str, ...
     return Mutation(id, file, snippet, replacement, tests, description, note)
 
 
-TD, IV, ST, EV = ("deck_env/touchdown.py", "predictor/intervals.py", "agents/stats.py",
+TD, IV, ST, EV = ("deck_env/touchdown.py", "predictor/_lib/intervals.py", "agents/stats.py",
                   "agents/evaluation.py")
 SS, FF, BL = "predictor/sine_summation.py", "predictor/_fast_fit.py", "agents/baselines.py"
 FL, AP = "deck_env/flight.py", "deck_env/approach.py"
-VD, CF, SH, ARF = ("predictor/verdicts.py", "predictor/conformal.py", "predictor/shrinkage.py",
-                   "predictor/ar.py")
+VDL = "predictor/_lib/verdicts.py"
+VD, CF, SH, ARF = ("agents/benchmark/verdicts.py", "predictor/conformal.py",
+                   "predictor/shrinkage.py", "predictor/ar.py")
 CA, SRC, GR, DS = ("deck_env/forecasts/cache.py", "deck_env/forecasts/sources.py",
-                   "deck_env/forecasts/grid.py", "deck_env/forecasts/shrinkage.py")
+                   "deck_env/grid.py", "deck_env/forecasts/shrinkage.py")
 
 #: classify's attitude rule (two lines), part of a precedence mutation's snippet
 _ATTITUDE_RULE = ("    codes[(np.abs(td.roll) > limits.max_roll) | (np.abs(td.pitch) > "
@@ -352,7 +354,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("disp-undamped-frequency", AP, "theta = w * math.sqrt(1.0 - z * z) * dt",
        "theta = w * dt", DISPERSION_TESTS,
        "dispersion: the poles at the undamped, not the damped, natural frequency"),
-    # predictor/verdicts.py -------------------------------------------------------------------
+    # agents/benchmark/verdicts.py ----------------------------------------------------------------
     _m("verd-costs-point-cheaper", VD, "    if diff.high < 0:\n", "    if diff.value < 0:\n",
        VERDICT_TESTS, "compare_costs: 'cheaper' from the point estimate (the interval need not "
        "exclude 0)"),
@@ -364,29 +366,29 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("verd-costs-touching-costlier", VD, "    if diff.low > 0:\n", "    if diff.low >= 0:\n",
        VERDICT_TESTS, "compare_costs: an interval starting at 0 counted as excluding it "
        "(costlier)"),
-    _m("verd-rates-point", VD, "    if hi < 0:\n        return Verdict(\"lower\"",
-       "    if pa < pb:\n        return Verdict(\"lower\"", VERDICT_TESTS,
+    _m("verd-rates-point", VDL, "    if hi < 0:\n        return Verdict(\"lower\"",
+       "    if pa < pb:\n        return Verdict(\"lower\"", LIB_VERDICT_TESTS,
        "compare_rates: 'lower' from the point rates (Newcombe's interval ignored)"),
-    _m("verd-newcombe-low-terms", VD,
+    _m("verd-newcombe-low-terms", VDL,
        "low = d - math.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2)",
-       "low = d - math.sqrt((p1 - l1) ** 2 + (p2 - l2) ** 2)", VERDICT_TESTS,
+       "low = d - math.sqrt((p1 - l1) ** 2 + (p2 - l2) ** 2)", LIB_VERDICT_TESTS,
        "newcombe_interval: the lower end from the wrong Wilson half-widths"),
-    _m("verd-newcombe-high-terms", VD,
+    _m("verd-newcombe-high-terms", VDL,
        "high = d + math.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2)",
-       "high = d + math.sqrt((u1 - p1) ** 2 + (u2 - p2) ** 2)", VERDICT_TESTS,
+       "high = d + math.sqrt((u1 - p1) ** 2 + (u2 - p2) ** 2)", LIB_VERDICT_TESTS,
        "newcombe_interval: the upper end from the wrong Wilson half-widths"),
-    _m("verd-newcombe-z-ignored", VD,
+    _m("verd-newcombe-z-ignored", VDL,
        "    l1, u1 = wilson_interval(k1, n1, z)\n    l2, u2 = wilson_interval(k2, n2, z)\n",
        "    l1, u1 = wilson_interval(k1, n1)\n    l2, u2 = wilson_interval(k2, n2)\n",
-       VERDICT_TESTS, "newcombe_interval: the z argument ignored (always 95 %)"),
-    _m("verd-tie-strict", VD, "abs(value_a - value_b) <= rtol * scale",
-       "abs(value_a - value_b) < rtol * scale", VERDICT_TESTS,
+       LIB_VERDICT_TESTS, "newcombe_interval: the z argument ignored (always 95 %)"),
+    _m("verd-tie-strict", VDL, "abs(value_a - value_b) <= rtol * scale",
+       "abs(value_a - value_b) < rtol * scale", LIB_VERDICT_TESTS,
        "compare_deterministic: a difference exactly at the tolerance no longer a tie"),
-    _m("verd-tie-absolute", VD, "abs(value_a - value_b) <= rtol * scale",
-       "abs(value_a - value_b) <= rtol", VERDICT_TESTS,
+    _m("verd-tie-absolute", VDL, "abs(value_a - value_b) <= rtol * scale",
+       "abs(value_a - value_b) <= rtol", LIB_VERDICT_TESTS,
        "compare_deterministic: the tie tolerance absolute, not relative"),
-    _m("verd-tie-smaller-scale", VD, "scale = max(abs(value_a), abs(value_b))",
-       "scale = min(abs(value_a), abs(value_b))", VERDICT_TESTS,
+    _m("verd-tie-smaller-scale", VDL, "scale = max(abs(value_a), abs(value_b))",
+       "scale = min(abs(value_a), abs(value_b))", LIB_VERDICT_TESTS,
        "compare_deterministic: the tolerance relative to the smaller figure"),
     _m("verd-rank-touching", VD, "d.low <= 0 <= d.high", "d.low < 0 < d.high", VERDICT_TESTS,
        "rank_with_ties: an interval touching 0 not counted as a tie with the best"),
@@ -477,7 +479,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        "return every is not None and self._since_refit >= float(every) * self.fs_",
        "return every is not None and self._since_refit > float(every) * self.fs_", AR_TESTS,
        "update: refit_every_s due one sample late"),
-    # predictor/intervals.py -------------------------------------------------------------------
+    # predictor/_lib/intervals.py -----------------------------------------------------------------
     _m("boot-level-90", IV, "alpha = (1 - level) / 2", "alpha = 1 - level", INTERVAL_TESTS,
        "bootstrap: a 90 % interval reported as 95 %"),
     _m("boot-nan-kept", IV, "    values = values[np.isfinite(values)]\n", "", INTERVAL_TESTS,
@@ -994,7 +996,7 @@ def main(argv: list[str] | None = None) -> int:
         if o.verdict in ("survived", "error"):
             print(f"  {o.verdict}: {o.mutation.id} ({o.mutation.file}): {o.mutation.description}")
     if output is not None:
-        from predictor.atomic_io import atomic_write_text
+        from predictor._lib.atomic_io import atomic_write_text
 
         argv_shown = sys.argv[1:] if argv is None else list(argv)
         command = shlex.join(["python", "scripts/mutation_test.py", *argv_shown])

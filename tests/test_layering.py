@@ -132,8 +132,12 @@ def _private_reads(path: Path, root: Path = ROOT) -> list[str]:
             if top in ("predictor", "deck_env", "agents"):
                 package = ".".join(path.relative_to(root).with_suffix("").parts[:-1])
                 # a package may use its own private modules; other packages may not
-                if not package.startswith(top) and (
-                        any(part.startswith("_") for part in node.module.split("."))
+                # ``predictor._lib`` is the project's shared plumbing (the scipy._lib pattern)
+                parts = node.module.split(".")
+                plumbing = parts[:2] == ["predictor", "_lib"] and not any(
+                    part.startswith("_") for part in parts[2:])
+                if not package.startswith(top) and not plumbing and (
+                        any(part.startswith("_") for part in parts)
                         or any(a.name.startswith("_") for a in node.names)):
                     out.append(f"{path.relative_to(root)}:{node.lineno} from {node.module}")
     return out

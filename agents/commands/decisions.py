@@ -43,12 +43,13 @@ ENVS: dict[str, str] = {"fixed-wing": "DeckLanding-v0", "rotorcraft": "DeckLandi
 
 def single_threaded(command: Callable[[argparse.Namespace], int]
                     ) -> Callable[[argparse.Namespace], int]:
-    """Run ``command`` with single-threaded BLAS (:mod:`predictor.blas`): the forecasts fit small
+    """Run ``command`` with single-threaded BLAS (:mod:`predictor._lib.blas`): the forecasts fit
+    small
     matrices, for which OpenBLAS threads only add latency on shared cores."""
 
     @functools.wraps(command)
     def run(args: argparse.Namespace) -> int:
-        from predictor.blas import single_threaded_blas
+        from predictor._lib.blas import single_threaded_blas
 
         with single_threaded_blas():
             return command(args)
@@ -131,8 +132,8 @@ def _ints(text: str, what: str) -> list[int]:
 
 
 def _add_engine(p: argparse.ArgumentParser, what: str) -> None:
-    """``--engine`` and ``--address`` (:mod:`agents.ray_engine`)."""
-    from agents.ray_engine import ENGINES, INSTALL_HINT
+    """``--engine`` and ``--address`` (:mod:`agents.benchmark.ray_engine`)."""
+    from agents.benchmark.ray_engine import ENGINES, INSTALL_HINT
 
     p.add_argument("--engine", default="local", choices=ENGINES,
                    help=f"local: this machine (--jobs processes); ray: {what} as Ray Tune "
@@ -155,7 +156,7 @@ def _check_engine(args: argparse.Namespace) -> bool:
         raise ValueError("--jobs sets the local engine's worker processes; with --engine ray "
                          "the trials run on every CPU of the local Ray instance (or of the "
                          "cluster at --address)")
-    from agents.ray_engine import RayNotInstalledError, parse_address, require_ray
+    from agents.benchmark.ray_engine import RayNotInstalledError, parse_address, require_ray
 
     try:
         require_ray()
@@ -221,11 +222,11 @@ def _add_common(p: argparse.ArgumentParser, predictors_flag: bool = True) -> Non
 
 
 def register(subparsers: Any) -> None:
+    from agents.benchmark.sweep import SWEEP_PARAMS
     from agents.commands import examples
     from agents.policy import ALGO as POLICY_ALGO
     from agents.registry import AGENT_NAMES
     from agents.sb3 import ALGOS
-    from agents.sweep import SWEEP_PARAMS
     from deck_env.forecasts import PREDICTOR_NAMES
 
     names = ", ".join(PREDICTOR_NAMES)
@@ -360,9 +361,9 @@ def _check_windows(windows: list[float]) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from agents.benchmark import run_benchmark
-    from agents.reports import REPORT_SUBDIR, text_table, write_report
-    from predictor.atomic_io import check_writable_dir
+    from agents.benchmark.decisions import run_benchmark
+    from agents.benchmark.reports import REPORT_SUBDIR, text_table, write_report
+    from predictor._lib.atomic_io import check_writable_dir
 
     env_id = env_id_of(args)
     rotorcraft = env_id == ENVS["rotorcraft"]
@@ -402,9 +403,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from agents.reports import write_sweep
-    from agents.sweep import threshold_sweep
-    from predictor.atomic_io import check_writable_dir
+    from agents.benchmark.reports import write_sweep
+    from agents.benchmark.sweep import threshold_sweep
+    from predictor._lib.atomic_io import check_writable_dir
 
     on_ray = _check_engine(args)
     predictors = _predictors(args.predictors)
@@ -417,7 +418,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sweep_args = dict(param=args.param, env_kwargs=kw, n_episodes=args.episodes,
                           progress=not args.no_progress, env_id=env_id_of(args))
         if on_ray:
-            from agents.ray_engine import RayEngine, RaySession
+            from agents.benchmark.ray_engine import RayEngine, RaySession
 
             with RaySession(address=args.address):  # connected before any work
                 sweep = threshold_sweep(predictors, values, engine=RayEngine(args.address),
@@ -452,9 +453,9 @@ def _save_evaluation(agent: Any, res: Any, target: Any) -> None:
     """Print the evaluation's summary and save it (every episode) to ``target``."""
     import json
 
-    from predictor.atomic_io import atomic_write_text
-    from predictor.jsonable import to_jsonable
-    from predictor.provenance import provenance
+    from predictor._lib.atomic_io import atomic_write_text
+    from predictor._lib.jsonable import to_jsonable
+    from predictor._lib.provenance import provenance
 
     for key, value in res.summary.items():
         print(f"  {key:26s} {value}")
@@ -465,11 +466,11 @@ def _save_evaluation(agent: Any, res: Any, target: Any) -> None:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    from agents.benchmark.ray_engine import check_seeds, eval_dir, seed_paths
     from agents.evaluation import evaluate
     from agents.policy import ALGO as POLICY_ALGO
-    from agents.ray_engine import check_seeds, eval_dir, seed_paths
     from agents.sb3 import config_path, train
-    from predictor.atomic_io import check_writable_dir, check_writable_file
+    from predictor._lib.atomic_io import check_writable_dir, check_writable_file
 
     on_ray = _check_engine(args)
     _positive(args.timesteps, "--timesteps")
@@ -510,7 +511,7 @@ def cmd_train(args: argparse.Namespace) -> int:
             if eval_freq > 0:
                 check_writable_dir(eval_dir(target), "evaluation log directory")
         if on_ray:
-            from agents.ray_engine import RaySession, train_seeds_ray
+            from agents.benchmark.ray_engine import RaySession, train_seeds_ray
 
             with RaySession(address=args.address):  # connected before any work
                 runs = train_seeds_ray(
@@ -546,8 +547,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 def cmd_play(args: argparse.Namespace) -> int:
     import math
 
+    from agents.benchmark.play import check_output, play
     from agents.evaluation import TEST_SEEDS
-    from agents.play import check_output, play
     from agents.registry import make_agent
 
     if args.seed is not None and args.seed < 0:

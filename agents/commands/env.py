@@ -1,6 +1,6 @@
 """``deck-landing benchmark-env``: measure DeckLanding-v0 and write its benchmark report.
 
-Logic lives in :mod:`deck_env.benchmarks.env` (and :mod:`agents.vec_speed` for the SB3 rows);
+Logic lives in :mod:`deck_env.benchmark` (and :mod:`agents.benchmark.vec_speed` for the SB3 rows);
 this module only parses arguments and calls it.
 """
 
@@ -30,7 +30,7 @@ def register(subparsers) -> None:
 
 
 def _benchmark_env(args: argparse.Namespace) -> int:
-    from agents.vec_speed import run_env_benchmark
+    from agents.benchmark.vec_speed import run_env_benchmark
 
     res = run_env_benchmark(quick=args.quick, output=args.output, cache_dir=args.cache_dir)
     print(f"wrote {args.output} in {res['run_time_s']:.0f} s")

@@ -106,7 +106,7 @@ def register(subparsers) -> None:
 def _synth(args: argparse.Namespace) -> int:
     from deck_env.motion import save_motion, synthesize
     from deck_env.motion.summary import format_summary, summarize
-    from predictor.atomic_io import check_writable_file
+    from predictor._lib.atomic_io import check_writable_file
 
     check_writable_file(args.output, "output file")  # before the work
 

@@ -2,8 +2,8 @@
 
 - :mod:`~deck_env.forecasts.sources`: where forecasts come from (a predictor, the true future,
   none) and the built-in predictor names;
-- :mod:`~deck_env.forecasts.grid`: the decision grid of a record and the forecast settings (a
-  table spec per env: :class:`~deck_env.forecasts.grid.TableSpec`);
+- :mod:`~deck_env.grid`: the decision grid of a record and the forecast settings (a
+  table spec per env: :class:`~deck_env.grid.TableSpec`);
 - :mod:`~deck_env.forecasts.tables`: tracking a record in real time
   (:class:`~predictor.MultiChannelPredictor`), the derived observation tables, live mode;
 - :mod:`~deck_env.forecasts.cache`: the on-disk cache of the tables;
@@ -18,7 +18,6 @@ from deck_env.forecasts.cache import (
     default_cache_dir,
     tables_for_record,
 )
-from deck_env.forecasts.grid import DecisionGrid, ForecastSpec, TableSpec, make_grid
 from deck_env.forecasts.sources import (
     PREDICTOR_NAMES,
     ForecastSource,
@@ -42,6 +41,7 @@ from deck_env.forecasts.tables import (
     true_deck,
 )
 from deck_env.forecasts.uncertainty import DeckErrorModel, ForecastCalibrator, RiskSpec
+from deck_env.grid import DecisionGrid, ForecastSpec, TableSpec, make_grid
 
 __all__ = [
     "CACHE_ENV_VAR",

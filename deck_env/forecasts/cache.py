@@ -9,7 +9,7 @@ imports included, not a hand-kept list) and, for predictors from other packages,
 package's files. The file name carries a digest of the key *and* the code version, so two
 checkouts sharing a cache do not evict each other. Files load with ``allow_pickle=False``; a
 file whose key, checksum, shapes or values do not match is stale or corrupt: it is logged and
-rebuilt, never used. Writes are atomic (:mod:`predictor.atomic_io`). Tables with the risk
+rebuilt, never used. Writes are atomic (:mod:`predictor._lib.atomic_io`). Tables with the risk
 arrays (``forecast_intervals=True``, :mod:`deck_env.forecasts.uncertainty`) have their own
 files: the spec's key then holds the landing limits they depend on and the fingerprint of the
 forecast calibration the env pairs them with.
@@ -45,11 +45,11 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.forecasts.grid import DecisionGrid, TableSpec
 from deck_env.forecasts.sources import ForecastSource, PredictorForecasts
 from deck_env.forecasts.tables import TABLE_NAMES
+from deck_env.grid import DecisionGrid, TableSpec
 from deck_env.motion.record import MotionRecord
-from predictor.atomic_io import atomic_path
+from predictor._lib.atomic_io import atomic_path
 
 log = logging.getLogger(__name__)
 
@@ -67,7 +67,7 @@ CACHE_MAX_ENV_VAR = "DECK_LANDING_CACHE_MAX_MB"
 #: default settings (about 10 MB each for a 30-minute record).
 DEFAULT_MAX_MB = 4096
 #: Names of cache files (``<label>-<key digest>-<code version>.npz``) and of the temporary
-#: files of interrupted atomic writes (:func:`predictor.atomic_io.atomic_path`).
+#: files of interrupted atomic writes (:func:`predictor._lib.atomic_io.atomic_path`).
 _CACHE_FILE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz$")
 _TEMP_FILE = re.compile(r"^\.[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz\..+\.npz$")
 #: A memory address in a repr: such an identity differs in every process.

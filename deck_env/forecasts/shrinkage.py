@@ -27,8 +27,8 @@ from typing import Any
 
 from deck_env.motion.record import MotionRecord
 from predictor import fit_shrinkage
-from predictor.atomic_io import atomic_write_text
-from predictor.jsonable import to_jsonable
+from predictor._lib.atomic_io import atomic_write_text
+from predictor._lib.jsonable import to_jsonable
 
 log = logging.getLogger(__name__)
 

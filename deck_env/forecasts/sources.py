@@ -34,7 +34,7 @@ from predictor import (
     SineSummationPredictor,
     WindowMeanPredictor,
 )
-from predictor.jsonable import to_jsonable
+from predictor._lib.jsonable import to_jsonable
 
 __all__ = [
     "PREDICTOR_NAMES",
@@ -192,7 +192,7 @@ def builtin_history_s(window_s: float) -> float:
 
 def describe(value: Any, depth: int = 0) -> Any:
     """A JSON-safe description of a hyperparameter value that is the same in every process
-    where possible: plain data as :func:`predictor.jsonable.to_jsonable` converts it; objects
+    where possible: plain data as :func:`predictor._lib.jsonable.to_jsonable` converts it; objects
     with ``get_params()``, or with plain attributes and no repr of their own, as their class
     and (recursively) their parameters. Anything else (functions, random generators) becomes
     its repr, which may hold a memory address (the cache then refuses it)."""

@@ -29,7 +29,7 @@ observed separately (as an LSO sees it), not forecast.
 Those are the fixed-wing env's tables (:class:`ForecastTables`, :func:`derive_tables`). The
 tracking (:class:`DeckTracker`), the deck forecasts, :func:`compute_tables` and live mode
 (:class:`LiveForecaster`) are shared by every env: they call the table spec's ``derive`` and
-build its ``tables_type`` (:class:`deck_env.forecasts.grid.TableSpec`), e.g. the rotorcraft
+build its ``tables_type`` (:class:`deck_env.grid.TableSpec`), e.g. the rotorcraft
 env's tables in ``deck_env.rotorcraft.tables``.
 
 Forecast channels (``channels``):
@@ -52,7 +52,6 @@ from typing import Any, ClassVar
 import numpy as np
 
 from deck_env.approach import LandingGeometry
-from deck_env.forecasts.grid import DecisionGrid, ForecastSpec, TableSpec
 from deck_env.forecasts.sources import (
     ForecastSource,
     NoForecasts,
@@ -60,6 +59,7 @@ from deck_env.forecasts.sources import (
     PredictorForecasts,
 )
 from deck_env.forecasts.uncertainty import RISK_TABLE_NAMES, RiskSpec, risk_tables
+from deck_env.grid import DecisionGrid, ForecastSpec, TableSpec
 from deck_env.motion.record import MotionRecord
 from deck_env.motion.series import DECK_Z, record_series
 from deck_env.touchdown import solve_touchdown, wave_off_path
@@ -388,7 +388,7 @@ def _realtime_forecasts(
     progress: bool | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Deck forecasts ``(n_k, 5, n_f)`` and fit RMSEs ``(n_k,)`` by the real-time mode."""
-    from predictor.progress import Progress
+    from predictor._lib.progress import Progress
 
     tracker = DeckTracker(record, source, spec, grid)
     leads = spec.lead_grid
@@ -421,7 +421,7 @@ def compute_tables(
     chunk: int = 64,
 ) -> Any:
     """All forecast tables of one record (``spec.tables_type``: :class:`ForecastTables` for the
-    fixed-wing :class:`~deck_env.forecasts.grid.ForecastSpec`, as the module docstring says):
+    fixed-wing :class:`~deck_env.grid.ForecastSpec`, as the module docstring says):
     the deck forecast at every decision time, then ``spec.derive`` on chunks of it.
 
     Raises ``ValueError`` naming the source if its forecasts are not finite.

@@ -44,7 +44,7 @@ included. ``p_wave_off_contact`` is 1 where no wave-off can be called.
 
 **4. Calibration storage** (:class:`ForecastCalibrator`): one calibration per (forecast source,
 settings, condition, validation records, code version), kept as JSON beside the forecast tables
-(no pickle; :func:`predictor.atomic_io.atomic_write_text`); its
+(no pickle; :func:`predictor._lib.atomic_io.atomic_write_text`); its
 :meth:`~predictor.conformal.ConformalCalibration.fingerprint` is part of the key of the forecast
 tables that carry the risk arrays.
 """
@@ -66,7 +66,8 @@ from typing import Any
 
 import numpy as np
 
-from predictor.atomic_io import atomic_write_text
+from predictor._lib.atomic_io import atomic_write_text
+from predictor._lib.jsonable import to_jsonable
 from predictor.conformal import (
     ConformalCalibration,
     ResidualSet,
@@ -74,7 +75,6 @@ from predictor.conformal import (
     check_coverage,
     window_spread,
 )
-from predictor.jsonable import to_jsonable
 
 log = logging.getLogger(__name__)
 

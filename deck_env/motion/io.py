@@ -81,7 +81,7 @@ from deck_env.motion.record import (
     MotionMetadata,
     MotionRecord,
 )
-from predictor.atomic_io import atomic_path
+from predictor._lib.atomic_io import atomic_path
 
 __all__ = [
     "FORMAT_NAME",
@@ -232,7 +232,7 @@ def _norm_key(key: str) -> str:
 # --------------------------------------------------------------------------- atomic writes
 @contextlib.contextmanager
 def _atomic_open(path: Path, mode: str):
-    """Open a temporary file beside ``path`` (:func:`predictor.atomic_io.atomic_path`) that
+    """Open a temporary file beside ``path`` (:func:`predictor._lib.atomic_io.atomic_path`) that
     replaces ``path`` when the block ends without an error."""
     with atomic_path(path) as tmp, open(tmp, mode, **({"newline": ""} if "b" not in mode
                                                          else {})) as fh:

@@ -35,8 +35,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from deck_env.approach import LandingGeometry
-from deck_env.forecasts.grid import DecisionGrid
 from deck_env.forecasts.tables import TableSet, interp_rows
+from deck_env.grid import DecisionGrid
 from deck_env.rotorcraft.physics import (
     RotorcraftLimits,
     RotorcraftModel,
@@ -45,7 +45,7 @@ from deck_env.rotorcraft.physics import (
     solve_contact,
     within_limits,
 )
-from predictor.jsonable import to_jsonable
+from predictor._lib.jsonable import to_jsonable
 
 __all__ = ["PRED_NAMES", "ROTORCRAFT_TABLE_NAMES", "RotorcraftSpec", "RotorcraftTables"]
 
@@ -63,7 +63,7 @@ _CHUNK = 64
 @dataclasses.dataclass(frozen=True)
 class RotorcraftSpec:
     """Everything the rotorcraft tables depend on besides the record and the forecast source
-    (a :class:`deck_env.forecasts.grid.TableSpec`)."""
+    (a :class:`deck_env.grid.TableSpec`)."""
 
     window_s: float
     channels: str

@@ -14,7 +14,7 @@ train split; on HAKUSAN on its first half, the calibration half too), computed f
 
 Scores per lead (1-15 s), pooled over the scored series' origins: coverage of the 50/80/90/95 %
 intervals with a Wilson interval on the effective number of independent origins (the
-autocorrelation of each lead's miss indicator, :func:`predictor.calibration_stats.
+autocorrelation of each lead's miss indicator, :func:`predictor._lib.calibration_stats.
 effective_sample_size`; the scaled residuals' where a series has no miss: misses from origins
 0.5 s apart come in runs), mean width, the interval
 score (Gneiting & Raftery 2007) and the CRPS of the quantile forecast on :data:`CRPS_LEVELS`.
@@ -28,6 +28,15 @@ from typing import Any
 import numpy as np
 
 from predictor import ShrunkPredictor, preferred_window_s
+from predictor._lib.calibration_stats import (
+    crps_from_quantiles,
+    effective_sample_size,
+    interval_coverage,
+    interval_score,
+    mean_width,
+    reliability_curve,
+)
+from predictor._lib.progress import bar
 from predictor.benchmark.series import SeriesSet, record_label
 from predictor.benchmark.settings import (
     CALIBRATION_COVERAGES,
@@ -40,14 +49,6 @@ from predictor.benchmark.settings import (
     Budget,
     calibration_set,
 )
-from predictor.calibration_stats import (
-    crps_from_quantiles,
-    effective_sample_size,
-    interval_coverage,
-    interval_score,
-    mean_width,
-    reliability_curve,
-)
 from predictor.conformal import (
     ConformalCalibration,
     ResidualSet,
@@ -55,7 +56,6 @@ from predictor.conformal import (
     calibration_from_residuals,
     collect_residuals,
 )
-from predictor.progress import bar
 
 __all__ = ["CRPS_LEVELS", "RUN_LEAD_S", "STEP_S", "calibration_section", "evaluate",
            "method_names"]

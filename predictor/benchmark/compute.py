@@ -4,7 +4,7 @@ Every function takes a :class:`~predictor.benchmark.series.SeriesSet` (the synth
 the measured one for :func:`hakusan_section`) and a :class:`~predictor.benchmark.settings.Budget`;
 none writes files or plots. Windows are 50 s unless said otherwise; errors are measured by
 :func:`predictor.rolling_origin` on windows spread over each record
-(:func:`predictor.evaluation.spread_origins`).
+(:func:`predictor._lib.rolling_origin.spread_origins`).
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from predictor import ARPredictor, SineSummationPredictor, WindowMeanPredictor, rolling_origin
+from predictor._lib.progress import bar
+from predictor._lib.rolling_origin import spread_origins
 from predictor.benchmark.series import RecordKey, SeriesSet, record_label
 from predictor.benchmark.settings import (
     DOFS,
@@ -28,8 +30,6 @@ from predictor.benchmark.settings import (
     paper,
     predictor_set,
 )
-from predictor.evaluation import spread_origins
-from predictor.progress import bar
 
 __all__ = [
     "case_400",

@@ -15,7 +15,8 @@ mean of the environment's 50 s window at the same origins, the one reference of 
   autocovariance (:mod:`predictor.benchmark.bound`), pooled over the records like the RMSEs.
 * Intervals: a percentile bootstrap over blocks of :data:`BLOCK_S` seconds of consecutive origins
   (the origins, 0.5 s apart, are strongly correlated; blocks about one memory long are close to
-  independent), :data:`N_BOOT` resamples, seed 0 (:func:`predictor.intervals.bootstrap_indices`).
+  independent), :data:`N_BOOT` resamples, seed 0
+  (:func:`predictor._lib.intervals.bootstrap_indices`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,9 @@ from typing import Any
 import numpy as np
 
 from predictor import ARPredictor, ShrunkPredictor, fit_shrinkage, preferred_window_s
+from predictor._lib.intervals import bootstrap_indices
+from predictor._lib.progress import bar
+from predictor._lib.rolling_origin import rolling_origin
 from predictor.benchmark.bound import optimal_linear_mse
 from predictor.benchmark.series import SeriesSet, record_label
 from predictor.benchmark.settings import (
@@ -44,9 +48,6 @@ from predictor.benchmark.settings import (
     longmem_set,
 )
 from predictor.benchmark.tuning import mean_reference_errors
-from predictor.evaluation import rolling_origin
-from predictor.intervals import bootstrap_indices
-from predictor.progress import bar
 
 __all__ = ["BLOCK_S", "N_BOOT", "STEP_S", "block_starts", "block_sums", "longmem_section",
            "method_names", "pooled_block_skill"]

@@ -1,7 +1,7 @@
 """The report's PNG figures, one function per figure (matplotlib is imported lazily, here only).
 
 Each ``plot_*`` function takes its section's measurements and the figure directory, writes one
-PNG atomically (:func:`predictor.atomic_io.atomic_path`) and returns its file name.
+PNG atomically (:func:`predictor._lib.atomic_io.atomic_path`) and returns its file name.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from predictor.atomic_io import atomic_path
+from predictor._lib.atomic_io import atomic_path
 from predictor.benchmark.settings import BOUND, SKILL_CHANNELS, SKILL_LEADS
 
 __all__ = [

@@ -33,6 +33,8 @@ from typing import Any
 import numpy as np
 
 from predictor import ARPredictor
+from predictor._lib.progress import bar
+from predictor._lib.rolling_origin import rolling_origin
 from predictor.benchmark.bandwidth import spectral_bandwidth, welch_psd
 from predictor.benchmark.bound import held_out_linear_errors
 from predictor.benchmark.longmem import BLOCK_S, N_BOOT, block_sums, pooled_block_skill
@@ -44,8 +46,6 @@ from predictor.benchmark.settings import (
     PredictabilityProtocol,
 )
 from predictor.benchmark.tuning import mean_reference_errors
-from predictor.evaluation import rolling_origin
-from predictor.progress import bar
 
 __all__ = [
     "MEASURED",

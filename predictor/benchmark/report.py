@@ -78,7 +78,7 @@ def section_header(res: Res) -> list[str]:
         f"{'QUICK smoke run' if res['quick'] else 'full run'}",
         f"- machine: {m['cpu']}, {m['cores']} cores; Python {m['python']}, numpy "
         f"{m['numpy']}, scipy {m['scipy']}; {m['platform']}; BLAS threads during the "
-        f"measurement: {m['blas_threads']} (`predictor.blas.single_threaded_blas`: "
+        f"measurement: {m['blas_threads']} (`predictor._lib.blas.single_threaded_blas`: "
         "multi-threaded BLAS on small matrices is much slower when the cores are shared)",
         f"- load average at start / end: {res['load_start']} / {res['load_end']} "
         "(timings were taken while other work shared the cores whenever the load exceeds "

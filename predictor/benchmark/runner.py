@@ -17,7 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from predictor.atomic_io import ReportSet, check_writable_dir
+from predictor._lib.atomic_io import ReportSet, check_writable_dir
+from predictor._lib.blas import blas_threads, single_threaded_blas
+from predictor._lib.progress import log_steps
 from predictor.benchmark import compute as m
 from predictor.benchmark.calibration import calibration_section
 from predictor.benchmark.longmem import longmem_section
@@ -31,8 +33,6 @@ from predictor.benchmark.settings import (
     SYNTHETIC_CHANNELS,
     Budget,
 )
-from predictor.blas import blas_threads, single_threaded_blas
-from predictor.progress import log_steps
 
 __all__ = ["REPORT_NAME", "check_output_dir", "machine_info", "measure", "run",
            "split_validation", "write_report"]
@@ -156,7 +156,7 @@ def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUIC
 
 def write_report(res: Mapping[str, Any], output_dir: str | os.PathLike[str]) -> Path:
     """Write ``<output_dir>/predictor.md`` and its PNGs (``<output_dir>/predictor/``) as one
-    :class:`~predictor.atomic_io.ReportSet`: nothing is replaced until every file is complete,
+    :class:`~predictor._lib.atomic_io.ReportSet`: nothing is replaced until every file is complete,
     and the report's footer and every PNG carry one run id (with the version and git
     revision)."""
     from predictor.benchmark.plots import plot_all
@@ -170,7 +170,7 @@ def write_report(res: Mapping[str, Any], output_dir: str | os.PathLike[str]) -> 
 
 def check_output_dir(output_dir: str | os.PathLike[str]) -> Path:
     """Create ``output_dir`` (and its figure directory) and check both take a file
-    (:func:`predictor.atomic_io.check_writable_dir`), before any long work; ``ValueError``
+    (:func:`predictor._lib.atomic_io.check_writable_dir`), before any long work; ``ValueError``
     naming the directory otherwise."""
     out = Path(output_dir)
     for d in (out, out / FIG_DIR):

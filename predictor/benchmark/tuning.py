@@ -20,10 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from predictor._lib.progress import bar
+from predictor._lib.rolling_origin import rolling_origin, spread_origins
 from predictor.benchmark.series import BenchmarkSeries
 from predictor.benchmark.settings import SKILL_LEADS
-from predictor.evaluation import rolling_origin, spread_origins
-from predictor.progress import bar
 
 __all__ = ["mean_reference_errors", "pooled_skill", "refit_sweep", "variant_sweep"]
 

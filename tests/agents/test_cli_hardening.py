@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from agents.cli import build_parser, main
-from predictor.atomic_io import read_run_id
+from predictor._lib.atomic_io import read_run_id
 
 ROOT = Path(__file__).resolve().parents[2]
 N_EPISODES = 6
@@ -59,7 +59,7 @@ def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
 
 # ------------------------------------------------------------------ item 15: provenance
 def test_results_and_report_record_version_and_git_revision(evaluated):
-    from predictor.provenance import provenance
+    from predictor._lib.provenance import provenance
 
     out, _ = evaluated
     data = json.loads((out / "decisions" / "results.json").read_text())
@@ -149,7 +149,7 @@ def test_quiet_silences_the_info_lines(capsys):
 
 
 def test_quiet_also_silences_the_progress_lines(tmp_path, monkeypatch, capsys):
-    import predictor.progress as progress_mod
+    import predictor._lib.progress as progress_mod
 
     class EveryUnit(progress_mod.Progress):  # a line per episode: any progress shows
         def __init__(self, *args, **kwargs):
@@ -319,8 +319,8 @@ def test_every_command_help_shows_defaults_and_an_example():
 
 
 def test_help_lists_valid_values():
+    from agents.benchmark.sweep import SWEEP_PARAMS
     from agents.sb3 import ALGOS
-    from agents.sweep import SWEEP_PARAMS
     from deck_env.forecasts import PREDICTOR_NAMES
     from deck_env.motion.hulls import HULLS
     from deck_env.motion.synthesis import CONDITION_NAMES

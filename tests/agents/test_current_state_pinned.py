@@ -14,7 +14,7 @@ import pytest
 
 from agents import CurrentStateThresholdAgent, ThresholdAgent
 from agents.base import CONTINUE, WAVE_OFF
-from agents.sweep import threshold_sweep
+from agents.benchmark.sweep import threshold_sweep
 
 LIMITS = SimpleNamespace(
     max_sink_rate=7.3, zone_x_max=10.0, min_ramp_clearance=0.0, max_roll=5.0, max_pitch=3.0,

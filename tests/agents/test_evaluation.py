@@ -14,8 +14,8 @@ from agents import (
     ThresholdAgent,
     evaluate,
 )
+from agents.benchmark.sweep import threshold_sweep, value_of_predictor
 from agents.evaluation import SAFE_LANDING, UNSAFE, run_many
-from agents.sweep import threshold_sweep, value_of_predictor
 
 N = 40
 
@@ -147,7 +147,7 @@ def test_long_evaluations_log_progress_lines_off_a_terminal(env_kwargs, monkeypa
                                                             capsys) -> None:
     """Off a terminal (pytest's captured stderr) run_many writes progress lines; here the
     line interval is shrunk so that two episodes are 'long work'."""
-    import predictor.progress as progress_mod
+    import predictor._lib.progress as progress_mod
 
     class EveryUnit(progress_mod.Progress):
         def __init__(self, *args, **kwargs) -> None:

@@ -5,7 +5,7 @@ a wave-off called that late does not clear the ramp and the deck."""
 from __future__ import annotations
 
 from agents import ThresholdAgent, evaluate
-from predictor.verdicts import compare_rates
+from predictor._lib.verdicts import compare_rates
 
 
 def test_a_2_s_decision_window_lands_unsafely_more_often_than_5_s():

@@ -28,8 +28,8 @@ from agents.policy import (
     load_policy,
     train_policy,
 )
+from agents.registry import threshold_agent
 from agents.sb3 import config_path
-from agents.sweep import threshold_agent
 
 
 @pytest.fixture(scope="module")
@@ -368,9 +368,9 @@ def test_cli_trains_and_the_registry_loads_a_policy(monkeypatch, tmp_path, cache
 
 
 def test_report_holds_the_comparison_as_data(trained, cache_dir, tmp_path) -> None:
-    from agents.benchmark import add_agent, run_benchmark
+    from agents.benchmark.decisions import add_agent, run_benchmark
+    from agents.benchmark.reports import policy_comparison, write_report
     from agents.oracle import OracleAgent
-    from agents.reports import policy_comparison, write_report
 
     bench = run_benchmark(["none"], [0.1], windows=[5.0], n_episodes=10,
                           env_kwargs={"cache_dir": cache_dir}, progress=False)

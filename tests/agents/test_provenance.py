@@ -40,7 +40,7 @@ def test_every_package_has_the_installed_version(monkeypatch) -> None:
     import agents
     import deck_env
     import predictor
-    from predictor import provenance as prov
+    from predictor._lib import provenance as prov
 
     try:
         installed = metadata.version("deck-landing")

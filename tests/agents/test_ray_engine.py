@@ -1,4 +1,5 @@
-"""Sweeps and training on Ray Tune (``agents.ray_engine``): equal to the serial engine, and the
+"""Sweeps and training on Ray Tune (``agents.benchmark.ray_engine``): equal to the serial engine,
+and the
 engine's bad input (unknown engine, Ray missing, unreachable address) fails cleanly, leaving
 nothing behind.
 
@@ -31,7 +32,7 @@ def cache_dir(tmp_path_factory) -> str:
 @pytest.fixture(scope="module")
 def ray_session():
     pytest.importorskip("ray.tune")
-    from agents.ray_engine import RaySession
+    from agents.benchmark.ray_engine import RaySession
 
     with RaySession(num_cpus=2) as session:
         assert session.owned and len(session.temp_dir) < 40  # Unix socket paths < 107 bytes
@@ -57,7 +58,7 @@ def _same_points(a, b) -> None:
 
 
 def test_threshold_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) -> None:
-    from agents.sweep import threshold_sweep
+    from agents.benchmark.sweep import threshold_sweep
 
     args = dict(env_kwargs={"cache_dir": cache_dir}, n_episodes=8, include_oracle=False,
                 progress=False)
@@ -69,7 +70,7 @@ def test_threshold_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) 
 
 
 def test_rotorcraft_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) -> None:
-    from agents.sweep import threshold_sweep
+    from agents.benchmark.sweep import threshold_sweep
     from deck_env import ROTORCRAFT_ENV_ID
 
     args = dict(env_kwargs={"cache_dir": cache_dir}, n_episodes=6, include_oracle=False,
@@ -108,7 +109,7 @@ def test_training_seeds_on_ray_equal_serial_training(ray_session, cache_dir, tmp
     import torch
 
     from agents import evaluate
-    from agents.ray_engine import train_seeds_ray
+    from agents.benchmark.ray_engine import train_seeds_ray
     from agents.sb3 import config_path, train
 
     monkeypatch.setenv("DECK_LANDING_CACHE", cache_dir)  # the default cache, made explicit
@@ -185,8 +186,8 @@ def test_several_seeds_check_the_output_path_first(tmp_path, capsys) -> None:
 
 
 def test_ray_not_installed_names_the_extra(monkeypatch, tmp_path, capsys) -> None:
-    from agents.ray_engine import RayNotInstalledError, train_seeds_ray
-    from agents.sweep import threshold_sweep
+    from agents.benchmark.ray_engine import RayNotInstalledError, train_seeds_ray
+    from agents.benchmark.sweep import threshold_sweep
 
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now fails
     monkeypatch.setitem(sys.modules, "ray.tune", None)
@@ -224,7 +225,7 @@ def test_unreachable_address_fails_fast_and_writes_nothing(tmp_path, capsys) -> 
 
 def test_address_checks(monkeypatch) -> None:
     pytest.importorskip("ray.tune")
-    from agents.ray_engine import RaySession, check_address, parse_address
+    from agents.benchmark.ray_engine import RaySession, check_address, parse_address
 
     assert parse_address("10.1.2.3:6379") == ("10.1.2.3", 6379)
     assert parse_address("ray://head:10001") == ("head", 10001)
@@ -246,12 +247,12 @@ def test_address_checks(monkeypatch) -> None:
 def test_agents_import_and_parse_without_ray() -> None:
     code = (
         "import sys\n"
-        "import agents, agents.cli, agents.sweep, agents.ray_engine\n"
+        "import agents, agents.cli, agents.benchmark.sweep, agents.benchmark.ray_engine\n"
         "agents.cli.build_parser().parse_args(['sweep', '--engine', 'ray'])\n"
         "assert 'ray' not in sys.modules, 'agents imported ray eagerly'\n"
         "sys.modules['ray'] = None\n"
         "import importlib\n"
-        "for m in ('agents.ray_engine', 'agents.sweep', 'agents.cli'):\n"
+        "for m in ('agents.benchmark.ray_engine', 'agents.benchmark.sweep', 'agents.cli'):\n"
         "    importlib.reload(importlib.import_module(m))\n"
         "agents.cli.build_parser()\n"
     )

@@ -10,12 +10,12 @@ import pytest
 
 from agents import RiskAwareAgent, evaluate
 from agents.base import CONTINUE, WAVE_OFF
-from agents.benchmark import BenchmarkResult, PredictorResult
+from agents.benchmark.decisions import BenchmarkResult, PredictorResult
+from agents.benchmark.risk import RiskAwareResult, cost_components
+from agents.benchmark.risk_report import plot_risk_tradeoff, risk_json, risk_lines
+from agents.benchmark.sweep import SweepPoint
 from agents.evaluation import Costs, EpisodeRecord, paired_cost_difference, summarize
 from agents.registry import make_agent
-from agents.risk_benchmark import RiskAwareResult, cost_components
-from agents.risk_report import plot_risk_tradeoff, risk_json, risk_lines
-from agents.sweep import SweepPoint
 from deck_env.motion.record import MotionRecord
 
 FS = 20.0

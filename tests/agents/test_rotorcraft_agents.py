@@ -22,8 +22,8 @@ from agents import (
     evaluate,
 )
 from agents.base import Agent
+from agents.benchmark.sweep import threshold_sweep, value_of_predictor
 from agents.evaluation import SUMMARY_KEYS, run_many
-from agents.sweep import threshold_sweep, value_of_predictor
 from deck_env.motion.record import MotionRecord
 from deck_env.rotorcraft.physics import RotorcraftLimits
 
@@ -271,7 +271,7 @@ def test_env_id_reaches_the_worker_processes(sea):
 
 
 def test_sweep_and_benchmark_in_the_rotorcraft_env(sea):
-    from agents.rotorcraft_benchmark import run
+    from agents.benchmark.rotorcraft import run
 
     seeds = list(range(1_000_000, 1_000_010))
     sweep = threshold_sweep(["persistence", "none", "oracle"], [0.0, 0.3], env_kwargs=kw(sea),
@@ -301,14 +301,14 @@ def test_sweep_and_benchmark_in_the_rotorcraft_env(sea):
         assert set(r.summary) == set(SUMMARY_KEYS)
         assert r.summary["mean_time_to_recovery_s"].n == 10
     assert bench.row("oracle agent").summary["unsafe_landing_rate"].value == 0.0
-    from agents.rotorcraft_benchmark import target_lines
+    from agents.benchmark.rotorcraft import target_lines
 
     text = "\n".join(target_lines(bench, "persistence"))
     d = bench.difference(bench.predictors["persistence"].test_selected.episodes,
                          bench.predictors["none"].test_selected.episodes)
     assert ("**met**" in text) == (d.high < 0) and ("**not met**" in text) == (d.high >= 0)
     assert "| selected energy-index | none |" in text
-    from agents.benchmark import run_benchmark
+    from agents.benchmark.decisions import run_benchmark
 
     with pytest.raises(ValueError, match="no decision window"):
         run_benchmark(["none"], [0.1], windows=(3.0,), n_episodes=4, env_kwargs=two,
@@ -316,7 +316,7 @@ def test_sweep_and_benchmark_in_the_rotorcraft_env(sea):
 
 
 def test_the_energy_index_is_the_rotorcraft_sweeps_none_baseline():
-    from agents.sweep import threshold_agent
+    from agents.registry import threshold_agent
 
     assert isinstance(threshold_agent("none", ID, margin=0.2), EnergyIndexAgent)
     assert isinstance(threshold_agent("none", margin=0.2), CurrentStateThresholdAgent)

@@ -1,5 +1,5 @@
 """Pins of ``agents.stats`` (issue 13): the result objects carry exactly the numbers of
-``predictor.intervals``, with the seed and bootstrap size they were asked for.
+``predictor._lib.intervals``, with the seed and bootstrap size they were asked for.
 
 ``scripts/mutation_test.py`` plants mutations in ``agents/stats.py`` that these must kill.
 """

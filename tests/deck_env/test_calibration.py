@@ -66,7 +66,7 @@ def test_median_realised_ramp_clearance_in_low_seas_is_at_least_3_m(envs):
 
 
 def test_oracle_is_unsafe_on_at_most_2_percent_of_its_landings(envs):
-    from deck_env.benchmarks.env.calibration import oracle_episodes
+    from deck_env.benchmark.calibration import oracle_episodes
 
     o = oracle_episodes(envs["moderate"], 200)
     assert o["landings"] > 150

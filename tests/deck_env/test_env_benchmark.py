@@ -1,4 +1,4 @@
-"""The env benchmark's pieces (``deck_env.benchmarks.env``): the measurements on a short record,
+"""The env benchmark's pieces (``deck_env.benchmark``): the measurements on a short record,
 the verdicts on constructed numbers, and the report's met / not-met against the targets."""
 
 from __future__ import annotations
@@ -8,10 +8,10 @@ import copy
 import numpy as np
 import pytest
 
-from deck_env.benchmarks.env import calibration as cal
-from deck_env.benchmarks.env import speed as sp
-from deck_env.benchmarks.env.common import make_env
-from deck_env.benchmarks.env.forecasts import (
+from deck_env.benchmark import calibration as cal
+from deck_env.benchmark import speed as sp
+from deck_env.benchmark.common import make_env
+from deck_env.benchmark.forecasts import (
     ForecastResult,
     best_at,
     channel_verdicts,
@@ -19,7 +19,7 @@ from deck_env.benchmarks.env.forecasts import (
     rmse_of,
     shrinkage_verdicts,
 )
-from deck_env.benchmarks.env.report import render
+from deck_env.benchmark.report import render
 from deck_env.motion import scone_like_set
 from deck_env.touchdown import UNSAFE_OUTCOMES
 
@@ -152,7 +152,7 @@ def test_report_states_each_speed_target_met_or_not(short_records):
 
 
 def test_run_steps_takes_every_step_in_chunks_and_resets_at_episode_ends():
-    from deck_env.benchmarks.env.speed import run_steps
+    from deck_env.benchmark.speed import run_steps
 
     class Counting:
         steps = resets = 0

@@ -8,8 +8,8 @@ import copy
 import numpy as np
 import pytest
 
-from deck_env.benchmarks.env.common import make_env
-from deck_env.benchmarks.env.intervals import (
+from deck_env.benchmark.common import make_env
+from deck_env.benchmark.intervals import (
     COVERAGES,
     RELIABILITY_TTG,
     interval_lines,

@@ -161,7 +161,7 @@ def test_settings_that_need_too_much_memory_are_refused_at_make(kw):
 
 
 def test_memory_estimate_of_the_default_settings_is_modest(records):
-    from deck_env.forecasts.grid import MAX_MEMORY_BYTES, memory_estimate
+    from deck_env.grid import MAX_MEMORY_BYTES, memory_estimate
 
     env = deck_env.DeckLandingEnv(**kwargs(records))
     est = memory_estimate(env.forecast_spec, [env.scenario(0).grid], live=False)

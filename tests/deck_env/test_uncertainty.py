@@ -17,7 +17,7 @@ from deck_env.forecasts.uncertainty import DeckErrorModel, calibration_leads, re
 from deck_env.motion import synthesize
 from deck_env.motion.record import MotionRecord
 from deck_env.touchdown import UNSAFE_CODES, classify, solve_touchdown
-from predictor.calibration_stats import interval_coverage
+from predictor._lib.calibration_stats import interval_coverage
 from predictor.conformal import calibration_from_residuals
 
 FS = 20.0
@@ -293,7 +293,7 @@ def test_env_docstring_lists_the_interval_fields():
 def test_interval_env_pickles_and_its_memory_estimate_counts_the_fields():
     import pickle
 
-    from deck_env.forecasts.grid import memory_estimate
+    from deck_env.grid import memory_estimate
 
     env = gym.make("DeckLanding-v0", records=split_records(), split="test",
                    predictor="persistence", forecast_intervals=True, use_cache=False)

@@ -1,4 +1,4 @@
-"""``predictor.atomic_io``: output checks before the work, and report sets written as a whole
+"""``predictor._lib.atomic_io``: output checks before the work, and report sets written as a whole
 with one run id in every file (issue 12, items 7 and 8)."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import os
 import numpy as np
 import pytest
 
-from predictor.atomic_io import (
+from predictor._lib.atomic_io import (
     ReportSet,
     check_writable_dir,
     check_writable_file,

@@ -487,7 +487,7 @@ def test_section8_is_skipped_without_validation_records():
 
 def _cal_row(rate, n_eff=100.0, n=400):
     rate = np.asarray(rate, dtype=float)
-    from predictor.intervals import wilson_interval
+    from predictor._lib.intervals import wilson_interval
 
     lo, hi = zip(*[wilson_interval(int(round(r * n_eff)), int(n_eff)) for r in rate],
                  strict=True)

@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
+from predictor._lib.blas import single_threaded_blas
 from predictor.benchmark.bound import (
     held_out_linear_errors,
     optimal_linear_mse,
     sample_autocovariance,
 )
-from predictor.blas import single_threaded_blas
 
 
 @pytest.fixture(autouse=True)
 def _one_blas_thread():
-    """Small least-squares fits: BLAS threads only add latency (``predictor.blas``)."""
+    """Small least-squares fits: BLAS threads only add latency (``predictor._lib.blas``)."""
     with single_threaded_blas():
         yield
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from predictor.calibration_stats import (
+from predictor._lib.calibration_stats import (
     crps_from_quantiles,
     effective_sample_size,
     interval_coverage,
@@ -17,7 +17,7 @@ from predictor.calibration_stats import (
     quantile_score,
     reliability_curve,
 )
-from predictor.intervals import wilson_interval
+from predictor._lib.intervals import wilson_interval
 
 
 def test_interval_score_of_constructed_cases():

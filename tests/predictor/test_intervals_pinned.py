@@ -1,4 +1,4 @@
-"""Pins of ``predictor.intervals`` (issue 13): the bootstrap's percentiles reproduced exactly,
+"""Pins of ``predictor._lib.intervals`` (issue 13): the bootstrap's percentiles reproduced exactly,
 and the Wilson interval against published values to the precision they are printed with.
 
 ``scripts/mutation_test.py`` plants mutations (a 90 % interval reported as 95 %, the seed or the
@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from predictor.intervals import Z_95, bootstrap_interval, wilson_interval
+from predictor._lib.intervals import Z_95, bootstrap_interval, wilson_interval
 
 
 def _reference(statistic, n: int, n_boot: int, seed: int, level: float) -> tuple[float, float]:

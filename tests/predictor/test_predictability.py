@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from predictor._lib.blas import single_threaded_blas
 from predictor.benchmark import QUICK, SKILL_CHANNELS, BenchmarkSeries, SeriesSet
 from predictor.benchmark.longmem import pooled_block_skill
 from predictor.benchmark.predictability import (
@@ -23,7 +24,6 @@ from predictor.benchmark.predictability import (
 from predictor.benchmark.report import section_predictability
 from predictor.benchmark.settings import PredictabilityProtocol
 from predictor.benchmark.verdicts import band_status, predictability_targets, tolerance_status
-from predictor.blas import single_threaded_blas
 
 #: A short protocol for short series (the report's is 1 Hz, 500 s history, 10 s lead).
 SHORT = PredictabilityProtocol(history_s=100.0, lead_s=10.0, reference_window_s=50.0,
@@ -33,7 +33,7 @@ SHORT = PredictabilityProtocol(history_s=100.0, lead_s=10.0, reference_window_s=
 
 @pytest.fixture(autouse=True)
 def _one_blas_thread():
-    """Small least-squares fits: BLAS threads only add latency (``predictor.blas``)."""
+    """Small least-squares fits: BLAS threads only add latency (``predictor._lib.blas``)."""
     with single_threaded_blas():
         yield
 

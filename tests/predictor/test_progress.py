@@ -1,11 +1,11 @@
-"""predictor.progress: off a terminal, long work writes throttled lines on stderr."""
+"""predictor._lib.progress: off a terminal, long work writes throttled lines on stderr."""
 
 from __future__ import annotations
 
 import pytest
 
-from predictor import progress as progress_mod
-from predictor.progress import Progress
+from predictor._lib import progress as progress_mod
+from predictor._lib.progress import Progress
 
 
 class _Clock:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from predictor import ARPredictor, WindowMeanPredictor, rolling_origin
+from predictor._lib.blas import single_threaded_blas
 from predictor.benchmark import BenchmarkSeries
 from predictor.benchmark.tuning import mean_reference_errors, refit_sweep, variant_sweep
-from predictor.blas import single_threaded_blas
 
 FS = 4.0
 

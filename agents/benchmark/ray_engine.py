@@ -12,7 +12,8 @@ imports Ray at module level, so ``agents`` works without it; every entry point c
   this machine) before failing. An already connected Ray (``ray.is_initialized()``) is reused and
   left connected.
 * :class:`RayEngine` runs evaluation jobs (agent, env kwargs, seeds; :data:`agents.evaluation.Job`)
-  as trials, one per job. :func:`agents.sweep.threshold_sweep` takes it (or ``engine="ray"``) and
+  as trials, one per job. :func:`agents.benchmark.sweep.threshold_sweep` takes it (or
+  ``engine="ray"``) and
   :func:`threshold_sweep_ray` wraps the two: each (predictor, value) point is one trial, run with
   the same seeds as the serial engine, and the records come back to the driver, which summarises
   them exactly as the serial engine does, so the results are equal (same episode records, same
@@ -29,7 +30,7 @@ every node shares (NFS) or let every node fill its own cache; install this packa
 (or pass ``runtime_env``). Tune's own console output and result files are switched off (the
 driver keeps the results in memory; its storage directory is a temporary one, removed
 afterwards); trial progress shows as a tqdm bar on a terminal, else one log line per trial
-(logger ``agents.ray_engine``).
+(logger ``agents.benchmark.ray_engine``).
 """
 
 from __future__ import annotations
@@ -384,7 +385,7 @@ def _worker_env(env_kwargs: Mapping[str, Any], env_id: str = ENV_ID) -> Any:
 def _one_thread() -> Any:
     """One BLAS thread (and one torch thread if torch is loaded): the trials are the
     parallelism."""
-    from predictor.blas import single_threaded_blas
+    from predictor._lib.blas import single_threaded_blas
 
     torch = sys.modules.get("torch")
     if torch is not None:
@@ -419,7 +420,7 @@ def _job_trial(config: dict[str, Any], jobs: Sequence[Job] = (), env_id: str = E
 
 class RayEngine:
     """Runs evaluation jobs as Ray Tune trials (the ``engine`` of
-    :func:`agents.sweep.threshold_sweep`).
+    :func:`agents.benchmark.sweep.threshold_sweep`).
 
     Args:
         address, num_cpus, runtime_env: how to connect (:class:`RaySession`) when Ray is not
@@ -471,9 +472,10 @@ def threshold_sweep_ray(
     runtime_env: Mapping[str, Any] | None = None,
     **kwargs: Any,
 ) -> Any:
-    """:func:`agents.sweep.threshold_sweep` with each (predictor, value) point, and the oracle
+    """:func:`agents.benchmark.sweep.threshold_sweep` with each (predictor, value) point, and the
+    oracle
     agent, as one Ray Tune trial; equal to the serial sweep. ``kwargs`` are the sweep's."""
-    from agents.sweep import DEFAULT_MARGINS, PREDICTORS, threshold_sweep
+    from agents.benchmark.sweep import DEFAULT_MARGINS, PREDICTORS, threshold_sweep
 
     engine = RayEngine(address, num_cpus, cpus_per_trial=cpus_per_trial, prepare=prepare,
                        runtime_env=runtime_env)
@@ -536,7 +538,7 @@ def _train_trial(config: dict[str, Any], seeds: Sequence[int] = (), algo: str = 
 
     from agents.evaluation import evaluate
     from agents.sb3 import config_path, train
-    from predictor.jsonable import to_jsonable
+    from predictor._lib.jsonable import to_jsonable
 
     seed = seeds[config["trial"]]
     with _one_thread(), tempfile.TemporaryDirectory(prefix="dl-train-") as tmp:
@@ -610,7 +612,7 @@ def train_seeds_ray(
     files with :func:`agents.sb3.load` (so it is checked like any saved model).
     """
     from agents.sb3 import ALGOS, config_path, load
-    from predictor.atomic_io import atomic_write_bytes, check_writable_dir, check_writable_file
+    from predictor._lib.atomic_io import atomic_write_bytes, check_writable_dir, check_writable_file
 
     require_ray()
     if str(algo).lower() not in ALGOS:

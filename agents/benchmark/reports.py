@@ -3,7 +3,7 @@
 :func:`write_report` writes ``<dir>/decisions.md`` and ``<dir>/decisions/{results.json,
 episodes.csv, tradeoff.png, value_of_predictor.png}`` (the layout of ``docs/benchmarks/``);
 :func:`write_sweep` writes ``<dir>/{sweep.json, episodes.csv, tradeoff.png}``. Each set is
-written as a whole with one run id in every file (:class:`predictor.atomic_io.ReportSet`: the
+written as a whole with one run id in every file (:class:`predictor._lib.atomic_io.ReportSet`: the
 markdown footer, the JSON field ``run``, which also holds the provenance, the CSV column
 ``run_id``, the PNG text chunks).
 """
@@ -21,12 +21,12 @@ from typing import Any
 
 import numpy as np
 
-from agents.benchmark import BenchmarkResult, Row
+from agents.benchmark.decisions import BenchmarkResult, Row
+from agents.benchmark.sweep import SweepResult
 from agents.evaluation import Costs, EpisodeRecord
 from agents.stats import Estimate, Rate
-from agents.sweep import SweepResult
-from predictor.atomic_io import ReportSet, atomic_path
-from predictor.jsonable import to_jsonable
+from predictor._lib.atomic_io import ReportSet, atomic_path
+from predictor._lib.jsonable import to_jsonable
 
 #: The folder of the decisions report's JSON, CSV and plots, beside ``decisions.md``.
 REPORT_SUBDIR = "decisions"
@@ -238,8 +238,9 @@ def best_deployable(bench: BenchmarkResult) -> str:
 
 
 def findings(bench: BenchmarkResult) -> list[str]:
-    """The statements of the report, each decided from the numbers by :mod:`predictor.verdicts`."""
-    from predictor.verdicts import compare_costs
+    """The statements of the report, each decided from the numbers by
+    :mod:`agents.benchmark.verdicts`."""
+    from agents.benchmark.verdicts import compare_costs
 
     out = []
     w = not is_rotorcraft(bench)
@@ -277,8 +278,8 @@ def findings(bench: BenchmarkResult) -> list[str]:
 
 def window_lines(bench: BenchmarkResult, plots_dir: str) -> list[str]:
     """The decision-window section: the test cost of each window at the selected margin, and
-    where the optimum lies (:func:`predictor.verdicts.window_optimum`)."""
-    from predictor.verdicts import window_optimum
+    where the optimum lies (:func:`agents.benchmark.verdicts.window_optimum`)."""
+    from agents.benchmark.verdicts import window_optimum
 
     windows = bench.settings["windows"]
     if not windows:
@@ -319,7 +320,7 @@ def window_lines(bench: BenchmarkResult, plots_dir: str) -> list[str]:
 
 def ranking_lines(bench: BenchmarkResult) -> list[str]:
     """Forecast error at the decision's leads next to the decision cost, with both rankings."""
-    from predictor.verdicts import rank_with_ties
+    from agents.benchmark.verdicts import rank_with_ties
 
     preds = [p for p in bench.predictors if bench.predictors[p].forecast_rmse]
     if not preds:
@@ -413,7 +414,7 @@ def result_json(bench: BenchmarkResult) -> dict[str, Any]:
 
 
 def _risk_json(bench: BenchmarkResult) -> dict[str, Any]:
-    from agents.risk_report import risk_json
+    from agents.benchmark.risk_report import risk_json
 
     return risk_json(bench)
 
@@ -468,7 +469,7 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
               + ("." if rotorcraft else " at its selected window."), "",
               f"![trade-off curves]({plots_dir}/tradeoff.png)", ""]
     lines += value_lines(bench, plots_dir)
-    from agents.risk_report import risk_lines
+    from agents.benchmark.risk_report import risk_lines
 
     lines += risk_lines(bench, plots_dir)
     return "\n".join(lines) + "\n"
@@ -556,7 +557,7 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
                  title: str = "Landing-decision benchmark", preamble: str = "",
                  appendix: str = "") -> dict[str, Path]:
     """Write ``decisions.md`` and ``decisions/{results.json,episodes.csv,*.png}`` under
-    ``out_dir`` as one :class:`~predictor.atomic_io.ReportSet` (nothing is replaced until every
+    ``out_dir`` as one :class:`~predictor._lib.atomic_io.ReportSet` (nothing is replaced until every
     file is complete; one run id in all of them; the value-of-predictor plot of an earlier run
     is removed when this run has none). ``episodes.csv`` holds every episode of the table's
     rows (group ``table``) and of the sweep points (group ``sweep``)."""
@@ -586,7 +587,7 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
         else:
             rs.remove(f"{sub}/value_of_predictor.png")
         if bench.risk_aware:
-            from agents.risk_report import plot_risk_tradeoff
+            from agents.benchmark.risk_report import plot_risk_tradeoff
 
             plot_risk_tradeoff(bench, rs.path(f"{sub}/risk_tradeoff.png"), meta)
             names.insert(1, "risk_tradeoff")
@@ -625,7 +626,7 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
 
 def write_sweep(sweep: SweepResult, out_dir: str | os.PathLike) -> dict[str, Path]:
     """Write ``sweep.json``, ``episodes.csv`` and ``tradeoff.png`` under ``out_dir`` as one
-    :class:`~predictor.atomic_io.ReportSet` (one run id and the provenance in every file)."""
+    :class:`~predictor._lib.atomic_io.ReportSet` (one run id and the provenance in every file)."""
     with ReportSet(out_dir) as rs:
         plot_tradeoff(sweep, rs.path("tradeoff.png"), rs.png_metadata)
         oracle = None if sweep.oracle is None else sweep.oracle.row()
@@ -733,7 +734,7 @@ def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any]
     """Markdown section comparing the ``agent`` row (a trained policy) with the selected
     threshold agent on its predictor, the best deployable selected threshold (chosen on
     validation) and the oracle agent: paired bootstrap differences of the expected cost and the
-    verdicts of :func:`predictor.verdicts.compare_costs`; whether the policy met the target
+    verdicts of :func:`agents.benchmark.verdicts.compare_costs`; whether the policy met the target
     (cheaper than the best threshold on the test split, paired 95 % interval of the difference
     below 0), computed; the learning curve when ``config`` has one (a policy of
     :func:`agents.policy.train_policy`).
@@ -743,7 +744,7 @@ def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any]
     (negative: the policy is cheaper), which ``results.json`` holds at its top level, and
     ``bench.extra["policy_verdict"]``; a ``config`` with a learning curve is stored as
     ``bench.extra["policy_config"]`` (without its provenance), for :func:`write_report`."""
-    from predictor.verdicts import compare_costs
+    from agents.benchmark.verdicts import compare_costs
 
     row = next(r for r in bench.rows if r.agent == agent)
     comparisons: list[tuple[str, str, Any]] = []

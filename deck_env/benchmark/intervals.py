@@ -7,7 +7,7 @@ the condition (``env.unwrapped.forecast_calibration``); on the TEST records ever
 time's forecast at the layout's leads is scored (:func:`deck_env.forecasts.uncertainty.
 residual_set`): the coverage of the 50/80/90/95 % symmetric split-conformal intervals per lead
 with a Wilson interval on the effective number of independent origins (misses from origins
-0.5 s apart come in runs: :func:`predictor.calibration_stats.effective_sample_size`), the mean
+0.5 s apart come in runs: :func:`predictor._lib.calibration_stats.effective_sample_size`), the mean
 width and the interval score of the 90 % interval, the CRPS of the signed-quantile forecast.
 
 ``p_unsafe`` is checked through the env's public API: always-land approaches (one per seed,
@@ -23,17 +23,17 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.benchmarks.env.common import make_env
+from deck_env.benchmark.common import make_env
 from deck_env.forecasts import true_deck
 from deck_env.forecasts.uncertainty import residual_set
-from predictor.calibration_stats import (
+from predictor._lib.calibration_stats import (
     crps_from_quantiles,
     effective_sample_size,
     interval_coverage,
     interval_score,
     mean_width,
 )
-from predictor.intervals import wilson_interval
+from predictor._lib.intervals import wilson_interval
 
 #: Nominal coverages of the interval table.
 COVERAGES = (0.5, 0.8, 0.9, 0.95)
@@ -149,7 +149,7 @@ def cost_of_fields(recs: dict[str, list[Any]], predictor: str, cache_dir: str,
                    n_steps: int) -> dict[str, Any]:
     """Precompute time of the test records' tables and cached steps/s, with and without the
     interval fields (the calibration loaded from the cache first)."""
-    from deck_env.benchmarks.env.speed import run_steps
+    from deck_env.benchmark.speed import run_steps
 
     out = {}
     for on in (False, True):
@@ -198,7 +198,7 @@ def plot_reliability(res: dict[str, Any], path: Any, metadata: Any = None) -> An
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from predictor.atomic_io import atomic_path
+    from predictor._lib.atomic_io import atomic_path
 
     fig, ax = plt.subplots(figsize=(6.4, 5.6))
     ax.plot([0, 1], [0, 1], "k:", lw=1, label="perfect calibration")

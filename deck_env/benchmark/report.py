@@ -1,21 +1,21 @@
 """The Markdown report of the env benchmark (``docs/benchmarks/env.md``), rendered from the
-results of :func:`deck_env.benchmarks.env.measure`; every met / not-met is computed here from
+results of :func:`deck_env.benchmark.measure`; every met / not-met is computed here from
 the numbers against the targets in :mod:`.speed` and :mod:`.calibration`."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from deck_env.benchmarks.env import speed as sp
-from deck_env.benchmarks.env.calibration import calibration_verdicts
-from deck_env.benchmarks.env.forecasts import (
+from deck_env.benchmark import speed as sp
+from deck_env.benchmark.calibration import calibration_verdicts
+from deck_env.benchmark.forecasts import (
     LEADS,
     best_at,
     channel_verdicts,
     loss_verdicts,
     shrinkage_verdicts,
 )
-from deck_env.benchmarks.env.intervals import interval_lines
+from deck_env.benchmark.intervals import interval_lines
 
 #: What each predictor name of the report is.
 PREDICTOR_LABELS = {
@@ -130,7 +130,8 @@ def forecast_lines(res: dict[str, Any]) -> list[str]:
     L += ["", "Predictors: " + "; ".join(f"`{k}` {v}" for k, v in PREDICTOR_LABELS.items()
                                          if any(r.predictor == k for r in res["forecast"]))
           + ".", "",
-          "Comparisons use the deterministic rule of `predictor.verdicts.compare_deterministic` "
+          "Comparisons use the deterministic rule of "
+          "`predictor._lib.verdicts.compare_deterministic` "
           "(a difference under 1 % of the larger RMSE is a tie).", "",
           "**Which predictor is best at the leads the decision needs.** The latest wave-off that "
           "still clears an approach that would end unsafely is called a few seconds before "

@@ -1,6 +1,7 @@
 """The rotorcraft recovery's benchmark: agents x predictors in ``DeckLandingRotorcraft-v0``.
 
-:func:`run` is :func:`agents.benchmark.run_benchmark` with ``env_id="DeckLandingRotorcraft-v0"``
+:func:`run` is :func:`agents.benchmark.decisions.run_benchmark` with
+``env_id="DeckLandingRotorcraft-v0"``
 and the rotorcraft's defaults: on the same published test seeds, the always-land-now and random
 baselines, the oracle agent (upper bound), a margin sweep of the threshold agent's land-now rule
 for every predictor and of the Energy Index agent (the fielded current-state baseline, the
@@ -8,7 +9,7 @@ for every predictor and of the Energy Index agent (the fielded current-state bas
 predictor (the fraction of the expected-cost gap between the selected Energy Index setting and
 the oracle agent that the selected threshold on that predictor closes, paired bootstrap) and,
 in every row, the mean time to recovery (``mean_time_to_recovery_s``). Composing a report
-from it is left to the caller (``agents.reports`` writes the generic one).
+from it is left to the caller (``agents.benchmark.reports`` writes the generic one).
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from agents.benchmark import BenchmarkResult, run_benchmark
+from agents.benchmark.decisions import BenchmarkResult, run_benchmark
+from agents.benchmark.sweep import DEFAULT_MARGINS, ROTORCRAFT_PREDICTORS
 from agents.evaluation import Costs
-from agents.sweep import DEFAULT_MARGINS, ROTORCRAFT_PREDICTORS
 from deck_env import ROTORCRAFT_ENV_ID
 
 __all__ = ["run"]
@@ -57,10 +58,11 @@ TARGET_PREDICTOR = "ar"
 def target_lines(bench: BenchmarkResult, predictor: str = TARGET_PREDICTOR) -> list[str]:
     """Markdown lines: the selected threshold agent on ``predictor`` against the selected Energy
     Index agent on the same test episodes (paired 95 % interval of the cost difference, the
-    verdict of :func:`predictor.verdicts.compare_costs`), then every predictor against it, and
+    verdict of :func:`agents.benchmark.verdicts.compare_costs`), then every predictor against it,
+    and
     the mean time to recovery per row."""
-    from agents.reports import setting
-    from predictor.verdicts import compare_costs
+    from agents.benchmark.reports import setting
+    from agents.benchmark.verdicts import compare_costs
 
     if "none" not in bench.predictors:
         return []

@@ -1,9 +1,11 @@
 """The risk-aware agent's section of ``decisions.md``, its JSON and its trade-off plot.
 
 Every sentence is decided from the numbers: the paired cost difference against the selected
-threshold agent on the same predictor and episodes (:func:`predictor.verdicts.compare_costs`),
-the rates (:func:`predictor.verdicts.compare_rates`) and, where the risk-aware agent is not the
-cheaper, the terms of the cost difference (:func:`agents.risk_benchmark.cost_components`).
+threshold agent on the same predictor and episodes
+(:func:`agents.benchmark.verdicts.compare_costs`),
+the rates (:func:`agents.benchmark.verdicts.compare_rates`) and, where the risk-aware agent is not
+the
+cheaper, the terms of the cost difference (:func:`agents.benchmark.risk.cost_components`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ __all__ = ["plot_risk_tradeoff", "risk_json", "risk_lines"]
 
 
 def _label(pred: str) -> str:
-    from agents.reports import PREDICTOR_LABELS
+    from agents.benchmark.reports import PREDICTOR_LABELS
 
     return PREDICTOR_LABELS.get(pred, pred)
 
@@ -32,9 +34,10 @@ def _risk_setting(params: Mapping[str, Any]) -> str:
 
 def risk_lines(bench: Any, plots_dir: str) -> list[str]:
     """The markdown section (empty when the benchmark ran no risk-aware agent)."""
-    from agents.reports import setting
-    from agents.risk_benchmark import cost_components
-    from predictor.verdicts import compare_costs, compare_rates
+    from agents.benchmark.reports import setting
+    from agents.benchmark.risk import cost_components
+    from agents.benchmark.verdicts import compare_costs
+    from predictor._lib.verdicts import compare_rates
 
     if not bench.risk_aware:
         return []
@@ -142,7 +145,7 @@ def plot_risk_tradeoff(bench: Any, path: str | os.PathLike,
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from predictor.atomic_io import atomic_path
+    from predictor._lib.atomic_io import atomic_path
 
     def xval(p: Any, key: str) -> float:
         return (p.details["wave_off_rate"].value if key == "wave_off_rate"

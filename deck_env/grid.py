@@ -25,7 +25,7 @@ import numpy as np
 from deck_env.approach import ApproachModel, LandingGeometry, WaveOffManoeuvre
 from deck_env.forecasts.uncertainty import RiskSpec
 from deck_env.motion.record import MotionRecord
-from predictor.jsonable import to_jsonable
+from predictor._lib.jsonable import to_jsonable
 
 __all__ = ["MAX_MEMORY_BYTES", "DecisionGrid", "ForecastSpec", "TableSpec", "check_memory",
            "make_grid", "memory_estimate"]
@@ -324,7 +324,7 @@ def check_memory(spec: TableSpec, grids: list[DecisionGrid], live: bool = False,
         raise ValueError(
             f"these settings need about {need / 2**30:.1f} GiB of tables for {len(grids)} "
             f"record(s) of up to {longest:.0f} s, more than the limit of "
-            f"{limit / 2**30:.1f} GiB (deck_env.forecasts.grid.MAX_MEMORY_BYTES); the tables "
+            f"{limit / 2**30:.1f} GiB (deck_env.grid.MAX_MEMORY_BYTES); the tables "
             f"grow with 1/decision_dt (decision_dt={spec.decision_dt:g} s) and with the "
             f"forecast horizon / forecast_dt (lead_times_s up to "
             f"{max(spec.lead_times_s, default=0.0):g} s, forecast_dt={spec.forecast_dt:g} s)"

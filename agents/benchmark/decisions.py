@@ -13,7 +13,7 @@
    always-land and random baselines, the oracle agent (the true future of both choices) and any
    extra agents (a trained policy), all on the same seeds.
 
-Computed beside them (:mod:`predictor.verdicts` decides every sentence of the report):
+Computed beside them (:mod:`agents.benchmark.verdicts` decides every sentence of the report):
 
 * the forecast error at the leads the decision needs: the RMSE of the forecast deck height at the
   target at 1-10 s over every decision time of the test records, next to the decision cost, so
@@ -23,14 +23,14 @@ Computed beside them (:mod:`predictor.verdicts` decides every sentence of the re
   the test episodes, with a paired bootstrap interval (the selection is fixed: it was made on
   validation);
 * paired cost differences (same seeds) between any two rows;
-* with ``risk_predictors``, the risk-aware agent (:mod:`agents.risk_benchmark`: its decision
+* with ``risk_predictors``, the risk-aware agent (:mod:`agents.benchmark.risk`: its decision
   window and ``alpha`` selected on validation the same way, reported on the same test seeds).
 
 ``env_id="DeckLandingRotorcraft-v0"`` runs the same on the rotorcraft env, without the
 decision-window sweep (the rotorcraft has no time-to-go window: the margin alone is selected)
 and without the forecast-error table (its tables forecast the spot's z, vz, roll and pitch); its
 ``"none"`` rows are the Energy Index agent (``agents.energy_index``), so the value of each
-predictor is against it and the oracle agent. :func:`agents.rotorcraft_benchmark.run` calls it
+predictor is against it and the oracle agent. :func:`agents.benchmark.rotorcraft.run` calls it
 with the rotorcraft's defaults.
 """
 
@@ -45,6 +45,12 @@ from typing import Any
 import numpy as np
 
 from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN, AlwaysLand, RandomAgent
+from agents.benchmark.sweep import (
+    DEFAULT_MARGINS,
+    PREDICTORS,
+    SweepPoint,
+    SweepResult,
+)
 from agents.evaluation import (
     TEST_SEEDS,
     VALIDATION_SEEDS,
@@ -59,8 +65,8 @@ from agents.evaluation import (
     summarize,
 )
 from agents.oracle import OracleAgent
+from agents.registry import threshold_agent
 from agents.stats import Estimate
-from agents.sweep import DEFAULT_MARGINS, PREDICTORS, SweepPoint, SweepResult, threshold_agent
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 #: Decision windows [s] swept (selection on validation, curve on test).
@@ -114,7 +120,7 @@ class BenchmarkResult:
     settings: dict[str, Any]
     timings_s: dict[str, float] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
-    #: predictor -> agents.risk_benchmark.RiskAwareResult (empty without risk_predictors)
+    #: predictor -> agents.benchmark.risk.RiskAwareResult (empty without risk_predictors)
     risk_aware: dict[str, Any] = field(default_factory=dict)
 
     def row(self, agent: str, predictor: str = "-") -> Row:
@@ -172,7 +178,7 @@ def forecast_rmse(env_kwargs: Mapping[str, Any], predictor: str,
                   leads: Sequence[float] = ERROR_LEADS_S) -> dict[float, float]:
     """RMSE [m] of the forecast deck height at the target (``fc_z_lead``) at ``leads``, over
     every decision time of the env's records (whose future lies inside them)."""
-    from deck_env.benchmarks.env.forecasts import rmse_of
+    from deck_env.benchmark.forecasts import rmse_of
 
     kw = dict(env_kwargs, predictor=predictor)
     env = make_env(kw, split=kw.get("split", "test"))
@@ -353,8 +359,8 @@ def run_benchmark(
         raise ValueError("the risk-aware agent runs on DeckLanding-v0 only (risk_predictors "
                          "must be empty for the rotorcraft env)")
     if risk_predictors:
+        from agents.benchmark.risk import run_risk_aware
         from agents.risk_aware import DEFAULT_ALPHAS
-        from agents.risk_benchmark import run_risk_aware
 
         tr = time.perf_counter()
         risk = run_risk_aware(list(risk_predictors), windows=windows, val_seeds=val_seeds,

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from predictor._lib.metrics import skill
 from predictor.base import check_fs, check_lead_times, check_series, clone
-from predictor.metrics import skill
 
 
 @dataclass

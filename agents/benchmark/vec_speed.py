@@ -2,7 +2,7 @@
 with those rows added.
 
 Lives in ``agents`` because ``deck_env`` does not depend on Stable-Baselines3: the env benchmark
-(:mod:`deck_env.benchmarks.env`) measures Gymnasium's vector envs, and :func:`run_env_benchmark`
+(:mod:`deck_env.benchmark`) measures Gymnasium's vector envs, and :func:`run_env_benchmark`
 adds the SB3 rows to its results before writing the report.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from deck_env.benchmarks.env import (
+from deck_env.benchmark import (
     VECTOR_N_ENVS,
     default_cache_dir,
     measure,
@@ -21,8 +21,8 @@ from deck_env.benchmarks.env import (
     vector_steps_per_s,
     write_report,
 )
-from predictor.atomic_io import check_writable_file
-from predictor.blas import single_threaded_blas
+from predictor._lib.atomic_io import check_writable_file
+from predictor._lib.blas import single_threaded_blas
 
 
 def sb3_vector_speeds(records: dict[str, list[Any]], cache_dir: str, quick: bool
@@ -46,7 +46,7 @@ def sb3_vector_speeds(records: dict[str, list[Any]], cache_dir: str, quick: bool
 
 def run_env_benchmark(quick: bool = False, output: str | os.PathLike[str] | None = None,
                       cache_dir: str | None = None) -> dict[str, Any]:
-    """The env benchmark (:func:`deck_env.benchmarks.env.measure`) plus the SB3 vector-env
+    """The env benchmark (:func:`deck_env.benchmark.measure`) plus the SB3 vector-env
     rows; writes the report to ``output`` if given."""
     if output is not None:
         check_writable_file(output, "report path")  # before the work

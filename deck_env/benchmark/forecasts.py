@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.benchmarks.env.common import make_env
-from predictor.verdicts import compare_deterministic
+from deck_env.benchmark.common import make_env
+from predictor._lib.verdicts import compare_deterministic
 
 #: Leads [s] of the RMSE table.
 LEADS = (3.0, 5.0, 8.0, 10.0)

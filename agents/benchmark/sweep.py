@@ -28,8 +28,6 @@ from typing import Any
 
 import numpy as np
 
-from agents.baselines import CurrentStateThresholdAgent, ThresholdAgent
-from agents.energy_index import EnergyIndexAgent
 from agents.evaluation import (
     Costs,
     EpisodeRecord,
@@ -39,6 +37,7 @@ from agents.evaluation import (
     summarize,
 )
 from agents.oracle import OracleAgent
+from agents.registry import threshold_agent
 from agents.stats import Estimate
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
@@ -59,19 +58,6 @@ ROTORCRAFT_SWEEP_PARAMS: tuple[str, ...] = (
 )
 #: Predictors compared in rotorcraft sweeps.
 ROTORCRAFT_PREDICTORS: tuple[str, ...] = ("sine", "ar", "persistence", "none", "oracle")
-
-
-def threshold_agent(predictor: str, env_id: str = ENV_ID, **params: Any) -> Any:
-    """The threshold agent for a predictor: for ``"none"`` the current-state variant (the
-    fixed-wing env) or the Energy Index agent (the rotorcraft env)."""
-    if predictor == "none" and check_env_id(env_id) == ROTORCRAFT_ENV_ID:
-        bad = sorted(set(params) - {"margin", "max_sink_rate", "max_roll", "max_pitch"})
-        if bad:
-            raise ValueError(f"the Energy Index agent (predictor 'none' in the rotorcraft env) "
-                             f"has no parameter(s) {bad}: it uses no forecast and never aborts")
-        return EnergyIndexAgent(**params)
-    cls = CurrentStateThresholdAgent if predictor == "none" else ThresholdAgent
-    return cls(**params)
 
 
 @dataclass(frozen=True)
@@ -185,7 +171,7 @@ def threshold_sweep(
     ``ValueError`` (from :class:`CurrentStateThresholdAgent`) before any episode runs.
 
     ``engine``: where the episodes run. None or ``"local"``: this machine, on ``n_jobs``
-    processes. ``"ray"`` (a local Ray instance) or an :class:`agents.ray_engine.RayEngine`
+    processes. ``"ray"`` (a local Ray instance) or an :class:`agents.benchmark.ray_engine.RayEngine`
     (e.g. ``RayEngine(address="head:6379")``): each (predictor, value) point as one Ray Tune
     trial; the result equals the local engine's. Any object with ``run_jobs(jobs, progress,
     desc, env_id)`` returning :func:`~agents.evaluation.run_many`'s result works.
@@ -237,14 +223,14 @@ def threshold_sweep(
 
 def _engine(engine: Any, n_jobs: int) -> Any:
     """The runner of an ``engine`` argument (None for the local engine), checked before any
-    work: ``"ray"`` needs Ray installed (:func:`agents.ray_engine.require_ray`)."""
+    work: ``"ray"`` needs Ray installed (:func:`agents.benchmark.ray_engine.require_ray`)."""
     if engine is None or engine == "local":
         return None
     if n_jobs != 1:
         raise ValueError(f"n_jobs={n_jobs} sets the local engine's processes; the {engine!r} "
                          "engine runs the points as its own trials (leave n_jobs at 1)")
     if engine == "ray":
-        from agents.ray_engine import RayEngine
+        from agents.benchmark.ray_engine import RayEngine
 
         return RayEngine()
     if isinstance(engine, str):

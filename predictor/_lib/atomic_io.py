@@ -215,12 +215,12 @@ class ReportSet:
     directory is removed: the previous set stays as it was.
 
     Attributes: ``run_id`` (uuid4 hex), ``created_utc`` (ISO 8601), ``provenance``
-    (:func:`predictor.provenance.provenance`).
+    (:func:`predictor._lib.provenance.provenance`).
     """
 
     def __init__(self, root: str | os.PathLike[str],
                  provenance: Mapping[str, Any] | None = None) -> None:
-        from predictor.provenance import provenance as _provenance
+        from predictor._lib.provenance import provenance as _provenance
 
         self.root = Path(root)
         self.run_id = uuid.uuid4().hex

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.benchmarks.env.common import make_env
+from deck_env.benchmark.common import make_env
 
 #: Targets (issue 10): precompute of one 30-minute record with a default predictor [s], cached
 #: steps per second through ``gymnasium.make``, live steps per second.
@@ -193,7 +193,8 @@ def vector_speeds(records: dict[str, list[Any]], cache_dir: str, quick: bool
                   ) -> dict[str, float]:
     """Steps per second (all sub-envs) of ``gymnasium.make_vec``, sync and async, cached sine.
 
-    (The SB3 vector envs are timed by :func:`agents.vec_speed.sb3_vector_speeds`, which adds
+    (The SB3 vector envs are timed by :func:`agents.benchmark.vec_speed.sb3_vector_speeds`, which
+    adds
     them to the results: ``deck_env`` does not depend on Stable-Baselines3.)"""
     import gymnasium as gym
 

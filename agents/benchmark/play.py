@@ -3,7 +3,7 @@
 Uses the env's ``render_mode="rgb_array"`` (deck motion history, forecast, glideslope, aircraft)
 and matplotlib: ``PillowWriter`` for GIFs, ``FFMpegWriter`` for MP4 (needs ``ffmpeg`` on the
 ``PATH``; :func:`check_output` says so before any work), ``imsave`` for PNG frames. A frame set
-is written as a whole (:class:`predictor.atomic_io.ReportSet`): the earlier run's frames in the
+is written as a whole (:class:`predictor._lib.atomic_io.ReportSet`): the earlier run's frames in the
 folder are replaced, not mixed with the new ones, and every frame carries the run id.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from agents.base import Agent
 from agents.evaluation import TEST_SEEDS, EpisodeRecord, make_env, run_episode
-from predictor.atomic_io import ReportSet, atomic_path, check_writable_dir, check_writable_file
+from predictor._lib.atomic_io import ReportSet, atomic_path, check_writable_dir, check_writable_file
 
 #: Output suffixes written as one file (others name a folder of PNG frames).
 VIDEO_SUFFIXES: tuple[str, ...] = (".gif", ".mp4")

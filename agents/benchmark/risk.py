@@ -1,5 +1,6 @@
 """The risk-aware agent in the decisions benchmark (issue 14): the same protocol as the threshold
-agents (:mod:`agents.benchmark`), so the two are compared on the same predictor and episodes.
+agents (:mod:`agents.benchmark.decisions`), so the two are compared on the same predictor and
+episodes.
 
 1. **Selection, on the validation split**: per predictor the
    :class:`~agents.risk_aware.RiskAwareAgent`'s decision window is swept at the default
@@ -19,9 +20,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from agents.benchmark.sweep import SweepPoint
 from agents.evaluation import Costs, EpisodeRecord, prepare_envs, run_many, summarize
 from agents.risk_aware import DEFAULT_ALPHA, DEFAULT_ALPHAS, RiskAwareAgent
-from agents.sweep import SweepPoint
 
 __all__ = ["RISK_ENV_KWARGS", "RiskAwareResult", "cost_components", "run_risk_aware"]
 

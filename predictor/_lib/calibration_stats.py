@@ -1,7 +1,7 @@
 """Calibration statistics of interval and quantile forecasts (numpy only).
 
 * :func:`interval_coverage`: the fraction of truths inside ``[low, high]`` per lead, with a Wilson
-  score interval (:func:`predictor.intervals.wilson_interval`) on an effective number of
+  score interval (:func:`predictor._lib.intervals.wilson_interval`) on an effective number of
   independent origins (:func:`effective_sample_size`: forecasts from origins 0.5 s apart miss in
   runs, so their count overstates the information; the raw count is the default);
 * :func:`mean_width`; :func:`interval_score`, Gneiting & Raftery (2007, J. Am. Stat. Assoc. 102,
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from predictor.intervals import Z_95, wilson_interval
+from predictor._lib.intervals import Z_95, wilson_interval
 
 __all__ = [
     "Coverage",

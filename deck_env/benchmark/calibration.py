@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.benchmarks.env.common import make_env
+from deck_env.benchmark.common import make_env
 from deck_env.touchdown import OUTCOMES, UNSAFE_OUTCOMES
-from predictor.intervals import wilson_interval
+from predictor._lib.intervals import wilson_interval
 
 TARGET_ALWAYS_LAND_UNSAFE = (0.10, 0.40)
 TARGET_ORACLE_UNSAFE_MAX = 0.02

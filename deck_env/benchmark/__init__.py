@@ -5,7 +5,7 @@ Measures, in one run on this machine, through the env's public API only:
 1. speed (:mod:`.speed`): precomputing one 30-minute record's forecast tables, steps per second
    of a single env with cached and with live forecasts, and vectorised throughput
    (``gymnasium.make_vec`` here; the SB3 DummyVecEnv and SubprocVecEnv rows are measured by
-   :mod:`agents.vec_speed`, which adds them to the results of :func:`measure` before
+   :mod:`agents.benchmark.vec_speed`, which adds them to the results of :func:`measure` before
    :func:`write_report`: ``deck_env`` does not depend on SB3), each against its target;
 2. forecast quality in the env (:mod:`.forecasts`): RMSE of the deck height at the target per
    predictor (shrunk and unshrunk sine and AR, the paper's sine, the baselines), per-DOF against
@@ -30,12 +30,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from deck_env.benchmarks.env.calibration import calibration_section
-from deck_env.benchmarks.env.common import record_sets
-from deck_env.benchmarks.env.forecasts import forecast_section, update_interval_section
-from deck_env.benchmarks.env.intervals import intervals_section, plot_reliability
-from deck_env.benchmarks.env.report import render
-from deck_env.benchmarks.env.speed import (
+from deck_env.benchmark.calibration import calibration_section
+from deck_env.benchmark.common import record_sets
+from deck_env.benchmark.forecasts import forecast_section, update_interval_section
+from deck_env.benchmark.intervals import intervals_section, plot_reliability
+from deck_env.benchmark.report import render
+from deck_env.benchmark.speed import (
     VECTOR_N_ENVS,
     speed_records,
     speed_section,
@@ -44,8 +44,8 @@ from deck_env.benchmarks.env.speed import (
     vector_steps_per_s,
 )
 from deck_env.motion import CONDITION_NAMES
-from predictor.atomic_io import ReportSet, check_writable_file
-from predictor.blas import single_threaded_blas
+from predictor._lib.atomic_io import ReportSet, check_writable_file
+from predictor._lib.blas import single_threaded_blas
 
 __all__ = [
     "VECTOR_N_ENVS", "default_cache_dir", "measure", "render", "run", "speed_records",
@@ -110,7 +110,8 @@ def measure(quick: bool = False, cache_dir: str | None = None) -> dict[str, Any]
 def write_report(res: dict[str, Any], output: str | os.PathLike[str]) -> Path:
     """Write the Markdown report of ``res`` (from :func:`measure`, optionally with more
     ``res["speed"]["vector"]`` rows added by the caller) to ``output``, atomically, with a
-    footer giving the run id, version and git revision (:class:`predictor.atomic_io.ReportSet`)."""
+    footer giving the run id, version and git revision
+    (:class:`predictor._lib.atomic_io.ReportSet`)."""
     out = check_writable_file(output, "report path")
     plot = f"{out.stem}/intervals_reliability.png"
     with ReportSet(out.parent) as rs:
