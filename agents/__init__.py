@@ -11,44 +11,32 @@ current-state baseline) in the rotorcraft's, ``CurrentStateThresholdAgent`` in t
 
 from __future__ import annotations
 
-from agents.base import CONTINUE, WAVE_OFF, Agent
-from agents.baselines import AlwaysLand, CurrentStateThresholdAgent, RandomAgent, ThresholdAgent
-from agents.energy_index import EnergyIndexAgent
-from agents.evaluation import (
-    SUMMARY_KEYS,
-    TEST_SEEDS,
-    TRAIN_SEEDS,
-    VALIDATION_SEEDS,
-    Costs,
-    EpisodeRecord,
-    EvaluationResult,
-    evaluate,
-)
-from agents.oracle import OracleAgent
-from agents.risk_aware import RiskAwareAgent
-from predictor._lib.provenance import package_version
+from predictor._lib.lazy import lazy_attributes
 
-#: The installed ``deck-landing`` version (``"unknown"`` when not installed).
-__version__ = package_version()
+#: Public name -> module it lives in (imported on first use, so ``import agents`` and the
+#: ``deck-landing`` command's start-up stay cheap).
+_EXPORTS: dict[str, str] = {
+    "CONTINUE": "agents.base",
+    "WAVE_OFF": "agents.base",
+    "Agent": "agents.base",
+    "AlwaysLand": "agents.baselines",
+    "CurrentStateThresholdAgent": "agents.baselines",
+    "RandomAgent": "agents.baselines",
+    "ThresholdAgent": "agents.baselines",
+    "EnergyIndexAgent": "agents.energy_index",
+    "SUMMARY_KEYS": "agents.evaluation",
+    "TEST_SEEDS": "agents.evaluation",
+    "TRAIN_SEEDS": "agents.evaluation",
+    "VALIDATION_SEEDS": "agents.evaluation",
+    "Costs": "agents.evaluation",
+    "EpisodeRecord": "agents.evaluation",
+    "EvaluationResult": "agents.evaluation",
+    "evaluate": "agents.evaluation",
+    "OracleAgent": "agents.oracle",
+    "RiskAwareAgent": "agents.risk_aware",
+}
 
-__all__ = [
-    "__version__",
-    "CONTINUE",
-    "SUMMARY_KEYS",
-    "TEST_SEEDS",
-    "VALIDATION_SEEDS",
-    "TRAIN_SEEDS",
-    "WAVE_OFF",
-    "Agent",
-    "AlwaysLand",
-    "Costs",
-    "CurrentStateThresholdAgent",
-    "EnergyIndexAgent",
-    "EpisodeRecord",
-    "EvaluationResult",
-    "OracleAgent",
-    "RandomAgent",
-    "RiskAwareAgent",
-    "ThresholdAgent",
-    "evaluate",
-]
+
+__getattr__ = lazy_attributes(__name__, _EXPORTS)
+
+__all__ = ["__version__", *sorted(_EXPORTS)]

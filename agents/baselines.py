@@ -52,6 +52,7 @@ from agents.base import (
     unwrapped,
 )
 from deck_env.rotorcraft.physics import RotorcraftLimits
+from predictor.base import check_positive
 
 #: The rotorcraft's actions: 1 is "land now" in the hover and "abort" in the descent.
 LAND_NOW: int = 1
@@ -211,8 +212,7 @@ class ThresholdAgent(Agent):
         margin = float(margin)
         if not math.isfinite(margin) or margin >= 1.0:
             raise ValueError(f"margin must be finite and < 1, got {margin}")
-        if not (math.isfinite(decision_window_s) and decision_window_s > 0):
-            raise ValueError(f"decision_window_s must be > 0, got {decision_window_s}")
+        check_positive("decision_window_s", decision_window_s)
         if not rmse_gain >= 0:
             raise ValueError(f"rmse_gain must be >= 0, got {rmse_gain}")
         if not math.isfinite(wave_off_clearance):
@@ -488,7 +488,7 @@ class CurrentStateThresholdAgent(ThresholdAgent):
     def wave_off_estimate(self, fields: Mapping[str, float]) -> float:
         if self.manoeuvre is None or self.ramp_dx is None:
             return math.inf
-        from deck_env.touchdown import wave_off_path
+        from deck_env.touchdown import touchdown_gap, wave_off_path
 
         d_call = -fields["time_to_go"]
         d_r = self.ramp_dx / self.closure_speed
@@ -499,10 +499,10 @@ class CurrentStateThresholdAgent(ThresholdAgent):
         t0 = d_call + self.manoeuvre.delay_s
         h = wave_off_path(d[None, :], d_call, -w0 * d, w0, self.manoeuvre,
                           start=(-w0 * t0, -w0))[0][0]
-        z, sin_p = fields["deck_z"], math.sin(math.radians(fields["deck_pitch"]))
-        gap = h - (z - self.closure_speed * d * sin_p)
+        z, pitch = fields["deck_z"], fields["deck_pitch"]
+        gap = touchdown_gap(h, z, self.closure_speed * d, pitch)
         on_deck = d >= d_r
-        ramp = float(np.interp(d_r, d, h)) - (z - self.ramp_dx * sin_p)
+        ramp = float(touchdown_gap(float(np.interp(d_r, d, h)), z, self.ramp_dx, pitch))
         return min(float(gap[on_deck].min()) if on_deck.any() else math.inf, ramp)
 
 

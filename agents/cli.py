@@ -2,8 +2,10 @@
 
 It lives in ``agents/`` because it may import all three packages (``predictor`` <- ``deck_env`` <-
 ``agents``). Each group of subcommands is a small module under :mod:`agents.commands` with a
-``register(subparsers)`` function; those modules import their heavy dependencies lazily, inside the
-command functions, so ``deck-landing --help`` stays fast.
+``register(subparsers)`` function. :func:`main` registers only the group of the command it runs;
+the others are listed by the name and help their ``add_parser`` calls give, read from the group's
+source without importing it, so ``deck-landing --help`` imports none of the groups' dependencies
+(no numpy, scipy or Gymnasium) and stays fast.
 
 Progress off a terminal: :func:`main` shows the packages' INFO log lines (one per record and
 predictor while forecasts are precomputed, one per SB3 evaluation while training) on stderr;
@@ -13,10 +15,13 @@ predictor while forecasts are precomputed, one per SB3 evaluation while training
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
+import importlib.util
 import logging
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from agents.commands import HelpFormatter, examples
 
@@ -79,7 +84,28 @@ class _VersionAction(argparse.Action):
         parser.exit()
 
 
-def build_parser() -> argparse.ArgumentParser:
+def listed_commands(module: str) -> list[tuple[str, str]] | None:
+    """``(name, help)`` of each ``add_parser("name", help="...")`` call in ``module``'s source,
+    read without importing it; ``None`` when a name or help is not a literal or the module has
+    no source (then it must be imported to be listed)."""
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin or not spec.origin.endswith(".py"):
+        return None
+    found = []
+    for node in ast.walk(ast.parse(Path(spec.origin).read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "add_parser":
+            kwargs = {k.arg: k.value for k in node.keywords}
+            try:
+                found.append((ast.literal_eval(node.args[0]), ast.literal_eval(kwargs["help"])))
+            except (IndexError, KeyError, ValueError):
+                return None
+    return found
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``deck-landing`` parser, every command in full; with ``argv``, only the group of the
+    command ``argv`` names (its first positional argument) is imported and registered, the others
+    appear by name and help only (:func:`listed_commands`)."""
     parser = argparse.ArgumentParser(
         prog="deck-landing",
         description="Deck-motion prediction and landing-decision research tools.",
@@ -96,7 +122,13 @@ def build_parser() -> argparse.ArgumentParser:
                         help="show only warnings and errors, no progress log lines")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    wanted = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     for name in COMMAND_MODULES:
+        listed = None if wanted is None else listed_commands(name)
+        if listed is not None and wanted not in dict(listed):
+            for command, text in listed:
+                sub.add_parser(command, help=text)
+            continue
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:  # a command group not written yet
@@ -110,8 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv).parse_args(argv)
     configure_logging(quiet=args.quiet)
     if args.quiet and hasattr(args, "no_progress"):
         args.no_progress = True  # --quiet promises no progress lines, bars or log lines

@@ -48,6 +48,7 @@ from typing import Any
 
 from agents.base import CONTINUE, ROTORCRAFT, Agent, ObservationDecoder, env_kind, phase_of
 from agents.base import unwrapped as _unwrapped
+from predictor.base import check_nonneg, check_positive
 
 __all__ = ["DEFAULT_DWELL_S", "DEFAULT_PERIODS_S", "EnergyIndexAgent"]
 
@@ -101,8 +102,7 @@ class EnergyIndexAgent(Agent):
         margin = float(margin)
         if not math.isfinite(margin) or margin >= 1.0:
             raise ValueError(f"margin must be finite and < 1, got {margin}")
-        if not (math.isfinite(dwell_s) and dwell_s >= 0):
-            raise ValueError(f"dwell_s must be >= 0, got {dwell_s}")
+        check_nonneg("dwell_s", dwell_s)
         if combine not in COMBINE:
             raise ValueError(f"combine must be one of {COMBINE}, got {combine!r}")
         periods = dict(DEFAULT_PERIODS_S, **dict(periods_s or {}))
@@ -112,10 +112,10 @@ class EnergyIndexAgent(Agent):
             if unknown:
                 raise ValueError(f"{what} has unknown channel(s) {unknown}; channels: "
                                  f"{sorted(DEFAULT_PERIODS_S)}")
-        if any(not (math.isfinite(v) and v > 0) for v in periods.values()):
-            raise ValueError(f"periods_s must be positive, got {periods}")
-        if any(not (math.isfinite(v) and v >= 0) for v in weights.values()):
-            raise ValueError(f"weights must be >= 0, got {weights}")
+        for c, v in periods.items():
+            check_positive(f"periods_s[{c!r}]", v)
+        for c, v in weights.items():
+            check_nonneg(f"weights[{c!r}]", v)
         self.margin = margin
         self.dwell_s = float(dwell_s)
         self.periods_s = periods

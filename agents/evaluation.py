@@ -38,16 +38,19 @@ training), :data:`VALIDATION_SEEDS` (``range(2_000_000, 2_010_000)``) for the va
 :data:`TEST_SEEDS` (``range(1_000_000, 1_010_000)``) for the test split (reports only; the
 default here). Episodes are independent given their seed (``env.reset(seed=s)``,
 ``agent.reset(s)``), so running them on ``n_jobs`` processes and merging in seed order gives
-results identical to a serial run.
+results identical to a serial run, and a run may share one env per distinct setting between its
+evaluations (:class:`EnvCache`, built once per setting).
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import multiprocessing
 import os
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections import OrderedDict
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -373,40 +376,73 @@ def run_episode(
     )
 
 
-_WORKER_ENVS: dict[str, Any] = {}
-
-
 def _env_key(env_kwargs: Mapping[str, Any], env_id: str = ENV_ID) -> str:
-    return repr((env_id, sorted((k, repr(v)) for k, v in env_kwargs.items())))
+    """One key per distinct env: its id and its ``gymnasium.make`` kwargs (the split too)."""
+    kw = {"split": "test", **env_kwargs}
+    return repr((check_env_id(env_id), sorted((k, repr(v)) for k, v in kw.items())))
 
 
-def _worker_env(env_kwargs: Mapping[str, Any], env_id: str = ENV_ID) -> Any:
-    """The worker process's env for these kwargs (built once per process)."""
-    key = _env_key(env_kwargs, env_id)
-    if key not in _WORKER_ENVS:
-        _WORKER_ENVS[key] = make_env(env_kwargs, env_id=env_id)
-    return _WORKER_ENVS[key]
+class EnvCache(contextlib.AbstractContextManager):
+    """One env per distinct setting (env id and ``gymnasium.make`` kwargs, :func:`make_env`),
+    built on first use and kept until :meth:`close` (or the end of a ``with`` block). Give one to
+    :func:`run_many`, :func:`prepare_envs` and :func:`evaluate` and a run builds each setting
+    once; each episode depends only on its seed, so sharing an env changes no result.
+    ``max_envs``: keep at most this many, the least recently used closed first."""
+
+    def __init__(self, max_envs: int | None = None) -> None:
+        self.max_envs = max_envs
+        self.envs: OrderedDict[str, Any] = OrderedDict()
+
+    def get(self, env_kwargs: Mapping[str, Any] | None = None, env_id: str = ENV_ID) -> Any:
+        """The env of these settings, built now if it is new."""
+        kw = dict(env_kwargs or {})
+        key = _env_key(kw, env_id)
+        if key not in self.envs:
+            self.envs[key] = make_env(kw, env_id=env_id)
+        self.envs.move_to_end(key)
+        while self.max_envs is not None and len(self.envs) > self.max_envs:
+            self.envs.popitem(last=False)[1].close()
+        return self.envs[key]
+
+    @staticmethod
+    def scope(envs: EnvCache | None) -> contextlib.AbstractContextManager[EnvCache]:
+        """``envs`` for a ``with`` block (left open at its end), or a new cache closed then."""
+        return contextlib.nullcontext(envs) if envs is not None else EnvCache()
+
+    def close(self) -> None:
+        for env in self.envs.values():
+            env.close()
+        self.envs.clear()
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
 
 
-def _run_chunk(agent: Agent, env_kwargs: dict[str, Any], seeds: list[int],
-               env_id: str = ENV_ID) -> list[EpisodeRecord]:
-    """Worker: bind the agent to this process's env, run the seeds in order (one BLAS and one
-    torch thread: the workers are the parallelism)."""
+#: A worker process's envs (each built once per process).
+_WORKER_ENVS = EnvCache()
+
+
+@contextlib.contextmanager
+def one_thread() -> Iterator[None]:
+    """One BLAS thread, and one torch thread if torch is loaded already (an SB3 agent was
+    unpickled; threshold agents never import it): for worker processes, the parallelism."""
     from predictor._lib.blas import single_threaded_blas
 
-    _limit_torch_threads()
-    with single_threaded_blas():
-        env = _worker_env(env_kwargs, env_id)
-        agent.bind(env)
-        return [run_episode(env, agent, s) for s in seeds]
-
-
-def _limit_torch_threads() -> None:
-    """One torch thread per worker process; only if torch is loaded already (an SB3 agent was
-    unpickled), so threshold agents never import it."""
     torch = sys.modules.get("torch")
     if torch is not None:
         torch.set_num_threads(1)
+    with single_threaded_blas():
+        yield
+
+
+def run_job(agent: Agent, env_kwargs: Mapping[str, Any], seeds: Sequence[int],
+            env_id: str = ENV_ID, envs: EnvCache | None = None) -> list[EpisodeRecord]:
+    """One job in a worker process, as the serial engine runs it: the agent bound to the env of
+    ``envs`` (default: this process's), one episode per seed in order, one thread."""
+    with one_thread():
+        env = (_WORKER_ENVS if envs is None else envs).get(env_kwargs, env_id)
+        agent.bind(env)
+        return [run_episode(env, agent, int(s)) for s in seeds]
 
 
 def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[int]:
@@ -438,13 +474,15 @@ def run_many(
     progress: bool = True,
     desc: str = "evaluate",
     env_id: str = ENV_ID,
+    envs: EnvCache | None = None,
 ) -> list[list[EpisodeRecord]]:
     """Run several (agent, env_kwargs, seeds) jobs in ``env_id``'s env; one list of records per
     job, in seed order.
 
-    With ``n_jobs > 1`` all jobs share one pool of ``n_jobs`` spawned processes (each builds an
-    env per distinct ``env_kwargs`` once); each episode depends only on its seed, so the result
-    is identical to the serial run.
+    Serially the jobs take their envs from ``envs`` (an :class:`EnvCache` the caller keeps for
+    the run; default: one for this call). With ``n_jobs > 1`` all jobs share one pool of
+    ``n_jobs`` spawned processes (each builds an env per distinct ``env_kwargs`` once); each
+    episode depends only on its seed, so the result is identical to the serial run.
     """
     from predictor._lib.progress import Progress
 
@@ -455,23 +493,16 @@ def run_many(
     bar = Progress(total, desc or "episodes", enabled=progress, unit="episodes")
     try:
         if n_jobs == 1 or total < 2:
-            out = []
-            envs: dict[str, Any] = {}
-            try:
+            with EnvCache.scope(envs) as cache:
+                out = []
                 for agent, kw, seeds in jobs:
-                    key = _env_key(kw, env_id)
-                    if key not in envs:
-                        envs[key] = make_env(kw, env_id=env_id)
-                    env = envs[key]
+                    env = cache.get(kw, env_id)
                     agent.bind(env)
                     records = []
                     for s in seeds:
                         records.append(run_episode(env, agent, s))
                         bar.update(1)
                     out.append(records)
-            finally:
-                for env in envs.values():
-                    env.close()
             return out
         tasks = []  # (job index, chunk index, agent, kwargs, seeds)
         for j, (agent, kw, seeds) in enumerate(jobs):
@@ -480,12 +511,12 @@ def run_many(
             for c, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
                 if b > a:
                     tasks.append((j, c, agent, kw, seeds[a:b]))
-        prepare_envs([kw for _, kw, _ in jobs], progress=progress, env_id=env_id)
+        prepare_envs([kw for _, kw, _ in jobs], progress=progress, env_id=env_id, envs=envs)
         results: dict[tuple[int, int], list[EpisodeRecord]] = {}
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
             futures = {
-                pool.submit(_run_chunk, agent, kw, seeds, env_id): (j, c, len(seeds))
+                pool.submit(run_job, agent, kw, seeds, env_id): (j, c, len(seeds))
                 for j, c, agent, kw, seeds in tasks
             }
             for fut in as_completed(futures):
@@ -501,23 +532,20 @@ def run_many(
 
 
 def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = False,
-                 env_id: str = ENV_ID) -> None:
+                 env_id: str = ENV_ID, envs: EnvCache | None = None) -> None:
     """Build each distinct env once and precompute its forecast tables (``env.prepare()``), so
     worker processes load them from the disk cache instead of all computing them at once
-    (``progress``: a bar on a terminal, log lines elsewhere)."""
-    seen = set()
-    for kw in env_kwargs_list:
-        key = _env_key(kw, env_id)
-        if key in seen:
-            continue
-        seen.add(key)
-        env = make_env(kw, env_id=env_id)
+    (``progress``: a bar on a terminal, log lines elsewhere). ``envs``: keep the envs there for
+    the run (default: each closed once prepared)."""
+    for kw in {_env_key(kw, env_id): kw for kw in env_kwargs_list}.values():
+        env = make_env(kw, env_id=env_id) if envs is None else envs.get(kw, env_id)
         try:
             prepare = getattr(unwrapped(env), "prepare", None)
             if callable(prepare):
                 prepare(progress=progress)
         finally:
-            env.close()
+            if envs is None:
+                env.close()
 
 
 def run_episodes(
@@ -528,10 +556,11 @@ def run_episodes(
     progress: bool = True,
     desc: str | None = None,
     env_id: str = ENV_ID,
+    envs: EnvCache | None = None,
 ) -> list[EpisodeRecord]:
     """Run one episode per seed, serially or on ``n_jobs`` processes, results in seed order."""
     return run_many([(agent, env_kwargs or {}, seeds)], n_jobs=n_jobs, progress=progress,
-                    desc=desc or getattr(agent, "name", "evaluate"), env_id=env_id)[0]
+                    desc=desc or getattr(agent, "name", "evaluate"), env_id=env_id, envs=envs)[0]
 
 
 def resolve_jobs(n_jobs: int | None) -> int:
@@ -555,6 +584,7 @@ def evaluate(
     costs: Costs | None = None,
     progress: bool = True,
     n_boot: int = 1000,
+    envs: EnvCache | None = None,
 ) -> EvaluationResult:
     """Evaluate ``agent`` on ``n_episodes`` episodes with the given seeds (default TEST_SEEDS).
 
@@ -562,14 +592,15 @@ def evaluate(
     ``env_kwargs`` are its ``gymnasium.make`` kwargs; the split defaults to ``"test"``.
     ``n_jobs > 1`` runs episodes on that many spawned processes (the agent must
     pickle; in a script, call it under ``if __name__ == "__main__":`` as multiprocessing
-    requires); the result is identical to ``n_jobs=1``.
+    requires); the result is identical to ``n_jobs=1``. ``envs``: an :class:`EnvCache` to take
+    the env from (and keep it in) for a run of several evaluations.
     """
     if not hasattr(agent, "act"):
         raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")
     seed_list = resolve_seeds(n_episodes, seeds)
     env_id = check_env_id(env_id)
     episodes = run_episodes(agent, env_kwargs, seed_list, n_jobs=n_jobs, progress=progress,
-                            env_id=env_id)
+                            env_id=env_id, envs=envs)
     summary, details = summarize(episodes, costs=costs, n_boot=n_boot)
     details["env_id"] = env_id
     details["agent"] = repr(agent)

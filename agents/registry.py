@@ -1,5 +1,5 @@
 """Agents by name, for the command line: ``make_agent("threshold", margin=0.2)``; the threshold
-agent of a predictor, ``threshold_agent("none")`` (the current-state or Energy Index variant)."""
+agent of a predictor, ``threshold_agent("none")`` (:mod:`agents.thresholds`)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.base import Agent
-from deck_env import ENV_ID
+from agents.thresholds import threshold_agent as threshold_agent
 
 AGENT_NAMES: tuple[str, ...] = ("threshold", "current-state", "energy-index", "always-land",
                                 "random", "oracle", "risk-aware")
@@ -63,20 +63,3 @@ def make_agent(name: str, *, margin: float = 0.1, seed: int = 0, p_wave_off: flo
         f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)} or a model .zip path"
     )
 
-
-def threshold_agent(predictor: str, env_id: str = ENV_ID, **params: Any) -> Any:
-    """The threshold agent for a predictor: for ``"none"`` the current-state variant (the
-    fixed-wing env) or the Energy Index agent (the rotorcraft env)."""
-    from agents.baselines import CurrentStateThresholdAgent, ThresholdAgent
-    from agents.energy_index import EnergyIndexAgent
-    from agents.evaluation import check_env_id
-    from deck_env import ROTORCRAFT_ENV_ID
-
-    if predictor == "none" and check_env_id(env_id) == ROTORCRAFT_ENV_ID:
-        bad = sorted(set(params) - {"margin", "max_sink_rate", "max_roll", "max_pitch"})
-        if bad:
-            raise ValueError(f"the Energy Index agent (predictor 'none' in the rotorcraft env) "
-                             f"has no parameter(s) {bad}: it uses no forecast and never aborts")
-        return EnergyIndexAgent(**params)
-    cls = CurrentStateThresholdAgent if predictor == "none" else ThresholdAgent
-    return cls(**params)

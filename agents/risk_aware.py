@@ -24,6 +24,7 @@ from typing import Any
 
 from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 from agents.baselines import DEFAULT_DECISION_WINDOW_S, approach_geometry
+from predictor.base import check_positive
 
 __all__ = ["DEFAULT_ALPHA", "DEFAULT_ALPHAS", "RiskAwareAgent"]
 
@@ -59,10 +60,8 @@ class RiskAwareAgent(Agent):
             raise ValueError(f"alpha must be a number in (0, 1), got {alpha!r}")
         if not (math.isfinite(alpha) and 0.0 < alpha < 1.0):
             raise ValueError(f"alpha must lie strictly between 0 and 1, got {alpha!r}")
-        if not (math.isfinite(decision_window_s) and decision_window_s > 0):
-            raise ValueError(f"decision_window_s must be > 0, got {decision_window_s!r}")
         self.alpha = float(alpha)
-        self.decision_window_s = float(decision_window_s)
+        self.decision_window_s = check_positive("decision_window_s", decision_window_s)
         self.wave_off_long = bool(wave_off_long)
         self.decoder = ObservationDecoder(layout)
         if layout is not None:

@@ -40,11 +40,11 @@ from typing import Any
 import numpy as np
 
 from agents.base import Agent
-from agents.evaluation import VALIDATION_SEEDS
+from agents.evaluation import ENV_IDS, VALIDATION_SEEDS
 from agents.provenance import provenance
 from agents.sb3_zip import (
-    MAX_UNCOMPRESSED_BYTES,
     build_model,
+    check_model_size,
     model_from_state,
     model_to_state,
     read_config,
@@ -63,7 +63,7 @@ _log = logging.getLogger(__name__)
 
 ENV_ID: str = "DeckLanding-v0"
 #: The project's envs (the train/test split rule below applies to them).
-DECK_ENV_IDS: tuple[str, ...] = (ENV_ID, "DeckLandingRotorcraft-v0")
+DECK_ENV_IDS: tuple[str, ...] = ENV_IDS
 ALGOS: tuple[str, ...] = ("ppo", "dqn")
 
 #: Default hyperparameters per algorithm (rl-zoo3 style; ``n_envs``/``n_timesteps`` included).
@@ -134,7 +134,10 @@ def model_zip_path(path: str | os.PathLike) -> Path:
     return p if p.suffix == ".zip" else p.with_name(p.name + ".zip")
 
 
-_zip_path = model_zip_path
+def eval_dir(zip_path: str | os.PathLike) -> Path:
+    """Where :func:`train` writes the ``EvalCallback`` files: ``<stem>_eval/``."""
+    p = Path(zip_path)
+    return p.with_name(p.stem + "_eval")
 
 
 class SB3Agent(Agent):
@@ -258,12 +261,84 @@ def observation_mismatch(config: Mapping[str, Any], observation_space: Any,
     return problems
 
 
-def _make_vec_env(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int, seed: int) -> Any:
+# -- the training setup (train and agents.policy.train_policy) ------------------------------
+
+
+def training_params(defaults: Mapping[str, Any], hyperparams: Mapping[str, Any] | None,
+                    total_timesteps: int | None, n_envs: int | None, rollout: bool
+                    ) -> tuple[dict[str, Any], int, int]:
+    """``(params, total timesteps, n_envs)`` of a run: ``defaults`` updated with
+    ``hyperparams``, the budget (default: their ``n_timesteps`` and ``n_envs``) taken out; with
+    ``rollout`` (PPO) the rollout and minibatch shrunk to fit a short budget."""
+    params = copy.deepcopy(dict(defaults))
+    params.update(copy.deepcopy(dict(hyperparams or {})))
+    n_envs = int(n_envs if n_envs is not None else params.pop("n_envs"))
+    params.pop("n_envs", None)
+    total = int(total_timesteps if total_timesteps is not None else params.pop("n_timesteps"))
+    params.pop("n_timesteps", None)
+    if rollout and total >= 1 and n_envs >= 1:
+        # A PPO minibatch cannot exceed the rollout; shrink for short smoke runs.
+        params["n_steps"] = max(8, min(int(params["n_steps"]), total // n_envs or 8))
+        params["batch_size"] = min(int(params["batch_size"]), params["n_steps"] * n_envs)
+    return params, total, n_envs
+
+
+def checked_model_path(path: str | os.PathLike | None) -> Path | None:
+    """The model file of ``path`` (:func:`model_zip_path`) after checking that it and its
+    config can be written (before the long work); None for ``path=None``."""
+    if path is None:
+        return None
+    zip_path = model_zip_path(path)
+    for target in (zip_path, config_path(zip_path)):
+        check_writable_file(target, "model path")
+    return zip_path
+
+
+def make_training_env(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int, seed: int,
+                      **wrapper: Any) -> Any:
+    """SB3's ``make_vec_env`` of ``n_envs`` envs seeded from ``seed`` (``wrapper``: its
+    ``wrapper_class`` and ``wrapper_kwargs``); this project's envs registered first."""
     from stable_baselines3.common.env_util import make_vec_env
 
     if env_id in DECK_ENV_IDS:
         import deck_env  # noqa: F401  (registers the envs)
-    return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=dict(env_kwargs))
+    return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=dict(env_kwargs), **wrapper)
+
+
+def training_config(algo: str, env_id: str, env_kwargs: Mapping[str, Any], *, total: int,
+                    n_envs: int, seed: int, policy: str, params: Mapping[str, Any],
+                    torch_threads: int, wall: float, env: Mapping[str, Any] | None = None,
+                    setup: Mapping[str, Any] | None = None,
+                    result: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A trained model's JSON config: the algorithm, the env (its plain ``env_kwargs``, the
+    others' reprs, then ``env``), the budget and hyperparameters (then ``setup``), the run's
+    threads and speed (then ``result``) and the provenance."""
+    return to_jsonable({
+        "algo": algo,
+        "env_id": env_id,
+        "env_kwargs": {k: v for k, v in env_kwargs.items() if is_plain(v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not is_plain(v)},
+        **dict(env or {}),
+        "total_timesteps": total,
+        "n_envs": n_envs,
+        "seed": int(seed),
+        "policy": policy,
+        "hyperparams": params,
+        **dict(setup or {}),
+        "torch_threads": int(torch_threads),
+        "wall_time_s": round(wall, 2),
+        "timesteps_per_s": round(total / wall, 1) if wall > 0 else None,
+        **dict(result or {}),
+        "versions": provenance(),
+    })
+
+
+def save_model(model: Any, zip_path: Path, config: Mapping[str, Any]) -> None:
+    """Write the model's zip and its JSON config beside it, each atomically."""
+    buf = io.BytesIO()
+    model.save(buf)
+    atomic_write_bytes(zip_path, buf.getvalue())
+    atomic_write_text(config_path(zip_path), json.dumps(config, indent=2) + "\n")
 
 
 def _evaluation_logger(n_eval_episodes: int) -> Any:
@@ -336,47 +411,36 @@ def train(
 
     cls = _algo_class(algo)
     algo = algo.lower()
-    params = copy.deepcopy(HYPERPARAMS[algo])
-    params.update(copy.deepcopy(dict(hyperparams or {})))
-    n_envs = int(n_envs if n_envs is not None else params.pop("n_envs"))
-    params.pop("n_envs", None)
-    total = int(total_timesteps if total_timesteps is not None else params.pop("n_timesteps"))
-    params.pop("n_timesteps", None)
+    params, total, n_envs = training_params(HYPERPARAMS[algo], hyperparams, total_timesteps,
+                                            n_envs, rollout=algo == "ppo")
     if total < 1:
         raise ValueError(f"total_timesteps must be >= 1, got {total}")
     if n_envs < 1:
         raise ValueError(f"n_envs must be >= 1, got {n_envs}")
     if torch_threads < 1:
         raise ValueError(f"torch_threads must be >= 1, got {torch_threads}")
-    if algo == "ppo":
-        # A PPO minibatch cannot exceed the rollout; shrink for short smoke runs.
-        params["n_steps"] = max(8, min(int(params["n_steps"]), total // n_envs or 8))
-        params["batch_size"] = min(int(params["batch_size"]), params["n_steps"] * n_envs)
     if algo == "dqn":
         params["learning_starts"] = min(int(params["learning_starts"]), max(1, total // 10))
     policy = params.pop("policy")
 
-    env_kwargs = dict(env_kwargs or {})
-    train_kwargs = dict(env_kwargs)
-    eval_kwargs = dict(env_kwargs)
+    train_kwargs = dict(env_kwargs or {})
+    eval_kwargs = dict(train_kwargs)
     if env_id in DECK_ENV_IDS:
         train_kwargs.setdefault("split", "train")
         eval_kwargs["split"] = "validation"
 
-    zip_path = None if path is None else _zip_path(path)
-    eval_dir = None
-    if zip_path is not None:  # output paths checked before the long work
-        for target in (zip_path, config_path(zip_path)):
-            check_writable_file(target, "model path")
-        eval_dir = zip_path.with_name(zip_path.stem + "_eval")
+    zip_path = checked_model_path(path)  # output paths checked before the long work
+    eval_folder = None
+    if zip_path is not None:
+        eval_folder = eval_dir(zip_path)
         if eval_freq > 0:
-            check_writable_dir(eval_dir, "evaluation log directory")
+            check_writable_dir(eval_folder, "evaluation log directory")
 
     torch.set_num_threads(int(torch_threads))
-    venv = _make_vec_env(env_id, train_kwargs, n_envs, seed)
+    venv = make_training_env(env_id, train_kwargs, n_envs, seed)
     # the evaluation env's first episode seed: from the validation seeds for this project's envs
     eval_seed = (VALIDATION_SEEDS[0] if env_id in DECK_ENV_IDS else 1_000_000) + seed
-    eval_env = _make_vec_env(env_id, eval_kwargs, 1, eval_seed)
+    eval_env = make_training_env(env_id, eval_kwargs, 1, eval_seed)
     settings = (env_settings(venv.get_attr("config", [0])[0])
                 if _canonical_id(env_id) == ENV_ID else None)
     show_bar = bool(progress) and sys.stderr.isatty()
@@ -387,8 +451,8 @@ def train(
             eval_env,
             n_eval_episodes=int(n_eval_episodes),
             eval_freq=max(1, int(eval_freq) // n_envs),
-            best_model_save_path=None if eval_dir is None else str(eval_dir),
-            log_path=None if eval_dir is None else str(eval_dir),
+            best_model_save_path=None if eval_folder is None else str(eval_folder),
+            log_path=None if eval_folder is None else str(eval_folder),
             deterministic=True,
             verbose=0,
             callback_after_eval=(_evaluation_logger(int(n_eval_episodes))
@@ -404,31 +468,18 @@ def train(
             warnings.simplefilter("ignore", TqdmExperimentalWarning)
         model.learn(total_timesteps=total, callback=callbacks, progress_bar=show_bar)
     wall = time.perf_counter() - t0
-    config: dict[str, Any] = to_jsonable({
-        "algo": algo,
-        "env_id": env_id,
-        "env_kwargs": {k: v for k, v in train_kwargs.items() if is_plain(v)},
-        "env_kwargs_not_saved": {k: repr(v) for k, v in train_kwargs.items() if not is_plain(v)},
+    config = training_config(
+        algo, env_id, train_kwargs, total=total, n_envs=n_envs, seed=seed, policy=policy,
+        params=params, torch_threads=torch_threads, wall=wall,
         # what the observations depend on, resolved (defaults included): SB3Agent.bind checks it
-        **({} if settings is None else {"env_settings": settings}),
-        "total_timesteps": total,
-        "n_envs": n_envs,
-        "seed": int(seed),
-        "policy": policy,
-        "hyperparams": params,
-        "torch_threads": int(torch_threads),
-        "wall_time_s": round(wall, 2),
-        "timesteps_per_s": round(total / wall, 1) if wall > 0 else None,
-        "last_eval_mean_reward": None if eval_cb is None else float(eval_cb.last_mean_reward),
-        "best_eval_mean_reward": None if eval_cb is None else float(eval_cb.best_mean_reward),
-        "versions": provenance(),
-    })
+        env=None if settings is None else {"env_settings": settings},
+        result={"last_eval_mean_reward": None if eval_cb is None
+                else float(eval_cb.last_mean_reward),
+                "best_eval_mean_reward": None if eval_cb is None
+                else float(eval_cb.best_mean_reward)})
     agent = SB3Agent(model, config=config, path=zip_path)
     if zip_path is not None:
-        buf = io.BytesIO()
-        model.save(buf)
-        atomic_write_bytes(zip_path, buf.getvalue())
-        atomic_write_text(config_path(zip_path), json.dumps(config, indent=2) + "\n")
+        save_model(model, zip_path, config)
     venv.close()
     eval_env.close()
     return agent
@@ -452,7 +503,7 @@ def load(path: str | os.PathLike, deterministic: bool = True) -> SB3Agent:
     type, or the zip is not an SB3 PPO/DQN model, holds members SB3 does not write, holds a
     serialized entry that cannot be replaced safely, or does not match its config.
     """
-    zip_path = _zip_path(path)
+    zip_path = model_zip_path(path)
     if not zip_path.is_file():
         if Path(path).is_file():
             zip_path = Path(path)
@@ -460,9 +511,7 @@ def load(path: str | os.PathLike, deterministic: bool = True) -> SB3Agent:
             raise FileNotFoundError(f"no model file {zip_path}")
     cfg_file = config_path(zip_path)
     config = read_config(cfg_file)
-    if zip_path.stat().st_size > MAX_UNCOMPRESSED_BYTES:
-        raise ValueError(f"model {zip_path}: {zip_path.stat().st_size} bytes, more than the "
-                         f"{MAX_UNCOMPRESSED_BYTES} a model of this project needs; refusing it")
+    check_model_size(zip_path)
     zipped = read_model_zip(zip_path.read_bytes(), f"model {zip_path}")
     if config is None:
         raise ValueError(

@@ -47,6 +47,7 @@ __all__ = [
     "TEXT_MEMBERS",
     "ModelZip",
     "build_model",
+    "check_model_size",
     "model_from_state",
     "model_to_state",
     "read_config",
@@ -223,6 +224,13 @@ _CONFIG_TYPES: dict[str, tuple[str, tuple[type, ...]]] = {
 
 def _is_a(value: Any, types: tuple[type, ...]) -> bool:
     return isinstance(value, types) and not (isinstance(value, bool) and bool not in types)
+
+
+def check_model_size(zip_path: Path) -> None:
+    """``ValueError`` for a model file larger than :data:`MAX_UNCOMPRESSED_BYTES`."""
+    if zip_path.stat().st_size > MAX_UNCOMPRESSED_BYTES:
+        raise ValueError(f"model {zip_path}: {zip_path.stat().st_size} bytes, more than the "
+                         f"{MAX_UNCOMPRESSED_BYTES} a model of this project needs; refusing it")
 
 
 def read_config(path: Path) -> dict[str, Any] | None:

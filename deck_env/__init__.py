@@ -11,9 +11,10 @@ below are imported on first use, so ``import deck_env`` (and light modules such 
 from __future__ import annotations
 
 import importlib
-from typing import Any
 
 from gymnasium.envs.registration import register, registry
+
+from predictor._lib.lazy import lazy_attributes
 
 ENV_ID = "DeckLanding-v0"
 ROTORCRAFT_ENV_ID = "DeckLandingRotorcraft-v0"
@@ -58,16 +59,7 @@ _EXPORTS: dict[str, str] = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    if name == "__version__":  # the installed version, "unknown" when not installed
-        from predictor._lib.provenance import package_version
-
-        return package_version()
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'deck_env' has no attribute {name!r}")
-    return getattr(importlib.import_module(module), name)
-
+__getattr__ = lazy_attributes(__name__, _EXPORTS)
 
 __all__ = ["ENV_CONFIGS", "ENV_ID", "ROTORCRAFT_ENV_ID", "__version__", "config_class",
            *sorted(_EXPORTS)]

@@ -39,6 +39,8 @@ import math
 
 import numpy as np
 
+from predictor.base import check_nonneg, check_positive
+
 KNOT = 0.514444  # m/s per knot (exact: 1852 m / 3600 s)
 
 #: Arresting-wire spacing on a carrier [m]: about 40 ft (*assumed*: public descriptions; the
@@ -80,17 +82,14 @@ class ApproachModel:
     def __post_init__(self) -> None:
         if not 0.5 <= self.glideslope_deg <= 10.0:
             raise ValueError(f"glideslope_deg must lie in [0.5, 10] deg, got {self.glideslope_deg}")
-        if self.approach_speed_kn <= 0:
-            raise ValueError(f"approach_speed_kn must be positive, got {self.approach_speed_kn}")
-        if self.wind_over_deck_kn < 0:
-            raise ValueError(f"wind_over_deck_kn must be >= 0, got {self.wind_over_deck_kn}")
+        check_positive("approach_speed_kn", self.approach_speed_kn)
+        check_nonneg("wind_over_deck_kn", self.wind_over_deck_kn)
         if self.wind_over_deck_kn >= self.approach_speed_kn:
             raise ValueError(
                 "wind_over_deck_kn must be below approach_speed_kn (the aircraft must close on "
                 f"the ship), got {self.wind_over_deck_kn} >= {self.approach_speed_kn}"
             )
-        if self.groove_time_s <= 0:
-            raise ValueError(f"groove_time_s must be positive, got {self.groove_time_s}")
+        check_positive("groove_time_s", self.groove_time_s)
 
     @property
     def closure_speed(self) -> float:
@@ -212,9 +211,7 @@ class LandingLimits:
 
     def __post_init__(self) -> None:
         for name in ("max_sink_rate", "max_roll", "max_pitch"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"LandingLimits.{name} must be positive and finite, got {v!r}")
+            check_positive(f"LandingLimits.{name}", getattr(self, name))
         for name in ("min_ramp_clearance", "zone_x_max"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
@@ -238,12 +235,9 @@ class WaveOffManoeuvre:
     max_climb: float = 5.0
 
     def __post_init__(self) -> None:
-        for name, strict in (("delay_s", False), ("accel", True), ("max_climb", True)):
-            v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            if not ok or v < 0 or (strict and v == 0):
-                bound = "> 0" if strict else ">= 0"
-                raise ValueError(f"wave-off {name} must be a finite number {bound}, got {v!r}")
+        check_nonneg("wave-off delay_s", self.delay_s)
+        for name in ("accel", "max_climb"):
+            check_positive(f"wave-off {name}", getattr(self, name))
 
     def altitude_loss(self, sink_rate: float) -> float:
         """Height lost below the path after the call [m]: ``w0 tau + w0^2 / (2 a)``."""
@@ -269,12 +263,9 @@ class AircraftDispersion:
     damping: float = 0.7
 
     def __post_init__(self) -> None:
-        for name, strict in (("glidepath_sd_m", False), ("period_s", True), ("damping", True)):
-            v = getattr(self, name)
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            if not ok or v < 0 or (strict and v == 0):
-                bound = "> 0" if strict else ">= 0"
-                raise ValueError(f"dispersion {name} must be a finite number {bound}, got {v!r}")
+        check_nonneg("dispersion glidepath_sd_m", self.glidepath_sd_m)
+        for name in ("period_s", "damping"):
+            check_positive(f"dispersion {name}", getattr(self, name))
         if self.damping >= 1.0:
             raise ValueError(f"dispersion damping must be below 1 (an oscillator), got "
                              f"{self.damping!r}")
@@ -315,6 +306,27 @@ class AircraftDispersion:
         # stationary variance of x_n = a1 x_{n-1} + a2 x_{n-2} + u_n with unit-variance u
         var = (1.0 - a2) / ((1.0 + a2) * ((1.0 - a2) ** 2 - a1 * a1))
         return a1, a2, var
+
+
+@dataclasses.dataclass(frozen=True)
+class Aircraft:
+    """The approach's physical parameters as flown (:mod:`deck_env.flight`): the glideslope
+    (``approach``, its ``groove_time_s`` the groove), the ramp along the deck relative to the
+    target (``ramp_dx`` [m, negative]), the landing ``limits``, the wave-off ``manoeuvre``, the
+    tracking error (``dispersion``) and the end of the touchdown search (``late_s`` [s after
+    the nominal touchdown])."""
+
+    approach: ApproachModel
+    ramp_dx: float
+    limits: LandingLimits
+    manoeuvre: WaveOffManoeuvre
+    dispersion: AircraftDispersion
+    late_s: float
+
+    @property
+    def ramp_time(self) -> float:
+        """When the hook passes the ramp [s relative to the nominal touchdown, negative]."""
+        return self.ramp_dx / self.approach.closure_speed
 
 
 @dataclasses.dataclass(frozen=True)

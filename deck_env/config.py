@@ -298,8 +298,11 @@ class ReplayConfig:
         return max(float(self.predictor_window_s), min(longest, shortest_record_s / 3.0))
 
     def forecast_source(self) -> ForecastSource:
-        """The forecast source of the ``predictor`` setting (a new object on every call)."""
-        return forecast_source(self.predictor)
+        """The forecast source of the ``predictor`` setting (made once per setting value:
+        sources are immutable)."""
+        if self.__dict__.get("_source", (None,))[0] is not self.predictor:
+            self.__dict__["_source"] = (self.predictor, forecast_source(self.predictor))
+        return self.__dict__["_source"][1]
 
     def sensor(self) -> SensorNoise:
         """The motion reference unit's error (the ``sensor_noise`` setting resolved,
@@ -519,11 +522,11 @@ class DeckLandingConfig(ReplayConfig):
                              f"got {c!r}")
         if not self.forecast_intervals:
             return
-        if source.name == "none":
+        if not source.has_forecast:
             raise ValueError("forecast_intervals=True needs a forecast to put an interval on; "
                              "predictor='none' has none (predictor='mean', the window mean, is "
                              "calibrated like any predictor)")
-        if source.name == "oracle" or self.records is None:
+        if source.exact or self.records is None:
             return
         if not (isinstance(self.records, Mapping) and "validation" in self.records):
             raise ValueError(

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import dataclasses
-import logging
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
+from deck_env.approach import Aircraft
 from deck_env.config import DeckLandingConfig
 from deck_env.flight import (
     ApproachFlight,
@@ -17,30 +17,15 @@ from deck_env.flight import (
     fly_every_approach,
     wave_off,
 )
-from deck_env.forecasts import (
-    DeckErrorModel,
-    ForecastCalibrator,
-    ForecastSpec,
-    OracleForecasts,
-    PredictorForecasts,
-    RiskSpec,
-    compute_tables,
-    default_cache_dir,
-    make_grid,
-    true_deck,
-)
-from deck_env.forecasts.cache import code_version
-from deck_env.motion.record import MotionRecord
+from deck_env.forecasts import DeckErrorModel, ForecastSpec, RiskSpec
 from deck_env.observation import ObservationLayout, build_layout
 from deck_env.observer import ApproachView, LiveObserver, TableObserver
-from deck_env.records import records_for_split
 from deck_env.rendering import EpisodeSnapshot, Renderer
 from deck_env.replay import ReplayEnv
-from deck_env.scenario import Scenario, build_scenario
+from deck_env.scenario import DeckScenarioBuilder, Scenario
 from deck_env.touchdown import BOLTER, OUTCOMES, TRAP, UNSAFE_CODES, WAVE_OFF
 
 _EPS = 1e-9
-_log = logging.getLogger("deck_env.env")
 
 
 def check_action(action: Any) -> int:
@@ -346,6 +331,8 @@ class DeckLandingEnv(ReplayEnv):
         self.rewards = cfg.rewards()
         self.manoeuvre = cfg.wave_off_manoeuvre()
         self.dispersion = cfg.dispersion()
+        self.aircraft = Aircraft(self.approach, self.geometry.ramp_dx, self.limits,
+                                 self.manoeuvre, self.dispersion, cfg.touchdown_search_s)
         #: time-to-go [s] at which the hook crosses the ramp (no wave-off after it)
         self.ramp_time_to_go = -self.geometry.ramp_dx / self.approach.closure_speed
         speed = self.approach.closure_speed
@@ -385,14 +372,8 @@ class DeckLandingEnv(ReplayEnv):
         self.observation_space = (
             self.layout.box() if cfg.obs_mode == "flat" else self.layout.dict_space()
         )
-        self._init_grids(spec)
-        self._error_models: dict[str | None, DeckErrorModel] = {}
-        self._calibrator = ForecastCalibrator(
-            self._validation_records, self._plain_tables, self._deck_z, self._grid_of,
-            (cfg.cache_dir or default_cache_dir()) if cfg.use_cache else None,
-            measure=self.measured)
-        if self._live:
-            assert isinstance(self.forecast_source, PredictorForecasts)  # the config checks it
+        self._init_grids(spec, DeckScenarioBuilder, limits=self.limits, layout=self.layout)
+        if self._live:  # the config checks the source runs live
             self._observer: TableObserver = LiveObserver(self.layout, self.forecast_spec,
                                                          self.forecast_source)
         else:
@@ -405,45 +386,7 @@ class DeckLandingEnv(ReplayEnv):
     @property
     def plain_spec(self) -> ForecastSpec:
         """The forecast spec without the risk arrays (the calibration's tables)."""
-        return dataclasses.replace(self.forecast_spec, risk=None)
-
-    def _validation_records(self, condition: str | None) -> list[MotionRecord]:
-        """The validation split's records of a sea condition (to calibrate the forecast
-        intervals on): the synthesised set's, or those of ``records={"validation": [...]}`` (all
-        of them when none has that condition, logged)."""
-        cfg = self.config
-        if cfg.records is None:
-            return records_for_split(None, "validation", (condition,) if condition else
-                                     tuple(cfg.conditions), cfg.hull, cfg.record_duration_s,
-                                     sea=cfg.sea)
-        val = records_for_split(cfg.records, "validation")  # the config checked it exists
-        same = [r for r in val if r.metadata.condition == condition]
-        if not same:
-            _log.info("no validation record has condition %r: calibrating the forecast "
-                      "intervals on all %d validation records", condition, len(val))
-        return same or val
-
-    def _deck_z(self, record: MotionRecord) -> np.ndarray:
-        """The deck height at the target of a record (true, or measured: the same formula)."""
-        return true_deck(record, self.geometry)[0]
-
-    def _grid_of(self, record: MotionRecord) -> Any:
-        return make_grid(record, self.plain_spec)
-
-    def _plain_tables(self, record: MotionRecord) -> Any:
-        """The forecast tables (without risk arrays) of a record that is not replayed (the
-        calibration's validation records), from the disk cache where it is on."""
-        spec = self.plain_spec
-        try:
-            grid = make_grid(record, spec)
-        except ValueError as exc:
-            m = record.metadata
-            raise ValueError(f"validation record ({m.condition}, realization {m.realization}) "
-                             f"cannot calibrate the forecast intervals: {exc}") from None
-        src = self.forecast_source
-        if self._cache is not None and src.cached:
-            return self._cache.load_or_compute(record, src, spec, grid, self.config.progress)
-        return compute_tables(record, src, spec, grid, self.config.progress)
+        return self._builder.plain_spec
 
     def forecast_calibration(self, condition: str | None = None) -> Any:
         """The split-conformal calibration of the env's deck-height forecast on the validation
@@ -454,47 +397,14 @@ class DeckLandingEnv(ReplayEnv):
 
     def error_model(self, condition: str | None = None) -> DeckErrorModel:
         """The error model behind the interval and risk fields for records of ``condition``
-        (default: the first replayed record's); ``ValueError`` without
-        ``forecast_intervals=True``."""
+        (default: the first replayed record's; :meth:`deck_env.scenario.DeckScenarioBuilder.
+        error_model`); ``ValueError`` without ``forecast_intervals=True``."""
         if not self.config.forecast_intervals:
             raise ValueError("the env has no forecast intervals: make it with "
                              "forecast_intervals=True")
         if condition is None:
             condition = self.records[0].metadata.condition
-        model = self._error_models.get(condition)
-        if model is None:
-            src = self.forecast_source
-            cal = None
-            if not isinstance(src, OracleForecasts):
-                spec = self.plain_spec
-                cal = self._calibrator.calibration(src, spec, condition,
-                                                   code_version(src, spec.code_roots))
-            model = DeckErrorModel(cal, self.forecast_spec, self.config.forecast_interval_coverage)
-            self._error_models[condition] = model
-        return model
-
-    # ------------------------------------------------------------------ scenarios
-    def _build_scenario(self, index: int) -> Scenario:
-        spec, model = self.forecast_spec, None
-        if spec.risk is not None:  # the record's tables are paired with its calibration
-            model = self.error_model(self.records[index].metadata.condition)
-            spec = dataclasses.replace(spec, risk=dataclasses.replace(
-                spec.risk, calibration=model.fingerprint))
-        return build_scenario(
-            index, self.records[index], spec=spec, limits=self.limits,
-            layout=self.layout, source=self.forecast_source, cache=self._cache,
-            live=self._live, progress=self.config.progress, grid=self._grids[index],
-            error_model=model, measured=self.measured(self.records[index]),
-        )
-
-    def scenario(self, index: int) -> Scenario:
-        """The (read-only) scenario of record ``index``, built on first use."""
-        return super().scenario(index)
-
-    def prepare(self, progress: bool | None = None) -> DeckLandingEnv:
-        """Build (or load from the cache) every record's scenario now rather than on first use."""
-        super().prepare(progress)
-        return self
+        return self._builder.error_model(condition)
 
     # ------------------------------------------------------------------ gym API
     def reset(
@@ -510,12 +420,7 @@ class DeckLandingEnv(ReplayEnv):
 
     def _fly(self, scenario: Scenario, k_start: int) -> ApproachFlight:
         """The aircraft's path and true touchdown for an approach (dispersion from np_random)."""
-        return fly_approach(
-            scenario, k_start, approach=self.approach, ramp_dx=self.geometry.ramp_dx,
-            limits=self.limits, dispersion=self.dispersion,
-            groove_time_s=self.config.groove_time_s, late_s=self.config.touchdown_search_s,
-            rng=self.np_random,
-        )
+        return fly_approach(scenario, k_start, self.aircraft, self.np_random)
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         ep = self._ep
@@ -559,9 +464,7 @@ class DeckLandingEnv(ReplayEnv):
     def _wave_off_now(self) -> WaveOffResult:
         """What a wave-off called at the current decision step ends in (the true future)."""
         ep = self._ep
-        return wave_off(ep.flight, -float(self._ttg[ep.j]), approach=self.approach,
-                        ramp_dx=self.geometry.ramp_dx, limits=self.limits,
-                        manoeuvre=self.manoeuvre, late_s=self.config.touchdown_search_s)
+        return wave_off(ep.flight, -float(self._ttg[ep.j]), self.aircraft)
 
     def _call_wave_off(self) -> int:
         """Start a wave-off: ``WAVE_OFF`` if it clears the ramp and the deck, else -1 (it flies
@@ -689,11 +592,8 @@ class DeckLandingEnv(ReplayEnv):
         flown to touchdown (for calibration statistics), each with its own aircraft dispersion
         drawn from ``seed`` (``None``: the nominal glideslope, no dispersion)."""
         s = self.scenario(record)
-        codes = fly_every_approach(
-            s, approach=self.approach, ramp_dx=self.geometry.ramp_dx, limits=self.limits,
-            dispersion=self.dispersion, groove_time_s=self.config.groove_time_s,
-            late_s=self.config.touchdown_search_s,
-            rng=None if seed is None else np.random.default_rng(seed))
+        codes = fly_every_approach(s, self.aircraft,
+                                   None if seed is None else np.random.default_rng(seed))
         return s.grid.time(s.grid.starts), codes
 
     def snapshot(self) -> EpisodeSnapshot:

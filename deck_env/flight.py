@@ -5,21 +5,18 @@ ends in, and what a wave-off called at a given time ends in.
 the env's ``np_random``; :class:`deck_env.approach.AircraftDispersion`) and solves the true
 touchdown of its path on the record's samples. :func:`wave_off` solves the wave-off manoeuvre
 (:func:`deck_env.touchdown.wave_off_path`) from the same path against the same deck: its hook may
-still meet the ramp or the deck. Pure functions on frozen results (the env keeps no physics).
+still meet the ramp or the deck. Pure functions on frozen results (the env keeps no physics);
+the aircraft's parameters come as one :class:`deck_env.approach.Aircraft`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
-from deck_env.approach import (
-    AircraftDispersion,
-    ApproachModel,
-    LandingLimits,
-    WaveOffManoeuvre,
-)
+from deck_env.approach import Aircraft, ApproachModel
 from deck_env.scenario import Scenario
 from deck_env.touchdown import (
     RAMP_STRIKE,
@@ -76,30 +73,27 @@ class WaveOffResult:
     touched: bool
 
 
-def fly_approach(
-    scenario: Scenario,
-    k_start: int,
-    *,
-    approach: ApproachModel,
-    ramp_dx: float,
-    limits: LandingLimits,
-    dispersion: AircraftDispersion,
-    groove_time_s: float,
-    late_s: float,
-    rng: np.random.Generator,
-) -> ApproachFlight:
+def fly_approach(scenario: Scenario, k_start: int, aircraft: Aircraft,
+                 rng: np.random.Generator) -> ApproachFlight:
     """The approach starting at grid index ``k_start``: its dispersed path and true touchdown."""
-    g = scenario.grid
-    t_nominal = float(g.time(k_start)) + groove_time_s
-    d, rows = _row(scenario.deck, g.t0, g.fs, t_nominal, groove_time_s, late_s)
-    e, rate = dispersion.sample(rng, 1, d.shape[0], g.fs)
-    height, sink = dispersed_path(approach, d, e[0], rate[0])
-    td = solve_touchdown(d, *rows, approach=approach, ramp_dx=ramp_dx, d_max=late_s,
-                         height=height, sink=sink)
+    g, groove = scenario.grid, aircraft.approach.groove_time_s
+    t_nominal = float(g.time(k_start)) + groove
+    d, rows = _row(scenario.deck, g.t0, g.fs, t_nominal, groove, aircraft.late_s)
+    e, rate = aircraft.dispersion.sample(rng, 1, d.shape[0], g.fs)
+    height, sink = dispersed_path(aircraft.approach, d, e[0], rate[0])
+    td = _solve(aircraft, d, rows, height, sink)
     return ApproachFlight(
         k_start=int(k_start), t_nominal=t_nominal, d=d, rows=rows, height=height, sink=sink,
-        deviation=e[0], deviation_rate=rate[0], touchdown=td, code=int(classify(td, limits)[0]),
+        deviation=e[0], deviation_rate=rate[0], touchdown=td,
+        code=int(classify(td, aircraft.limits)[0]),
     )
+
+
+def _solve(aircraft: Aircraft, d: np.ndarray, rows: Any, height: np.ndarray,
+           sink: np.ndarray) -> TouchdownBatch:
+    """The true touchdown of a path ``height``/``sink`` over deck ``rows`` on times ``d``."""
+    return solve_touchdown(d, *rows, approach=aircraft.approach, ramp_dx=aircraft.ramp_dx,
+                           d_max=aircraft.late_s, height=height, sink=sink)
 
 
 def dispersed_path(approach: ApproachModel, d: np.ndarray, deviation: np.ndarray,
@@ -111,30 +105,19 @@ def dispersed_path(approach: ApproachModel, d: np.ndarray, deviation: np.ndarray
     return -w0 * d + deviation, w0 - deviation_rate
 
 
-def fly_every_approach(
-    scenario: Scenario,
-    *,
-    approach: ApproachModel,
-    ramp_dx: float,
-    limits: LandingLimits,
-    dispersion: AircraftDispersion,
-    groove_time_s: float,
-    late_s: float,
-    rng: np.random.Generator | None,
-) -> np.ndarray:
+def fly_every_approach(scenario: Scenario, aircraft: Aircraft,
+                       rng: np.random.Generator | None) -> np.ndarray:
     """Outcome codes of every approach start of ``scenario`` flown to touchdown (batch), each
     with its own tracking error drawn from ``rng`` (``None``: on the nominal glideslope, the
     scenario's own codes)."""
-    g = scenario.grid
+    g, groove = scenario.grid, aircraft.approach.groove_time_s
     if rng is None:
         return scenario.codes.copy()
-    t_nom = g.time(g.starts) + groove_time_s
-    d, rows = sample_rows(scenario.deck, g.t0, g.fs, t_nom, groove_time_s, late_s)
-    e, rate = dispersion.sample(rng, *d.shape, g.fs)
-    height, sink = dispersed_path(approach, d, e, rate)
-    td = solve_touchdown(d, *rows, approach=approach, ramp_dx=ramp_dx, d_max=late_s,
-                         height=height, sink=sink)
-    return classify(td, limits)
+    t_nom = g.time(g.starts) + groove
+    d, rows = sample_rows(scenario.deck, g.t0, g.fs, t_nom, groove, aircraft.late_s)
+    e, rate = aircraft.dispersion.sample(rng, *d.shape, g.fs)
+    height, sink = dispersed_path(aircraft.approach, d, e, rate)
+    return classify(_solve(aircraft, d, rows, height, sink), aircraft.limits)
 
 
 def _row(deck: np.ndarray, t0: float, fs: float, t_nominal: float, groove_time_s: float,
@@ -150,24 +133,14 @@ def _row(deck: np.ndarray, t0: float, fs: float, t_nominal: float, groove_time_s
     return d, tuple(deck[i, i_start:i_start + n] for i in range(5))
 
 
-def wave_off(
-    flight: ApproachFlight,
-    d_call: float,
-    *,
-    approach: ApproachModel,
-    ramp_dx: float,
-    limits: LandingLimits,
-    manoeuvre: WaveOffManoeuvre,
-    late_s: float,
-) -> WaveOffResult:
+def wave_off(flight: ApproachFlight, d_call: float, aircraft: Aircraft) -> WaveOffResult:
     """What a wave-off called at ``d_call`` (relative to the nominal touchdown) ends in."""
-    h, s = wave_off_path(flight.d, float(d_call), flight.height, flight.sink, manoeuvre)
-    td = solve_touchdown(flight.d, *flight.rows, approach=approach, ramp_dx=ramp_dx,
-                         d_max=late_s, height=h, sink=s)
-    code = int(classify(td, limits)[0])
-    d_ramp = ramp_dx / approach.closure_speed
+    h, s = wave_off_path(flight.d, float(d_call), flight.height, flight.sink, aircraft.manoeuvre)
+    td = _solve(aircraft, flight.d, flight.rows, h, s)
+    code = int(classify(td, aircraft.limits)[0])
     if code == RAMP_STRIKE:
-        return WaveOffResult(float(d_call), code, td, max(float(d_call), d_ramp), True)
+        return WaveOffResult(float(d_call), code, td, max(float(d_call), aircraft.ramp_time),
+                             True)
     if bool(td.contact[0]):
         return WaveOffResult(float(d_call), code, td, float(td.d[0]), True)
     return WaveOffResult(float(d_call), WAVE_OFF, td, float(d_call), False)

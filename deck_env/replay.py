@@ -3,11 +3,13 @@
 :class:`ReplayEnv` is the base of ``DeckLanding-v0`` (:class:`deck_env.env.DeckLandingEnv`) and
 ``DeckLandingRotorcraft-v0`` (:class:`deck_env.rotorcraft.env.DeckLandingRotorcraftEnv`). It
 turns a config (:class:`deck_env.config.ReplayConfig` or a subclass) into the records
-(:func:`deck_env.records.resolve_records`), the forecast source, each record's decision grid
+(:func:`deck_env.records.resolve_records`), each record's decision grid
 (:func:`deck_env.forecasts.make_grid`, checked for length and memory at construction) and the
-disk cache, and keeps one scenario per record, built on first use by the subclass's
-:meth:`ReplayEnv._build_scenario` (:meth:`scenario`, :meth:`prepare`). It also draws an
-episode's record and start (:meth:`_choose_start`) and owns the renderer.
+disk cache, and keeps one scenario per record, built on first use by the subclass's scenario
+builder (:class:`deck_env.scenario.ScenarioBuilder`, which prepares the data: the forecast
+source with its shrinkage weights, the measured records, the interval calibration;
+:meth:`scenario`, :meth:`prepare`). It also draws an episode's record and start
+(:meth:`_choose_start`) and owns the renderer.
 
 Truth and measurement: ``records`` are the ship's *true* motion (what the aircraft meets: the
 outcomes, the touchdown solve, the oracle). :meth:`measured` gives a record as the ship's motion
@@ -20,25 +22,15 @@ measured records too, as it would on board.
 
 from __future__ import annotations
 
-import logging
-from collections import OrderedDict
-from collections.abc import Mapping
-from typing import Any
+from typing import Any, Self
 
 import gymnasium as gym
 
 from deck_env.config import ReplayConfig, check_setting_names
-from deck_env.forecasts import ForecastCache, PredictorForecasts, default_cache_dir, make_grid
-from deck_env.forecasts.shrinkage import Shrinkage
+from deck_env.forecasts import ForecastCache, make_grid
 from deck_env.grid import check_memory
 from deck_env.motion.record import MotionRecord
-from deck_env.motion.sensor import measure
-from deck_env.records import records_for_split, resolve_records
-
-_log = logging.getLogger("deck_env.replay")
-#: How many measured records an env keeps in memory besides its scenarios' (train and
-#: validation records are measured again when evicted: the result is the same).
-MEASURED_MEMO = 32
+from deck_env.records import resolve_records
 
 __all__ = ["ReplayEnv"]
 
@@ -47,7 +39,7 @@ class ReplayEnv(gym.Env):
     """Base class: config, records, forecast source, grids, cache and scenarios (module doc).
 
     Subclasses call, in ``__init__``, :meth:`_init_config`, then :meth:`_init_records`, build
-    their table spec, then :meth:`_init_grids`; and implement :meth:`_build_scenario`.
+    their table spec, then :meth:`_init_grids` with their scenario builder's class.
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 2}
@@ -76,39 +68,26 @@ class ReplayEnv(gym.Env):
         return cfg
 
     def _init_records(self) -> None:
-        """The forecast source (``forecast_source``, ``predictor_name``) and the replayed
-        records (``records``)."""
+        """The predictor's name (``predictor_name``) and the replayed records (``records``)."""
         cfg = self.config
-        self.forecast_source = cfg.forecast_source()
-        self.predictor_name = self.forecast_source.name
+        self.predictor_name = cfg.forecast_source().name
         self.records: list[MotionRecord] = resolve_records(
             cfg.records, split=cfg.split, conditions=cfg.conditions, hull=cfg.hull,
             duration_s=cfg.record_duration_s, sea=cfg.sea,
         )
-        #: the motion reference unit's error (``sensor_noise``, resolved)
-        self.sensor_noise = cfg.sensor()
-        #: id(true record) -> (true record, measured record): the latest records measured
-        self._measured_memo: OrderedDict[int, tuple[MotionRecord, MotionRecord]] = OrderedDict()
 
     def measured(self, record: MotionRecord) -> MotionRecord:
         """``record`` (true motion) as the env's motion reference unit measures it (``record``
-        itself when ``sensor_noise`` is off): :func:`deck_env.motion.sensor.measure` with the
-        ``sensor_noise`` and ``sensor_seed`` settings; the latest :data:`MEASURED_MEMO` record
-        objects are memoised, and a record is measured the same however often)."""
-        memo = self._measured_memo
-        hit = memo.get(id(record))
-        if hit is None or hit[0] is not record:
-            hit = (record, measure(record, self.sensor_noise, self.config.sensor_seed))
-            memo[id(record)] = hit
-            while len(memo) > MEASURED_MEMO:
-                memo.popitem(last=False)
-        memo.move_to_end(id(record))
-        return hit[1]
+        itself when ``sensor_noise`` is off): :meth:`deck_env.scenario.ScenarioBuilder.
+        measured`."""
+        return self._builder.measured(record)
 
-    def _init_grids(self, spec: Any) -> None:
+    def _init_grids(self, spec: Any, builder: type, **kwargs: Any) -> None:
         """``forecast_spec``, every record's decision grid (a record too short for one episode
-        is an error naming it), the memory check, the scenario slots, the cache and, for a
-        shrunk built-in predictor, its shrinkage weights' source (the train split)."""
+        is an error naming it), the memory check, the scenario slots, the cache and the
+        scenario builder (``builder(config, spec, cache, **kwargs)``, a
+        :class:`deck_env.scenario.ScenarioBuilder`: it prepares the data, and gives the
+        forecast source with its shrinkage weights and the resolved ``sensor_noise``)."""
         cfg = self.config
         self.forecast_spec = spec
         self._grids = []
@@ -120,40 +99,17 @@ class ReplayEnv(gym.Env):
         check_memory(spec, self._grids, live=cfg.forecast_mode == "live")
         self._scenarios: list[Any] = [None] * len(self.records)
         self._cache = ForecastCache(cfg.cache_dir) if cfg.use_cache else None
-        if isinstance(self.forecast_source, PredictorForecasts) and self.forecast_source.shrink:
-            self.forecast_source.shrinkage = Shrinkage(
-                self._train_records, cfg.cache_dir or default_cache_dir())
+        self._builder = builder(cfg, spec, self._cache, **kwargs)
+        self.forecast_source = self._builder.source
+        #: the motion reference unit's error (``sensor_noise``, resolved)
+        self.sensor_noise = self._builder.sensor_noise
         self._live = cfg.forecast_mode == "live"
         self._renderer: Any = None
 
-    def _train_records(self, condition: str | None) -> list[MotionRecord]:
-        """The train split's records of a sea condition (for fitting shrinkage weights): the
-        synthesised set's, or those of a ``records={"train": [...]}`` mapping (all of them
-        when none has that condition); none for a plain list (logged once). As measured
-        (:meth:`measured`): the predictors are fitted on what the ship's sensor gives."""
-        return [self.measured(r) for r in self._true_train_records(condition)]
-
-    def _true_train_records(self, condition: str | None) -> list[MotionRecord]:
-        cfg = self.config
-        if cfg.records is None:
-            if condition is None:
-                return []
-            return records_for_split(None, "train", (condition,), cfg.hull,
-                                     cfg.record_duration_s, sea=cfg.sea)
-        if not (isinstance(cfg.records, Mapping) and "train" in cfg.records):
-            if not getattr(self, "_told_unshrunk", False):
-                _log.info("predictor %r runs unshrunk: the records have no train split "
-                          "(pass records={'train': [...], ...} to fit shrinkage weights)",
-                          self.predictor_name)
-                self._told_unshrunk = True
-            return []
-        train = records_for_split(cfg.records, "train")
-        same = [r for r in train if r.metadata.condition == condition]
-        return same or train
-
     # ------------------------------------------------------------------ scenarios
-    def _build_scenario(self, index: int) -> Any:  # pragma: no cover - abstract
-        raise NotImplementedError
+    def _build_scenario(self, index: int) -> Any:
+        record = self.records[index]
+        return self._builder.build(index, record, self._grids[index], self.measured(record))
 
     def scenario(self, index: int) -> Any:
         """The (read-only) scenario of record ``index``, built on first use."""
@@ -163,7 +119,7 @@ class ReplayEnv(gym.Env):
             self._scenarios[index] = s
         return s
 
-    def prepare(self, progress: bool | None = None) -> ReplayEnv:
+    def prepare(self, progress: bool | None = None) -> Self:
         """Build (or load from the cache) every record's scenario now rather than on first use."""
         if progress is not None:
             self.config.progress = progress

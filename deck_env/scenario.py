@@ -29,12 +29,20 @@ the true future (evaluation only), so its tables come from ``record``.
 A scenario is frozen and its arrays are read-only, so benchmarks and tests can use the env's
 scenarios (``env.unwrapped.scenario(i)``) without touching its state. ``reset`` only picks a
 record and an approach start.
+
+The data a scenario is made of is prepared here too, not in the env: :class:`ScenarioBuilder`
+(one per env) holds the forecast source with its shrinkage weights (fitted on the train split),
+measures records and builds the scenarios; :class:`DeckScenarioBuilder` (the fixed-wing env's)
+adds the interval calibration on the validation split (:meth:`DeckScenarioBuilder.error_model`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import logging
+from collections import OrderedDict
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -44,21 +52,30 @@ from deck_env.forecasts import (
     DecisionGrid,
     DeckErrorModel,
     ForecastCache,
+    ForecastCalibrator,
     ForecastSource,
     ForecastSpec,
     ForecastTables,
-    OracleForecasts,
     make_grid,
     tables_for_record,
     true_deck,
 )
+from deck_env.forecasts.shrinkage import Shrinkage
 from deck_env.forecasts.uncertainty import window_ends, window_spreads
 from deck_env.motion.record import MotionRecord
+from deck_env.motion.sensor import measure
 from deck_env.observation import ObservationLayout
+from deck_env.records import records_for_split
 from deck_env.touchdown import OUTCOMES, TouchdownBatch, classify, solve_on_samples
 
-__all__ = ["ObservedTables", "RecordScenario", "Scenario", "build_scenario", "check_measured",
-           "current_state", "forecast_record", "read_only"]
+__all__ = ["DeckScenarioBuilder", "MEASURED_MEMO", "ObservedTables", "RecordScenario", "Scenario",
+           "ScenarioBuilder", "build_scenario", "check_measured", "current_state",
+           "forecast_record", "read_only"]
+
+_log = logging.getLogger(__name__)
+#: How many measured records a builder keeps in memory besides its scenarios' (train and
+#: validation records are measured again when evicted: the result is the same).
+MEASURED_MEMO = 32
 
 
 @dataclasses.dataclass(frozen=True)
@@ -207,9 +224,9 @@ def check_measured(record: MotionRecord, measured: MotionRecord) -> None:
 
 def forecast_record(record: MotionRecord, measured: MotionRecord,
                     source: ForecastSource) -> MotionRecord:
-    """The record a source forecasts from: the measured one, except for the ``"oracle"``,
-    whose forecast is the true future."""
-    return record if isinstance(source, OracleForecasts) else measured
+    """The record a source forecasts from: the measured one, except for a source whose
+    forecast is the true future (``source.sees_truth``: the ``"oracle"``)."""
+    return record if source.sees_truth else measured
 
 
 def build_scenario(
@@ -296,3 +313,123 @@ def build_scenario(
         error_scale=None if scale is None else read_only(scale),
         error_model=error_model,
     )
+
+
+class ScenarioBuilder:
+    """Prepares the data an env's scenarios are made of and builds them (one per record): the
+    forecast source with its shrinkage weights (fitted on the train split; their file in the
+    cache directory even without ``use_cache``), the records as the ship's sensor measures them
+    (:meth:`measured`), and each scenario by ``build`` (:func:`build_scenario`, or the
+    rotorcraft's ``build_rotorcraft_scenario``) with ``kwargs`` (the env's ``layout``, ...).
+    ``config``: the env's (:class:`deck_env.config.ReplayConfig`); ``spec``: its table spec;
+    ``cache``: its forecast cache (``None``: ``use_cache=False``)."""
+
+    def __init__(self, config: Any, spec: Any, cache: ForecastCache | None,
+                 build: Any = None, **kwargs: Any) -> None:
+        self.config, self.spec, self.cache = config, spec, cache
+        self.live = config.forecast_mode == "live"
+        self._build, self._kwargs = build, kwargs
+        #: the motion reference unit's error (``sensor_noise``, resolved)
+        self.sensor_noise = config.sensor()
+        #: id(true record) -> (true record, measured record): the latest records measured
+        self._measured: OrderedDict[int, tuple[MotionRecord, MotionRecord]] = OrderedDict()
+        self._told_unshrunk = False
+        #: the env's forecast source, with its shrinkage weights if it is shrunk
+        self.source: ForecastSource = config.forecast_source().with_shrinkage(
+            Shrinkage(lambda c: self.split_records("train", c), ForecastCache(config.cache_dir)))
+
+    def measured(self, record: MotionRecord) -> MotionRecord:
+        """``record`` (true motion) as the env's motion reference unit measures it (``record``
+        itself when ``sensor_noise`` is off): :func:`deck_env.motion.sensor.measure` with the
+        ``sensor_noise`` and ``sensor_seed`` settings; the latest :data:`MEASURED_MEMO` record
+        objects are memoised, and a record is measured the same however often)."""
+        memo = self._measured
+        hit = memo.get(id(record))
+        if hit is None or hit[0] is not record:
+            hit = (record, measure(record, self.sensor_noise, self.config.sensor_seed))
+            memo[id(record)] = hit
+            while len(memo) > MEASURED_MEMO:
+                memo.popitem(last=False)
+        memo.move_to_end(id(record))
+        return hit[1]
+
+    def split_records(self, split: str, condition: str | None) -> list[MotionRecord]:
+        """The ``"train"`` (shrinkage weights) or ``"validation"`` (interval calibration)
+        split's records of a sea condition, as measured for the train split (the predictors are
+        fitted on what the ship's sensor gives): the synthesised set's (for the validation
+        split without a condition, those of every condition of the env), or those of a
+        ``records={split: [...]}`` mapping (all of them when none has that condition, logged
+        for the validation split); no train records for a plain list (logged once)."""
+        cfg = self.config
+        if cfg.records is None:
+            conditions = (condition,) if condition else (
+                () if split == "train" else tuple(cfg.conditions))
+            found = records_for_split(None, split, conditions, cfg.hull, cfg.record_duration_s,
+                                      sea=cfg.sea) if conditions else []
+        elif not (isinstance(cfg.records, Mapping) and split in cfg.records):
+            if not self._told_unshrunk:  # only "train": the config checks "validation"
+                _log.info("predictor %r runs unshrunk: the records have no train split "
+                          "(pass records={'train': [...], ...} to fit shrinkage weights)",
+                          self.source.name)
+                self._told_unshrunk = True
+            found = []
+        else:
+            every = records_for_split(cfg.records, split)
+            found = [r for r in every if r.metadata.condition == condition]
+            if not found and split == "validation":
+                _log.info("no validation record has condition %r: calibrating the forecast "
+                          "intervals on all %d validation records", condition, len(every))
+            found = found or every
+        return [self.measured(r) for r in found] if split == "train" else found
+
+    def build(self, index: int, record: MotionRecord, grid: DecisionGrid,
+              measured: MotionRecord, **extra: Any) -> Any:
+        """The scenario of record ``index`` (its decision ``grid`` made already; ``measured``:
+        the record as measured, the env's :meth:`deck_env.replay.ReplayEnv.measured`)."""
+        return self._build(index, record, **{
+            "spec": self.spec, "source": self.source, "cache": self.cache, "live": self.live,
+            "progress": self.config.progress, "grid": grid, "measured": measured,
+            **self._kwargs, **extra})
+
+
+class DeckScenarioBuilder(ScenarioBuilder):
+    """The fixed-wing env's :class:`ScenarioBuilder`: :func:`build_scenario` with the env's
+    ``limits`` and ``layout`` and, with ``forecast_intervals=True``, the calibrated error model
+    of each record's condition (:meth:`error_model`, on the validation split)."""
+
+    def __init__(self, config: Any, spec: ForecastSpec, cache: ForecastCache | None,
+                 **kwargs: Any) -> None:
+        super().__init__(config, spec, cache, build_scenario, **kwargs)
+        self._calibrator = ForecastCalibrator(cache)
+        self._error_models: dict[str | None, DeckErrorModel] = {}
+
+    @property
+    def plain_spec(self) -> ForecastSpec:
+        """The forecast spec without the risk arrays (the calibration's tables)."""
+        return dataclasses.replace(self.spec, risk=None)
+
+    def error_model(self, condition: str | None) -> DeckErrorModel:
+        """The error model behind the interval and risk fields for records of ``condition``:
+        exact for a source whose forecast is (``source.exact``), else calibrated on the
+        validation records of ``condition`` as measured (computed once, cached)."""
+        model = self._error_models.get(condition)
+        if model is None:
+            cal = None
+            if not self.source.exact:
+                records = self.split_records("validation", condition)
+                cal = self._calibrator.calibration(
+                    self.source, self.plain_spec, condition, records,
+                    [self.measured(r) for r in records], self.config.progress)
+            model = DeckErrorModel(cal, self.spec, self.config.forecast_interval_coverage)
+            self._error_models[condition] = model
+        return model
+
+    def build(self, index: int, record: MotionRecord, grid: DecisionGrid,
+              measured: MotionRecord, **extra: Any) -> Scenario:
+        if self.spec.risk is None:
+            return super().build(index, record, grid, measured, **extra)
+        model = self.error_model(record.metadata.condition)  # paired with the record's tables
+        spec = dataclasses.replace(self.spec, risk=dataclasses.replace(
+            self.spec.risk, calibration=model.fingerprint))
+        return super().build(index, record, grid, measured, spec=spec, error_model=model,
+                             **extra)

@@ -117,6 +117,51 @@ def _rows(a: Any, shape: tuple[int, int]) -> np.ndarray:
     return np.broadcast_to(np.asarray(a, dtype=np.float64), shape)
 
 
+def touchdown_gap(height: Any, z: Any, x: Any = None, pitch: Any = None) -> Any:
+    """The hook's height above the deck under it [m], ``x`` [m, + forward] from the target
+    point whose height is ``z``: ``height - (z - x sin(pitch))`` (pitch [deg]; without ``x``,
+    ``z`` is the deck under the aircraft itself: the rotorcraft's spot)."""
+    return height - (z if x is None else z - x * np.sin(np.deg2rad(pitch)))
+
+
+def touchdown_sink(sink: Any, vz: Any, x: Any = None, pitch: Any = None,
+                   pitch_rate: Any = None) -> Any:
+    """Relative sink rate [m/s, + closing]: the aircraft's ``sink`` plus the upward velocity of
+    the deck point under it, ``vz - x cos(pitch) pitch'`` (pitch [deg], rate [deg/s]; without
+    ``x``, ``vz`` is that point's own)."""
+    if x is None:
+        return sink + vz
+    return sink + (vz - x * np.cos(np.deg2rad(pitch)) * np.deg2rad(pitch_rate))
+
+
+def interp_rows(d: np.ndarray, a: np.ndarray, x: Any) -> np.ndarray:
+    """Row-wise linear interpolation of ``a`` ``(m, n)`` on uniform rows ``d`` at ``x``
+    ``(m,)`` (or a scalar; clamped to each row)."""
+    m, n = d.shape
+    step = d[:, 1] - d[:, 0]
+    fi = np.clip((x - d[:, 0]) / step, 0.0, n - 1)
+    i0 = np.minimum(np.floor(fi).astype(np.int64), n - 2)
+    w = fi - i0
+    r = np.arange(m)
+    return a[r, i0] + w * (a[r, i0 + 1] - a[r, i0])
+
+
+def first_contact(gap: np.ndarray, valid: np.ndarray, last: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(contact, i0, i1, frac)`` of rows of gaps ``(m, n)``: whether the gap reaches zero on
+    a ``valid`` sample, the samples bracketing the first such one (``last`` without contact)
+    and the linear crossing's fraction between them (1 where not bracketed; not clipped)."""
+    hit = (gap <= 0.0) & valid
+    contact = hit.any(axis=1)
+    i1 = np.where(contact, np.argmax(hit, axis=1), last)
+    i0 = np.maximum(i1 - 1, 0)
+    r = np.arange(gap.shape[0])
+    g0, g1 = gap[r, i0], gap[r, i1]
+    denom = g0 - g1
+    bracketed = contact & (i1 > i0) & (denom > 0)
+    return contact, i0, i1, np.where(bracketed, g0 / np.where(denom > 0, denom, 1.0), 1.0)
+
+
 def glide_path(d: np.ndarray, approach: ApproachModel) -> tuple[np.ndarray, np.ndarray]:
     """Hook height above the mean deck [m] and sink rate [m/s, + down] on the glideslope."""
     d = np.asarray(d, dtype=np.float64)
@@ -148,13 +193,7 @@ def wave_off_path(
     sink = _rows(sink, (m, n))
     t0 = np.broadcast_to(np.asarray(d_call, dtype=np.float64), (m,)) + manoeuvre.delay_s
     if start is None:
-        step = d[:, 1] - d[:, 0]
-        fi = np.clip((t0 - d[:, 0]) / step, 0.0, n - 1)
-        i0 = np.minimum(np.floor(fi).astype(np.int64), n - 2)
-        w = fi - i0
-        r = np.arange(m)
-        h0 = height[r, i0] + w * (height[r, i0 + 1] - height[r, i0])
-        u0 = -(sink[r, i0] + w * (sink[r, i0 + 1] - sink[r, i0]))
+        h0, u0 = interp_rows(d, height, t0), -interp_rows(d, sink, t0)
     else:
         h0, u0 = (np.broadcast_to(np.asarray(a, dtype=np.float64), (m,)) for a in start)
     a, c = manoeuvre.accel, manoeuvre.max_climb
@@ -254,8 +293,7 @@ def solve_touchdown(
     if sink is None:
         sink = np.full(shape, approach.sink_rate)
     height, sink = _rows(height, shape), _rows(sink, shape)
-    sin_p = np.sin(np.deg2rad(pitch))
-    gap = height - (z - speed * d * sin_p)
+    gap = touchdown_gap(height, z, speed * d, pitch)
 
     # Aft of the ramp there is no deck: contact counts only once the hook has passed the ramp
     # (an aircraft below the ramp when passing it is a ramp strike, via the clearance).
@@ -267,17 +305,9 @@ def solve_touchdown(
         searched = d <= d_max + 1e-9
         on_deck &= searched
         last = np.maximum(searched.sum(axis=1) - 1, 0)
-    contact_mask = (gap <= 0.0) & on_deck
-    contact = contact_mask.any(axis=1)
-    first = np.argmax(contact_mask, axis=1)
-    i1 = np.where(contact, first, last)
-    i0 = np.maximum(i1 - 1, 0)
-    r = np.arange(m)
-    g0, g1 = gap[r, i0], gap[r, i1]
-    denom = g0 - g1
-    bracketed = contact & (i1 > i0) & (denom > 0)
-    frac = np.where(bracketed, g0 / np.where(denom > 0, denom, 1.0), 1.0)
+    contact, i0, i1, frac = first_contact(gap, on_deck, last)
     frac = np.clip(frac, 0.0, 1.0)
+    r = np.arange(m)
 
     def at(a: np.ndarray) -> np.ndarray:
         return a[r, i0] + frac * (a[r, i1] - a[r, i0])
@@ -285,21 +315,13 @@ def solve_touchdown(
     d_td = at(d)
     x_td = speed * d_td
     p_td = at(pitch)
-    vz_point = at(vz) - x_td * np.cos(np.deg2rad(p_td)) * np.deg2rad(at(prate))
-    sink_td = at(sink) + vz_point
+    sink_td = touchdown_sink(at(sink), at(vz), x_td, p_td, at(prate))
 
     # Ramp pass: interpolate the row at d_r = ramp_dx / V.
-    step = d[:, 1] - d[:, 0]
-    fi = (d_r - d[:, 0]) / step
+    fi = (d_r - d[:, 0]) / (d[:, 1] - d[:, 0])
     inside = (fi >= 0.0) & (fi <= n - 1)
-    j0 = np.clip(np.floor(fi).astype(np.int64), 0, n - 2)
-    w = np.clip(fi - j0, 0.0, 1.0)
-
-    def at_ramp(a: np.ndarray) -> np.ndarray:
-        return a[r, j0] + w * (a[r, j0 + 1] - a[r, j0])
-
-    deck_ramp = at_ramp(z) - ramp_dx * np.sin(np.deg2rad(at_ramp(pitch)))
-    clearance = np.where(inside, at_ramp(height) - deck_ramp, np.nan)
+    h_r, z_r, p_r = (interp_rows(d, a, d_r) for a in (height, z, pitch))
+    clearance = np.where(inside, touchdown_gap(h_r, z_r, ramp_dx, p_r), np.nan)
     min_gap = np.where(on_deck, gap, np.inf).min(axis=1)
     min_clearance = np.fmin(np.where(contact, np.minimum(min_gap, 0.0), min_gap), clearance)
 
@@ -346,7 +368,7 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
     # elementwise arithmetic as on the whole row, on a sixth of a groove-long row
     a = max(min(lo, hi - 1) - 1, 0)
     b = max(hi, a + 1)
-    gap = height[a:b] - (z[a:b] - speed * d[a:b] * np.sin(np.deg2rad(pitch[a:b])))
+    gap = touchdown_gap(height[a:b], z[a:b], speed * d[a:b], pitch[a:b])
     seg = gap[lo - a : hi - a] if hi > lo else gap[:0]
     hits = np.flatnonzero(seg <= 0.0)
     contact = hits.size > 0
@@ -363,8 +385,8 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
     d_td = at(d)
     x_td = speed * d_td
     p_td = at(pitch)
-    vz_point = at(vz) - x_td * np.cos(np.deg2rad(p_td)) * np.deg2rad(at(prate))
-    sink_td = (approach.sink_rate if sink is None else at(sink)) + vz_point
+    sink_td = touchdown_sink(approach.sink_rate if sink is None else at(sink), at(vz), x_td,
+                             p_td, at(prate))
     fi = (d_r - d[0]) / (d[1] - d[0])
     if 0.0 <= fi <= n - 1:
         j0 = min(max(int(np.floor(fi)), 0), n - 2)
@@ -373,7 +395,7 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
         def at_ramp(a: np.ndarray) -> Any:
             return a[j0] + w * (a[j0 + 1] - a[j0])
 
-        clearance = at_ramp(height) - (at_ramp(z) - ramp_dx * np.sin(np.deg2rad(at_ramp(pitch))))
+        clearance = touchdown_gap(at_ramp(height), at_ramp(z), ramp_dx, at_ramp(pitch))
     else:
         clearance = np.nan
     min_gap = seg.min() if seg.size else np.inf

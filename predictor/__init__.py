@@ -10,41 +10,37 @@ predictor toward the window mean per lead; ``fit_shrinkage`` fits those weights.
 exceedance probabilities per lead to any predictor (``calibrate`` on validation series; the
 tables are a JSON-safe ``ConformalCalibration``); ``predictor._lib.calibration_stats`` scores them
 (coverage with Wilson intervals, interval score, CRPS, reliability-diagram data).
+The public names below are imported on first use (PEP 562), so ``import predictor`` and light
+modules such as ``predictor._lib.atomic_io`` stay cheap (no scipy).
 """
 
-from predictor._lib.metrics import nondimensional_rmse, rmse, skill
-from predictor._lib.provenance import package_version
-from predictor._lib.rolling_origin import RollingResult, rolling_origin
-from predictor.ar import ARPredictor
-from predictor.base import BasePredictor, NotFittedError, WrappedPredictor, clone
-from predictor.conformal import ConformalCalibration, ConformalPredictor
-from predictor.multichannel import MultiChannelPredictor
-from predictor.naive import PersistencePredictor, WindowMeanPredictor
-from predictor.shrinkage import ShrunkPredictor, fit_shrinkage, preferred_window_s
-from predictor.sine_summation import SineSummationPredictor
+from __future__ import annotations
 
-#: The installed ``deck-landing`` version (``"unknown"`` when not installed).
-__version__ = package_version()
+from predictor._lib.lazy import lazy_attributes
 
-__all__ = [
-    "__version__",
-    "ARPredictor",
-    "BasePredictor",
-    "ConformalCalibration",
-    "ConformalPredictor",
-    "MultiChannelPredictor",
-    "NotFittedError",
-    "PersistencePredictor",
-    "RollingResult",
-    "ShrunkPredictor",
-    "SineSummationPredictor",
-    "WindowMeanPredictor",
-    "WrappedPredictor",
-    "clone",
-    "fit_shrinkage",
-    "nondimensional_rmse",
-    "preferred_window_s",
-    "rmse",
-    "rolling_origin",
-    "skill",
-]
+#: Public name -> module it lives in.
+_EXPORTS: dict[str, str] = {
+    "nondimensional_rmse": "predictor._lib.metrics",
+    "rmse": "predictor._lib.metrics",
+    "skill": "predictor._lib.metrics",
+    "RollingResult": "predictor._lib.rolling_origin",
+    "rolling_origin": "predictor._lib.rolling_origin",
+    "ARPredictor": "predictor.ar",
+    "BasePredictor": "predictor.base",
+    "NotFittedError": "predictor.base",
+    "WrappedPredictor": "predictor.base",
+    "clone": "predictor.base",
+    "ConformalCalibration": "predictor.conformal",
+    "ConformalPredictor": "predictor.conformal",
+    "MultiChannelPredictor": "predictor.multichannel",
+    "PersistencePredictor": "predictor.naive",
+    "WindowMeanPredictor": "predictor.naive",
+    "ShrunkPredictor": "predictor.shrinkage",
+    "fit_shrinkage": "predictor.shrinkage",
+    "preferred_window_s": "predictor.shrinkage",
+    "SineSummationPredictor": "predictor.sine_summation",
+}
+
+__getattr__ = lazy_attributes(__name__, _EXPORTS)
+
+__all__ = ["__version__", *sorted(_EXPORTS)]

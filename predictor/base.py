@@ -43,6 +43,8 @@ def check_series(y: Any, name: str = "y", min_samples: int = 1) -> np.ndarray:
 
 def _check_number(name: str, value: Any, strict: bool, what: str) -> float:
     bound = "> 0" if strict else ">= 0"
+    if isinstance(value, (bool, np.bool_, str, bytes)):  # float() would take True, "2", b"2"
+        raise ValueError(f"{name} must be a {what} {bound}, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:

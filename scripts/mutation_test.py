@@ -89,29 +89,25 @@ class Outcome:
 
 # -- the mutations ------------------------------------------------------------------------------
 
-TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", "tests/deck_env/test_touchdown_pinned.py",
-                   "tests/deck_env/test_outcomes.py")
-INTERVAL_TESTS = ("tests/predictor/test_intervals_pinned.py", "tests/agents/test_stats.py",
-                  "tests/agents/test_stats_pinned.py")
-STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_stats_pinned.py",
-               "tests/agents/test_evaluation_pinned.py")
-EVALUATION_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation_pinned.py",
-                    "tests/agents/test_evaluation.py")
-SINE_TESTS = ("tests/predictor/test_sine_summation.py", "tests/predictor/test_fast_engine.py",
-              "tests/predictor/test_sine_update_pinned.py", "tests/predictor/test_properties.py")
-AGENT_TESTS = ("tests/agents/test_baselines.py", "tests/agents/test_current_state_pinned.py")
+TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", "tests/deck_env/test_env.py")
+INTERVAL_TESTS = ("tests/predictor/_lib/test_intervals.py", "tests/agents/test_stats.py")
+STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
+EVALUATION_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
+SINE_TESTS = ("tests/predictor/test_sine_summation.py", "tests/predictor/test_fast_fit.py",
+              "tests/predictor/test_properties.py")
+AGENT_TESTS = ("tests/agents/test_baselines.py",)
 WAVE_OFF_TESTS = TOUCHDOWN_TESTS
-FLIGHT_TESTS = ("tests/deck_env/test_flight_pinned.py", "tests/deck_env/test_outcomes.py",
+FLIGHT_TESTS = ("tests/deck_env/test_flight.py", "tests/deck_env/test_env.py",
                 "tests/deck_env/test_calibration.py")
 DISPERSION_TESTS = FLIGHT_TESTS
 VERDICT_TESTS = ("tests/agents/benchmark/test_verdicts.py",)
 LIB_VERDICT_TESTS = ("tests/predictor/_lib/test_verdicts.py",)
 CONFORMAL_TESTS = ("tests/predictor/test_conformal.py",)
 SHRINK_TESTS = ("tests/predictor/test_shrinkage.py",)
-AR_TESTS = ("tests/predictor/test_ar_long_memory.py",)
+AR_TESTS = ("tests/predictor/test_ar.py",)
 SEA_TESTS = ("tests/deck_env/motion/test_seas.py",)
-CACHE_TESTS = ("tests/deck_env/test_cache_key.py", "tests/deck_env/test_forecasts.py",
-               "tests/deck_env/test_cache_hardening.py")
+CACHE_TESTS = ("tests/deck_env/forecasts/test_cache.py", "tests/deck_env/forecasts/test_tables.py",
+               "tests/deck_env/forecasts/test_cache.py")
 
 
 def _m(id: str, file: str, snippet: str, replacement: str, tests: tuple[str, ...],
@@ -124,7 +120,8 @@ TD, IV, ST, EV = ("deck_env/touchdown.py", "predictor/_lib/intervals.py", "agent
 SS, FF, BL = "predictor/sine_summation.py", "predictor/_fast_fit.py", "agents/baselines.py"
 FL, AP = "deck_env/flight.py", "deck_env/approach.py"
 VDL = "predictor/_lib/verdicts.py"
-VD, CF, SH, ARF = ("agents/benchmark/verdicts.py", "predictor/conformal.py",
+CFF = "predictor/conformal/_fitting.py"
+VD, CF, SH, ARF = ("agents/benchmark/verdicts.py", "predictor/conformal/_tables.py",
                    "predictor/shrinkage.py", "predictor/ar.py")
 CA, SRC, GR, DS = ("deck_env/forecasts/cache.py", "deck_env/forecasts/sources.py",
                    "deck_env/grid.py", "deck_env/forecasts/shrinkage.py")
@@ -218,42 +215,46 @@ MUTATIONS: tuple[Mutation, ...] = (
        "    a = max(min(lo, hi - 1), 0)\n", TOUCHDOWN_TESTS,
        "solve_touchdown (one row): the gap not computed at the sample before the first "
        "searched one (a contact there is interpolated from a wrong sample)"),
+    _m("td-gap-pitch-sign", TD, "z - x * np.sin(np.deg2rad(pitch))",
+       "z + x * np.sin(np.deg2rad(pitch))", TOUCHDOWN_TESTS,
+       "touchdown_gap: the pitch term of the deck height under the hook sign-flipped"),
     _m("td-batch-pitch-rate", TD,
-       "vz_point = at(vz) - x_td * np.cos(np.deg2rad(p_td)) * np.deg2rad(at(prate))\n"
-       "    sink_td = at(sink) + vz_point",
-       "vz_point = at(vz)\n    sink_td = at(sink) + vz_point", TOUCHDOWN_TESTS,
+       "sink_td = touchdown_sink(at(sink), at(vz), x_td, p_td, at(prate))",
+       "sink_td = touchdown_sink(at(sink), at(vz))", TOUCHDOWN_TESTS,
        "solve_touchdown (batch): the pitch-rate term of the deck-point velocity lost"),
     _m("td-row-pitch-rate", TD,
-       "vz_point = at(vz) - x_td * np.cos(np.deg2rad(p_td)) * np.deg2rad(at(prate))\n"
-       "    sink_td = (approach.sink_rate",
-       "vz_point = at(vz)\n    sink_td = (approach.sink_rate", TOUCHDOWN_TESTS,
+       "sink_td = touchdown_sink(approach.sink_rate if sink is None else at(sink), at(vz), "
+       "x_td,\n                             p_td, at(prate))",
+       "sink_td = touchdown_sink(approach.sink_rate if sink is None else at(sink), at(vz))",
+       TOUCHDOWN_TESTS,
        "solve_touchdown (one row, the env's path): the pitch-rate term of the deck-point "
        "velocity lost"),
     _m("td-batch-interpolation", TD,
-       "frac = np.where(bracketed, g0 / np.where(denom > 0, denom, 1.0), 1.0)",
-       "frac = np.where(bracketed, -g1 / np.where(denom > 0, denom, 1.0), 1.0)",
-       TOUCHDOWN_TESTS, "solve_touchdown (batch): the contact interpolated from the wrong end "
-       "of the bracket"),
+       "np.where(bracketed, g0 / np.where(denom > 0, denom, 1.0), 1.0)",
+       "np.where(bracketed, -g1 / np.where(denom > 0, denom, 1.0), 1.0)", TOUCHDOWN_TESTS,
+       "first_contact (the batch solves, fixed-wing and rotorcraft): the contact interpolated "
+       "from the wrong end of the bracket"),
     _m("td-row-interpolation", TD,
        "frac = g0 / denom if (contact and i1 > i0 and denom > 0) else 1.0",
        "frac = -g1 / denom if (contact and i1 > i0 and denom > 0) else 1.0", TOUCHDOWN_TESTS,
        "solve_touchdown (one row): the contact interpolated from the wrong end of the bracket"),
     _m("td-batch-clearance-pitch", TD,
-       "deck_ramp = at_ramp(z) - ramp_dx * np.sin(np.deg2rad(at_ramp(pitch)))",
-       "deck_ramp = at_ramp(z) + ramp_dx * np.sin(np.deg2rad(at_ramp(pitch)))",
-       TOUCHDOWN_TESTS,
+       "touchdown_gap(h_r, z_r, ramp_dx, p_r)",
+       "touchdown_gap(h_r, z_r, -ramp_dx, p_r)", TOUCHDOWN_TESTS,
        "solve_touchdown (batch): the pitch term of the deck height at the ramp sign-flipped"),
     _m("td-row-clearance-pitch", TD,
-       "clearance = at_ramp(height) - (at_ramp(z) - ramp_dx * np.sin(np.deg2rad(at_ramp(pitch))))",
-       "clearance = at_ramp(height) - (at_ramp(z) + ramp_dx * np.sin(np.deg2rad(at_ramp(pitch))))",
+       "clearance = touchdown_gap(at_ramp(height), at_ramp(z), ramp_dx, at_ramp(pitch))",
+       "clearance = touchdown_gap(at_ramp(height), at_ramp(z), -ramp_dx, at_ramp(pitch))",
        TOUCHDOWN_TESTS,
        "solve_touchdown (one row): the pitch term of the deck height at the ramp sign-flipped"),
-    _m("td-batch-sink-sign", TD, "    sink_td = at(sink) + vz_point\n",
-       "    sink_td = at(sink) - vz_point\n", TOUCHDOWN_TESTS,
+    _m("td-batch-sink-sign", TD,
+       "sink_td = touchdown_sink(at(sink), at(vz), x_td, p_td, at(prate))",
+       "sink_td = 2 * at(sink) - touchdown_sink(at(sink), at(vz), x_td, p_td, at(prate))",
+       TOUCHDOWN_TESTS,
        "solve_touchdown (batch): a rising deck lowers the relative sink rate"),
     _m("td-row-sink-path", TD,
-       "sink_td = (approach.sink_rate if sink is None else at(sink)) + vz_point",
-       "sink_td = approach.sink_rate + vz_point", TOUCHDOWN_TESTS,
+       "sink_td = touchdown_sink(approach.sink_rate if sink is None else at(sink), at(vz), x_td,",
+       "sink_td = touchdown_sink(approach.sink_rate, at(vz), x_td,", TOUCHDOWN_TESTS,
        "solve_touchdown (one row): the path's own sink rate ignored (always the glideslope's)"),
     _m("td-batch-ramp-gate", TD, "    on_deck = d >= d_r - 1e-12\n",
        "    on_deck = np.ones(d.shape, dtype=bool)\n", TOUCHDOWN_TESTS,
@@ -307,8 +308,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        "wave_off_path (one row): the max_climb cap ignored (the aircraft accelerates upward "
        "for ever)"),
     _m("wo-batch-start-velocity-sign", TD,
-       "u0 = -(sink[r, i0] + w * (sink[r, i0 + 1] - sink[r, i0]))",
-       "u0 = sink[r, i0] + w * (sink[r, i0 + 1] - sink[r, i0])", WAVE_OFF_TESTS,
+       "h0, u0 = interp_rows(d, height, t0), -interp_rows(d, sink, t0)",
+       "h0, u0 = interp_rows(d, height, t0), interp_rows(d, sink, t0)", WAVE_OFF_TESTS,
        "wave_off_path (batch): the start's vertical velocity taken as +sink (climbing)"),
     _m("wo-row-start-height", TD,
        "h0 = height[i0] + w * (height[i0 + 1] - height[i0])", "h0 = height[i0]",
@@ -327,9 +328,10 @@ MUTATIONS: tuple[Mutation, ...] = (
        "return -w0 * d, w0 - deviation_rate", FLIGHT_TESTS,
        "fly_approach: the tracking error left out of the path's height (only its rate kept)"),
     _m("fly-wave-off-from-glideslope", FL,
-       "h, s = wave_off_path(flight.d, float(d_call), flight.height, flight.sink, manoeuvre)",
-       "h, s = wave_off_path(flight.d, float(d_call), -approach.sink_rate * flight.d, "
-       "np.full(flight.d.size, approach.sink_rate), manoeuvre)", FLIGHT_TESTS,
+       "h, s = wave_off_path(flight.d, float(d_call), flight.height, flight.sink, "
+       "aircraft.manoeuvre)",
+       "h, s = wave_off_path(flight.d, float(d_call), -aircraft.approach.sink_rate * flight.d, "
+       "np.full(flight.d.size, aircraft.approach.sink_rate), aircraft.manoeuvre)", FLIGHT_TESTS,
        "wave_off: the manoeuvre flown from the nominal glideslope, not from the dispersed path"),
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
@@ -410,11 +412,11 @@ MUTATIONS: tuple[Mutation, ...] = (
        "p = np.array([self.rank(coverage) / self.n_residuals])",
        "p = np.array([self.rank(coverage) / (self.n_residuals + 1)])", CONFORMAL_TESTS,
        "halfwidth: the table read at k / (n + 1) instead of k / n (one order statistic low)"),
-    _m("conf-table-floor-rank", CF, "ranks = np.maximum(1, -(-n * j // k))",
+    _m("conf-table-floor-rank", CFF, "ranks = np.maximum(1, -(-n * j // k))",
        "ranks = np.maximum(1, n * j // k)", CONFORMAL_TESTS,
        "quantile table: floor(n j / k) instead of ceil (compressed tables one order statistic "
        "low)"),
-    _m("conf-calibration-floor", CF, "z = r / np.maximum(rs.spreads, min_spread)[:, None]",
+    _m("conf-calibration-floor", CFF, "z = r / np.maximum(rs.spreads, min_spread)[:, None]",
        "z = r / rs.spreads[:, None]", CONFORMAL_TESTS,
        "calibration: the spread floor not applied to the calibration windows"),
     _m("conf-prediction-floor", CF,
@@ -422,7 +424,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        "return window_spread(check_series(window, \"window\", 1))", CONFORMAL_TESTS,
        "scale_for: the spread floor not applied at prediction (a calm window gets a zero "
        "interval)"),
-    _m("conf-residual-sign", CF, "        return self.truth - self.predictions\n",
+    _m("conf-residual-sign", CFF, "        return self.truth - self.predictions\n",
        "        return self.predictions - self.truth\n", CONFORMAL_TESTS,
        "residuals: forecast - truth (the signed quantiles mirrored)"),
     _m("conf-cdf-unshrunk", CF, "res = (n * out + 0.5) / (n + 1)", "res = out",
@@ -480,7 +482,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        "return every is not None and self._since_refit > float(every) * self.fs_", AR_TESTS,
        "update: refit_every_s due one sample late"),
     # predictor/_lib/intervals.py -----------------------------------------------------------------
-    _m("boot-level-90", IV, "alpha = (1 - level) / 2", "alpha = 1 - level", INTERVAL_TESTS,
+    _m("boot-level-90", IV, "    alpha = (1 - level) / 2\n", "    alpha = 1 - level\n",
+       INTERVAL_TESTS,
        "bootstrap: a 90 % interval reported as 95 %"),
     _m("boot-nan-kept", IV, "    values = values[np.isfinite(values)]\n", "", INTERVAL_TESTS,
        "bootstrap: NaN resamples kept (the interval becomes NaN)"),

@@ -1,4 +1,6 @@
-"""The house's import direction (DEVELOPERS.md): predictor <- deck_env <- agents.
+"""The house's import direction (DEVELOPERS.md): predictor <- deck_env <- agents; no import circle
+inside a package; no library module imports its package's experiment wing (``agents.benchmark``,
+``deck_env.benchmark``, ``predictor.benchmark``); ``predictor/`` modules are predictors.
 
 Checked on the source, lazy imports inside functions included, so a convenience import that
 bends the layering fails here rather than in review. ``predictor/`` depends on numpy and scipy
@@ -157,3 +159,188 @@ def test_private_read_checker_sees_cross_object_access(tmp_path):
     f.parent.mkdir()
     f.write_text("from predictor._fast_fit import x\n\ndef g(env):\n    return env._data\n")
     assert len(_private_reads(f, tmp_path)) == 2
+
+
+# ------------------------------------------------------------------ no import circles
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_modules(path: Path, modules: set[str]) -> set[str]:
+    """The modules among ``modules`` that ``path`` imports (lazy imports included; ``from a
+    import b`` imports ``a`` and, when it is a module, ``a.b``)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        targets = []
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            targets = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+        for target in targets:
+            while target and target not in modules:
+                target = target.rpartition(".")[0]
+            if target:
+                found.add(target)
+    return found
+
+
+def _import_graph(package: str) -> dict[str, set[str]]:
+    """Module -> the other modules of ``package`` it imports (a submodule importing its own
+    package's ``__init__`` is an edge too)."""
+    files = {_module_name(f): f for f in _sources(package)}
+    return {m: _imported_modules(f, set(files)) - {m} for m, f in files.items()}
+
+
+def _circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp: list[str] = []
+            while not comp or comp[-1] != v:
+                comp.append(stack.pop())
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+@pytest.mark.parametrize("package", ["predictor", "deck_env", "agents"])
+def test_no_import_circle_inside_a_package(package):
+    assert _circles(_import_graph(package)) == []
+
+
+def test_circle_checker_sees_lazy_and_package_init_edges(tmp_path, monkeypatch):
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("from pkg.a import f\n")
+    (pkg / "a.py").write_text("def f():\n    from pkg import b\n")
+    (pkg / "b.py").write_text("import pkg.c\n")
+    (pkg / "c.py").write_text("X = 1\n")
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    graph = _import_graph("pkg")
+    assert graph["pkg.a"] == {"pkg", "pkg.b"} and graph["pkg.b"] == {"pkg.c"}
+    assert _circles(graph) == [["pkg", "pkg.a"]]
+
+
+# ------------------------------------------------------------------ libraries never import wings
+#: package -> (its wing, library files that may import the wing: the command line's)
+WINGS = {
+    "agents": ("agents.benchmark", ("agents/cli.py", "agents/commands/")),
+    "deck_env": ("deck_env.benchmark", ()),
+    "predictor": ("predictor.benchmark", ()),
+}
+
+
+def _dotted(path: Path, root: Path = ROOT) -> str:
+    parts = list(path.relative_to(root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imported_names(path: Path, root: Path = ROOT) -> set[str]:
+    """Every module name an import statement of ``path`` names, lazy ones included (``from a
+    import b`` names ``a`` and ``a.b``; relative imports resolved)."""
+    package = _dotted(path, root).split(".")
+    if path.name != "__init__.py":
+        package = package[:-1]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package[:len(package) - node.level + 1] + ([base] if base else []))
+            out.add(base)
+            out.update(f"{base}.{a.name}" for a in node.names)
+    return out
+
+
+def _wing_imports(package: str, root: Path = ROOT) -> dict[str, list[str]]:
+    wing, allowed = WINGS[package]
+    wing_dir = wing.replace(".", "/")
+    bad = {}
+    for f in sorted((root / package).rglob("*.py")):
+        rel = f.relative_to(root).as_posix()
+        if rel.startswith((wing_dir + "/", *allowed)) or rel == wing_dir + ".py":
+            continue
+        hits = sorted(m for m in _imported_names(f, root) if m == wing or m.startswith(wing + "."))
+        if hits:
+            bad[rel] = hits
+    return bad
+
+
+@pytest.mark.parametrize("package", sorted(WINGS))
+def test_library_never_imports_its_wing(package):
+    assert not _wing_imports(package)
+
+
+def test_wing_checker_sees_lazy_and_relative_imports(tmp_path):
+    lib = tmp_path / "agents"
+    (lib / "benchmark").mkdir(parents=True)
+    (lib / "commands").mkdir()
+    (lib / "lazy.py").write_text("def f():\n    from agents.benchmark.sweep import x\n")
+    (lib / "rel.py").write_text("from . import benchmark\n")
+    (lib / "ok.py").write_text("import agents.evaluation\n")
+    (lib / "commands" / "run.py").write_text("from agents.benchmark import decisions\n")
+    (lib / "benchmark" / "inner.py").write_text("from agents.benchmark import sweep\n")
+    assert set(_wing_imports("agents", tmp_path)) == {"agents/lazy.py", "agents/rel.py"}
+
+
+# ------------------------------------------------------------------ predictor/ holds predictors
+def _defines_a_predictor(module: str) -> bool:
+    """Whether ``module`` defines a class with ``fit``, ``predict`` and ``update``."""
+    import importlib
+    import inspect
+
+    mod = importlib.import_module(module)
+    return any(cls.__module__ == module and all(callable(getattr(cls, m, None))
+                                                for m in ("fit", "predict", "update"))
+               for _, cls in inspect.getmembers(mod, inspect.isclass))
+
+
+def _predictor_own(module: str) -> bool:
+    """Inside ``predictor/`` but outside its plumbing (``_lib``) and benchmark."""
+    parts = module.split(".")
+    return parts[0] == "predictor" and (len(parts) == 1 or parts[1] not in ("_lib", "benchmark"))
+
+
+def test_predictor_modules_outside_lib_and_benchmark_are_predictors():
+    """Each module of ``predictor/`` outside ``_lib`` and ``benchmark`` (package ``__init__``
+    faces and ``base.py``, the interface, aside) defines a predictor or a predictor wrapper, or
+    is private (``_name.py``, or inside a private subpackage) and imported only by modules of
+    that same part of ``predictor/`` (the tests aside)."""
+    files = {_module_name(f): f for f in _sources("predictor")}
+    faces = {_module_name(f) for f in files.values() if f.name == "__init__.py"}
+    modules = {m for m in files if _predictor_own(m)}
+    outside: dict[str, set[str]] = {m: set() for m in modules}
+    for package in ("predictor", "deck_env", "agents", "scripts"):
+        for f in sorted((ROOT / package).rglob("*.py")):
+            importer = _module_name(f)
+            for dep in _imported_modules(f, modules) - {importer}:
+                if not _predictor_own(importer):
+                    outside[dep].add(importer)
+    bad = {}
+    for m in sorted(modules - faces - {"predictor.base"}):
+        if any(part.startswith("_") for part in m.split(".")[1:]):
+            if outside[m]:
+                bad[m] = f"private, imported by {sorted(outside[m])}"
+        elif not _defines_a_predictor(m):
+            bad[m] = "defines no class with fit, predict and update"
+    assert not bad, bad

@@ -42,31 +42,31 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN, AlwaysLand, RandomAgent
 from agents.benchmark.sweep import (
     DEFAULT_MARGINS,
     PREDICTORS,
     SweepPoint,
     SweepResult,
+    cheapest,
+    evaluate_grid,
+    gap_closed,
 )
 from agents.evaluation import (
     TEST_SEEDS,
     VALIDATION_SEEDS,
     Costs,
+    EnvCache,
     EpisodeRecord,
     check_env_id,
-    make_env,
     paired_cost_difference,
     prepare_envs,
     resolve_seeds,
     run_many,
-    summarize,
 )
 from agents.oracle import OracleAgent
-from agents.registry import threshold_agent
 from agents.stats import Estimate
+from agents.thresholds import threshold_agent
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 #: Decision windows [s] swept (selection on validation, curve on test).
@@ -150,69 +150,28 @@ class BenchmarkResult:
         return paired_cost_difference(a, b, costs=self.costs, n_boot=n_boot)
 
 
-def _point(pred: str, param: str, value: float, params: dict[str, Any],
-           eps: list[EpisodeRecord], costs: Costs, n_boot: int) -> SweepPoint:
-    summary, details = summarize(eps, costs=costs, n_boot=n_boot)
-    return SweepPoint(pred, param, float(value), tuple(eps), summary, details, dict(params))
-
-
-def _evaluate_grid(specs: list[tuple[str, str, float, dict[str, Any]]],
-                   env_kwargs: Mapping[str, Any], split: str, seeds: list[int], costs: Costs,
-                   n_jobs: int, progress: bool, n_boot: int, desc: str,
-                   env_id: str = ENV_ID) -> list[SweepPoint]:
-    """Threshold agents ``(predictor, param, value, params)`` on one split, one pool."""
-    jobs = [(threshold_agent(pred, env_id, **params),
-             dict(env_kwargs, predictor=pred, split=split), seeds)
-            for pred, _, _, params in specs]
-    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc=desc, env_id=env_id)
-    return [_point(pred, param, value, params, eps, costs, n_boot)
-            for (pred, param, value, params), eps in zip(specs, results, strict=True)]
-
-
-def _cheapest(points: Sequence[SweepPoint]) -> SweepPoint:
-    """The point with the lowest expected cost (ties: the first in sweep order)."""
-    return min(points, key=lambda p: p.summary["expected_cost"].value)
-
-
 def forecast_rmse(env_kwargs: Mapping[str, Any], predictor: str,
-                  leads: Sequence[float] = ERROR_LEADS_S) -> dict[float, float]:
+                  leads: Sequence[float] = ERROR_LEADS_S,
+                  envs: EnvCache | None = None) -> dict[float, float]:
     """RMSE [m] of the forecast deck height at the target (``fc_z_lead``) at ``leads``, over
-    every decision time of the env's records (whose future lies inside them)."""
+    every decision time of the env's records (whose future lies inside them); the env from
+    ``envs`` when given."""
     from deck_env.benchmark.forecasts import rmse_of
 
-    kw = dict(env_kwargs, predictor=predictor)
-    env = make_env(kw, split=kw.get("split", "test"))
-    try:
-        return rmse_of(env.unwrapped, leads)
-    finally:
-        env.close()
+    with EnvCache.scope(envs) as cache:
+        return rmse_of(cache.get(dict(env_kwargs, predictor=predictor)).unwrapped, leads)
 
 
-def value_of_predictor(current: SweepPoint, oracle: SweepPoint,
-                       selected: Mapping[str, SweepPoint], costs: Costs, n_boot: int = 1000,
-                       seed: int = 0) -> dict[str, Estimate]:
+def value_of_selected(current: SweepPoint, oracle: SweepPoint,
+                      selected: Mapping[str, SweepPoint], costs: Costs, n_boot: int = 1000,
+                      seed: int = 0) -> dict[str, Estimate]:
     """Fraction of the cost gap (current-state threshold -> oracle agent) each predictor's
-    selected threshold closes on the same episodes, with a paired bootstrap 95 % interval.
-    1 = as good as the oracle agent, 0 = no better than the current state, negative = worse."""
-    def vec(p: SweepPoint) -> np.ndarray:
-        return np.array([e.cost(costs) for e in p.episodes])
-
-    base, orc = vec(current), vec(oracle)
-    n = base.size
-    idx = np.random.default_rng(seed).integers(0, n, size=(n_boot, n))
-
-    def closed(c: np.ndarray, rows: np.ndarray | slice) -> float:
-        gap = base[rows].mean() - orc[rows].mean()
-        return float((base[rows].mean() - c[rows].mean()) / gap) if gap > 1e-12 else math.nan
-
-    out = {}
-    for pred, point in selected.items():
-        c = vec(point)
-        boots = np.array([closed(c, r) for r in idx])
-        boots = boots[np.isfinite(boots)]
-        lo, hi = np.quantile(boots, [0.025, 0.975]) if boots.size else (math.nan, math.nan)
-        out[pred] = Estimate(value=closed(c, slice(None)), low=float(lo), high=float(hi), n=n)
-    return out
+    selected threshold closes on the same episodes, with a paired bootstrap 95 % interval (the
+    selection fixed, unlike :func:`agents.benchmark.sweep.value_of_predictor`, which re-selects
+    in every resample). 1 = as good as the oracle agent, 0 = no better than the current state,
+    negative = worse."""
+    return gap_closed([current], oracle, {p: [q] for p, q in selected.items()}, costs, n_boot,
+                      seed)
 
 
 def run_benchmark(
@@ -231,6 +190,7 @@ def run_benchmark(
     env_id: str = ENV_ID,
     risk_predictors: Sequence[str] = (),
     alphas: Sequence[float] | None = None,
+    envs: EnvCache | None = None,
 ) -> BenchmarkResult:
     """Select on validation, report on test (module docstring).
 
@@ -239,7 +199,8 @@ def run_benchmark(
     ``(agent, predictor)`` (evaluated on the test split with that predictor in the loop).
     ``windows`` must be empty for the rotorcraft env. ``risk_predictors``: the predictors the
     risk-aware agent runs with (``alphas``: its sweep, default
-    :data:`agents.risk_aware.DEFAULT_ALPHAS`; DeckLanding-v0 only).
+    :data:`agents.risk_aware.DEFAULT_ALPHAS`; DeckLanding-v0 only). ``envs``: the
+    :class:`~agents.evaluation.EnvCache` the run takes its envs from (default: its own).
     """
     env_id = check_env_id(env_id)
     rotorcraft = env_id == ROTORCRAFT_ENV_ID
@@ -258,116 +219,121 @@ def run_benchmark(
         return params if rotorcraft else dict(params, decision_window_s=w)
 
     def grid(specs: list, split: str, seeds: list[int], desc: str) -> list[SweepPoint]:
-        return _evaluate_grid(specs, env_kwargs, split, seeds, costs, n_jobs, progress, n_boot,
-                              desc, env_id)
+        return evaluate_grid(specs, lambda pred, params: threshold_agent(pred, env_id, **params),
+                             env_kwargs, split, seeds, costs, n_jobs, progress, n_boot, desc,
+                             env_id, envs)
 
-    t0 = time.perf_counter()
-    timings: dict[str, float] = {}
-    for pred in predictors:  # forecast tables first (from the disk cache when warm)
-        tp = time.perf_counter()
-        prepare_envs([dict(env_kwargs, predictor=pred, split=s) for s in ("validation", "test")],
-                     progress=progress, env_id=env_id)
-        timings[f"prepare {pred}"] = round(time.perf_counter() - tp, 1)
+    with EnvCache.scope(envs) as envs:  # each distinct env built once for the run
+        t0 = time.perf_counter()
+        timings: dict[str, float] = {}
+        for pred in predictors:  # forecast tables first (from the disk cache when warm)
+            tp = time.perf_counter()
+            prepare_envs([dict(env_kwargs, predictor=pred, split=s)
+                          for s in ("validation", "test")], progress=progress, env_id=env_id,
+                         envs=envs)
+            timings[f"prepare {pred}"] = round(time.perf_counter() - tp, 1)
 
-    # 1. selection on validation: the window at the default margin, then the margin there
-    tv = time.perf_counter()
-    specs = [(p, "decision_window_s", w, {"margin": DEFAULT_MARGIN, "decision_window_s": w})
-             for p in predictors for w in windows]
-    pts = grid(specs, "validation", val_seeds, "validation windows") if specs else []
-    val_windows = {p: [q for q in pts if q.predictor == p] for p in predictors}
-    best_w = {p: _cheapest(val_windows[p]).value if val_windows[p] else math.nan
-              for p in predictors}
-    specs = [(p, "margin", m, with_window({"margin": m}, best_w[p]))
-             for p in predictors for m in margins]
-    pts = grid(specs, "validation", val_seeds, "validation margins")
-    val_margins = {p: [q for q in pts if q.predictor == p] for p in predictors}
-    sel_point = {p: _cheapest(val_windows[p] + val_margins[p]) for p in predictors}
-    selected = {p: {k: float(v) for k, v in q.params.items()
-                    if k in ("margin", "decision_window_s")}
-                for p, q in sel_point.items()}
-    timings["validation sweeps"] = round(time.perf_counter() - tv, 1)
+        # 1. selection on validation: the window at the default margin, then the margin there
+        tv = time.perf_counter()
+        specs = [(p, "decision_window_s", w, {"margin": DEFAULT_MARGIN, "decision_window_s": w})
+                 for p in predictors for w in windows]
+        pts = grid(specs, "validation", val_seeds, "validation windows") if specs else []
+        val_windows = {p: [q for q in pts if q.predictor == p] for p in predictors}
+        best_w = {p: cheapest(val_windows[p]).value if val_windows[p] else math.nan
+                  for p in predictors}
+        specs = [(p, "margin", m, with_window({"margin": m}, best_w[p]))
+                 for p in predictors for m in margins]
+        pts = grid(specs, "validation", val_seeds, "validation margins")
+        val_margins = {p: [q for q in pts if q.predictor == p] for p in predictors}
+        sel_point = {p: cheapest(val_windows[p] + val_margins[p]) for p in predictors}
+        selected = {p: {k: float(v) for k, v in q.params.items()
+                        if k in ("margin", "decision_window_s")}
+                    for p, q in sel_point.items()}
+        timings["validation sweeps"] = round(time.perf_counter() - tv, 1)
 
-    # 2. report on test
-    tt = time.perf_counter()
-    specs = []
-    for p in predictors:
-        specs.append((p, "default", math.nan,
-                      with_window({"margin": DEFAULT_MARGIN}, DEFAULT_DECISION_WINDOW_S)))
-        specs.append((p, "selected", math.nan, dict(selected[p])))
-        specs += [(p, "decision_window_s", w, {"margin": selected[p]["margin"],
-                                               "decision_window_s": w}) for w in windows]
-        specs += [(p, "margin", m, with_window(
-            {"margin": m}, selected[p].get("decision_window_s", math.nan))) for m in margins]
-    pts = grid(specs, "test", test_seeds, "test")
-    by_pred = {p: [q for q in pts if q.predictor == p] for p in predictors}
-    test_kw = dict(env_kwargs, split="test")
-    base_kw = dict(test_kw, predictor="none")
-    baseline_agents = {"always-land-now" if rotorcraft else "always-land": AlwaysLand(),
-                       "random": RandomAgent(seed=0, p_wave_off=0.02),
-                       "oracle agent": OracleAgent()}
-    extra_agents = dict(extra_agents or {})
-    jobs = [(a, base_kw, test_seeds) for a in baseline_agents.values()]
-    jobs += [(a, dict(test_kw, predictor=pred), test_seeds) for a, pred in extra_agents.values()]
-    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc="baselines", env_id=env_id)
-    timings["test"] = round(time.perf_counter() - tt, 1)
+        # 2. report on test
+        tt = time.perf_counter()
+        specs = []
+        for p in predictors:
+            specs.append((p, "default", math.nan,
+                          with_window({"margin": DEFAULT_MARGIN}, DEFAULT_DECISION_WINDOW_S)))
+            specs.append((p, "selected", math.nan, dict(selected[p])))
+            specs += [(p, "decision_window_s", w, {"margin": selected[p]["margin"],
+                                                   "decision_window_s": w}) for w in windows]
+            specs += [(p, "margin", m, with_window(
+                {"margin": m}, selected[p].get("decision_window_s", math.nan))) for m in margins]
+        pts = grid(specs, "test", test_seeds, "test")
+        by_pred = {p: [q for q in pts if q.predictor == p] for p in predictors}
+        test_kw = dict(env_kwargs, split="test")
+        base_kw = dict(test_kw, predictor="none")
+        baseline_agents = {"always-land-now" if rotorcraft else "always-land": AlwaysLand(),
+                           "random": RandomAgent(seed=0, p_wave_off=0.02),
+                           "oracle agent": OracleAgent()}
+        extra_agents = dict(extra_agents or {})
+        jobs = [(a, base_kw, test_seeds) for a in baseline_agents.values()]
+        jobs += [(a, dict(test_kw, predictor=pred), test_seeds)
+                 for a, pred in extra_agents.values()]
+        results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc="baselines",
+                           env_id=env_id, envs=envs)
+        timings["test"] = round(time.perf_counter() - tt, 1)
 
-    rows: list[Row] = []
-    names = list(baseline_agents) + list(extra_agents)
-    preds = ["-"] * len(baseline_agents) + [pred for _, pred in extra_agents.values()]
-    agents = list(baseline_agents.values()) + [a for a, _ in extra_agents.values()]
-    oracle = None
-    for name, pred, agent, eps in zip(names, preds, agents, results, strict=True):
-        params = {"p_wave_off": agent.p_wave_off} if isinstance(agent, RandomAgent) else {}
-        point = _point(pred, "-", math.nan, params, eps, costs, n_boot)
-        if name == "oracle agent":
-            oracle = point
-        rows.append(Row(name, pred, params, point.summary, point.details, point.episodes))
-    out: dict[str, PredictorResult] = {}
-    for p in predictors:
-        q = by_pred[p]
-        default, chosen = q[0], q[1]
-        out[p] = PredictorResult(
-            predictor=p, selected=selected[p], selected_validation=sel_point[p],
-            validation_windows=val_windows[p], validation_margins=val_margins[p],
-            test_default=default, test_selected=chosen,
-            test_windows=[x for x in q[2:] if x.param == "decision_window_s"],
-            test_margins=[x for x in q[2:] if x.param == "margin"],
-        )
-        label = ("energy-index" if rotorcraft else "current-state") if p == "none" \
-            else "threshold"
-        rows.append(Row(label, p, dict(default.params), default.summary, default.details,
-                        default.episodes))
-        rows.append(Row(f"selected {label}", p, dict(chosen.params), chosen.summary,
-                        chosen.details, chosen.episodes))
-    assert oracle is not None
-    rows.append(rows.pop(names.index("oracle agent")))  # the bound last
+        rows: list[Row] = []
+        names = list(baseline_agents) + list(extra_agents)
+        preds = ["-"] * len(baseline_agents) + [pred for _, pred in extra_agents.values()]
+        agents = list(baseline_agents.values()) + [a for a, _ in extra_agents.values()]
+        oracle = None
+        for name, pred, agent, eps in zip(names, preds, agents, results, strict=True):
+            params = {"p_wave_off": agent.p_wave_off} if isinstance(agent, RandomAgent) else {}
+            point = SweepPoint.of(pred, "-", math.nan, params, eps, costs, n_boot)
+            if name == "oracle agent":
+                oracle = point
+            rows.append(Row(name, pred, params, point.summary, point.details, point.episodes))
+        out: dict[str, PredictorResult] = {}
+        for p in predictors:
+            q = by_pred[p]
+            default, chosen = q[0], q[1]
+            out[p] = PredictorResult(
+                predictor=p, selected=selected[p], selected_validation=sel_point[p],
+                validation_windows=val_windows[p], validation_margins=val_margins[p],
+                test_default=default, test_selected=chosen,
+                test_windows=[x for x in q[2:] if x.param == "decision_window_s"],
+                test_margins=[x for x in q[2:] if x.param == "margin"],
+            )
+            label = ("energy-index" if rotorcraft else "current-state") if p == "none" \
+                else "threshold"
+            rows.append(Row(label, p, dict(default.params), default.summary, default.details,
+                            default.episodes))
+            rows.append(Row(f"selected {label}", p, dict(chosen.params), chosen.summary,
+                            chosen.details, chosen.episodes))
+        assert oracle is not None
+        rows.append(rows.pop(names.index("oracle agent")))  # the bound last
 
-    # 3. forecast error at the decision's leads (deterministic, over every decision time)
-    te = time.perf_counter()
-    for p in predictors:
-        if p != "none" and not rotorcraft:
-            out[p].forecast_rmse = forecast_rmse(test_kw, p)
-    timings["forecast error"] = round(time.perf_counter() - te, 1)
+        # 3. forecast error at the decision's leads (deterministic, over every decision time)
+        te = time.perf_counter()
+        for p in predictors:
+            if p != "none" and not rotorcraft:
+                out[p].forecast_rmse = forecast_rmse(test_kw, p, envs=envs)
+        timings["forecast error"] = round(time.perf_counter() - te, 1)
 
-    # 4. the value of each predictor (selection fixed, so no re-selection in the bootstrap)
-    vop = {}
-    if "none" in out:
-        vop = value_of_predictor(out["none"].test_selected, oracle,
-                                 {p: r.test_selected for p, r in out.items()}, costs, n_boot)
-    risk = {}
-    if risk_predictors and rotorcraft:
-        raise ValueError("the risk-aware agent runs on DeckLanding-v0 only (risk_predictors "
-                         "must be empty for the rotorcraft env)")
-    if risk_predictors:
-        from agents.benchmark.risk import run_risk_aware
-        from agents.risk_aware import DEFAULT_ALPHAS
+        # 4. the value of each predictor (selection fixed, so no re-selection in the bootstrap)
+        vop = {}
+        if "none" in out:
+            vop = value_of_selected(out["none"].test_selected, oracle,
+                                     {p: r.test_selected for p, r in out.items()}, costs, n_boot)
+        risk = {}
+        if risk_predictors and rotorcraft:
+            raise ValueError("the risk-aware agent runs on DeckLanding-v0 only (risk_predictors "
+                             "must be empty for the rotorcraft env)")
+        if risk_predictors:
+            from agents.benchmark.risk import run_risk_aware
+            from agents.risk_aware import DEFAULT_ALPHAS
 
-        tr = time.perf_counter()
-        risk = run_risk_aware(list(risk_predictors), windows=windows, val_seeds=val_seeds,
-                              test_seeds=test_seeds, env_kwargs=env_kwargs,
-                              alphas=DEFAULT_ALPHAS if alphas is None else alphas, costs=costs,
-                              n_jobs=n_jobs, progress=progress, n_boot=n_boot)
-        timings["risk-aware"] = round(time.perf_counter() - tr, 1)
+            tr = time.perf_counter()
+            risk = run_risk_aware(list(risk_predictors), windows=windows, val_seeds=val_seeds,
+                                  test_seeds=test_seeds, env_kwargs=env_kwargs,
+                                  alphas=DEFAULT_ALPHAS if alphas is None else alphas, costs=costs,
+                                  n_jobs=n_jobs, progress=progress, n_boot=n_boot, envs=envs)
+            timings["risk-aware"] = round(time.perf_counter() - tr, 1)
     settings = {
         "predictors": predictors, "margins": margins, "windows": windows,
         "risk_predictors": list(risk_predictors),
@@ -395,7 +361,7 @@ def add_agent(bench: BenchmarkResult, name: str, agent: Any, predictor: str, *,
     kw = dict(bench.settings["env_kwargs"], predictor=predictor, split="test")
     eps = run_many([(agent, kw, seeds)], n_jobs=n_jobs, progress=progress, desc=name,
                    env_id=bench.settings.get("env_id", ENV_ID))[0]
-    point = _point(predictor, "-", math.nan, {}, eps, bench.costs, n_boot)
+    point = SweepPoint.of(predictor, "-", math.nan, {}, eps, bench.costs, n_boot)
     row = Row(name, predictor, {}, point.summary, point.details, point.episodes)
     at = next((i for i, r in enumerate(bench.rows) if r.agent == "oracle agent"), len(bench.rows))
     bench.rows.insert(at, row)

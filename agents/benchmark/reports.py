@@ -22,10 +22,17 @@ from typing import Any
 import numpy as np
 
 from agents.benchmark.decisions import BenchmarkResult, Row
+from agents.benchmark.report_parts import PREDICTOR_LABELS as PREDICTOR_LABELS
+from agents.benchmark.report_parts import cost as _cost
+from agents.benchmark.report_parts import label as _label
+from agents.benchmark.report_parts import save_figure, setting, subplots, tradeoff_figure, x_value
+from agents.benchmark.risk_report import plot_risk_tradeoff, risk_json, risk_lines
 from agents.benchmark.sweep import SweepResult
-from agents.evaluation import Costs, EpisodeRecord
+from agents.benchmark.verdicts import compare_costs, rank_with_ties, window_optimum
+from agents.evaluation import VALIDATION_SEEDS, Costs, EpisodeRecord
 from agents.stats import Estimate, Rate
-from predictor._lib.atomic_io import ReportSet, atomic_path
+from deck_env import ROTORCRAFT_ENV_ID
+from predictor._lib.atomic_io import ReportSet
 from predictor._lib.jsonable import to_jsonable
 
 #: The folder of the decisions report's JSON, CSV and plots, beside ``decisions.md``.
@@ -50,17 +57,6 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("expected_cost", "expected cost"),
 )
 
-PREDICTOR_LABELS: dict[str, str] = {
-    "sine": "sine (fast, shrunk)",
-    "sine-raw": "sine (fast)",
-    "sine-paper": "sine (paper, as written)",
-    "ar": "AR (shrunk)",
-    "ar-raw": "AR",
-    "mean": "window mean",
-    "persistence": "persistence",
-    "none": "none (current state)",
-    "oracle": "oracle (true future)",
-}
 
 
 def _cell(row: Row, key: str, short: bool = False) -> str:
@@ -101,7 +97,7 @@ def markdown_table(rows: Sequence[Row]) -> str:
     head = ["agent", "predictor", "params"] + [label for _, label in COLUMNS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [r.agent, PREDICTOR_LABELS.get(r.predictor, r.predictor), _params(r)]
+        cells = [r.agent, _label(r.predictor), _params(r)]
         cells += [_cell(r, k) for k, _ in COLUMNS]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -114,62 +110,35 @@ def plot_tradeoff(sweep: SweepResult, path: str | os.PathLike,
                   metadata: Mapping[str, str] | None = None) -> Path:
     """Unsafe-landing rate vs wave-off rate and vs missed-opportunity rate, one curve per
     predictor, with the oracle agent as a star; Wilson 95 % bars on the unsafe rate."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
-    xkeys = (("wave_off_rate", "wave-off rate (per approach)"),
-             ("missed_opportunity_rate", "missed-opportunity rate (per approach)"))
-    for ax, (xkey, xlabel) in zip(axes, xkeys, strict=True):
+    def draw(ax: Any, xkey: str) -> None:
         for pred in sweep.predictors:
             pts = sweep.curve(pred)
-            xs = [_x(p, xkey) for p in pts]
+            xs = [x_value(p, xkey) for p in pts]
             ys = [p.summary["unsafe_landing_rate"].value for p in pts]
             lo = [y - p.summary["unsafe_landing_rate"].low for y, p in zip(ys, pts, strict=True)]
             hi = [p.summary["unsafe_landing_rate"].high - y for y, p in zip(ys, pts, strict=True)]
             line = ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=4, capsize=0, lw=1.2,
                                elinewidth=0.6, alpha=0.9,
-                               label=PREDICTOR_LABELS.get(pred, pred))
+                               label=_label(pred))
             # label the loosest and tightest margins
             for p, x, y in ((pts[0], xs[0], ys[0]), (pts[-1], xs[-1], ys[-1])):
                 ax.annotate(f"{p.value:g}", (x, y), textcoords="offset points", xytext=(3, 3),
                             fontsize=7, color=line[0].get_color())
-        if sweep.oracle is not None:
-            o = sweep.oracle
-            ax.plot([_x(o, xkey)], [o.summary["unsafe_landing_rate"].value], "k*", ms=12,
-                    label="oracle agent")
-        ax.set_xlabel(xlabel)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("unsafe-landing rate (per episode)")
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"Threshold sweep over {sweep.param} ({len(sweep.seeds)} test episodes per "
-                 "point; numbers: first and last value)")
-    fig.tight_layout()
-    return _save(fig, path, metadata)
 
-
-def _x(p: Any, key: str) -> float:
-    if key == "wave_off_rate":
-        return p.details["wave_off_rate"].value
-    return p.summary[key].value
+    return tradeoff_figure(draw, sweep.oracle, f"Threshold sweep over {sweep.param} "
+                           f"({len(sweep.seeds)} test episodes per point; numbers: first and "
+                           "last value)", path, metadata)
 
 
 def plot_value_of_predictor(vop: dict[str, Estimate], path: str | os.PathLike,
                             metadata: Mapping[str, str] | None = None) -> Path:
     """Bar chart of the fraction of the current-state -> oracle gap each predictor closes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     names = list(vop)
     vals = [vop[n].value for n in names]
     err = [[v - vop[n].low for n, v in zip(names, vals, strict=True)],
            [vop[n].high - v for n, v in zip(names, vals, strict=True)]]
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.bar([PREDICTOR_LABELS.get(n, n) for n in names], vals, yerr=err, capsize=4,
+    fig, ax = subplots(figsize=(7, 4))
+    ax.bar([_label(n) for n in names], vals, yerr=err, capsize=4,
            color="tab:blue", alpha=0.8)
     ax.axhline(0, color="k", lw=0.8)
     ax.axhline(1, color="k", lw=0.8, ls="--")
@@ -177,37 +146,14 @@ def plot_value_of_predictor(vop: dict[str, Estimate], path: str | os.PathLike,
     ax.set_title("Value of the predictor (best threshold; bootstrap 95 %)")
     ax.tick_params(axis="x", rotation=20)
     fig.tight_layout()
-    return _save(fig, path, metadata)
-
-
-def _save(fig: Any, path: str | os.PathLike, metadata: Mapping[str, str] | None = None) -> Path:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata=dict(metadata or {}))
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, metadata)
 
 
 # -- JSON / markdown -------------------------------------------------------------------------
 
 
-def setting(params: Mapping[str, Any], window: bool = True) -> str:
-    """A threshold setting, e.g. ``"margin 0.1, window 5 s"`` (``window=False``: the margin
-    alone, for the rotorcraft env, which has no decision window)."""
-    from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN
-
-    margin = params.get("margin", DEFAULT_MARGIN)
-    if not window:
-        return f"margin {margin:g}"
-    window_s = params.get("decision_window_s", DEFAULT_DECISION_WINDOW_S)
-    return f"margin {margin:g}, window {window_s:g} s"
-
-
 def is_rotorcraft(bench: BenchmarkResult) -> bool:
     """The benchmark ran on the rotorcraft env (no decision window; Energy Index baseline)."""
-    from deck_env import ROTORCRAFT_ENV_ID
-
     return bench.settings.get("env_id") == ROTORCRAFT_ENV_ID
 
 
@@ -215,14 +161,6 @@ def baseline_label(rotorcraft: bool) -> str:
     """The row name of the ``"none"`` predictor's rule: the current-state threshold agent, or
     the Energy Index agent in the rotorcraft env."""
     return "energy-index" if rotorcraft else "current-state"
-
-
-def _label(pred: str) -> str:
-    return PREDICTOR_LABELS.get(pred, pred)
-
-
-def _cost(point: Any) -> Estimate:
-    return point.summary["expected_cost"]
 
 
 def deployable(bench: BenchmarkResult) -> list[str]:
@@ -240,8 +178,6 @@ def best_deployable(bench: BenchmarkResult) -> str:
 def findings(bench: BenchmarkResult) -> list[str]:
     """The statements of the report, each decided from the numbers by
     :mod:`agents.benchmark.verdicts`."""
-    from agents.benchmark.verdicts import compare_costs
-
     out = []
     w = not is_rotorcraft(bench)
     sel = {p: r.test_selected for p, r in bench.predictors.items()}
@@ -279,8 +215,6 @@ def findings(bench: BenchmarkResult) -> list[str]:
 def window_lines(bench: BenchmarkResult, plots_dir: str) -> list[str]:
     """The decision-window section: the test cost of each window at the selected margin, and
     where the optimum lies (:func:`agents.benchmark.verdicts.window_optimum`)."""
-    from agents.benchmark.verdicts import window_optimum
-
     windows = bench.settings["windows"]
     if not windows:
         return []
@@ -320,8 +254,6 @@ def window_lines(bench: BenchmarkResult, plots_dir: str) -> list[str]:
 
 def ranking_lines(bench: BenchmarkResult) -> list[str]:
     """Forecast error at the decision's leads next to the decision cost, with both rankings."""
-    from agents.benchmark.verdicts import rank_with_ties
-
     preds = [p for p in bench.predictors if bench.predictors[p].forecast_rmse]
     if not preds:
         return []
@@ -409,14 +341,8 @@ def result_json(bench: BenchmarkResult) -> dict[str, Any]:
         "findings": findings(bench),
         "policy_vs_best_threshold": bench.extra.get("policy_vs_best_threshold"),
         "extra": {k: v for k, v in bench.extra.items() if k != "policy_vs_best_threshold"},
-        "risk_aware": _risk_json(bench),
+        "risk_aware": risk_json(bench),
     })
-
-
-def _risk_json(bench: BenchmarkResult) -> dict[str, Any]:
-    from agents.benchmark.risk_report import risk_json
-
-    return risk_json(bench)
 
 
 def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision benchmark",
@@ -469,8 +395,6 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
               + ("." if rotorcraft else " at its selected window."), "",
               f"![trade-off curves]({plots_dir}/tradeoff.png)", ""]
     lines += value_lines(bench, plots_dir)
-    from agents.benchmark.risk_report import risk_lines
-
     lines += risk_lines(bench, plots_dir)
     return "\n".join(lines) + "\n"
 
@@ -479,12 +403,7 @@ def plot_decision_window(bench: BenchmarkResult, path: str | os.PathLike,
                          metadata: Mapping[str, str] | None = None) -> Path:
     """Expected cost against the decision window per predictor: test (solid, with bootstrap 95 %
     bars) and validation (dashed; the selection's data)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 4.8))
+    fig, ax = subplots(figsize=(8, 4.8))
     for p, r in bench.predictors.items():
         pts = sorted(r.test_windows, key=lambda q: q.value)
         xs = [q.value for q in pts]
@@ -505,7 +424,7 @@ def plot_decision_window(bench: BenchmarkResult, path: str | os.PathLike,
     ax.legend(fontsize=8)
     ax.set_title("Decision window: test (solid, 95 %) and validation (dashed)")
     fig.tight_layout()
-    return _save(fig, path, metadata)
+    return save_figure(fig, path, metadata)
 
 
 def episodes_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
@@ -529,8 +448,6 @@ def episodes_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
 
 
 def _sweep_groups(sweep: SweepResult) -> list[tuple[str, str, str, dict, tuple]]:
-    from deck_env import ROTORCRAFT_ENV_ID
-
     base = baseline_label(sweep.env_id == ROTORCRAFT_ENV_ID)
     out = [("sweep", base if p.predictor == "none" else "threshold", p.predictor,
             dict(p.params), p.episodes) for p in sweep.points]
@@ -543,8 +460,6 @@ def learning_curve(bench: BenchmarkResult) -> dict[str, Any] | None:
     """The learning curve of the report's policy (``bench.extra["policy_config"]``, a config of
     :func:`agents.policy.train_policy`) with its selected checkpoint and the best threshold's
     cost on the same validation episodes; ``None`` without one."""
-    from agents.evaluation import VALIDATION_SEEDS
-
     val = (bench.extra.get("policy_config") or {}).get("validation") or {}
     if not val.get("curve"):
         return None
@@ -587,8 +502,6 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
         else:
             rs.remove(f"{sub}/value_of_predictor.png")
         if bench.risk_aware:
-            from agents.benchmark.risk_report import plot_risk_tradeoff
-
             plot_risk_tradeoff(bench, rs.path(f"{sub}/risk_tradeoff.png"), meta)
             names.insert(1, "risk_tradeoff")
         else:
@@ -661,14 +574,9 @@ def plot_learning_curve(curve: Sequence[Mapping[str, Any]], path: str | os.PathL
                         metadata: Mapping[str, str] | None = None) -> Path:
     """Validation expected cost (bootstrap 95 % band) against training timesteps, the selected
     checkpoint starred and a threshold agent's cost on the same validation episodes dashed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     xs = [p["timesteps"] for p in curve]
     ys = [p["expected_cost"] for p in curve]
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = subplots(figsize=(8, 4.5))
     ax.fill_between(xs, [p["ci95"][0] for p in curve], [p["ci95"][1] for p in curve],
                     color="tab:blue", alpha=0.2, lw=0, label="bootstrap 95 %")
     ax.plot(xs, ys, "o-", color="tab:blue", ms=4, lw=1.3, label="policy (validation)")
@@ -685,7 +593,7 @@ def plot_learning_curve(curve: Sequence[Mapping[str, Any]], path: str | os.PathL
     ax.legend(fontsize=8)
     ax.set_title("Learning curve: validation cost of each checkpoint")
     fig.tight_layout()
-    return _save(fig, path, metadata)
+    return save_figure(fig, path, metadata)
 
 
 def _policy_setup(agent: str, config: Mapping[str, Any], bench: BenchmarkResult) -> list[str]:
@@ -744,8 +652,6 @@ def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any]
     (negative: the policy is cheaper), which ``results.json`` holds at its top level, and
     ``bench.extra["policy_verdict"]``; a ``config`` with a learning curve is stored as
     ``bench.extra["policy_config"]`` (without its provenance), for :func:`write_report`."""
-    from agents.benchmark.verdicts import compare_costs
-
     row = next(r for r in bench.rows if r.agent == agent)
     comparisons: list[tuple[str, str, Any]] = []
     same = bench.predictors.get(row.predictor)
@@ -813,8 +719,6 @@ def _curve_lines(bench: BenchmarkResult, agent: str, config: Mapping[str, Any], 
     val = config["validation"]
     curve = val["curve"]
     n = int(val.get("n_episodes") or 0)
-    from agents.evaluation import VALIDATION_SEEDS
-
     ref = threshold_cost_on(bench.predictors[best].selected_validation,
                             list(VALIDATION_SEEDS[:n]), bench.costs)
     cost = ("n/a (the benchmark's validation sweep did not run all of them)" if ref is None

@@ -20,8 +20,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from agents.benchmark.sweep import SweepPoint
-from agents.evaluation import Costs, EpisodeRecord, prepare_envs, run_many, summarize
+from agents.benchmark.sweep import SweepPoint, cheapest, evaluate_grid
+from agents.evaluation import Costs, EnvCache, EpisodeRecord, prepare_envs
 from agents.risk_aware import DEFAULT_ALPHA, DEFAULT_ALPHAS, RiskAwareAgent
 
 __all__ = ["RISK_ENV_KWARGS", "RiskAwareResult", "cost_components", "run_risk_aware"]
@@ -44,53 +44,39 @@ class RiskAwareResult:
     test_alphas: list[SweepPoint]
 
 
-def _point(pred: str, param: str, value: float, params: dict[str, Any],
-           eps: list[EpisodeRecord], costs: Costs, n_boot: int) -> SweepPoint:
-    summary, details = summarize(eps, costs=costs, n_boot=n_boot)
-    return SweepPoint(pred, param, float(value), tuple(eps), summary, details, dict(params))
-
-
-def _grid(specs: list[tuple[str, str, float, dict[str, Any]]], env_kwargs: Mapping[str, Any],
-          split: str, seeds: list[int], costs: Costs, n_jobs: int, progress: bool, n_boot: int,
-          desc: str) -> list[SweepPoint]:
-    jobs = [(RiskAwareAgent(**params), dict(env_kwargs, **RISK_ENV_KWARGS, predictor=pred,
-                                            split=split), seeds)
-            for pred, _, _, params in specs]
-    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc=desc)
-    return [_point(pred, param, value, params, eps, costs, n_boot)
-            for (pred, param, value, params), eps in zip(specs, results, strict=True)]
-
-
-def _cheapest(points: Sequence[SweepPoint]) -> SweepPoint:
-    return min(points, key=lambda p: p.summary["expected_cost"].value)
-
-
 def run_risk_aware(predictors: Sequence[str], *, windows: Sequence[float],
                    val_seeds: list[int], test_seeds: list[int],
                    env_kwargs: Mapping[str, Any] | None = None,
                    alphas: Sequence[float] = DEFAULT_ALPHAS, costs: Costs | None = None,
-                   n_jobs: int = 1, progress: bool = True, n_boot: int = 1000
-                   ) -> dict[str, RiskAwareResult]:
-    """Select on validation, report on test (module docstring), per predictor."""
+                   n_jobs: int = 1, progress: bool = True, n_boot: int = 1000,
+                   envs: EnvCache | None = None) -> dict[str, RiskAwareResult]:
+    """Select on validation, report on test (module docstring), per predictor; the envs from
+    ``envs`` when given (:class:`agents.evaluation.EnvCache`)."""
     costs = costs or Costs()
     env_kwargs = {k: v for k, v in dict(env_kwargs or {}).items() if k != "split"}
     alphas = sorted({float(a) for a in alphas} | {DEFAULT_ALPHA})
     windows = sorted({float(w) for w in windows})
     predictors = list(predictors)
-    prepare_envs([dict(env_kwargs, **RISK_ENV_KWARGS, predictor=p, split=s)
-                  for p in predictors for s in ("validation", "test")], progress=progress)
+    risk_kw = dict(env_kwargs, **RISK_ENV_KWARGS)
+    prepare_envs([dict(risk_kw, predictor=p, split=s)
+                  for p in predictors for s in ("validation", "test")], progress=progress,
+                 envs=envs)
+
+    def grid(specs: list, split: str, seeds: list[int], desc: str) -> list[SweepPoint]:
+        return evaluate_grid(specs, lambda pred, params: RiskAwareAgent(**params), risk_kw,
+                             split, seeds, costs, n_jobs, progress, n_boot, f"risk-aware {desc}",
+                             envs=envs)
+
     specs = [(p, "decision_window_s", w, {"alpha": DEFAULT_ALPHA, "decision_window_s": w})
              for p in predictors for w in windows]
-    pts = _grid(specs, env_kwargs, "validation", val_seeds, costs, n_jobs, progress, n_boot,
-                "risk-aware validation windows")
+    pts = grid(specs, "validation", val_seeds, "validation windows")
     val_w = {p: [q for q in pts if q.predictor == p] for p in predictors}
-    best_w = {p: _cheapest(val_w[p]).value for p in predictors}
+    best_w = {p: cheapest(val_w[p]).value for p in predictors}
     specs = [(p, "alpha", a, {"alpha": a, "decision_window_s": best_w[p]})
              for p in predictors for a in alphas]
-    pts = _grid(specs, env_kwargs, "validation", val_seeds, costs, n_jobs, progress, n_boot,
-                "risk-aware validation alphas")
+    pts = grid(specs, "validation", val_seeds, "validation alphas")
     val_a = {p: [q for q in pts if q.predictor == p] for p in predictors}
-    sel = {p: _cheapest(val_w[p] + val_a[p]) for p in predictors}
+    sel = {p: cheapest(val_w[p] + val_a[p]) for p in predictors}
     selected = {p: {"alpha": float(q.params["alpha"]),
                     "decision_window_s": float(q.params["decision_window_s"])}
                 for p, q in sel.items()}
@@ -100,8 +86,7 @@ def run_risk_aware(predictors: Sequence[str], *, windows: Sequence[float],
         specs += [(p, "alpha", a, {"alpha": a,
                                    "decision_window_s": selected[p]["decision_window_s"]})
                   for a in alphas]
-    pts = _grid(specs, env_kwargs, "test", test_seeds, costs, n_jobs, progress, n_boot,
-                "risk-aware test")
+    pts = grid(specs, "test", test_seeds, "test")
     out = {}
     for p in predictors:
         q = [x for x in pts if x.predictor == p]

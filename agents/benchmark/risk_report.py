@@ -15,17 +15,14 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from agents.benchmark.report_parts import cost as _cost
+from agents.benchmark.report_parts import label as _label
+from agents.benchmark.report_parts import setting, tradeoff_figure, x_value
+from agents.benchmark.risk import cost_components
+from agents.benchmark.verdicts import compare_costs
+from predictor._lib.verdicts import compare_rates
+
 __all__ = ["plot_risk_tradeoff", "risk_json", "risk_lines"]
-
-
-def _label(pred: str) -> str:
-    from agents.benchmark.reports import PREDICTOR_LABELS
-
-    return PREDICTOR_LABELS.get(pred, pred)
-
-
-def _cost(p: Any) -> Any:
-    return p.summary["expected_cost"]
 
 
 def _risk_setting(params: Mapping[str, Any]) -> str:
@@ -34,11 +31,6 @@ def _risk_setting(params: Mapping[str, Any]) -> str:
 
 def risk_lines(bench: Any, plots_dir: str) -> list[str]:
     """The markdown section (empty when the benchmark ran no risk-aware agent)."""
-    from agents.benchmark.reports import setting
-    from agents.benchmark.risk import cost_components
-    from agents.benchmark.verdicts import compare_costs
-    from predictor._lib.verdicts import compare_rates
-
     if not bench.risk_aware:
         return []
     costs = bench.costs
@@ -140,21 +132,7 @@ def plot_risk_tradeoff(bench: Any, path: str | os.PathLike,
     """Unsafe-landing rate against the wave-off rate and the missed-opportunity rate: each
     risk predictor's ``alpha`` curve (dashed, squares) beside its threshold margin curve (solid,
     circles), both at their selected windows on the test episodes; selected points ringed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from predictor._lib.atomic_io import atomic_path
-
-    def xval(p: Any, key: str) -> float:
-        return (p.details["wave_off_rate"].value if key == "wave_off_rate"
-                else p.summary[key].value)
-
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
-    keys = (("wave_off_rate", "wave-off rate (per approach)"),
-            ("missed_opportunity_rate", "missed-opportunity rate (per approach)"))
-    for ax, (key, xlabel) in zip(axes, keys, strict=True):
+    def draw(ax: Any, key: str) -> None:
         for pred, r in bench.risk_aware.items():
             curves = [("risk-aware", "--", "s", sorted(r.test_alphas, key=lambda q: q.value),
                        r.test_selected)]
@@ -165,24 +143,14 @@ def plot_risk_tradeoff(bench: Any, path: str | os.PathLike,
                                   th.test_selected))
             color = None
             for name, ls, mk, pts, chosen in curves:
-                line = ax.plot([xval(q, key) for q in pts],
+                line = ax.plot([x_value(q, key) for q in pts],
                                [q.summary["unsafe_landing_rate"].value for q in pts], ls=ls,
                                marker=mk, ms=4, color=color,
                                label=f"{name}, {_label(pred)}")[0]
                 color = line.get_color()
-                ax.plot([xval(chosen, key)], [chosen.summary["unsafe_landing_rate"].value],
+                ax.plot([x_value(chosen, key)], [chosen.summary["unsafe_landing_rate"].value],
                         marker="o", ms=11, mfc="none", color=color)
-        o = bench.oracle
-        ax.plot([xval(o, key)], [o.summary["unsafe_landing_rate"].value], "k*", ms=12,
-                label="oracle agent")
-        ax.set_xlabel(xlabel)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("unsafe-landing rate (per episode)")
-    axes[0].legend(fontsize=8)
-    fig.suptitle("Risk-aware (alpha swept) and threshold (margin swept) agents, test episodes; "
-                 "rings: the settings selected on validation")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, metadata=dict(metadata or {}))
-    plt.close(fig)
-    return Path(path)
+
+    return tradeoff_figure(draw, bench.oracle, "Risk-aware (alpha swept) and threshold (margin "
+                           "swept) agents, test episodes; rings: the settings selected on "
+                           "validation", path, metadata)

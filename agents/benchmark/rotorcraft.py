@@ -18,7 +18,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from agents.benchmark.decisions import BenchmarkResult, run_benchmark
+from agents.benchmark.report_parts import setting
 from agents.benchmark.sweep import DEFAULT_MARGINS, ROTORCRAFT_PREDICTORS
+from agents.benchmark.verdicts import compare_costs
 from agents.evaluation import Costs
 from deck_env import ROTORCRAFT_ENV_ID
 
@@ -61,9 +63,6 @@ def target_lines(bench: BenchmarkResult, predictor: str = TARGET_PREDICTOR) -> l
     verdict of :func:`agents.benchmark.verdicts.compare_costs`), then every predictor against it,
     and
     the mean time to recovery per row."""
-    from agents.benchmark.reports import setting
-    from agents.benchmark.verdicts import compare_costs
-
     if "none" not in bench.predictors:
         return []
     ei = bench.predictors["none"].test_selected

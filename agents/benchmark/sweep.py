@@ -22,7 +22,7 @@ includes the selection's own variability.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,6 +30,7 @@ import numpy as np
 
 from agents.evaluation import (
     Costs,
+    EnvCache,
     EpisodeRecord,
     check_env_id,
     resolve_seeds,
@@ -37,8 +38,8 @@ from agents.evaluation import (
     summarize,
 )
 from agents.oracle import OracleAgent
-from agents.registry import threshold_agent
 from agents.stats import Estimate
+from agents.thresholds import threshold_agent
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 #: Predictors compared in sweeps (names of ``DeckLandingConfig.predictor``).
@@ -73,6 +74,14 @@ class SweepPoint:
     #: every non-default parameter of the agent at this point
     params: dict[str, Any] = field(default_factory=dict)
 
+    @classmethod
+    def of(cls, predictor: str, param: str, value: float, params: Mapping[str, Any],
+           episodes: Sequence[EpisodeRecord], costs: Costs, n_boot: int) -> SweepPoint:
+        """The point of these episodes, summarised (:func:`agents.evaluation.summarize`)."""
+        summary, details = summarize(episodes, costs=costs, n_boot=n_boot)
+        return cls(predictor, param, float(value), tuple(episodes), summary, details,
+                   dict(params))
+
     def row(self) -> dict[str, float]:
         """Plain numbers for tables and JSON."""
         s, d = self.summary, self.details
@@ -106,11 +115,7 @@ class SweepResult:
 
     @property
     def predictors(self) -> list[str]:
-        out: list[str] = []
-        for p in self.points:
-            if p.predictor not in out:
-                out.append(p.predictor)
-        return out
+        return list(dict.fromkeys(p.predictor for p in self.points))
 
     def curve(self, predictor: str, param: str | None = None) -> list[SweepPoint]:
         """The points of one predictor sweeping ``param`` (default: the sweep's own), in order."""
@@ -208,17 +213,34 @@ def threshold_sweep(
                            env_id=env_id)
     else:
         results = runner.run_jobs(jobs, progress=progress, desc=f"sweep {param}", env_id=env_id)
-    points = []
-    for (pred, v, params), eps in zip(keys, results, strict=False):
-        summary, details = summarize(eps, costs=costs, n_boot=n_boot)
-        points.append(SweepPoint(pred, param, v, tuple(eps), summary, details, params))
+    points = [SweepPoint.of(pred, param, v, params, eps, costs, n_boot)
+              for (pred, v, params), eps in zip(keys, results, strict=False)]
     oracle = None
     if include_oracle:
-        summary, details = summarize(results[-1], costs=costs, n_boot=n_boot)
-        oracle = SweepPoint("oracle-agent", param, math.nan, tuple(results[-1]), summary, details)
+        oracle = SweepPoint.of("oracle-agent", param, math.nan, {}, results[-1], costs, n_boot)
     return SweepResult(param=param, values=tuple(values), points=points, oracle=oracle,
                        costs=costs, seeds=tuple(seed_list), env_kwargs=env_kwargs,
                        env_id=env_id)
+
+
+def evaluate_grid(specs: Sequence[tuple[str, str, float, dict[str, Any]]],
+                  make_agent: Callable[[str, dict[str, Any]], Any],
+                  env_kwargs: Mapping[str, Any], split: str, seeds: Sequence[int],
+                  costs: Costs, n_jobs: int, progress: bool, n_boot: int, desc: str,
+                  env_id: str = ENV_ID, envs: EnvCache | None = None) -> list[SweepPoint]:
+    """The agents ``make_agent(predictor, params)`` of the points ``(predictor, param, value,
+    params)`` on one split, in one pool (the envs from ``envs`` when given)."""
+    jobs = [(make_agent(pred, params), dict(env_kwargs, predictor=pred, split=split), seeds)
+            for pred, _, _, params in specs]
+    results = run_many(jobs, n_jobs=n_jobs, progress=progress, desc=desc, env_id=env_id,
+                       envs=envs)
+    return [SweepPoint.of(pred, param, value, params, eps, costs, n_boot)
+            for (pred, param, value, params), eps in zip(specs, results, strict=True)]
+
+
+def cheapest(points: Sequence[SweepPoint]) -> SweepPoint:
+    """The point with the lowest expected cost (ties: the first in sweep order)."""
+    return min(points, key=lambda p: p.summary["expected_cost"].value)
 
 
 def _engine(engine: Any, n_jobs: int) -> Any:
@@ -230,7 +252,7 @@ def _engine(engine: Any, n_jobs: int) -> Any:
         raise ValueError(f"n_jobs={n_jobs} sets the local engine's processes; the {engine!r} "
                          "engine runs the points as its own trials (leave n_jobs at 1)")
     if engine == "ray":
-        from agents.benchmark.ray_engine import RayEngine
+        from agents.benchmark.ray_trials import RayEngine
 
         return RayEngine()
     if isinstance(engine, str):
@@ -256,31 +278,38 @@ def value_of_predictor(
         raise ValueError("the sweep has no oracle-agent evaluation (include_oracle=False)")
     if baseline not in sweep.predictors:
         raise ValueError(f"baseline predictor {baseline!r} is not in the sweep")
-    costs = sweep.costs
+    return gap_closed(sweep.all_points(baseline), sweep.oracle,
+                      {pred: sweep.all_points(pred) for pred in sweep.predictors}, sweep.costs,
+                      n_boot, seed)
 
+
+def gap_closed(baseline: Sequence[SweepPoint], oracle: SweepPoint,
+               candidates: Mapping[str, Sequence[SweepPoint]], costs: Costs,
+               n_boot: int = 1000, seed: int = 0) -> dict[str, Estimate]:
+    """Fraction of the expected-cost gap (the cheapest ``baseline`` point -> ``oracle``) that the
+    cheapest point of each candidate closes, with a paired bootstrap 95 % interval over the
+    episodes that re-selects the cheapest points in every resample (with one point each, the
+    selection stays fixed)."""
     def cost_matrix(points: Sequence[SweepPoint]) -> np.ndarray:
         return np.array([[e.cost(costs) for e in p.episodes] for p in points])
 
-    base = cost_matrix(sweep.all_points(baseline))
-    oracle = cost_matrix([sweep.oracle])[0]
-    n = oracle.size
-    rng = np.random.default_rng(seed)
-    boot_idx = rng.integers(0, n, size=(n_boot, n))
+    base = cost_matrix(baseline)
+    orc = cost_matrix([oracle])[0]
+    n = orc.size
+    boot_idx = np.random.default_rng(seed).integers(0, n, size=(n_boot, n))
 
-    def gap_closed(mat: np.ndarray, idx: np.ndarray | None) -> float:
+    def closed(mat: np.ndarray, idx: np.ndarray | None) -> float:
         sel = slice(None) if idx is None else idx
         c_base = base[:, sel].mean(axis=1).min()
         c_pred = mat[:, sel].mean(axis=1).min()
-        c_orc = oracle[sel].mean()
-        gap = c_base - c_orc
+        gap = c_base - orc[sel].mean()
         return float((c_base - c_pred) / gap) if gap > 1e-12 else math.nan
 
     out: dict[str, Estimate] = {}
-    for pred in sweep.predictors:
-        mat = cost_matrix(sweep.all_points(pred))
-        value = gap_closed(mat, None)
-        boots = np.array([gap_closed(mat, idx) for idx in boot_idx])
+    for pred, points in candidates.items():
+        mat = cost_matrix(points)
+        boots = np.array([closed(mat, idx) for idx in boot_idx])
         boots = boots[np.isfinite(boots)]
         low, high = (np.quantile(boots, [0.025, 0.975]) if boots.size else (math.nan, math.nan))
-        out[pred] = Estimate(value=value, low=float(low), high=float(high), n=n)
+        out[pred] = Estimate(value=closed(mat, None), low=float(low), high=float(high), n=n)
     return out

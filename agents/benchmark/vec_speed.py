@@ -3,7 +3,8 @@ with those rows added.
 
 Lives in ``agents`` because ``deck_env`` does not depend on Stable-Baselines3: the env benchmark
 (:mod:`deck_env.benchmark`) measures Gymnasium's vector envs, and :func:`run_env_benchmark`
-adds the SB3 rows to its results before writing the report.
+adds the SB3 rows and the ``deck-landing --help`` start-up time
+(:func:`agents.benchmark.startup.cli_startup_seconds`) to its results before writing the report.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
+from agents.benchmark.startup import cli_startup_seconds
 from deck_env.benchmark import (
     VECTOR_N_ENVS,
     default_cache_dir,
@@ -54,6 +56,7 @@ def run_env_benchmark(quick: bool = False, output: str | os.PathLike[str] | None
     res = measure(quick=quick, cache_dir=cache_dir)
     with single_threaded_blas():
         res["speed"]["vector"].update(sb3_vector_speeds(speed_records(quick), cache_dir, quick))
+    res["speed"]["cli_startup_s"] = cli_startup_seconds(repeats=3 if quick else 5)
     if output is not None:
         write_report(res, output)
     return res

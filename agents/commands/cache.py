@@ -1,4 +1,5 @@
-"""``deck-landing cache info | clear``: show or empty the forecast cache.
+"""``deck-landing cache info | clear``: show or empty the project's cache (forecast tables,
+shrinkage weights, forecast calibrations).
 
 Logic lives in :class:`deck_env.forecasts.ForecastCache`; this module only parses arguments.
 """
@@ -13,8 +14,8 @@ EPILOG = """examples:
 
 The cache directory is $DECK_LANDING_CACHE, else $XDG_CACHE_HOME/deck-landing, else
 ~/.cache/deck-landing; its size is bounded by $DECK_LANDING_CACHE_MAX_MB (default 4096 MB,
-least recently used files removed first). Only files named like cache files are counted or
-deleted."""
+least recently used files removed first). It holds the forecast tables, the shrinkage weights
+and the forecast calibrations; only files named like cache files are counted or deleted."""
 
 
 def register(subparsers) -> None:

@@ -57,13 +57,15 @@ def single_threaded(command: Callable[[argparse.Namespace], int]
     return run
 
 
-def _floats(text: str, what: str) -> list[float]:
+def _numbers(text: str, what: str, kind: type = float) -> list[Any]:
+    """Comma-separated numbers (``kind=int``: integers), ``ValueError`` naming ``what``."""
+    name = "numbers" if kind is float else "integers"
     try:
-        values = [float(x) for x in str(text).split(",") if x.strip()]
+        values = [kind(x) for x in str(text).split(",") if x.strip()]
     except ValueError:
-        raise ValueError(f"{what} must be comma-separated numbers, got {text!r}") from None
+        raise ValueError(f"{what} must be comma-separated {name}, got {text!r}") from None
     if not values:
-        raise ValueError(f"{what}: give at least one number")
+        raise ValueError(f"{what}: give at least one {name[:-1]}")
     return values
 
 
@@ -119,16 +121,6 @@ def _env_kwargs(args: argparse.Namespace, predictors: list[str]) -> dict[str, An
                         if name == "conditions" else value)
     check_env_settings(kw, predictors, env_id_of(args))
     return kw
-
-
-def _ints(text: str, what: str) -> list[int]:
-    try:
-        values = [int(x) for x in str(text).split(",") if x.strip()]
-    except ValueError:
-        raise ValueError(f"{what} must be comma-separated integers, got {text!r}") from None
-    if not values:
-        raise ValueError(f"{what}: give at least one integer")
-    return values
 
 
 def _add_engine(p: argparse.ArgumentParser, what: str) -> None:
@@ -373,19 +365,19 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         defaults = EVALUATE_QUICK if args.quick else EVALUATE_DEFAULTS
     episodes = _positive(args.episodes, "--episodes") or defaults["episodes"]
     predictors = _predictors(args.predictors or defaults["predictors"])
-    margins = _floats(args.margins or defaults["margins"], "--margins")
+    margins = _numbers(args.margins or defaults["margins"], "--margins")
     windows_text = args.windows or defaults["windows"]
     if rotorcraft and windows_text != "none":
         raise ValueError("--windows does not apply to the rotorcraft env (it has no decision "
                          "window); leave it out")
-    windows = [] if windows_text == "none" else _floats(windows_text, "--windows")
+    windows = [] if windows_text == "none" else _numbers(windows_text, "--windows")
     _check_windows(windows)
     _positive(args.jobs, "--jobs")
     risk = _predictors(args.risk_predictors) if args.risk_predictors.strip() else []
     if risk and (rotorcraft or "none" in risk):
         raise ValueError("--risk-predictors: the risk-aware agent needs DeckLanding-v0 and a "
                          "forecast (not 'none')")
-    alphas = None if args.alphas is None else _floats(args.alphas, "--alphas")
+    alphas = None if args.alphas is None else _numbers(args.alphas, "--alphas")
     if alphas is not None and not all(0.0 < a < 1.0 for a in alphas):
         raise ValueError(f"--alphas must lie strictly between 0 and 1, got {alphas}")
     kw = _env_kwargs(args, predictors + ["none"])
@@ -409,7 +401,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     on_ray = _check_engine(args)
     predictors = _predictors(args.predictors)
-    values = _floats(args.values, "--values")
+    values = _numbers(args.values, "--values")
     _positive(args.episodes, "--episodes")
     _positive(args.jobs, "--jobs")
     kw = _env_kwargs(args, predictors + ["none"])
@@ -483,7 +475,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise ValueError("give --seed or --seeds, not both")
     if args.seeds is not None:
         try:
-            seeds = check_seeds(_ints(args.seeds, "--seeds"))
+            seeds = check_seeds(_numbers(args.seeds, "--seeds", int))
         except ValueError as exc:
             raise ValueError(f"--seeds: {exc}") from None
     else:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from deck_env.benchmark import speed as sp
+import deck_env.benchmark.speed as sp
 from deck_env.benchmark.calibration import calibration_verdicts
 from deck_env.benchmark.forecasts import (
     LEADS,
@@ -62,6 +62,10 @@ def header_lines(res: dict[str, Any]) -> list[str]:
     ]
 
 
+#: ``deck-landing --help`` start-up target [s] (issue 20; measured by the agents wing).
+TARGET_CLI_STARTUP_S = 0.5
+
+
 def speed_lines(s: dict[str, Any]) -> list[str]:
     dur = s["record_duration_s"] / 60
     pre = s["precompute_sine_s"][0]
@@ -102,6 +106,10 @@ def speed_lines(s: dict[str, Any]) -> list[str]:
                  f"{_wc(s['synthesis_long-crested_s'], 2, 's')} | | |")
     for name, v in s["vector"].items():
         L.append(f"| {name}, cached `sine` | {_fmt(v, 0)} env steps/s | | |")
+    if "cli_startup_s" in s:  # added by agents.benchmark.vec_speed (deck_env has no CLI)
+        t, target = s["cli_startup_s"], TARGET_CLI_STARTUP_S
+        L.append(f"| `deck-landing --help` start-up (fresh interpreter, median) | {_fmt(t, 2)} s "
+                 f"| <= {target:g} s (issue 20) | {_met(t <= target)} |")
     L += ["",
           "Steps/s include resets (each reset flies a new approach: its dispersion and touchdown "
           "solve are the per-approach cost that dominates the cached figures). The random policy "

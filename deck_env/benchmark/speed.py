@@ -76,8 +76,7 @@ def precompute_time(record: Any, predictor: str, repeats: int = PRECOMPUTE_REPEA
         env = make_env(records={"test": [record], "train": train}, split="test",
                        predictor=predictor, use_cache=False, progress=False, **kw)
         u = env.unwrapped
-        if hasattr(u.forecast_source, "channel_weights"):
-            u.forecast_source.channel_weights(record, u.forecast_spec)  # fit or load them first
+        u.forecast_source.channel_weights(record, u.forecast_spec)  # fit or load them first
         t0, c0 = time.perf_counter(), time.process_time()
         u.prepare()
         walls.append(time.perf_counter() - t0)

@@ -6,9 +6,11 @@
   table spec per env: :class:`~deck_env.grid.TableSpec`);
 - :mod:`~deck_env.forecasts.tables`: tracking a record in real time
   (:class:`~predictor.MultiChannelPredictor`), the derived observation tables, live mode;
-- :mod:`~deck_env.forecasts.cache`: the on-disk cache of the tables;
+- :mod:`~deck_env.forecasts.cache`: the project's on-disk cache (tables, shrinkage weights,
+  calibrations);
 - :mod:`~deck_env.forecasts.uncertainty`: the calibrated error of the deck-height forecast (on
-  the validation split) and the landing risk it implies (``forecast_intervals=True``).
+  the validation split) and the landing risk it implies (``forecast_intervals=True``);
+  :mod:`~deck_env.forecasts.calibration` computes and caches that calibration.
 """
 
 from deck_env.forecasts.cache import (
@@ -18,6 +20,7 @@ from deck_env.forecasts.cache import (
     default_cache_dir,
     tables_for_record,
 )
+from deck_env.forecasts.calibration import ForecastCalibrator
 from deck_env.forecasts.sources import (
     PREDICTOR_NAMES,
     ForecastSource,
@@ -40,7 +43,7 @@ from deck_env.forecasts.tables import (
     interp_rows,
     true_deck,
 )
-from deck_env.forecasts.uncertainty import DeckErrorModel, ForecastCalibrator, RiskSpec
+from deck_env.forecasts.uncertainty import DeckErrorModel, RiskSpec
 from deck_env.grid import DecisionGrid, ForecastSpec, TableSpec, make_grid
 
 __all__ = [

@@ -1,4 +1,11 @@
-"""On-disk cache of forecast tables (one NPZ file per record, forecast source and settings).
+"""The project's on-disk cache: every file it writes under the cache directory, by one rule.
+
+Forecast tables (one NPZ file per record, forecast source and settings), the shrinkage weights
+of the shrunk predictors (:mod:`deck_env.forecasts.shrinkage`) and the forecast calibrations
+(:mod:`deck_env.forecasts.calibration`; JSON documents) are named and keyed alike
+(:meth:`ForecastCache.path`): ``<label>-<key digest>-<code version>``, the full key with the code
+version of the modules that compute them stored in the file; info, clear and eviction cover them
+all. The tables' key is described here.
 
 The key is the record's fingerprint, the source's identity (class and hyperparameters), the
 forecast settings (the table spec's ``key_dict``, which names the table kind of each env), the
@@ -25,7 +32,8 @@ Location: ``$DECK_LANDING_CACHE``, else ``$XDG_CACHE_HOME/deck-landing`` (an abs
 ``$DECK_LANDING_CACHE_MAX_MB`` megabytes (default :data:`DEFAULT_MAX_MB`, 4096); after each
 write the least recently used files (by modification time, which a cache hit refreshes) are
 deleted until the cache fits. ``deck-landing cache info`` and ``deck-landing cache clear`` show
-and empty it; only files named like cache files are counted and deleted.
+and empty it (tables, weights and calibrations); only files named like cache files are counted
+and deleted.
 """
 
 from __future__ import annotations
@@ -45,11 +53,11 @@ from typing import Any
 
 import numpy as np
 
-from deck_env.forecasts.sources import ForecastSource, PredictorForecasts
-from deck_env.forecasts.tables import TABLE_NAMES
+from deck_env.forecasts.sources import ForecastSource
+from deck_env.forecasts.tables import TABLE_NAMES, compute_tables
 from deck_env.grid import DecisionGrid, TableSpec
 from deck_env.motion.record import MotionRecord
-from predictor._lib.atomic_io import atomic_path
+from predictor._lib.atomic_io import atomic_path, atomic_write_text
 
 log = logging.getLogger(__name__)
 
@@ -66,10 +74,15 @@ CACHE_MAX_ENV_VAR = "DECK_LANDING_CACHE_MAX_MB"
 #: Default bound of the cache's size [MB]: a few GB, some hundred record/predictor tables of the
 #: default settings (about 10 MB each for a 30-minute record).
 DEFAULT_MAX_MB = 4096
-#: Names of cache files (``<label>-<key digest>-<code version>.npz``) and of the temporary
-#: files of interrupted atomic writes (:func:`predictor._lib.atomic_io.atomic_path`).
-_CACHE_FILE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz$")
-_TEMP_FILE = re.compile(r"^\.[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz\..+\.npz$")
+#: Names of cache files: ``<label>-<key digest>-<code version>.npz`` (forecast tables) and
+#: ``<shrinkage|calibration>-<label>-<key digest>-<code version>.json`` (shrinkage weights,
+#: forecast calibrations; also their files of earlier versions, without the code version), and
+#: of the temporary files of interrupted atomic writes (:func:`predictor._lib.atomic_io.
+#: atomic_path`).
+_NAME = (r"(?:[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz"
+         r"|(?:shrinkage|calibration)-[A-Za-z0-9_.-]*-[0-9a-f]{24}(?:-[0-9a-f]{8})?\.json)")
+_CACHE_FILE = re.compile(rf"^{_NAME}$")
+_TEMP_FILE = re.compile(rf"^\.{_NAME}\..+\.(?:npz|json)$")
 #: A memory address in a repr: such an identity differs in every process.
 _ADDRESS = re.compile(r"0x[0-9a-fA-F]{4,}")
 _warned_uncacheable: set[str] = set()
@@ -172,16 +185,16 @@ def code_version(source: ForecastSource | None = None,
     modules ``roots`` import (a table spec's ``code_roots``) and a foreign predictor's
     package."""
     files = list(source_closure(tuple(roots)))
+    cls = None if source is None else source.code_class
     extra: list[Path] = []
-    if isinstance(source, PredictorForecasts):
+    if cls is not None:
         extra = _foreign_files(source.predictor)
     h = hashlib.sha256()
     for f in files + extra:
         h.update(str(f.relative_to(_ROOT) if f.is_relative_to(_ROOT) else f.name).encode())
         h.update(f.read_bytes())
-    if isinstance(source, PredictorForecasts) and not extra and \
-            type(source.predictor).__module__.split(".")[0] not in _PROJECT_PACKAGES:
-        h.update(repr(type(source.predictor)).encode())
+    if cls is not None and not extra and cls.__module__.split(".")[0] not in _PROJECT_PACKAGES:
+        h.update(repr(cls).encode())
     return f"{FORMAT_VERSION}-{h.hexdigest()[:16]}"
 
 
@@ -200,8 +213,11 @@ def table_checksum(arrays: dict[str, np.ndarray],
 
 
 class ForecastCache:
-    """On-disk cache of forecast tables (:class:`~deck_env.forecasts.tables.ForecastTables` or
-    another table spec's ``tables_type``; see the module docstring)."""
+    """The project's on-disk cache: every file it writes under the cache directory, forecast
+    tables (:class:`~deck_env.forecasts.tables.ForecastTables` or another table spec's
+    ``tables_type``), shrinkage weights and forecast calibrations (JSON documents:
+    :meth:`load_json`, :meth:`save_json`), named and keyed by one rule (:meth:`path`); see the
+    module docstring."""
 
     def __init__(self, cache_dir: str | os.PathLike[str] | None = None,
                  max_bytes: int | None = None) -> None:
@@ -284,6 +300,18 @@ class ForecastCache:
         i = m.start()
         return f"its identity holds a memory address ({ident[max(0, i - 40): i + 16]}...)"
 
+    def path(self, label: str, what: dict[str, Any], source: ForecastSource | None,
+             roots: tuple[str, ...], suffix: str = ".npz") -> tuple[Path, str]:
+        """``(path, full_key_json)`` of a cache file, the one rule of every file: the key is
+        ``what`` (JSON-safe) and the code version of ``roots`` and ``source``
+        (:func:`code_version`); the name is ``label``, a digest of ``what`` and the code
+        version."""
+        code = code_version(source, roots)
+        full = json.dumps(dict(what, code=code), sort_keys=True)
+        digest = hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:24]
+        label = re.sub(r"[^A-Za-z0-9_.-]+", "_", label)[:60]
+        return self.dir / f"{label}-{digest}-{code.split('-')[-1][:8]}{suffix}", full
+
     def key(self, record: MotionRecord, source: ForecastSource, spec: TableSpec,
             grid: DecisionGrid) -> tuple[Path, str]:
         """``(path, full_key_json)`` of a record's tables."""
@@ -294,15 +322,38 @@ class ForecastCache:
             "grid": [grid.t0, grid.dt, grid.k_first, grid.n_k, grid.n_history,
                      grid.first_start, grid.last_start],
         }
-        code = code_version(source, spec.code_roots)
-        full = json.dumps(dict(what, code=code), sort_keys=True)
-        digest = hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:24]
         m = record.metadata
         label = f"{m.condition or m.source}-{m.realization}-{source.name}"
         if getattr(spec, "risk", None) is not None:  # forecast_intervals=True: other tables
             label += "-risk"
-        label = re.sub(r"[^A-Za-z0-9_.-]+", "_", label)[:60]
-        return self.dir / f"{label}-{digest}-{code.split('-')[-1][:8]}.npz", full
+        return self.path(label, what, source, spec.code_roots)
+
+    def load_json(self, path: Path, key_json: str, field: str) -> Any:
+        """The ``field`` of the JSON document ``path`` (:meth:`save_json`), or ``None`` if it is
+        missing, stale (another key) or unreadable (logged)."""
+        if not path.exists():
+            return None
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            if data["key"] != json.loads(key_json):
+                return None
+            value = data[field]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            log.warning("cache file %s is unreadable (%s); rebuilding", path, exc)
+            return None
+        with contextlib.suppress(OSError):
+            os.utime(path)  # recently used (the eviction order)
+        return value
+
+    def save_json(self, path: Path, key_json: str, field: str, value: Any) -> None:
+        """Write ``{"key": ..., field: value}`` atomically (a failed write is logged)."""
+        try:
+            atomic_write_text(path, json.dumps({"key": json.loads(key_json), field: value},
+                                               sort_keys=True, indent=1))
+        except OSError as exc:
+            log.warning("could not write cache file %s: %s", path, exc)
+        else:
+            self.evict(keep=path)
 
     def load(self, path: Path, key_json: str, spec: TableSpec,
              grid: DecisionGrid) -> Any:
@@ -345,8 +396,6 @@ class ForecastCache:
                         grid: DecisionGrid, progress: bool | None = None) -> Any:
         """The tables from the cache if valid, else computed and cached (a failed write is
         logged, not raised)."""
-        from deck_env.forecasts.tables import compute_tables
-
         why = self.uncacheable(source)
         if why is not None:
             if why not in _warned_uncacheable:
@@ -379,6 +428,4 @@ def tables_for_record(record: MotionRecord, source: ForecastSource, spec: TableS
     compute_tables`). What every env's scenario builder calls."""
     if cache is not None and source.cached:
         return cache.load_or_compute(record, source, spec, grid, progress)
-    from deck_env.forecasts.tables import compute_tables
-
     return compute_tables(record, source, spec, grid, progress)

@@ -6,8 +6,9 @@ The built-in ``"sine"`` and ``"ar"`` forecast ``m + w(L) (f(L) - m)`` per channe
 (:func:`predictor.fit_shrinkage`), on the *train* split's records of the same sea condition, the
 base run in real time exactly as the env runs it (fitted once, updated every decision step). A
 weight never looks at the validation or test split. Weights are fitted once per (predictor,
-channel, condition, train records, settings) and cached as JSON beside the forecast tables (no
-pickle; atomic writes), so the env's forecast cache key holds the weights themselves.
+channel, condition, train records, settings, code version) and cached as JSON in the project's
+cache (:class:`~deck_env.forecasts.cache.ForecastCache`: no pickle, atomic writes, ``deck-landing
+cache clear``), so the env's forecast cache key holds the weights themselves.
 
 Where no train records exist (a plain ``records=[...]`` list has no splits) the predictors run
 unshrunk and the env logs it; pass ``records={"train": [...], ...}`` to fit weights on your own
@@ -17,22 +18,19 @@ train records.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import logging
-import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from deck_env.motion.record import MotionRecord
-from predictor import fit_shrinkage
-from predictor._lib.atomic_io import atomic_write_text
 from predictor._lib.jsonable import to_jsonable
+from predictor.shrinkage import fit_shrinkage
 
 log = logging.getLogger(__name__)
 
-__all__ = ["SHRINK_LEADS_S", "Shrinkage"]
+__all__ = ["CODE_ROOTS", "SHRINK_LEADS_S", "Shrinkage"]
 
 #: Leads [s] at which the weights are fitted (linear in between, constant beyond 20 s): the
 #: observation's leads and the touchdown horizon of the groove.
@@ -40,68 +38,76 @@ SHRINK_LEADS_S: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.
                                      20.0)
 
 
+#: Modules whose source decides the weights (with the base predictor's: the cache's code
+#: version, :meth:`deck_env.forecasts.cache.ForecastCache.path`).
+CODE_ROOTS: tuple[str, ...] = ("deck_env.forecasts", "deck_env.forecasts.shrinkage")
+
+
 @dataclasses.dataclass
 class Shrinkage:
     """Shrinkage weights for a source's channels, from the train records of each condition.
 
     ``train_records(condition)`` gives the train split's records of a sea condition (empty when
-    there are none); ``cache_dir`` (``None``: in memory only) holds the fitted weights.
+    there are none); ``cache`` (a :class:`~deck_env.forecasts.cache.ForecastCache`; ``None``: in
+    memory only) holds the fitted weights.
     """
 
     train_records: Callable[[str | None], Sequence[MotionRecord]]
-    cache_dir: str | os.PathLike[str] | None = None
+    cache: Any = None
     leads_s: tuple[float, ...] = SHRINK_LEADS_S
     _memo: dict[str, dict[str, tuple[float, ...]] | None] = dataclasses.field(
         default_factory=dict, repr=False)
 
-    def weights(self, base: Any, base_identity: dict[str, Any], series_of: Callable[
-            [MotionRecord], dict[str, Any]], fs: float, window_s: float, step_s: float,
-            condition: str | None) -> dict[str, tuple[float, ...]] | None:
-        """``{channel: weights at leads_s}`` for ``base`` on records of ``condition``, or
-        ``None`` without train records. ``series_of(record)`` gives the channels' series."""
+    def weights(self, source: Any, series_of: Callable[[MotionRecord], dict[str, Any]],
+                fs: float, window_s: float, step_s: float, condition: str | None,
+                channels: str | None = None) -> dict[str, tuple[float, ...]] | None:
+        """``{channel: weights at leads_s}`` for the (unshrunk) predictor of ``source`` (a
+        :class:`~deck_env.forecasts.sources.PredictorForecasts`) on records of ``condition``,
+        or ``None`` without train records. ``series_of(record)`` gives the series of the
+        ``channels`` (the ``forecast_channels`` mode, part of the key)."""
         train = list(self.train_records(condition))
         if not train:
             return None
-        key = {"base": base_identity, "condition": condition, "leads_s": list(self.leads_s),
-               "window_s": window_s, "step_s": step_s, "fs": fs,
+        base_identity = source.base_identity()
+        key = {"base": base_identity, "condition": condition, "channels": channels,
+               "leads_s": list(self.leads_s), "window_s": window_s, "step_s": step_s, "fs": fs,
                "train": [r.fingerprint() for r in train], "format": 1}
-        digest = hashlib.sha256(json.dumps(to_jsonable(key), sort_keys=True).encode()
-                                ).hexdigest()[:24]
-        if digest in self._memo:
-            return self._memo[digest]
-        path = None if self.cache_dir is None else (
-            Path(self.cache_dir) / f"shrinkage-{base_identity.get('name', 'custom')}-"
-            f"{condition or 'pooled'}-{digest}.json")
-        found = self._load(path, key)
+        what = to_jsonable(key)
+        memo = json.dumps(what, sort_keys=True)
+        if memo in self._memo:
+            return self._memo[memo]
+        path = key_json = None
+        if self.cache is not None:
+            path, key_json = self.cache.path(
+                f"shrinkage-{base_identity.get('name', 'custom')}-{condition or 'pooled'}",
+                what, source, CODE_ROOTS, ".json")
+        found = None if path is None else self._valid(
+            path, self.cache.load_json(path, key_json, "weights"), len(self.leads_s))
         if found is None:
             log.info("fitting shrinkage weights of %s on %d train record(s) of %s",
                      base_identity.get("name"), len(train), condition or "every condition")
             per_record = [series_of(r) for r in train]
-            found = {c: fit_shrinkage(base, [s[c] for s in per_record], fs, self.leads_s,
-                                      window_s=window_s, step_s=step_s)
+            found = {c: fit_shrinkage(source.predictor, [s[c] for s in per_record], fs,
+                                      self.leads_s, window_s=window_s, step_s=step_s)
                      for c in per_record[0]}
             if path is not None:
-                try:
-                    atomic_write_text(path, json.dumps(
-                        {"key": to_jsonable(key), "weights": found}, sort_keys=True, indent=1))
-                except OSError as exc:
-                    log.warning("could not write shrinkage weights %s: %s", path, exc)
-        self._memo[digest] = found
+                self.cache.save_json(path, key_json, "weights", found)
+        self._memo[memo] = found
         return found
 
     @staticmethod
-    def _load(path: Path | None, key: dict[str, Any]) -> dict[str, tuple[float, ...]] | None:
-        if path is None or not path.exists():
+    def _valid(path: Path | None, stored: Any, n_leads: int
+               ) -> dict[str, tuple[float, ...]] | None:
+        """Stored weights as ``{channel: weights}``, or ``None`` if missing or invalid
+        (logged)."""
+        if stored is None:
             return None
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if data["key"] != to_jsonable(key):
-                return None
-            weights = {str(c): tuple(float(x) for x in w) for c, w in data["weights"].items()}
-        except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            weights = {str(c): tuple(float(x) for x in w) for c, w in stored.items()}
+        except (ValueError, TypeError, AttributeError) as exc:
             log.warning("shrinkage weights %s are unreadable (%s); refitting", path, exc)
             return None
-        if any(len(w) != len(key["leads_s"]) or not all(0.0 <= x <= 1.0 for x in w)
+        if any(len(w) != n_leads or not all(0.0 <= x <= 1.0 for x in w)
                for w in weights.values()):
             log.warning("shrinkage weights %s are invalid; refitting", path)
             return None

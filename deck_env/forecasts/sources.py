@@ -1,7 +1,12 @@
 """Forecast sources: where the forecast in the agent's observation comes from.
 
-A source is made once from the env's ``predictor`` setting (:func:`forecast_source`) and is
-the only object that knows what it is:
+A source is made once per env from its ``predictor`` setting (:func:`forecast_source`, the
+only place names are read) and is the only object that knows what it is: its class attributes
+say whether it runs in real time (``live``), is worth caching (``cached``), forecasts the truth
+(``sees_truth``: it forecasts from the true record, not the measured one), is exact (``exact``:
+zero-width intervals) and has a forecast at all (``has_forecast``); :meth:`ForecastSource.tables`
+computes its tables, :meth:`ForecastSource.identity` its cache identity and
+:meth:`ForecastSource.window_s` the history it asks for. Sources are immutable.
 
 * :class:`PredictorForecasts` wraps a predictor (any object with ``fit(y, fs)``,
   ``predict(lead_times_s, derivative)`` and ``update(y_new)``) that follows the record in real
@@ -21,20 +26,30 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import inspect
+import logging
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from predictor import (
-    ARPredictor,
-    PersistencePredictor,
-    SineSummationPredictor,
-    WindowMeanPredictor,
+from deck_env.forecasts.tables import (
+    channel_series,
+    oracle_forecasts,
+    realtime_forecasts,
+    tables_from_deck,
+    zero_tables,
 )
 from predictor._lib.jsonable import to_jsonable
+from predictor.ar import ARPredictor
+from predictor.base import clone
+from predictor.naive import PersistencePredictor, WindowMeanPredictor
+from predictor.shrinkage import ShrunkPredictor
+from predictor.sine_summation import SineSummationPredictor
+
+log = logging.getLogger(__name__)
 
 __all__ = [
     "PREDICTOR_NAMES",
@@ -50,15 +65,15 @@ __all__ = [
     "forecast_source",
 ]
 
-#: Built-in predictor names -> a factory of the prototype predictor.
-_NAMED_PREDICTORS: dict[str, Callable[[], Any]] = {
-    "sine": lambda: SineSummationPredictor(mode="fast"),
-    "sine-raw": lambda: SineSummationPredictor(mode="fast"),
-    "sine-paper": lambda: SineSummationPredictor(mode="paper"),
-    "ar": ARPredictor,
-    "ar-raw": ARPredictor,
-    "mean": WindowMeanPredictor,
-    "persistence": PersistencePredictor,
+#: Built-in predictor names -> the class and keyword arguments of the prototype predictor.
+_NAMED_PREDICTORS: dict[str, tuple[type, dict[str, Any]]] = {
+    "sine": (SineSummationPredictor, {"mode": "fast"}),
+    "sine-raw": (SineSummationPredictor, {"mode": "fast"}),
+    "sine-paper": (SineSummationPredictor, {"mode": "paper"}),
+    "ar": (ARPredictor, {}),
+    "ar-raw": (ARPredictor, {}),
+    "mean": (WindowMeanPredictor, {}),
+    "persistence": (PersistencePredictor, {}),
 }
 #: Built-in names whose channels are shrunk toward the window mean (weights from the train
 #: split, :mod:`deck_env.forecasts.shrinkage`); ``"-raw"`` are the same predictors unshrunk and
@@ -71,37 +86,91 @@ _INTERFACE = ("fit", "predict", "update")
 class ForecastSource:
     """Base class of the forecast sources (see the module docstring).
 
-    Attributes: ``name`` (for tables, logs and cache file names), ``live`` (True if the source
-    can forecast step by step, ``forecast_mode="live"``), ``cached`` (True if its tables are
-    worth caching on disk).
+    Class attributes: ``name`` (for tables, logs and cache file names), ``live`` (it can
+    forecast step by step, ``forecast_mode="live"``), ``cached`` (its tables are worth caching
+    on disk), ``sees_truth`` (its forecast is the true future: it forecasts from the true
+    record), ``exact`` (its forecast has no error to calibrate), ``has_forecast`` (False: every
+    forecast slot is 0), ``code_class`` (the class whose code decides its numbers besides the
+    project's, for the cache's code version; ``None``: none). A subclass computes its deck
+    forecasts in ``deck_forecasts`` (or its tables in :meth:`tables`).
     """
 
     name: str = "source"
     live: bool = False
     cached: bool = False
+    sees_truth: bool = False
+    exact: bool = False
+    has_forecast: bool = True
+    code_class: type | None = None
+    #: the history this source's predictor asks for [s] (``None``: the env's ``window_s``)
+    history_s: float | None = None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if self.__dict__.get("_frozen"):
+            raise AttributeError(f"{type(self).__name__} is immutable (make another source)")
+        object.__setattr__(self, name, value)
 
     def identity(self, record: Any = None, spec: Any = None) -> dict[str, Any]:
         """JSON-safe description of what determines this source's numbers on ``record`` (cache
         key)."""
         return {"name": self.name}
 
+    def with_shrinkage(self, shrinkage: Any) -> ForecastSource:
+        """This source with the env's shrinkage weights (a
+        :class:`~deck_env.forecasts.shrinkage.Shrinkage`) if it is shrunk, else itself."""
+        return self
+
+    def channel_weights(self, record: Any, spec: Any) -> dict[str, tuple[float, ...]] | None:
+        """The shrinkage weights of each channel for ``record`` (``None``: unshrunk)."""
+        return None
+
+    def window_s(self, spec: Any) -> float:
+        """The window this source's predictor sees [s]: its own ``history_s`` if it asks for
+        one, else the env's ``window_s``; capped at the env's history."""
+        own = self.history_s
+        return min(float(own) if own else spec.window_s, spec.history)
+
+    def window_samples(self, spec: Any, fs: float) -> int:
+        """:meth:`window_s` in samples at ``fs``."""
+        return int(round(self.window_s(spec) * fs))
+
+    def tables(self, record: Any, spec: Any, grid: Any, progress: bool | None = None,
+               chunk: int = 64) -> Any:
+        """All forecast tables of one record (``spec.tables_type``): the deck forecast at every
+        decision time (a subclass's ``deck_forecasts(record, spec, grid, progress)``: deck
+        forecasts ``(n_k, 5, n_f)`` and fit RMSEs ``(n_k,)``), then ``spec.derive`` on chunks
+        of it; ``ValueError`` naming the source if its forecasts are not finite."""
+        deck, rmse = self.deck_forecasts(record, spec, grid, progress)
+        return tables_from_deck(deck, rmse, spec, grid, self.name, chunk)
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
 
 
 class PredictorForecasts(ForecastSource):
-    """Forecasts of a predictor tracking the record in real time (one clone per channel)."""
+    """Forecasts of a predictor tracking the record in real time (one clone per channel);
+    ``shrink``: blend each channel toward its window mean with weights fitted on the train split
+    (:mod:`deck_env.forecasts.shrinkage`), where the env gives it train records (``shrinkage``,
+    :meth:`with_shrinkage`)."""
 
     live = True
     cached = True
 
-    def __init__(self, predictor: Any, name: str | None = None, shrink: bool = False) -> None:
+    def __init__(self, predictor: Any, name: str | None = None, shrink: bool = False,
+                 shrinkage: Any = None) -> None:
         self.predictor = check_predictor(predictor)
         self.name = name or "custom"
-        #: blend each channel toward its window mean with weights fitted on the train split
-        #: (:mod:`deck_env.forecasts.shrinkage`), where the env gives it train records
-        self.shrink = bool(shrink)
-        self.shrinkage: Any = None  # a deck_env.forecasts.shrinkage.Shrinkage, set by the env
+        self.shrink = bool(shrink) or shrinkage is not None
+        #: a deck_env.forecasts.shrinkage.Shrinkage (``None``: unshrunk)
+        self.shrinkage: Any = shrinkage if self.shrink else None
+        self.code_class = type(self.predictor)
+        self.history_s = getattr(self.predictor, "history_s", None)
+        self._frozen = True
+
+    def with_shrinkage(self, shrinkage: Any) -> ForecastSource:
+        if not self.shrink:
+            return self
+        return PredictorForecasts(self.predictor, self.name, True, shrinkage)
 
     def base_identity(self) -> dict[str, Any]:
         """Name, class and hyperparameters of the (unshrunk) predictor."""
@@ -119,16 +188,12 @@ class PredictorForecasts(ForecastSource):
         }
 
     def channel_weights(self, record: Any, spec: Any) -> dict[str, tuple[float, ...]] | None:
-        """The shrinkage weights of each channel for ``record`` (``None``: unshrunk)."""
-        if not self.shrink or self.shrinkage is None:
+        if self.shrinkage is None:
             return None
-        from deck_env.forecasts.tables import channel_series
-
         return self.shrinkage.weights(
-            self.predictor, self.base_identity(),
-            lambda r: channel_series(r, spec.channels, spec.geometry), record.fs,
+            self, lambda r: channel_series(r, spec.channels, spec.geometry), record.fs,
             self.window_s(spec), spec.decision_dt * spec.update_every, record.metadata.condition,
-        )
+            spec.channels)
 
     def identity(self, record: Any = None, spec: Any = None) -> dict[str, Any]:
         """The predictor's identity (:meth:`base_identity`), with the shrinkage weights it uses
@@ -148,24 +213,20 @@ class PredictorForecasts(ForecastSource):
         w = self.channel_weights(record, spec)
         if w is None:
             return self.new_predictor()
-        from predictor import ShrunkPredictor
-
         leads = self.shrinkage.leads_s
         return {c: ShrunkPredictor(self.new_predictor(), leads, w[c]) for c in channels}
-
-    def window_s(self, spec: Any) -> float:
-        """The window this source's predictor sees [s]: its own ``history_s`` if it asks for
-        one, else the env's ``window_s``; capped at the env's history."""
-        own = getattr(self.predictor, "history_s", None)
-        return min(float(own) if own else spec.window_s, spec.history)
-
-    def window_samples(self, spec: Any, fs: float) -> int:
-        """:meth:`window_s` in samples at ``fs``."""
-        return int(round(self.window_s(spec) * fs))
 
     def new_predictor(self) -> Any:
         """An unfitted copy of the prototype predictor."""
         return clone_predictor(self.predictor)
+
+    def deck_forecasts(self, record: Any, spec: Any, grid: Any, progress: bool | None
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """By the real-time mode (:class:`~deck_env.forecasts.tables.DeckTracker`)."""
+        m = record.metadata
+        log.info("computing %s forecasts of record %s-%s (%d decision times)", self.name,
+                 m.condition or m.source, m.realization, grid.n_k)
+        return realtime_forecasts(record, self, spec, grid, progress)
 
     def __repr__(self) -> str:
         return f"PredictorForecasts({self.predictor!r}, name={self.name!r})"
@@ -175,18 +236,37 @@ class OracleForecasts(ForecastSource):
     """The true future as the forecast (evaluation only; never part of a deployable policy)."""
 
     name = "oracle"
+    sees_truth = True
+    exact = True
+
+    def deck_forecasts(self, record: Any, spec: Any, grid: Any, progress: bool | None
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        return oracle_forecasts(record, spec, grid), np.zeros(grid.n_k)
 
 
 class NoForecasts(ForecastSource):
     """No forecast: every forecast slot of the observation is 0."""
 
     name = "none"
+    has_forecast = False
+
+    def tables(self, record: Any, spec: Any, grid: Any, progress: bool | None = None,
+               chunk: int = 64) -> Any:
+        return zero_tables(spec, grid)
+
+
+@functools.cache
+def _named_history_s(name: str) -> float | None:
+    """The ``history_s`` a built-in predictor asks for (its class's default; no instance)."""
+    cls, kwargs = _NAMED_PREDICTORS[name]
+    p = inspect.signature(cls).parameters.get("history_s")
+    return kwargs.get("history_s", None if p is None else p.default)
 
 
 def builtin_history_s(window_s: float) -> float:
     """The longest history [s] any built-in predictor asks for (its ``history_s``; ``window_s``
     for those that ask for none)."""
-    own = [getattr(make(), "history_s", None) for make in _NAMED_PREDICTORS.values()]
+    own = [_named_history_s(name) for name in _NAMED_PREDICTORS]
     return max([float(window_s)] + [float(h) for h in own if h])
 
 
@@ -233,8 +313,6 @@ def clone_predictor(p: Any) -> Any:
     """An unfitted copy with the same hyperparameters: ``predictor.clone`` for objects with
     ``get_params()``, else their ``clone()``, else a deep copy."""
     if callable(getattr(p, "get_params", None)):
-        from predictor import clone
-
         return clone(p)
     if callable(getattr(p, "clone", None)):
         return p.clone()
@@ -247,14 +325,12 @@ def forecast_source(predictor: Any) -> ForecastSource:
     if isinstance(predictor, ForecastSource):
         return predictor
     if isinstance(predictor, str):
-        if predictor == "oracle":
-            return OracleForecasts()
-        if predictor == "none":
-            return NoForecasts()
-        if predictor not in _NAMED_PREDICTORS:
+        if predictor not in PREDICTOR_NAMES:
             raise ValueError(f"unknown predictor {predictor!r}; known: {PREDICTOR_NAMES}")
-        return PredictorForecasts(_NAMED_PREDICTORS[predictor](), name=predictor,
-                                  shrink=predictor in SHRUNK_NAMES)
+        if predictor not in _NAMED_PREDICTORS:
+            return {"oracle": OracleForecasts, "none": NoForecasts}[predictor]()
+        cls, kwargs = _NAMED_PREDICTORS[predictor]
+        return PredictorForecasts(cls(**kwargs), name=predictor, shrink=predictor in SHRUNK_NAMES)
     if inspect.isclass(predictor):
         raise ValueError(
             f"predictor must be a name or a predictor object, got the class "

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import logging
 import math
 import sys
 from typing import Any, ClassVar
@@ -52,20 +51,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from deck_env.approach import LandingGeometry
-from deck_env.forecasts.sources import (
-    ForecastSource,
-    NoForecasts,
-    OracleForecasts,
-    PredictorForecasts,
-)
 from deck_env.forecasts.uncertainty import RISK_TABLE_NAMES, RiskSpec, risk_tables
-from deck_env.grid import DecisionGrid, ForecastSpec, TableSpec
 from deck_env.motion.record import MotionRecord
 from deck_env.motion.series import DECK_Z, record_series
 from deck_env.touchdown import solve_touchdown, wave_off_path
-from predictor import MultiChannelPredictor
-
-log = logging.getLogger(__name__)
+from predictor.multichannel import MultiChannelPredictor
 
 __all__ = [
     "CHANNEL_MODES",
@@ -80,8 +70,18 @@ __all__ = [
     "compute_tables",
     "deck_from_channels",
     "derive_tables",
+    "oracle_forecasts",
+    "realtime_forecasts",
+    "tables_from_deck",
     "true_deck",
+    "zero_tables",
 ]
+
+#: What this module reads of the table spec (:class:`deck_env.grid.TableSpec`,
+#: :class:`deck_env.grid.ForecastSpec`), the decision grid (:class:`deck_env.grid.DecisionGrid`)
+#: and the forecast source (:class:`deck_env.forecasts.sources.PredictorForecasts`): duck-typed,
+#: so that this module imports neither (they import it).
+_Spec = _Grid = _Source = Any
 
 CHANNEL_MODES: tuple[str, ...] = ("dof", "deck_point")
 #: The arrays of a :class:`ForecastTables`, in order.
@@ -153,7 +153,7 @@ class TableSet:
         return {k: getattr(self, k) for k in self.NAMES}
 
     @staticmethod
-    def shapes(spec: Any, grid: DecisionGrid) -> dict[str, tuple[int, ...]]:
+    def shapes(spec: Any, grid: _Grid) -> dict[str, tuple[int, ...]]:
         raise NotImplementedError  # pragma: no cover - abstract
 
     def _finite(self, name: str, a: np.ndarray) -> tuple[np.ndarray, str]:
@@ -161,7 +161,7 @@ class TableSet:
         are called in a problem report. Default: finite values only."""
         return np.isfinite(a), "non-finite"
 
-    def problems(self, spec: Any, grid: DecisionGrid) -> list[str]:
+    def problems(self, spec: Any, grid: _Grid) -> list[str]:
         """What is wrong with these tables for ``spec`` and ``grid`` (empty: valid): shapes,
         dtype, and values :meth:`_finite` does not accept."""
         out = []
@@ -196,7 +196,7 @@ class ForecastTables(TableSet):
     NAMES: ClassVar[tuple[str, ...]] = TABLE_NAMES
 
     @staticmethod
-    def shapes(spec: ForecastSpec, grid: DecisionGrid) -> dict[str, tuple[int, ...]]:
+    def shapes(spec: _Spec, grid: _Grid) -> dict[str, tuple[int, ...]]:
         """The shape each table must have for ``spec`` and ``grid``."""
         J, L = len(spec.ttg), len(spec.lead_times_s)
         return {"fc_td": (grid.n_k, J, 4), "fc_lead": (grid.n_k, L),
@@ -226,7 +226,7 @@ class RiskForecastTables(ForecastTables):
     NAMES: ClassVar[tuple[str, ...]] = TABLE_NAMES + RISK_TABLE_NAMES
 
     @staticmethod
-    def shapes(spec: ForecastSpec, grid: DecisionGrid) -> dict[str, tuple[int, ...]]:
+    def shapes(spec: _Spec, grid: _Grid) -> dict[str, tuple[int, ...]]:
         J, k = len(spec.ttg), spec.risk.n_intervals
         return dict(ForecastTables.shapes(spec, grid), unsafe_lo=(grid.n_k, J, k),
                     unsafe_hi=(grid.n_k, J, k), wave_off_x=(grid.n_k, J))
@@ -241,7 +241,7 @@ def interp_rows(a: np.ndarray, grid_dt: float, leads: np.ndarray) -> np.ndarray:
     return a[..., i0] * (1.0 - w) + a[..., i0 + 1] * w
 
 
-def derive_tables(deck: np.ndarray, spec: ForecastSpec, steps: np.ndarray | None = None,
+def derive_tables(deck: np.ndarray, spec: _Spec, steps: np.ndarray | None = None,
                   risk: RiskSpec | None = None) -> dict[str, np.ndarray]:
     """Observation tables from deck forecasts ``deck[m, 5, n_f]`` (sampled on ``lead_grid``),
     for every decision step of an approach or only ``steps`` (indices into ``spec.ttg``: live
@@ -280,7 +280,7 @@ def derive_tables(deck: np.ndarray, spec: ForecastSpec, steps: np.ndarray | None
 
 
 def _wave_off_clearance(dd: np.ndarray, rows: list[np.ndarray], ttg: np.ndarray, m: int,
-                        spec: ForecastSpec) -> tuple[np.ndarray, Any, np.ndarray]:
+                        spec: _Spec) -> tuple[np.ndarray, Any, np.ndarray]:
     """``(m, J)``: least clearance of a wave-off called at each time-to-go, on the nominal
     glideslope over the forecast rows (0 where the hook is already over the ramp); with
     the manoeuvre's touchdown batch and whether a wave-off can be called (per row)."""
@@ -316,8 +316,8 @@ class DeckTracker:
     projected from its window end (leads shifted by the elapsed time).
     """
 
-    def __init__(self, record: MotionRecord, source: PredictorForecasts, spec: TableSpec,
-                 grid: DecisionGrid) -> None:
+    def __init__(self, record: MotionRecord, source: _Source, spec: _Spec,
+                 grid: _Grid) -> None:
         self.record, self.spec, self.grid = record, spec, grid
         self.series = channel_series(record, spec.channels, spec.geometry)
         self.n_window = source.window_samples(spec, grid.fs)
@@ -383,10 +383,8 @@ class DeckTracker:
         return fit_rmse_z(self.spec.channels, self.spec.geometry, self.model.fit_rmse_)
 
 
-def _realtime_forecasts(
-    record: MotionRecord, source: PredictorForecasts, spec: TableSpec, grid: DecisionGrid,
-    progress: bool | None,
-) -> tuple[np.ndarray, np.ndarray]:
+def realtime_forecasts(record: MotionRecord, source: _Source, spec: _Spec,
+                       grid: _Grid, progress: bool | None) -> tuple[np.ndarray, np.ndarray]:
     """Deck forecasts ``(n_k, 5, n_f)`` and fit RMSEs ``(n_k,)`` by the real-time mode."""
     from predictor._lib.progress import Progress
 
@@ -405,41 +403,24 @@ def _realtime_forecasts(
     return deck, rmse
 
 
-def _oracle_forecasts(record: MotionRecord, spec: TableSpec, grid: DecisionGrid) -> np.ndarray:
+def oracle_forecasts(record: MotionRecord, spec: _Spec, grid: _Grid) -> np.ndarray:
     """The true future as the forecast, ``(n_k, 5, n_f)`` (held at the record's last sample)."""
     truth = true_deck(record, spec.geometry)
     t = (grid.time(grid.ks) - grid.t0)[:, None] + spec.lead_grid[None, :]
     return interp_rows(truth, 1.0 / grid.fs, t).transpose(1, 0, 2)
 
 
-def compute_tables(
-    record: MotionRecord,
-    source: ForecastSource,
-    spec: TableSpec,
-    grid: DecisionGrid,
-    progress: bool | None = None,
-    chunk: int = 64,
-) -> Any:
-    """All forecast tables of one record (``spec.tables_type``: :class:`ForecastTables` for the
-    fixed-wing :class:`~deck_env.grid.ForecastSpec`, as the module docstring says):
-    the deck forecast at every decision time, then ``spec.derive`` on chunks of it.
-
-    Raises ``ValueError`` naming the source if its forecasts are not finite.
-    """
+def zero_tables(spec: _Spec, grid: _Grid) -> Any:
+    """Tables of zeros (``spec.tables_type``): no forecast."""
     kind = spec.tables_type
-    if isinstance(source, NoForecasts):
-        shapes = kind.shapes(spec, grid)
-        return kind(**{k: np.zeros(s, np.float32) for k, s in shapes.items()})
-    if isinstance(source, OracleForecasts):
-        deck = _oracle_forecasts(record, spec, grid)
-        rmse = np.zeros(grid.n_k)
-    elif isinstance(source, PredictorForecasts):
-        m = record.metadata
-        log.info("computing %s forecasts of record %s-%s (%d decision times)", source.name,
-                 m.condition or m.source, m.realization, grid.n_k)
-        deck, rmse = _realtime_forecasts(record, source, spec, grid, progress)
-    else:
-        raise ValueError(f"unknown forecast source {source!r}")
+    return kind(**{k: np.zeros(s, np.float32) for k, s in kind.shapes(spec, grid).items()})
+
+
+def tables_from_deck(deck: np.ndarray, rmse: np.ndarray, spec: _Spec, grid: _Grid,
+                     name: str, chunk: int = 64) -> Any:
+    """The tables (``spec.tables_type``) of deck forecasts ``(n_k, 5, n_f)`` and fit RMSEs:
+    ``spec.derive`` on chunks of them. Raises ``ValueError`` naming the source (``name``) if
+    its forecasts are not finite."""
     parts: dict[str, list[np.ndarray]] = {}
     for i0 in range(0, grid.n_k, chunk):
         t = spec.derive(deck[i0 : i0 + chunk])
@@ -447,12 +428,23 @@ def compute_tables(
             parts.setdefault(k, []).append(v)
     out = {k: np.concatenate(v).astype(np.float32) for k, v in parts.items()}
     out["fit_rmse"] = rmse.astype(np.float32)
-    tables = kind(**out)
+    tables = spec.tables_type(**out)
     bad = [p for p in tables.problems(spec, grid) if "non-finite" in p]
     if bad:
-        raise ValueError(f"predictor {source.name!r} produced non-finite forecasts "
+        raise ValueError(f"predictor {name!r} produced non-finite forecasts "
                          f"({'; '.join(bad)})")
     return tables
+
+
+def compute_tables(record: MotionRecord, source: _Source, spec: _Spec,
+                   grid: _Grid, progress: bool | None = None, chunk: int = 64) -> Any:
+    """All forecast tables of one record (``spec.tables_type``: :class:`ForecastTables` for the
+    fixed-wing :class:`~deck_env.grid.ForecastSpec`, as the module docstring says), as the
+    source computes them (:meth:`~deck_env.forecasts.sources.ForecastSource.tables`).
+
+    Raises ``ValueError`` naming the source if its forecasts are not finite.
+    """
+    return source.tables(record, spec, grid, progress, chunk)
 
 
 # ---------------------------------------------------------------------------- live mode
@@ -473,8 +465,8 @@ class LiveForecaster:
     :attr:`snapshot_indices` lists them.
     """
 
-    def __init__(self, record: MotionRecord, source: PredictorForecasts, spec: TableSpec,
-                 grid: DecisionGrid, snapshot_every: int = 5) -> None:
+    def __init__(self, record: MotionRecord, source: _Source, spec: _Spec,
+                 grid: _Grid, snapshot_every: int = 5) -> None:
         self.record, self.spec, self.grid = record, spec, grid
         self.tracker = DeckTracker(record, source, spec, grid)
         self.snapshot_every = max(1, int(snapshot_every))

@@ -42,36 +42,27 @@ ConformalCalibration.cdf`'s rule: linear between order statistics, shrunk toward
 event gets probability 0 or 1). The deviation's rate (which changes the sink rate) is not
 included. ``p_wave_off_contact`` is 1 where no wave-off can be called.
 
-**4. Calibration storage** (:class:`ForecastCalibrator`): one calibration per (forecast source,
-settings, condition, validation records, code version), kept as JSON beside the forecast tables
-(no pickle; :func:`predictor._lib.atomic_io.atomic_write_text`); its
-:meth:`~predictor.conformal.ConformalCalibration.fingerprint` is part of the key of the forecast
-tables that carry the risk arrays.
+**4. Calibration storage**: :class:`deck_env.forecasts.calibration.ForecastCalibrator`, one
+calibration per (forecast source, settings, condition, validation records, code version), kept as
+JSON in the project's cache; its :meth:`~predictor.conformal.ConformalCalibration.fingerprint` is
+part of the key of the forecast tables that carry the risk arrays.
 """
 
 from __future__ import annotations
 
 import bisect
 import dataclasses
-import hashlib
-import json
 import logging
 import math
-import os
-import re
-from collections import OrderedDict
-from collections.abc import Callable, Sequence
-from pathlib import Path
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from predictor._lib.atomic_io import atomic_write_text
-from predictor._lib.jsonable import to_jsonable
+from deck_env.touchdown import touchdown_gap, touchdown_sink
 from predictor.conformal import (
     ConformalCalibration,
     ResidualSet,
-    calibration_from_residuals,
     check_coverage,
     window_spread,
 )
@@ -83,9 +74,9 @@ __all__ = [
     "N_INTERVALS",
     "RISK_TABLE_NAMES",
     "DeckErrorModel",
-    "ForecastCalibrator",
     "RiskSpec",
     "calibration_leads",
+    "pool_residuals",
     "residual_set",
     "risk_tables",
     "window_ends",
@@ -99,9 +90,6 @@ N_INTERVALS = 4
 CALIBRATION_SCALE = "window_std"
 #: The risk arrays of a :class:`~deck_env.forecasts.tables.ForecastTables`, in order.
 RISK_TABLE_NAMES: tuple[str, ...] = ("unsafe_lo", "unsafe_hi", "wave_off_x")
-_FORMAT = 1
-_MEMO: OrderedDict[str, ConformalCalibration] = OrderedDict()
-_MEMO_SIZE = 16
 
 
 @dataclasses.dataclass(frozen=True)
@@ -137,8 +125,8 @@ def _margins(d: np.ndarray, z: np.ndarray, vz: np.ndarray, roll: np.ndarray, pit
              prate: np.ndarray, approach: Any, risk: RiskSpec) -> np.ndarray:
     """``(5, ...)``: how far a touchdown at each sample exceeds each contact limit (sink rate,
     +-roll, +-pitch; > 0: unsafe), by the solver's formulas."""
-    vz_point = vz - approach.closure_speed * d * np.cos(np.deg2rad(pitch)) * np.deg2rad(prate)
-    return np.stack([approach.sink_rate + vz_point - risk.max_sink_rate, roll - risk.max_roll,
+    sink = touchdown_sink(approach.sink_rate, vz, approach.closure_speed * d, pitch, prate)
+    return np.stack([sink - risk.max_sink_rate, roll - risk.max_roll,
                      -roll - risk.max_roll, pitch - risk.max_pitch, -pitch - risk.max_pitch])
 
 
@@ -208,7 +196,7 @@ def risk_tables(dd: np.ndarray, rows: Sequence[np.ndarray], td: Any, wave_off_td
     R, W = d.shape
     ap = spec.approach
     d_r = spec.geometry.ramp_dx / ap.closure_speed
-    g0 = -ap.sink_rate * d - (z - ap.closure_speed * d * np.sin(np.deg2rad(pitch)))
+    g0 = touchdown_gap(-ap.sink_rate * d, z, ap.closure_speed * d, pitch)
     on = (d >= d_r - 1e-12) & (d <= spec.late_s + 1e-9)
     m_prev = np.concatenate([np.full((R, 1), np.inf),
                              np.minimum.accumulate(np.where(on, g0, np.inf), axis=1)[:, :-1]],
@@ -423,7 +411,8 @@ def residual_set(record: Any, tables: Any, deck_z: np.ndarray, spec: Any, grid: 
                        base=base)
 
 
-def _pool(sets: list[ResidualSet]) -> ResidualSet:
+def pool_residuals(sets: list[ResidualSet]) -> ResidualSet:
+    """Residual sets of several records as one (the first one's settings)."""
     first = sets[0]
     if len(sets) == 1:
         return first
@@ -431,90 +420,3 @@ def _pool(sets: list[ResidualSet]) -> ResidualSet:
            for f in ("predictions", "truth", "spreads", "window_means", "series_index",
                      "origins")}
     return dataclasses.replace(first, fs=tuple(sorted({f for s in sets for f in s.fs})), **cat)
-
-
-@dataclasses.dataclass
-class ForecastCalibrator:
-    """The env's forecast calibrations, one per (source, settings, condition), from the
-    validation records of that condition; cached as JSON in ``cache_dir`` (``None``: in this
-    process only).
-
-    ``validation_records(condition)`` gives the (true) records (``ValueError`` naming the split
-    when there are none); ``measure(record)`` the record as the ship's sensor measures it
-    (``None``: the record itself); ``tables_of(record)`` the env's forecast tables of a
-    (measured) record (plain tables, no risk arrays; from the forecast cache where it is on);
-    ``deck_z_of(record)`` a record's deck height at the target (of the true record: the truth
-    the residuals are taken against; of the measured one: the window spreads);
-    ``grid_of(record)`` its decision grid. The key holds the measured records' fingerprints,
-    which are the true ones' without sensor noise."""
-
-    validation_records: Callable[[str | None], Sequence[Any]]
-    tables_of: Callable[[Any], Any]
-    deck_z_of: Callable[[Any], np.ndarray]
-    grid_of: Callable[[Any], Any]
-    cache_dir: str | os.PathLike[str] | None = None
-    measure: Callable[[Any], Any] | None = None
-
-    def calibration(self, source: Any, spec: Any, condition: str | None,
-                    code: str) -> ConformalCalibration:
-        """The calibration of ``source``'s forecast on the validation records of
-        ``condition`` (computed, or loaded from the cache)."""
-        records = list(self.validation_records(condition))
-        if not records:
-            raise ValueError(f"no validation records of condition {condition!r} to calibrate "
-                             f"the forecast intervals on (the 'validation' split)")
-        seen = records if self.measure is None else [self.measure(r) for r in records]
-        ident = {"source": source.identity(seen[0], spec), "spec": spec.key_dict(),
-                 "condition": condition, "validation": [r.fingerprint() for r in seen],
-                 "code": code, "scale": CALIBRATION_SCALE, "format": _FORMAT}
-        key = json.loads(json.dumps(to_jsonable(ident), sort_keys=True))
-        digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
-        if digest in _MEMO:
-            _MEMO.move_to_end(digest)
-            return _MEMO[digest]
-        name = re_safe(f"{source.name}-{condition or 'pooled'}")
-        path = None if self.cache_dir is None else (
-            Path(self.cache_dir) / f"calibration-{name}-{digest}.json")
-        cal = self._load(path, key)
-        if cal is None:
-            log.info("calibrating the %s forecast intervals on %d validation record(s) of %s",
-                     source.name, len(records), condition or "every condition")
-            n_window = None
-            sets = []
-            for i, (r, m) in enumerate(zip(records, seen, strict=True)):
-                grid = self.grid_of(r)
-                n_window = source.window_samples(spec, grid.fs) if hasattr(
-                    source, "window_samples") else int(round(spec.window_s * grid.fs))
-                sets.append(residual_set(r, self.tables_of(m), self.deck_z_of(r), spec, grid,
-                                         n_window, {"class": "deck_env.forecasts fc_z_lead",
-                                                    "params": key["source"]}, index=i,
-                                         seen_z=None if m is r else self.deck_z_of(m)))
-            cal = calibration_from_residuals(_pool(sets), scale=CALIBRATION_SCALE)
-            if path is not None:
-                try:
-                    atomic_write_text(path, json.dumps({"key": key, "calibration": cal.to_dict()},
-                                                       sort_keys=True))
-                except OSError as exc:
-                    log.warning("could not write the forecast calibration %s: %s", path, exc)
-        _MEMO[digest] = cal
-        while len(_MEMO) > _MEMO_SIZE:
-            _MEMO.popitem(last=False)
-        return cal
-
-    @staticmethod
-    def _load(path: Path | None, key: dict[str, Any]) -> ConformalCalibration | None:
-        if path is None or not path.exists():
-            return None
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if data["key"] != key:
-                return None
-            return ConformalCalibration.from_dict(data["calibration"])
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            log.warning("forecast calibration %s is unreadable (%s); recalibrating", path, exc)
-            return None
-
-
-def re_safe(text: str) -> str:
-    """``text`` with every character outside ``[A-Za-z0-9_.-]`` replaced (for file names)."""
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text)[:60]

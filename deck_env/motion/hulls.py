@@ -13,6 +13,8 @@ import dataclasses
 import math
 from types import MappingProxyType
 
+from predictor.base import check_nonneg, check_positive
+
 __all__ = ["HULLS", "Hull", "get_hull", "imo_roll_period"]
 
 
@@ -71,10 +73,7 @@ class Hull:
             raise ValueError(f"block coefficient must be in (0, 1], got {self.block_coefficient}")
         if not 0.0 < self.roll_damping < 1.0:
             raise ValueError(f"roll damping ratio must be in (0, 1), got {self.roll_damping}")
-        if not (math.isfinite(self.roll_damping_quadratic) and self.roll_damping_quadratic >= 0):
-            raise ValueError(
-                f"quadratic roll damping must be finite and >= 0, got "
-                f"{self.roll_damping_quadratic!r}")
+        check_nonneg("quadratic roll damping", self.roll_damping_quadratic)
         if self.ramp_x > self.touchdown_x:
             raise ValueError(
                 f"ramp_x ({self.ramp_x}) must be aft of (less than) touchdown_x "
@@ -83,8 +82,8 @@ class Hull:
         if self.roll_period is None:
             period = imo_roll_period(self.length, self.beam, self.draft, self.gm)
             object.__setattr__(self, "roll_period", period)
-        elif not (math.isfinite(self.roll_period) and self.roll_period > 0):
-            raise ValueError(f"roll period must be positive, got {self.roll_period!r}")
+        else:
+            check_positive("roll period", self.roll_period)
 
     @property
     def roll_omega(self) -> float:

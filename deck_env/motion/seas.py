@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from deck_env.motion.spectrum import SeaState
+from predictor.base import check_nonneg, check_positive
 
 __all__ = ["SeaDraw", "SeaRanges", "draw_sea", "mitsuyasu_s"]
 
@@ -93,14 +94,10 @@ class SeaRanges:
         _check_range("swell_offset_deg", self.swell_offset_deg, 0.0)
         _check_range("swell_spreading_s_max", self.swell_spreading_s_max, 1e-3)
         for name in ("heading_offset_deg", "wander_heading_sd_deg", "wander_speed_sd_kn"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"SeaRanges.{name} must be finite and >= 0, got {v!r}")
+            check_nonneg(f"SeaRanges.{name}", getattr(self, name))
         if not (math.isfinite(self.swell_gamma) and self.swell_gamma >= 1.0):
             raise ValueError(f"SeaRanges.swell_gamma must be >= 1, got {self.swell_gamma!r}")
-        if not (math.isfinite(self.wander_timescale_s) and self.wander_timescale_s > 0):
-            raise ValueError(
-                f"SeaRanges.wander_timescale_s must be positive, got {self.wander_timescale_s!r}")
+        check_positive("SeaRanges.wander_timescale_s", self.wander_timescale_s)
         if not isinstance(self.swell, (bool, np.bool_)):
             raise ValueError(f"SeaRanges.swell must be a bool, got {self.swell!r}")
 

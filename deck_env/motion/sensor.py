@@ -55,6 +55,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from deck_env.motion.record import ANGULAR_DOFS, DOFS, MotionRecord
+from predictor.base import check_nonneg
 
 __all__ = ["SENSOR_NOISE_PRESETS", "SENSOR_SEED_TAG", "SensorNoise", "get_sensor_noise",
            "measure", "noise_identity"]
@@ -101,10 +102,7 @@ class SensorNoise:
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer,
                                                                       np.floating)):
                 raise ValueError(f"sensor noise {f.name} must be a number, got {v!r}")
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"sensor noise {f.name} must be a finite number >= 0, "
-                                 f"got {v!r}")
-            object.__setattr__(self, f.name, float(v))
+            object.__setattr__(self, f.name, check_nonneg(f"sensor noise {f.name}", v))
 
     @classmethod
     def zero(cls) -> SensorNoise:

@@ -16,6 +16,8 @@ from types import MappingProxyType
 import numpy as np
 from scipy import integrate, special
 
+from predictor.base import check_positive
+
 __all__ = [
     "SEA_STATES",
     "SeaState",
@@ -83,10 +85,8 @@ def jonswap(omega, hs: float, tp: float, gamma: float = 3.3) -> np.ndarray:
 
     ``omega`` in rad/s; ``tp`` is the peak period [s]; ``gamma = 1`` gives Pierson-Moskowitz.
     """
-    if not (np.isfinite(hs) and hs > 0):
-        raise ValueError(f"significant wave height must be positive, got {hs!r}")
-    if not (np.isfinite(tp) and tp > 0):
-        raise ValueError(f"peak period must be positive, got {tp!r}")
+    check_positive("significant wave height", hs)
+    check_positive("peak period", tp)
     if not (np.isfinite(gamma) and gamma >= 1.0):
         raise ValueError(f"JONSWAP gamma must be >= 1, got {gamma!r}")
     omega_p = 2.0 * math.pi / tp
@@ -106,8 +106,7 @@ def cos2s_spreading(theta, s: float) -> np.ndarray:
 
     ``theta`` is the offset from the mean wave direction [rad]; ``D`` integrates to one.
     """
-    if not (np.isfinite(s) and s > 0):
-        raise ValueError(f"spreading exponent s must be positive, got {s!r}")
+    check_positive("spreading exponent s", s)
     th = np.asarray(theta, dtype=np.float64)
     return _cos2s_norm(s) * np.abs(np.cos(th / 2.0)) ** (2.0 * s)
 

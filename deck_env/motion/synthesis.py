@@ -85,6 +85,7 @@ from deck_env.motion.spectrum import (
     sample_cos2s_directions,
     sample_cos2s_directions_each,
 )
+from predictor.base import check_nonneg, check_positive
 
 __all__ = [
     "CONDITIONS",
@@ -276,18 +277,15 @@ def _resolve(condition, speed_kn, heading_deg, hs, tp):
     heading_deg = cond.heading_deg if heading_deg is None else float(heading_deg)
     hs = ss.hs_m if hs is None else float(hs)
     tp = ss.tp_s if tp is None else float(tp)
-    if not (math.isfinite(speed_kn) and speed_kn >= 0):
-        raise ValueError(f"speed_kn must be finite and non-negative, got {speed_kn!r}")
+    check_nonneg("speed_kn", speed_kn)
     if not math.isfinite(heading_deg):
         raise ValueError(f"heading_deg must be finite, got {heading_deg!r}")
     return cond, ss, speed_kn, heading_deg, hs, tp
 
 
 def _time_vector(duration: float, fs: float) -> np.ndarray:
-    if not (math.isfinite(fs) and fs > 0):
-        raise ValueError(f"sample rate fs must be positive, got {fs!r}")
-    if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be positive, got {duration!r}")
+    check_positive("sample rate fs", fs)
+    check_positive("duration", duration)
     n = int(math.floor(duration * fs + 1e-9)) + 1
     if n < 2:
         raise ValueError(f"duration {duration} s at {fs} Hz gives fewer than two samples")

@@ -19,17 +19,6 @@ from deck_env.rotorcraft.physics import RotorcraftLimits, RotorcraftModel, Rotor
 __all__ = ["ROTORCRAFT_ENV_ID", "ROTORCRAFT_SETTING_TYPES", "RotorcraftConfig"]
 
 ROTORCRAFT_ENV_ID = "DeckLandingRotorcraft-v0"
-#: The type each setting must have (:meth:`RotorcraftConfig.check_types`).
-ROTORCRAFT_SETTING_TYPES: dict[str, str] = {
-    **COMMON_SETTING_TYPES,
-    **dict.fromkeys(("approach_time_s", "approach_speed_kn", "approach_glideslope_deg",
-                     "hover_height_m", "hover_budget_s", "descent_rate", "reaction_latency_s",
-                     "descent_floor_m", "securing_s", "abort_delay_s", "abort_accel",
-                     "abort_climb_rate", "max_sink_rate", "max_roll", "max_pitch",
-                     "reward_secured", "reward_abort", "reward_unsafe", "reward_timeout",
-                     "reward_per_second"), "real"),
-    **dict.fromkeys(("secure_max_roll", "secure_max_pitch"), "real or None"),
-}
 
 
 @dataclasses.dataclass
@@ -68,7 +57,6 @@ class RotorcraftConfig(ReplayConfig):
     """
 
     ENV_ID: ClassVar[str] = ROTORCRAFT_ENV_ID
-    SETTING_TYPES: ClassVar[dict[str, str]] = ROTORCRAFT_SETTING_TYPES
 
     conditions: Sequence[str] = ("moderate",)
     geometry: Any = "ddg51"
@@ -146,3 +134,13 @@ class RotorcraftConfig(ReplayConfig):
     def landing_geometry(self) -> LandingGeometry:
         """The deck (its target point is the landing spot)."""
         return LandingGeometry.preset(self.geometry)
+
+
+#: The type each setting must have (:meth:`RotorcraftConfig.check_types`): the common ones and
+#: the recovery's, read from their annotations as written (``float``: "real", ``float | None``:
+#: "real or None"; the module's annotations are strings, ``from __future__ import annotations``).
+_KINDS = {"float": "real", "float | None": "real or None"}
+ROTORCRAFT_SETTING_TYPES: dict[str, str] = {**COMMON_SETTING_TYPES, **{
+    name: _KINDS[hint] for name, hint in RotorcraftConfig.__annotations__.items()
+    if name not in COMMON_SETTING_TYPES and hint in _KINDS}}
+RotorcraftConfig.SETTING_TYPES = ROTORCRAFT_SETTING_TYPES

@@ -10,7 +10,6 @@ import numpy as np
 from gymnasium import spaces
 
 from deck_env.env import check_action
-from deck_env.forecasts import PredictorForecasts
 from deck_env.observation import ObservationLayout
 from deck_env.replay import ReplayEnv
 from deck_env.rotorcraft.config import ROTORCRAFT_ENV_ID, RotorcraftConfig
@@ -34,6 +33,7 @@ from deck_env.rotorcraft.scenario import (
     hover_contact,
 )
 from deck_env.rotorcraft.tables import RotorcraftSpec
+from deck_env.scenario import ScenarioBuilder
 
 __all__ = ["DeckLandingRotorcraftEnv", "make_deck_landing_rotorcraft"]
 
@@ -222,7 +222,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
 
     Measured on the test split (realizations 3-4, two 30-minute records per condition,
     `predictor="none"`), 300 episodes on `agents.evaluation.TEST_SEEDS[:300]`, Wilson 95 %
-    intervals; `tests/deck_env/test_rotorcraft_calibration.py` checks the bands. The parameters
+    intervals; `tests/deck_env/rotorcraft/test_calibration.py` checks the bands. The parameters
     are the facts' illustrative ones, not tuned to the bands.
 
     Unsafe share of: a land-now call at each of the 4726 decision times (hard landing / not
@@ -336,13 +336,12 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         self.observation_space = (
             self.layout.box() if cfg.obs_mode == "flat" else self.layout.dict_space()
         )
-        self._init_grids(spec)
+        self._init_grids(spec, ScenarioBuilder, build=build_rotorcraft_scenario,
+                         layout=self.layout)
         self._dt = float(cfg.decision_dt)
         self._n_app = spec.n_approach_steps
         self._J = spec.n_descent_steps
-        source = self.forecast_source if self._live else None
-        if source is not None:
-            assert isinstance(source, PredictorForecasts)  # the config checks it
+        source = self.forecast_source if self._live else None  # the config checks it is live
         self._observer = RotorcraftObserver(self.layout, spec, source)
         self._head = self.layout.block("phase", "climbing")
         self._zeros_pred = np.zeros(self.layout.block("pred_time_to_touchdown",
@@ -351,24 +350,6 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
                                     dtype=np.float32)
         self._ep: _Recovery | None = None
         self._renderer: RotorcraftRenderer | None = None
-
-    # ------------------------------------------------------------------ scenarios
-    def _build_scenario(self, index: int) -> RotorcraftScenario:
-        return build_rotorcraft_scenario(
-            index, self.records[index], spec=self.forecast_spec, layout=self.layout,
-            source=self.forecast_source, cache=self._cache, live=self._live,
-            progress=self.config.progress, grid=self._grids[index],
-            measured=self.measured(self.records[index]),
-        )
-
-    def scenario(self, index: int) -> RotorcraftScenario:
-        """The (read-only) scenario of record ``index``, built on first use."""
-        return super().scenario(index)
-
-    def prepare(self, progress: bool | None = None) -> DeckLandingRotorcraftEnv:
-        """Build (or load from the cache) every record's scenario now."""
-        super().prepare(progress)
-        return self
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -55,7 +55,15 @@ from typing import Any
 import numpy as np
 
 from deck_env.approach import KNOT, WaveOffManoeuvre
-from deck_env.touchdown import RowBatch, wave_off_path
+from deck_env.touchdown import (
+    RowBatch,
+    first_contact,
+    interp_rows,
+    touchdown_gap,
+    touchdown_sink,
+    wave_off_path,
+)
+from predictor.base import check_nonneg, check_positive
 
 __all__ = [
     "ABORTED", "ATTITUDE_EXCEEDED", "HARD_LANDING", "NOT_SECURED", "OUTCOMES", "PHASES",
@@ -79,13 +87,10 @@ PHASES: tuple[str, ...] = ("approach", "hover", "descent", "securing")
 NO_CONTACT = -1
 
 
-def _finite(name: str, v: Any, low: float | None = 0.0, strict: bool = True) -> None:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if ok and low is not None:
-        ok = v > low if strict else v >= low
-    if not ok:
-        bound = "" if low is None else (f" > {low:g}" if strict else f" >= {low:g}")
-        raise ValueError(f"{name} must be a finite number{bound}, got {v!r}")
+def _finite(name: str, v: Any) -> None:
+    """A finite real number, any sign (bounded ones: ``predictor.base.check_positive``)."""
+    if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
+        raise ValueError(f"{name} must be a finite number, got {v!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,10 +129,10 @@ class RotorcraftModel:
     def __post_init__(self) -> None:
         for name in ("hover_height_m", "descent_rate", "descent_floor_m", "approach_time_s",
                      "approach_speed_kn", "hover_budget_s"):
-            _finite(name, getattr(self, name))
+            check_positive(name, getattr(self, name))
         for name in ("reaction_latency_s", "securing_s"):
-            _finite(name, getattr(self, name), strict=False)
-        _finite("approach_glideslope_deg", self.approach_glideslope_deg)
+            check_nonneg(name, getattr(self, name))
+        check_positive("approach_glideslope_deg", self.approach_glideslope_deg)
         if self.approach_glideslope_deg >= 45.0:
             raise ValueError(f"approach_glideslope_deg must be below 45 deg, got "
                              f"{self.approach_glideslope_deg}")
@@ -182,12 +187,10 @@ class RotorcraftLimits:
     secure_max_pitch: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("max_sink_rate", "max_roll", "max_pitch"):
-            _finite(name, getattr(self, name))
-        for name in ("secure_max_roll", "secure_max_pitch"):
-            v = getattr(self, name)
-            if v is not None:
-                _finite(name, v)
+        for name in ("max_sink_rate", "max_roll", "max_pitch", "secure_max_roll",
+                     "secure_max_pitch"):
+            if getattr(self, name) is not None:
+                check_positive(name, getattr(self, name))
 
     @property
     def secure_roll(self) -> float:
@@ -213,7 +216,7 @@ class RotorcraftRewards:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            _finite(f"reward_{f.name}", getattr(self, f.name), low=None)
+            _finite(f"reward_{f.name}", getattr(self, f.name))
 
 
 # ---------------------------------------------------------------------------- paths
@@ -297,18 +300,6 @@ class ContactBatch(RowBatch):
         }
 
 
-def _interp_at(d: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Row-wise linear interpolation of ``a`` ``(m, n)`` on uniform rows ``d`` at ``x``
-    ``(m,)`` (clamped to each row)."""
-    m, n = d.shape
-    step = d[:, 1] - d[:, 0]
-    fi = np.clip((x - d[:, 0]) / step, 0.0, n - 1)
-    i0 = np.minimum(np.floor(fi).astype(np.int64), n - 2)
-    w = fi - i0
-    r = np.arange(m)
-    return a[r, i0] + w * (a[r, i0 + 1] - a[r, i0])
-
-
 def solve_contact(
     d: np.ndarray,
     z: np.ndarray,
@@ -346,22 +337,15 @@ def solve_contact(
     z, vz, roll, pitch, height, sink = (np.broadcast_to(np.asarray(a, dtype=np.float64), shape)
                                         for a in (z, vz, roll, pitch, height, sink))
     lo = np.broadcast_to(np.asarray(d_min, dtype=np.float64), (m,))
-    gap = height - z
+    gap = touchdown_gap(height, z)
     valid = d >= lo[:, None] - 1e-12
     if d_max is not None:
         hi = np.broadcast_to(np.asarray(d_max, dtype=np.float64), (m,))
         valid &= d <= hi[:, None] + 1e-9
     idx = np.arange(n)[None, :]
     last = np.where(valid.any(axis=1), n - 1 - np.argmax(valid[:, ::-1], axis=1), 0)
-    hit = (gap <= 0.0) & valid
-    contact = hit.any(axis=1)
-    i1 = np.where(contact, np.argmax(hit, axis=1), last)
-    i0 = np.maximum(i1 - 1, 0)
+    contact, i0, i1, frac = first_contact(gap, valid, last)
     r = np.arange(m)
-    g0, g1 = gap[r, i0], gap[r, i1]
-    denom = g0 - g1
-    bracketed = contact & (i1 > i0) & (denom > 0)
-    frac = np.where(bracketed, g0 / np.where(denom > 0, denom, 1.0), 1.0)
     span = d[r, i1] - d[r, i0]
     f_lo = np.where(span > 0, (lo - d[r, i0]) / np.where(span > 0, span, 1.0), 0.0)
     frac = np.clip(np.maximum(frac, np.where(contact, f_lo, 0.0)), 0.0, 1.0)
@@ -371,7 +355,7 @@ def solve_contact(
 
     d_td = at(d)
     roll_td, pitch_td = at(roll), at(pitch)
-    sink_td = at(sink) + at(vz)
+    sink_td = touchdown_sink(at(sink), at(vz))
     if clearance:
         upto = valid & (idx <= i1[:, None])
         min_gap = np.where(upto, gap, np.inf).min(axis=1)
@@ -387,7 +371,7 @@ def solve_contact(
     end = d_td + securing_s
     window = (d > d_td[:, None]) & (d <= end[:, None] + 1e-9)
     ar, ap = np.abs(roll), np.abs(pitch)
-    roll_end, pitch_end = np.abs(_interp_at(d, roll, end)), np.abs(_interp_at(d, pitch, end))
+    roll_end, pitch_end = np.abs(interp_rows(d, roll, end)), np.abs(interp_rows(d, pitch, end))
     secure_roll = np.maximum.reduce([np.abs(roll_td), roll_end,
                                      np.where(window, ar, 0.0).max(axis=1)])
     secure_pitch = np.maximum.reduce([np.abs(pitch_td), pitch_end,
@@ -437,5 +421,5 @@ def within_limits(vz: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
     """Whether a contact at each instant, descending at ``descent_rate``, would be within the
     touchdown limits: ``descent_rate + vz <= max_sink_rate`` and the attitude limits (the
     quiescent-period criterion of the observation)."""
-    return ((descent_rate + np.asarray(vz) <= limits.max_sink_rate)
+    return ((touchdown_sink(descent_rate, np.asarray(vz)) <= limits.max_sink_rate)
             & (np.abs(roll) <= limits.max_roll) & (np.abs(pitch) <= limits.max_pitch))

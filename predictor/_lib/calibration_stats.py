@@ -129,20 +129,26 @@ def interval_coverage(truth: Any, low: Any, high: Any, *, n_effective: Any = Non
         raise ValueError("interval_coverage needs at least one origin")
     hits = inside.sum(axis=0)
     rate = hits / n
+    ne, b = _wilson_effective(rate, n_effective, n, "origin", z)
+    shape = y.shape[1:] if y.ndim > 1 else ()
+    return Coverage(hits=hits.reshape(shape), n=n, rate=rate.reshape(shape),
+                    low=b[:, 0].reshape(shape), high=b[:, 1].reshape(shape),
+                    n_effective=np.array(ne, dtype=np.float64).reshape(shape))
+
+
+def _wilson_effective(rate: np.ndarray, n_effective: Any, n: int, what: str,
+                      z: float) -> tuple[np.ndarray, np.ndarray]:
+    """``n_effective`` broadcast to ``rate`` (default ``n``; checked to lie in ``[1, n]``) and the
+    Wilson interval of each rate on its effective count, rounded: ``(n_effective, (m, 2))``."""
     ne = np.broadcast_to(np.asarray(n if n_effective is None else n_effective,
                                     dtype=np.float64), rate.shape)
     if np.any(~np.isfinite(ne)) or np.any(ne < 1) or np.any(ne > n * (1 + 1e-9)):
-        raise ValueError(f"n_effective must lie in [1, {n}] (the origin count)")
-    lows, highs = [], []
+        raise ValueError(f"n_effective must lie in [1, {n}] (the {what} count)")
+    bounds = []
     for r, m in zip(rate, ne, strict=True):
         m_int = max(1, int(round(float(m))))
-        lo_w, hi_w = wilson_interval(int(round(r * m_int)), m_int, z)
-        lows.append(lo_w)
-        highs.append(hi_w)
-    shape = y.shape[1:] if y.ndim > 1 else ()
-    return Coverage(hits=hits.reshape(shape), n=n, rate=rate.reshape(shape),
-                    low=np.array(lows).reshape(shape), high=np.array(highs).reshape(shape),
-                    n_effective=np.array(ne, dtype=np.float64).reshape(shape))
+        bounds.append(wilson_interval(int(round(r * m_int)), m_int, z))
+    return ne, np.array(bounds).reshape(-1, 2)
 
 
 def mean_width(low: Any, high: Any) -> np.ndarray:
@@ -226,14 +232,6 @@ def reliability_curve(truth: Any, lows: Any, highs: Any, nominal: Sequence[float
     if n == 0:
         raise ValueError("reliability_curve needs at least one sample")
     obs = inside.mean(axis=1)
-    ne = np.broadcast_to(np.asarray(n if n_effective is None else n_effective,
-                                    dtype=np.float64), nom.shape)
-    if np.any(~np.isfinite(ne)) or np.any(ne < 1) or np.any(ne > n * (1 + 1e-9)):
-        raise ValueError(f"n_effective must lie in [1, {n}] (the sample count)")
-    bounds = []
-    for r, m in zip(obs, ne, strict=True):
-        m_int = max(1, int(round(float(m))))
-        bounds.append(wilson_interval(int(round(r * m_int)), m_int, z))
-    b = np.array(bounds)
+    _, b = _wilson_effective(obs, n_effective, n, "sample", z)
     return {"nominal": nom, "observed": obs, "low": b[:, 0], "high": b[:, 1],
             "n": np.full(nom.size, n)}

@@ -6,6 +6,15 @@ interval (Wilson 1927; recommended by Newcombe 1998 and by
 ``../shared/reference/ship-and-approach-facts.md``, "Evaluating decision policies"). Ratios and
 means get a percentile bootstrap over independent units with a fixed seed, so every interval is
 reproducible bit for bit.
+
+Both are written here rather than taken from scipy, measured (scipy 1.17, numpy 2.4): scipy's
+``binomtest(k, n).proportion_ci(method="wilson")`` differs from :func:`wilson_interval` in the last
+bit (up to 2.2e-16) in 105 of 189 ``(k, n)`` cases (n 1-2400) and takes 2.8 ms against 4 us (700x);
+``scipy.stats.bootstrap(..., method="percentile", vectorized=False)`` on the index array draws
+the same resamples but differs in the last bit (up to 4.4e-16: percentile against quantile
+arithmetic) in 53 of 120 cases (mean and ratio statistics, n 5-400, 1000 resamples), returns
+``(nan, nan)`` where a resample's statistic is NaN (no recoveries drawn) instead of dropping it,
+and takes 73 ms against 19 ms (a 300-episode mean, 1000 resamples).
 """
 
 from __future__ import annotations
@@ -61,12 +70,17 @@ def bootstrap_interval(
     n_boot: int = 1000,
     seed: int = 0,
     level: float = 0.95,
+    quantiles: tuple[float, float] | None = None,
 ) -> tuple[float, float]:
     """Percentile bootstrap interval of ``statistic(indices)`` over ``n`` resampled units.
 
-    ``statistic`` receives an integer index array (a resample with replacement of ``range(n)``)
-    and returns a float; NaN resamples (e.g. no recoveries drawn) are dropped. Seeded, so the
-    interval is reproducible. Returns ``(nan, nan)`` when ``n == 0`` or every resample is NaN.
+    ``statistic`` receives an integer index array (a resample with replacement of ``range(n)``,
+    the rows of :func:`bootstrap_indices`) and returns a float; NaN resamples (e.g. no recoveries
+    drawn) are dropped. Seeded, so the interval is reproducible. Returns ``(nan, nan)`` when
+    ``n == 0`` or every resample is NaN. The bounds are the resamples' quantiles at
+    ``(alpha, 1 - alpha)``, ``alpha = (1 - level) / 2``, or at ``quantiles`` if given: the
+    literal ``(0.025, 0.975)`` is not level 0.95's (``alpha`` is 0.025000000000000022 in floating
+    point), so its bounds may differ from that level's in the last bit.
     """
     if n_boot < 1:
         raise ValueError(f"n_boot must be >= 1, got {n_boot}")
@@ -80,5 +94,5 @@ def bootstrap_interval(
     if values.size == 0:
         return math.nan, math.nan
     alpha = (1 - level) / 2
-    low, high = np.quantile(values, [alpha, 1 - alpha])
+    low, high = np.quantile(values, list(quantiles or (alpha, 1 - alpha)))
     return float(low), float(high)

@@ -28,8 +28,9 @@ LIBRARIES: dict[str, str] = {
     "torch": "torch",
 }
 
-#: The repository root when the packages run from a checkout (``predictor/`` sits at its top).
-_ROOT = Path(__file__).resolve().parents[1]
+#: The repository root when the packages run from a checkout (``predictor/`` sits at its top;
+#: this file is ``predictor/_lib/provenance.py``).
+_ROOT = Path(__file__).resolve().parents[2]
 
 
 def _version(distribution: str) -> str | None:

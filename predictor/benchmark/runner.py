@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
+import predictor.benchmark.compute as m
 from predictor._lib.atomic_io import ReportSet, check_writable_dir
 from predictor._lib.blas import blas_threads, single_threaded_blas
 from predictor._lib.progress import log_steps
-from predictor.benchmark import compute as m
 from predictor.benchmark.calibration import calibration_section
 from predictor.benchmark.longmem import longmem_section
 from predictor.benchmark.predictability import predictability_section

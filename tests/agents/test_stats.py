@@ -1,4 +1,11 @@
-"""Wilson intervals, bootstraps and the evaluation summary from constructed episode records."""
+"""Wilson intervals, bootstraps and the evaluation summary from constructed episode records.
+
+Also here (merged, marked by aspect):
+
+* Pins of ``agents.stats`` (issue 13): the result objects carry exactly the numbers of
+  ``predictor._lib.intervals``, with the seed and bootstrap size they were asked for.
+  ``scripts/mutation_test.py`` plants mutations in ``agents/stats.py`` that these must kill.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +15,16 @@ import numpy as np
 import pytest
 
 from agents.evaluation import SUMMARY_KEYS, Costs, EpisodeRecord, resolve_seeds, summarize
-from agents.stats import bootstrap_interval, rate, wilson_interval
+from agents.stats import (
+    Estimate,
+    Rate,
+    UnsafeLandingRate,
+    bootstrap_interval,
+    estimate,
+    format_interval,
+    rate,
+    wilson_interval,
+)
 
 
 @pytest.mark.parametrize(
@@ -104,3 +120,83 @@ def test_summary_and_seed_errors() -> None:
     with pytest.raises(ValueError, match="c_unsafe"):
         Costs(c_unsafe=-1.0)
     assert resolve_seeds(3, [7, 8, 9, 10]) == [7, 8, 9]
+
+
+@pytest.mark.parametrize(("n", "seed"), [(40, 0), (300, 3), (7, 12)])
+def test_bootstrap_at_literal_quantiles_is_the_value_of_predictor_twins_bit_for_bit(n, seed):
+    """``bootstrap_interval(..., quantiles=(0.025, 0.975))`` gives the numbers of the two
+    hand-written paired bootstraps of the decision benchmarks' ``value_of_predictor``
+    (:mod:`agents.benchmark.decisions` and :mod:`agents.benchmark.sweep`), so they can use it
+    (the same draws: :func:`predictor._lib.intervals.bootstrap_indices`)."""
+    rng = np.random.default_rng(n)
+    base, orc = rng.exponential(2.0, n), rng.exponential(0.5, n)
+    pred = rng.exponential(1.0, (3, n))  # a predictor's cost per threshold and episode
+    base_m = np.vstack([base, base * 1.1])
+
+    def closed(rows):  # decisions.py's twin
+        gap = base[rows].mean() - orc[rows].mean()
+        return float((base[rows].mean() - pred[0][rows].mean()) / gap) if gap > 1e-12 else math.nan
+
+    def gap_closed(rows):  # sweep.py's twin (the best threshold re-selected per resample)
+        c_base = base_m[:, rows].mean(axis=1).min()
+        gap = c_base - orc[rows].mean()
+        c_pred = pred[:, rows].mean(axis=1).min()
+        return float((c_base - c_pred) / gap) if gap > 1e-12 else math.nan
+
+    idx = np.random.default_rng(seed).integers(0, n, size=(1000, n))
+    for stat in (closed, gap_closed):
+        boots = np.array([stat(r) for r in idx])
+        boots = boots[np.isfinite(boots)]
+        twin = tuple(float(x) for x in np.quantile(boots, [0.025, 0.975]))
+        assert bootstrap_interval(stat, n, 1000, seed, quantiles=(0.025, 0.975)) == twin
+
+
+# --- pinned: from test_stats_pinned.py ----------
+
+
+X = np.random.default_rng(2).exponential(size=60)
+
+
+def _mean(idx: np.ndarray) -> float:
+    return float(X[idx].mean())
+
+
+@pytest.mark.pinned
+def test_estimate_is_the_statistic_on_all_units_with_the_seeded_bootstrap():
+    e = estimate(_mean, X.size, n_boot=250, seed=9)
+    assert isinstance(e, Estimate)
+    assert e.value == pytest.approx(X.mean(), rel=1e-15)
+    assert (e.low, e.high) == bootstrap_interval(_mean, X.size, n_boot=250, seed=9)
+    assert (e.low, e.high) != bootstrap_interval(_mean, X.size, n_boot=250, seed=0)
+    assert e.n == X.size
+    empty = estimate(_mean, 0)
+    assert math.isnan(empty.value) and math.isnan(empty.low) and empty.n == 0
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(("k", "n"), [(0, 12), (3, 12), (12, 12), (7, 1000)])
+def test_rate_is_k_over_n_with_the_wilson_interval(k, n):
+    r = rate(k, n)
+    assert isinstance(r, Rate)
+    assert r.value == k / n
+    assert (r.low, r.high) == wilson_interval(k, n)
+    assert (r.k, r.n) == (k, n)
+    assert r.to_dict() == {"value": k / n, "low": r.low, "high": r.high, "k": k, "n": n}
+
+
+@pytest.mark.pinned
+def test_unsafe_rate_dict_nests_the_per_landing_rate():
+    per = rate(2, 9)
+    u = UnsafeLandingRate(**rate(2, 30).to_dict(), per_landing=per)
+    d = u.to_dict()
+    assert d["k"] == 2 and d["n"] == 30 and d["value"] == 2 / 30
+    assert d["per_landing"] == per.to_dict()
+
+
+@pytest.mark.pinned
+def test_format_interval():
+    assert format_interval(0.123, 0.101, 0.148, percent=True) == "12.3 % [10.1, 14.8]"
+    assert format_interval(0.412, 0.38, 0.45) == "0.412 [0.38, 0.45]"
+    assert format_interval(math.nan, 0.0, 1.0) == "n/a"
+    assert str(rate(1, 4)) == "25.0 % [{:.1f}, {:.1f}]".format(
+        *(100 * v for v in wilson_interval(1, 4)))

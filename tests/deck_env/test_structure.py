@@ -122,6 +122,37 @@ def test_forecast_sources_from_settings():
         forecast_source(ARPredictor)
 
 
+def test_forecast_sources_say_what_they_are_and_are_immutable(monkeypatch):
+    oracle, none, ar = (forecast_source(n) for n in ("oracle", "none", "ar"))
+    assert oracle.sees_truth and oracle.exact and oracle.has_forecast
+    assert not none.has_forecast and not none.sees_truth and not none.exact
+    assert not (ar.sees_truth or ar.exact) and ar.has_forecast and ar.shrink
+    assert ar.history_s == 600.0 and ar.code_class is ARPredictor
+    assert not forecast_source("ar-raw").shrink
+    with pytest.raises(AttributeError, match="immutable"):
+        ar.shrinkage = object()
+    shrunk = ar.with_shrinkage("weights")
+    assert shrunk is not ar and shrunk.shrinkage == "weights" and ar.shrinkage is None
+    assert forecast_source("mean").with_shrinkage("weights").shrinkage is None  # not shrunk
+    # a config builds its source once; the built-ins' history needs no predictor instance
+    cfg = deck_env.DeckLandingConfig(predictor="ar")
+    assert cfg.forecast_source() is cfg.forecast_source()
+    import functools
+
+    from deck_env.forecasts import sources
+
+    built, init = [], ARPredictor.__init__
+
+    @functools.wraps(init)
+    def counting(self, *args, **kwargs):
+        built.append(self)
+        init(self, *args, **kwargs)
+
+    monkeypatch.setattr(ARPredictor, "__init__", counting)
+    sources._named_history_s.cache_clear()
+    assert sources.builtin_history_s(50.0) == 600.0 and not built
+
+
 @pytest.mark.parametrize("predictor", ["oracle", "none"])
 def test_live_mode_needs_a_real_time_predictor(recs, predictor):
     with pytest.raises(ValueError, match="forecast_mode='live' needs a predictor"):

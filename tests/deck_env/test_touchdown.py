@@ -1,4 +1,12 @@
-"""The touchdown solver against hand-computed cases, and the outcome classification."""
+"""The touchdown solver against hand-computed cases, and the outcome classification.
+
+Also here (merged, marked by aspect):
+
+* Pins of the touchdown classification and the solver's sink rate (issue 13). Each test here kills a
+  mutation that the rest of the suite let survive: the classification's precedence and its limits at
+  equality, and the pitch-rate term of the touchdown sink rate. ``scripts/mutation_test.py`` plants
+  them (and more) in a copy of the repository.
+"""
 
 from __future__ import annotations
 
@@ -19,9 +27,17 @@ from deck_env.touchdown import (
 )
 
 AP = ApproachModel()
+
+
 V = AP.closure_speed
+
+
 TAN = math.tan(math.radians(3.5))
+
+
 RAMP_DX = -10.0
+
+
 D = np.arange(-18.0, 2.0 + 1e-9, 0.05)  # 20 Hz row from the groove start
 
 
@@ -266,3 +282,236 @@ def test_one_row_wave_off_path_equals_the_batch_path(call):
                                np.stack([sink] * 2), mano)
         np.testing.assert_array_equal(h1, h2[0])  # the same arithmetic, to the last bit
         np.testing.assert_array_equal(s1, s2[0])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_one_row_path_equals_the_batch_path_exactly_on_the_glideslope(seed):
+    """The default path (no ``height``/``sink``): the one-row solve equals the batch's row to
+    the last bit, on varied rows, steps and search ends."""
+    rng = np.random.default_rng(100 + seed)
+    d = np.arange(rng.choice([-18.0, -0.4, 0.2]), 2.25, rng.choice([0.05, 0.1, 1 / 30]))
+    z = rng.normal(0, 1.0) + rng.uniform(0.2, 2.0) * np.sin(rng.uniform(0.3, 1.5) * d + 2.0)
+    vz, roll = rng.uniform(0, 3) * np.cos(0.8 * d), rng.normal(0, 3, d.size)
+    pitch, prate = 2.0 * np.sin(0.5 * d + rng.uniform(0, 6)), np.cos(0.5 * d)
+    d_max = [None, 2.0, 0.4, -0.1][seed % 4]
+    one = solve_touchdown(d, z, vz, roll, pitch, prate, approach=AP, ramp_dx=RAMP_DX,
+                          d_max=d_max)
+    two = solve_touchdown(np.stack([d, d]), np.stack([z, z]), vz, roll, pitch, prate,
+                          approach=AP, ramp_dx=RAMP_DX, d_max=d_max)
+    for f in ("d", "touchdown_x", "sink_rate", "roll", "pitch", "ramp_clearance",
+              "min_clearance", "contact"):
+        np.testing.assert_array_equal(getattr(one, f), getattr(two, f)[:1], err_msg=f)
+
+
+@pytest.mark.parametrize("call", [-17.0, -2.0, 0.5, 1.9])
+def test_one_row_wave_off_path_from_a_given_start_equals_the_batch_path(call):
+    from deck_env.approach import WaveOffManoeuvre
+    from deck_env.touchdown import wave_off_path
+
+    d = np.arange(-18.0, 2.0 + 1e-9, 0.05)
+    height, sink = -AP.sink_rate * d, np.full(d.size, AP.sink_rate)
+    for start in ((np.array([1.3]), np.array([-0.4])), (np.array([-0.2]), np.array([6.0]))):
+        mano = WaveOffManoeuvre(delay_s=0.7, accel=1.5, max_climb=5.0)
+        h1, s1 = wave_off_path(d, call, height, sink, mano, start=start)
+        h2, s2 = wave_off_path(np.stack([d, d]), np.array([call, call]), height, sink, mano,
+                               start=tuple(np.repeat(a, 2) for a in start))
+        np.testing.assert_array_equal(h1, h2[0])
+        np.testing.assert_array_equal(s1, s2[0])
+
+
+def test_the_gap_and_sink_formulas():
+    """The one home of the formulas: the deck under the hook ``x`` m forward of the target is
+    ``z - x sin(pitch)``; the relative sink adds the deck point's ``vz - x cos(pitch) pitch'``
+    (without ``x``: the point's own height and velocity, the rotorcraft's spot)."""
+    from deck_env.touchdown import touchdown_gap, touchdown_sink
+
+    p = math.radians(2.0)
+    assert touchdown_gap(1.0, 0.5, 10.0, 2.0) == pytest.approx(1.0 - 0.5 + 10.0 * math.sin(p))
+    assert touchdown_gap(1.0, 0.25) == 0.75
+    assert touchdown_sink(3.0, 1.0, 10.0, 2.0, 3.0) == pytest.approx(
+        3.0 + 1.0 - 10.0 * math.cos(p) * math.radians(3.0))
+    assert touchdown_sink(3.0, -0.5) == 2.5
+    # one row and the batch path read the same formulas: a pitched, rising deck
+    d = np.arange(-1.0, 2.0 + 1e-9, 0.05)
+    td = solve_touchdown(d, 0.2, 1.0, 0.0, 2.0, 3.0, approach=AP, ramp_dx=RAMP_DX)
+    x = td.touchdown_x[0]
+    assert td.sink_rate[0] == pytest.approx(touchdown_sink(AP.sink_rate, 1.0, x, 2.0, 3.0))
+    assert td.ramp_clearance[0] == pytest.approx(
+        touchdown_gap(-AP.sink_rate * RAMP_DX / V, 0.2, RAMP_DX, 2.0))
+
+
+# --- pinned: from test_touchdown_pinned.py ----------
+
+
+PINNED_TAN = AP.tan_glideslope
+
+
+PINNED_LIM = LandingLimits()  # facts-file limits: sink 7.3 m/s, roll 5 deg, pitch 3 deg, 4th wire
+
+
+def _pinned_batch(**kw) -> TouchdownBatch:
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+                contact=True, min_clearance=0.0)
+    base.update(kw)
+    return TouchdownBatch(**{k: np.array([v]) for k, v in base.items()})
+
+
+def _outcome(**kw) -> str:
+    return OUTCOMES[int(classify(_pinned_batch(**kw), PINNED_LIM)[0])]
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"touchdown_x": 0.0},  # the last sample lies inside the zone: still no touchdown
+        {"touchdown_x": 3.0, "sink_rate": 9.0},  # no touchdown, so no hard landing
+        {"touchdown_x": 3.0, "roll": 7.0, "pitch": -4.0},  # nor an attitude exceedance
+        {"touchdown_x": -9.0, "sink_rate": 8.0},  # nor a short hard landing
+    ],
+)
+def test_no_contact_is_a_bolter(kw):
+    assert _outcome(contact=False, **kw) == "bolter"
+    # the same quantities with contact are not a bolter (the rule, not rule 6, decides)
+    assert _outcome(contact=True, **kw) != "bolter"
+
+
+@pytest.mark.pinned
+def test_low_ramp_clearance_beats_no_contact():
+    assert _outcome(contact=False, touchdown_x=30.0, ramp_clearance=-0.2) == "ramp_strike"
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(
+    ("kw", "outcome"),
+    [
+        # a short touchdown with the hook above the ramp is a 1-wire trap, so the limits
+        # decide: rule 3 (hard landing), rule 4 (attitude)
+        ({"touchdown_x": -30.0, "sink_rate": 8.0}, "hard_landing"),
+        ({"touchdown_x": -30.0, "roll": 6.0}, "attitude_exceeded"),
+        ({"touchdown_x": -30.0}, "trap"),
+        # rule 3 before rule 4
+        ({"sink_rate": 8.0, "pitch": 3.5}, "hard_landing"),
+        # rule 4 before rule 5 (long)
+        ({"touchdown_x": 19.0, "roll": -6.0}, "attitude_exceeded"),
+        # rule 1 before everything
+        ({"ramp_clearance": -0.5, "sink_rate": 8.0, "roll": 6.0}, "ramp_strike"),
+    ],
+)
+def test_classify_precedence(kw, outcome):
+    assert _outcome(**kw) == outcome
+
+
+@pytest.mark.pinned
+def test_precedence_is_per_row_in_a_batch():
+    # the same rows in one batch (vectorised masks must not leak between rows)
+    rows = [
+        dict(ramp_clearance=-0.1, sink_rate=8.0),
+        dict(sink_rate=8.0, roll=6.0),
+        dict(contact=False, sink_rate=9.0),
+        dict(touchdown_x=-30.0),
+    ]
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+                contact=True, min_clearance=0.0)
+    cols = {k: np.array([dict(base, **r)[k] for r in rows]) for k in base}
+    codes = classify(TouchdownBatch(**cols), PINNED_LIM)
+    assert [OUTCOMES[c] for c in codes] == ["ramp_strike", "hard_landing", "bolter", "trap"]
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"sink_rate": PINNED_LIM.max_sink_rate},
+        {"roll": PINNED_LIM.max_roll},
+        {"roll": -PINNED_LIM.max_roll},
+        {"pitch": PINNED_LIM.max_pitch},
+        {"pitch": -PINNED_LIM.max_pitch},
+        {"touchdown_x": PINNED_LIM.zone_x_max},
+        {"ramp_clearance": PINNED_LIM.min_ramp_clearance},
+    ],
+)
+def test_values_exactly_at_a_limit_are_safe(kw):
+    assert _outcome(**kw) == "trap"
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(
+    ("kw", "outcome"),
+    [
+        ({"sink_rate": math.nextafter(PINNED_LIM.max_sink_rate, math.inf)}, "hard_landing"),
+        ({"roll": math.nextafter(PINNED_LIM.max_roll, math.inf)}, "attitude_exceeded"),
+        ({"pitch": -math.nextafter(PINNED_LIM.max_pitch, math.inf)}, "attitude_exceeded"),
+        ({"touchdown_x": math.nextafter(PINNED_LIM.zone_x_max, math.inf)}, "bolter"),
+        ({"ramp_clearance": math.nextafter(PINNED_LIM.min_ramp_clearance, -math.inf)},
+         "ramp_strike"),
+    ],
+)
+def test_values_just_past_a_limit_are_not(kw, outcome):
+    assert _outcome(**kw) == outcome
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize(("z0", "p", "q"), [(0.3, 1.2, 2.0), (-0.4, -1.0, -3.0),
+                                            (-0.3, 2.0, 1.5)])
+def test_sink_rate_includes_the_pitch_rate_term_by_hand(z0, p, q):
+    # constant height z0, pitch p and pitch rate q (a frozen snapshot, as a forecast row may
+    # be): touchdown where -V tan(gs) d = z0 - V d sin(p), i.e. x = -z0 / (tan(gs) - sin(p)),
+    # and the deck point there rises at vz - x cos(p) q (module docstring)
+    d = np.arange(-18.0, 2.0 + 1e-9, 0.05)  # the whole groove: the ramp pass inside
+    ones = np.ones_like(d)
+    args = (d, z0 * ones, 0.0 * ones, 0.0 * ones, p * ones, q * ones)
+    b = solve_touchdown(*args, approach=AP, ramp_dx=RAMP_DX, d_max=2.0)
+    sink, x, clearance = b.sink_rate[0], b.touchdown_x[0], b.ramp_clearance[0]
+    pitch, contact = b.pitch[0], bool(b.contact[0])
+    sp = math.sin(math.radians(p))
+    x_hand = -z0 / (PINNED_TAN - sp)
+    assert contact
+    assert x == pytest.approx(x_hand, abs=1e-9)
+    assert pitch == pytest.approx(p, rel=1e-12)
+    assert sink == pytest.approx(
+        V * PINNED_TAN - x_hand * math.cos(math.radians(p)) * math.radians(q), rel=1e-9)
+    assert clearance == pytest.approx(-RAMP_DX * PINNED_TAN - (z0 - RAMP_DX * sp), rel=1e-12)
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize("batch", [False, True], ids=["one-row", "batch"])
+def test_min_clearance_includes_the_ramp_pass(batch):
+    # a still deck and a hook path lowest over the ramp (0.5 m above it there), then climbing
+    # steeply away (a wave-off that clears): no contact, and the ramp pass is the closest point
+    d = np.arange(-18.0, 2.0 + 1e-9, 0.05)
+    d_r = RAMP_DX / V
+    assert np.min(np.abs(d - d_r)) > 0.01  # the ramp pass lies between two samples
+    height = 0.5 + 3.0 * np.maximum(d_r - d, 0.0) + 20.0 * np.maximum(d - d_r, 0.0)
+    sink = np.where(d < d_r, 3.0, -20.0)
+    zero = np.zeros_like(d)
+    rows = (d, zero, zero, zero, zero, zero)
+    if batch:
+        rows = tuple(np.stack([a, a]) for a in rows)
+        height, sink = np.stack([height, height]), np.stack([sink, sink])
+    b = solve_touchdown(*rows, approach=AP, ramp_dx=RAMP_DX, d_max=2.0, height=height,
+                        sink=sink)
+    h = height[0] if batch else height
+    after = d >= d_r
+    assert not b.contact[0]
+    assert 0.5 < b.ramp_clearance[0] < h[after].min()  # interpolated at the ramp pass
+    assert b.min_clearance[0] == pytest.approx(b.ramp_clearance[0], rel=1e-12)
+
+
+@pytest.mark.pinned
+@pytest.mark.parametrize("batch", [False, True], ids=["one-row", "batch"])
+def test_min_clearance_ignores_the_path_aft_of_the_ramp_and_past_the_search(batch):
+    # the hook is low (0.2 m) long before the ramp, where there is no deck, and after the end
+    # of the search; between, over the deck, it stays at least 1 m up
+    d = np.arange(-18.0, 3.0 + 1e-9, 0.05)
+    d_r = RAMP_DX / V
+    height = np.where(d < d_r - 1.0, 0.2, np.where(d > 2.2, 0.2, 1.0 + (d - d_r) ** 2))
+    zero = np.zeros_like(d)
+    rows = (d, zero, zero, zero, zero, zero)
+    if batch:
+        rows = tuple(np.stack([a, a]) for a in rows)
+        height = np.stack([height, height])
+    b = solve_touchdown(*rows, approach=AP, ramp_dx=RAMP_DX, d_max=2.0, height=height,
+                        sink=np.ones_like(height))
+    assert not b.contact[0]
+    assert b.min_clearance[0] == pytest.approx(1.0, abs=0.01)

@@ -13,7 +13,7 @@ import pytest
 
 from agents.provenance import LIBRARIES, provenance
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def test_provenance_records_versions() -> None:

@@ -40,3 +40,29 @@ def test_cache_bad_action_is_a_usage_error(capsys):
     with pytest.raises(SystemExit):
         main(["cache", "purge"])
     assert "invalid choice" in capsys.readouterr().err
+
+
+def _record(seed, duration=200.0):
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(duration * 20.0) + 1) / 20.0
+    ph = rng.uniform(0, 6.28, 3)
+    return MotionRecord(t, {"heave": np.sin(0.6 * t + ph[0]), "roll": np.sin(0.5 * t + ph[1]),
+                            "pitch": 0.5 * np.sin(0.7 * t + ph[2])},
+                        metadata={"source": "test", "condition": "moderate",
+                                  "realization": seed})
+
+
+def test_cache_clear_removes_the_shrinkage_weights_and_calibrations_too(tmp_path, capsys):
+    """One cache owns every file the project writes: tables, shrinkage weights, calibrations."""
+    records = {"train": [_record(0)], "validation": [_record(5)], "test": [_record(3)]}
+    env = gym.make("DeckLanding-v0", records=records, split="test", predictor="ar",
+                   forecast_intervals=True, cache_dir=str(tmp_path))
+    env.reset(seed=0)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert any(n.startswith("shrinkage-ar-") for n in names)
+    assert any(n.startswith("calibration-ar-") for n in names)
+    assert main(["cache", "info", "--cache-dir", str(tmp_path)]) == 0
+    assert f"files:  {len(names)}" in capsys.readouterr().out
+    assert main(["cache", "clear", "--cache-dir", str(tmp_path)]) == 0
+    assert f"removed {len(names)} cache file(s)" in capsys.readouterr().out
+    assert list(tmp_path.iterdir()) == []

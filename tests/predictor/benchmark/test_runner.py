@@ -40,7 +40,7 @@ from predictor.benchmark.verdicts import (
     worse_than,
 )
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 # ------------------------------------------------------------------------------- the input

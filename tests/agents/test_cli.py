@@ -1,7 +1,13 @@
-"""The ``deck-landing`` commands as a new user and an attacker meet them (issue 12): output
-paths checked before the work, report sets with one run id, per-episode exports, version and
-provenance, help with choices, defaults and examples, ``--env-kwargs``, progress logging, and
-early errors for bad ``play`` / ``synth`` arguments."""
+"""``deck-landing --help`` imports none of the command groups' heavy dependencies (not a timing
+test: ``agents.benchmark.startup`` times it).
+
+Also here (merged, marked by aspect):
+
+* The ``deck-landing`` commands as a new user and an attacker meet them (issue 12): output paths
+  checked before the work, report sets with one run id, per-episode exports, version and provenance,
+  help with choices, defaults and examples, ``--env-kwargs``, progress logging, and early errors for
+  bad ``play`` / ``synth`` arguments.
+"""
 
 from __future__ import annotations
 
@@ -9,17 +15,96 @@ import csv
 import importlib.util
 import json
 import logging
+import os
 import shutil
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
-from agents.cli import build_parser, main
+from agents.cli import COMMAND_MODULES, build_parser, listed_commands, main
 from predictor._lib.atomic_io import read_run_id
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+HEAVY = ("scipy", "numpy", "gymnasium", "predictor.sine_summation", "predictor.ar",
+         "deck_env.env", "deck_env.motion", "stable_baselines3", "torch")
+
+
+def _modules_after(*args: str) -> set[str]:
+    code = ("import runpy, sys\n"
+            f"sys.argv = ['deck-landing', *{list(args)!r}]\n"
+            "try:\n    runpy.run_module('agents.cli', run_name='__main__')\n"
+            "except SystemExit:\n    pass\n"
+            "print(' '.join(sys.modules))\n")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "usage: deck-landing" in done.stdout
+    return set(done.stdout.split("\n")[-2].split())
+
+
+def test_help_imports_no_heavy_module():
+    loaded = _modules_after("--help")
+    assert not [m for m in HEAVY if m in loaded]
+
+
+def test_a_command_help_imports_only_its_group():
+    loaded = _modules_after("benchmark-env", "--help")
+    assert "agents.commands.env" in loaded and "agents.commands.decisions" not in loaded
+
+
+def test_listed_commands_match_the_registered_ones():
+    full = next(a for a in build_parser()._actions if a.dest == "command")
+    listed = [c for m in COMMAND_MODULES for c in listed_commands(m) or ()]
+    assert listed == [(a.dest, a.help) for a in full._choices_actions]
+    lazy = next(a for a in build_parser(["--help"])._actions if a.dest == "command")
+    assert [(a.dest, a.help) for a in lazy._choices_actions] == listed
+
+
+def test_top_level_help_is_the_full_parsers(capsys):
+    try:
+        main(["--help"])
+    except SystemExit:
+        pass
+    assert capsys.readouterr().out == build_parser().format_help()
+
+
+def test_listed_commands_needs_literals(tmp_path, monkeypatch):
+    (tmp_path / "fpa_cmds.py").write_text(
+        "def register(s):\n    s.add_parser('a', help='one')\n    s.add_parser('b', help=H)\n")
+    (tmp_path / "fpa_ok.py").write_text("def register(s):\n    s.add_parser('a', help='one')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert listed_commands("fpa_cmds") is None
+    assert listed_commands("fpa_ok") == [("a", "one")]
+    assert listed_commands("fpa_missing_module") is None
+
+
+def test_cli_startup_seconds():
+    from agents.benchmark.startup import cli_startup_seconds
+
+    assert 0 < cli_startup_seconds(repeats=1) < 60
+    with pytest.raises(ValueError, match="repeats"):
+        cli_startup_seconds(repeats=0)
+
+
+@pytest.mark.parametrize("package", ["agents", "deck_env", "predictor"])
+def test_every_name_of_a_lazy_package_face_resolves(package):
+    import importlib
+
+    face = importlib.import_module(package)
+    assert [n for n in face.__all__ if getattr(face, n, None) is None] == []
+    with pytest.raises(AttributeError, match=f"module '{package}' has no attribute 'nope'"):
+        face.nope  # noqa: B018
+
+
+# --- hardening: from test_cli_hardening.py ----------
+
+
 N_EPISODES = 6
 
 
@@ -45,6 +130,7 @@ def evaluated(tmp_path_factory):
     return out, err.getvalue()
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 7: report sets
 def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
     out, _ = evaluated
@@ -57,6 +143,7 @@ def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
     assert not [p for p in out.rglob(".*") if p.name.startswith(".report-set")]
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 15: provenance
 def test_results_and_report_record_version_and_git_revision(evaluated):
     from predictor._lib.provenance import provenance
@@ -71,6 +158,7 @@ def test_results_and_report_record_version_and_git_revision(evaluated):
     assert data["run"]["id"] in md
 
 
+@pytest.mark.hardening
 def test_version_flag(capsys):
     import agents
 
@@ -80,6 +168,7 @@ def test_version_flag(capsys):
     assert f"deck-landing {agents.__version__}" in capsys.readouterr().out
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 17: exports
 def test_evaluate_exports_every_episode(evaluated):
     out, _ = evaluated
@@ -101,6 +190,7 @@ def test_evaluate_exports_every_episode(evaluated):
                                           "test decision_window_s", "test margin"}
 
 
+@pytest.mark.hardening
 def test_env_kwargs_reach_the_env(evaluated):
     out, _ = evaluated
     data = json.loads((out / "decisions" / "results.json").read_text())
@@ -108,6 +198,7 @@ def test_env_kwargs_reach_the_env(evaluated):
     assert data["settings"]["env_kwargs"]["approach_budget"] == 4
 
 
+@pytest.mark.hardening
 def test_sweep_exports_episodes_in_one_set(tmp_path):
     out = tmp_path / "sw"
     assert main(["sweep", "-o", str(out), "--predictors", "none", "--values", "0,0.5",
@@ -120,6 +211,7 @@ def test_sweep_exports_episodes_in_one_set(tmp_path):
     assert "provenance" in json.loads((out / "sweep.json").read_text())["run"]
 
 
+@pytest.mark.hardening
 def test_train_saves_its_evaluation_and_logs_evaluations(tmp_path, capsys):
     model = tmp_path / "m.zip"
     rc = main(["train", "--timesteps", "64", "--n-envs", "1", "--predictor", "none",
@@ -134,6 +226,7 @@ def test_train_saves_its_evaluation_and_logs_evaluations(tmp_path, capsys):
     assert "evaluation at" in capsys.readouterr().err  # one log line per SB3 evaluation
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 18: progress logs
 def test_first_precompute_logs_a_line_per_record(evaluated):
     _, err = evaluated
@@ -141,6 +234,7 @@ def test_first_precompute_logs_a_line_per_record(evaluated):
     assert err.count("computing persistence forecasts of record") == 4
 
 
+@pytest.mark.hardening
 def test_quiet_silences_the_info_lines(capsys):
     assert main(["cache", "info", "--cache-dir", "/nonexistent-deck-cache"]) == 0
     assert logging.getLogger("deck_env").getEffectiveLevel() == logging.INFO
@@ -148,6 +242,7 @@ def test_quiet_silences_the_info_lines(capsys):
     assert logging.getLogger("deck_env").getEffectiveLevel() == logging.WARNING
 
 
+@pytest.mark.hardening
 def test_quiet_also_silences_the_progress_lines(tmp_path, monkeypatch, capsys):
     import predictor._lib.progress as progress_mod
 
@@ -184,6 +279,7 @@ BAD_OUTPUTS = [
 ]
 
 
+@pytest.mark.hardening
 @pytest.mark.parametrize("argv,message", BAD_OUTPUTS, ids=[" ".join(a[:2]) + " " + a[-1]
                                                            for a, _ in BAD_OUTPUTS])
 def test_output_paths_are_checked_before_the_work(tmp_path, capsys, argv, message):
@@ -200,6 +296,7 @@ def test_output_paths_are_checked_before_the_work(tmp_path, capsys, argv, messag
     assert not cache.exists() or not list(cache.iterdir())  # no forecasts were computed
 
 
+@pytest.mark.hardening
 @pytest.mark.parametrize("output", ["/proc/deck-x.csv", "{dir}"])
 def test_synth_checks_its_output_before_synthesising(tmp_path, capsys, monkeypatch, output):
     import deck_env.motion
@@ -220,6 +317,7 @@ def _script(name):
     return module
 
 
+@pytest.mark.hardening
 @pytest.mark.parametrize("name,argv", [
     ("evaluate_decisions", ["-o", "/proc/deck-x", "--no-ppo", "--episodes", "2"]),
     ("evaluate_decisions", ["--model-dir", "/proc/deck-x", "--episodes", "2"]),
@@ -233,6 +331,7 @@ def test_scripts_check_outputs_first(name, argv):
     assert time.perf_counter() - t0 < 5
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 14: early errors
 @pytest.mark.parametrize("argv,message", [
     (["play", "--seed", "-5"], "--seed must be >= 0"),
@@ -249,6 +348,7 @@ def test_play_rejects_bad_arguments_before_rendering(tmp_path, capsys, argv, mes
     assert message in capsys.readouterr().err and not out.exists()
 
 
+@pytest.mark.hardening
 @pytest.mark.parametrize("realization", ["-1", "99"])
 def test_synth_rejects_a_realization_out_of_range_before_work(tmp_path, capsys, realization):
     from deck_env.records import SPLITS
@@ -262,6 +362,7 @@ def test_synth_rejects_a_realization_out_of_range_before_work(tmp_path, capsys, 
     assert not (tmp_path / "r.csv").exists()
 
 
+@pytest.mark.hardening
 # ------------------------------------------------------------------ item 17: play outputs
 def test_play_replaces_the_frame_set(tmp_path):
     frames = tmp_path / "frames"
@@ -278,6 +379,7 @@ def test_play_replaces_the_frame_set(tmp_path):
     assert (frames / "mine.txt").exists()  # only the frame set is replaced
 
 
+@pytest.mark.hardening
 def test_play_mp4_without_ffmpeg_is_a_clear_error_up_front(tmp_path, capsys, monkeypatch):
     import matplotlib.animation as animation
 
@@ -290,6 +392,7 @@ def test_play_mp4_without_ffmpeg_is_a_clear_error_up_front(tmp_path, capsys, mon
     assert "ffmpeg" in err and ".gif" in err
 
 
+@pytest.mark.hardening
 @pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg not installed")
 def test_play_mp4_with_ffmpeg(tmp_path):
     out = tmp_path / "ep.mp4"
@@ -307,6 +410,7 @@ def _subparsers():
     return parser, action.choices
 
 
+@pytest.mark.hardening
 def test_every_command_help_shows_defaults_and_an_example():
     parser, commands = _subparsers()
     assert "examples:" in parser.format_help()
@@ -318,6 +422,7 @@ def test_every_command_help_shows_defaults_and_an_example():
             assert "(default:" in text, name
 
 
+@pytest.mark.hardening
 def test_help_lists_valid_values():
     from agents.benchmark.sweep import SWEEP_PARAMS
     from agents.sb3 import ALGOS
@@ -341,6 +446,7 @@ def test_help_lists_valid_values():
         build_parser().parse_args(["sweep", "--param", "colour"])
 
 
+@pytest.mark.hardening
 def test_env_kwargs_parsing():
     from agents.commands import parse_env_kwargs
 
@@ -354,6 +460,7 @@ def test_env_kwargs_parsing():
         parse_env_kwargs(["decision_dt=1", "decision_dt=2"])
 
 
+@pytest.mark.hardening
 @pytest.mark.parametrize("argv,message", [
     (["evaluate", "--env-kwargs", "predictr=sine"], "did you mean 'predictor'"),
     (["evaluate", "--env-kwargs", "decision_dt=abc"], "decision_dt"),

@@ -12,7 +12,13 @@ import numpy as np
 import pytest
 
 import deck_env  # noqa: F401  (registers DeckLanding-v0)
-from deck_env.approach import AircraftDispersion, ApproachModel, LandingLimits, WaveOffManoeuvre
+from deck_env.approach import (
+    Aircraft,
+    AircraftDispersion,
+    ApproachModel,
+    LandingLimits,
+    WaveOffManoeuvre,
+)
 from deck_env.flight import ApproachFlight, fly_approach, wave_off
 from deck_env.motion.record import MotionRecord
 from deck_env.touchdown import OUTCOMES, WAVE_OFF, classify, solve_touchdown
@@ -82,10 +88,7 @@ def _still_env(**kw):
 def test_the_flown_path_is_the_glideslope_plus_the_tracking_error():
     u = _still_env(glidepath_sd_m=0.5)
     s = u.scenario(0)
-    f = fly_approach(s, s.start_at(60.0), approach=u.approach, ramp_dx=u.geometry.ramp_dx,
-                     limits=u.limits, dispersion=u.dispersion,
-                     groove_time_s=u.config.groove_time_s, late_s=u.config.touchdown_search_s,
-                     rng=np.random.default_rng(3))
+    f = fly_approach(s, s.start_at(60.0), u.aircraft, np.random.default_rng(3))
     fs = s.grid.fs
     w0 = u.approach.sink_rate
     assert f.deviation.std() > 0.05  # the error is there
@@ -115,8 +118,8 @@ def _still_flight(offset_m: float) -> ApproachFlight:
 
 
 def _wave_off(flight: ApproachFlight, d_call: float):
-    return wave_off(flight, d_call, approach=AP, ramp_dx=RAMP_DX, limits=LIM,
-                    manoeuvre=MANOEUVRE, late_s=LATE_S)
+    return wave_off(flight, d_call, Aircraft(AP, RAMP_DX, LIM, MANOEUVRE, AircraftDispersion(),
+                                             LATE_S))
 
 
 @pytest.mark.parametrize(
@@ -140,3 +143,13 @@ def test_the_wave_off_is_flown_from_the_aircraft_path(offset_m, d_call, clears):
         assert res.touched and OUTCOMES[res.code] == "trap"  # it meets the deck in the wires
         assert res.d_resolved == pytest.approx(float(res.touchdown.d[0]))
         assert res.d_resolved > d_call + MANOEUVRE.delay_s
+
+
+def test_the_aircraft_carries_the_envs_approach_parameters():
+    u = _still_env()
+    a = u.aircraft
+    assert (a.approach, a.limits, a.manoeuvre, a.dispersion) == (
+        u.approach, u.limits, u.manoeuvre, u.dispersion)
+    assert a.ramp_dx == u.geometry.ramp_dx and a.late_s == u.config.touchdown_search_s
+    assert a.approach.groove_time_s == u.config.groove_time_s
+    assert a.ramp_time == -u.ramp_time_to_go
