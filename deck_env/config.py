@@ -50,38 +50,34 @@ OBS_MODES = ("flat", "dict")
 FORECAST_MODES = ("cached", "live")
 RENDER_MODES = ("rgb_array", "ansi")
 
-#: The type of each setting every env shares (:class:`ReplayConfig`); ``records``, ``split``,
-#: ``conditions``, ``hull``, ``geometry`` and ``predictor`` are checked where they are
-#: resolved. "real": a finite real number (int, float or numpy scalar; not bool).
-COMMON_SETTING_TYPES: dict[str, str] = {
-    **dict.fromkeys(("record_duration_s", "predictor_window_s", "forecast_dt", "decision_dt"),
-                    "real"),
-    **dict.fromkeys(("forecast_update_s", "history_s"), "real or None"),
-    "use_cache": "bool",
-    "progress": "bool or None",
-    **dict.fromkeys(("forecast_channels", "forecast_mode", "obs_mode", "sea"), "str"),
-    "render_mode": "str or None",
-    "cache_dir": "path or None",
-    "lead_times_s": "reals",
-    "sensor_noise": "sensor noise",
-    "sensor_seed": "int",
+#: A setting's annotation, as written (``from __future__ import annotations``) -> the type
+#: :meth:`ReplayConfig.check_types` checks. "real": a finite real number (int, float or numpy
+#: scalar; not bool). A field whose annotation says too little (``Any``) names its type in its
+#: metadata (``kind``), or has none: ``records``, ``split``, ``conditions``, ``hull``,
+#: ``geometry`` and ``predictor`` are checked where they are resolved.
+_ANNOTATION_TYPES = {
+    "float": "real", "float | None": "real or None", "int": "int", "bool": "bool",
+    "bool | None": "bool or None", "str": "str", "str | None": "str or None",
+    "Sequence[float]": "reals", "float | Sequence[float]": "real or (low, high)",
+    "str | os.PathLike[str] | None": "path or None",
 }
-#: The type each setting of ``DeckLanding-v0`` must have (checked first by
-#: :meth:`DeckLandingConfig.validate`): the common ones and the fixed-wing approach's.
-SETTING_TYPES: dict[str, str] = {
-    **COMMON_SETTING_TYPES,
-    **dict.fromkeys(("groove_time_s", "touchdown_search_s",
-                     "glideslope_deg", "approach_speed_kn", "wind_over_deck_kn",
-                     "wave_off_delay_s", "wave_off_accel", "wave_off_max_climb",
-                     "glidepath_sd_m", "glidepath_period_s",
-                     "max_sink_rate", "max_roll", "max_pitch", "min_ramp_clearance",
-                     "reward_trap", "reward_wave_off", "reward_bolter", "reward_unsafe",
-                     "reward_budget_exhausted", "forecast_interval_coverage"), "real"),
-    **dict.fromkeys(("zone_x_min", "zone_x_max", "wave_off_cutoff_s"), "real or None"),
-    "forecast_intervals": "bool",
-    "approach_budget": "int",
-    "pattern_time_s": "real or (low, high)",
-}
+_RESOLVED_SETTINGS = ("records", "split", "conditions", "hull", "geometry", "predictor")
+
+
+def setting_types(config: type) -> dict[str, str]:
+    """The type each setting of the config dataclass ``config`` must have, read from its
+    fields' annotations (:data:`_ANNOTATION_TYPES`) or their metadata's ``kind``; the one list
+    :meth:`ReplayConfig.check_types` follows. ``TypeError`` for a field with neither."""
+    out = {}
+    for f in dataclasses.fields(config):
+        if f.name in _RESOLVED_SETTINGS:
+            continue
+        kind = f.metadata.get("kind") or _ANNOTATION_TYPES.get(str(f.type))
+        if kind is None:
+            raise TypeError(f"setting {f.name} of {config.__name__}: no type check for its "
+                            f"annotation {f.type!r}")
+        out[f.name] = kind
+    return out
 
 
 def _is_real(v: Any) -> bool:
@@ -157,13 +153,14 @@ class ReplayConfig:
     """The settings every env of this package shares (records, predictor in the loop, decision
     step, spaces, rendering) and their validation; :class:`DeckLandingConfig` documents each.
     Subclasses add their own settings, override defaults by redeclaring a field, list their
-    types in ``SETTING_TYPES`` and their positive times in ``POSITIVE_TIMES``, and extend
+    types by ``SETTING_TYPES = setting_types(cls)`` after the class (from the annotations)
+    and their positive times in ``POSITIVE_TIMES``, and extend
     :meth:`validate` (calling :meth:`validate_common` first)."""
 
     #: The env these settings belong to (error messages).
     ENV_ID: ClassVar[str] = "DeckLanding-v0"
-    #: Settings' types (:meth:`check_types`).
-    SETTING_TYPES: ClassVar[dict[str, str]] = COMMON_SETTING_TYPES
+    #: Settings' types (:meth:`check_types`; :func:`setting_types` of the class).
+    SETTING_TYPES: ClassVar[dict[str, str]]
     #: Settings that must be positive numbers of seconds.
     POSITIVE_TIMES: ClassVar[tuple[str, ...]] = ("record_duration_s", "predictor_window_s",
                                                  "forecast_dt", "decision_dt")
@@ -176,7 +173,7 @@ class ReplayConfig:
     record_duration_s: float = 1800.0
     sea: str = DEFAULT_SEA
 
-    sensor_noise: Any = "mru"
+    sensor_noise: Any = dataclasses.field(default="mru", metadata={"kind": "sensor noise"})
     sensor_seed: int = 0
 
     predictor: Any = "sine"
@@ -313,6 +310,10 @@ class ReplayConfig:
             raise ValueError(f"setting sensor_noise: {exc}") from None
 
 
+#: The type of each setting every env shares (:class:`ReplayConfig`).
+COMMON_SETTING_TYPES = ReplayConfig.SETTING_TYPES = setting_types(ReplayConfig)
+
+
 @dataclasses.dataclass
 class DeckLandingConfig(ReplayConfig):
     """Settings of :class:`deck_env.env.DeckLandingEnv` (all are ``gymnasium.make`` kwargs).
@@ -436,7 +437,6 @@ class DeckLandingConfig(ReplayConfig):
         progress: tqdm bar while precomputing forecasts (``None``: only on a terminal).
     """
 
-    SETTING_TYPES: ClassVar[dict[str, str]] = SETTING_TYPES
     POSITIVE_TIMES: ClassVar[tuple[str, ...]] = (*ReplayConfig.POSITIVE_TIMES, "groove_time_s",
                                                  "touchdown_search_s")
 
@@ -585,3 +585,8 @@ class DeckLandingConfig(ReplayConfig):
             unsafe=self.reward_unsafe,
             budget_exhausted=self.reward_budget_exhausted,
         )
+
+
+#: The type each setting of ``DeckLanding-v0`` must have (checked first by
+#: :meth:`DeckLandingConfig.validate`): the common ones and the fixed-wing approach's.
+SETTING_TYPES = DeckLandingConfig.SETTING_TYPES = setting_types(DeckLandingConfig)

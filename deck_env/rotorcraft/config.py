@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from typing import Any, ClassVar
 
 from deck_env.approach import LandingGeometry, WaveOffManoeuvre
-from deck_env.config import COMMON_SETTING_TYPES, ReplayConfig
+from deck_env.config import ReplayConfig, setting_types
 from deck_env.rotorcraft.observation import ROTORCRAFT_LEAD_TIMES_S
 from deck_env.rotorcraft.physics import RotorcraftLimits, RotorcraftModel, RotorcraftRewards
 
@@ -137,10 +137,5 @@ class RotorcraftConfig(ReplayConfig):
 
 
 #: The type each setting must have (:meth:`RotorcraftConfig.check_types`): the common ones and
-#: the recovery's, read from their annotations as written (``float``: "real", ``float | None``:
-#: "real or None"; the module's annotations are strings, ``from __future__ import annotations``).
-_KINDS = {"float": "real", "float | None": "real or None"}
-ROTORCRAFT_SETTING_TYPES: dict[str, str] = {**COMMON_SETTING_TYPES, **{
-    name: _KINDS[hint] for name, hint in RotorcraftConfig.__annotations__.items()
-    if name not in COMMON_SETTING_TYPES and hint in _KINDS}}
-RotorcraftConfig.SETTING_TYPES = ROTORCRAFT_SETTING_TYPES
+#: the recovery's, read from their annotations (:func:`deck_env.config.setting_types`).
+ROTORCRAFT_SETTING_TYPES = RotorcraftConfig.SETTING_TYPES = setting_types(RotorcraftConfig)

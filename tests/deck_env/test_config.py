@@ -187,3 +187,30 @@ def test_rgb_array_list_still_works_through_gymnasium(records):
     frames = env.render()
     assert isinstance(frames, list) and frames[0].ndim == 3
     env.close()
+
+
+def test_setting_types_are_read_from_the_annotations():
+    """One list of types, the dataclass's own annotations (no second type language)."""
+    import dataclasses
+    from typing import Any
+
+    from deck_env.config import SETTING_TYPES, DeckLandingConfig, setting_types
+
+    assert DeckLandingConfig.SETTING_TYPES is SETTING_TYPES
+    assert SETTING_TYPES["approach_budget"] == "int"
+    assert SETTING_TYPES["zone_x_max"] == "real or None"
+    assert SETTING_TYPES["pattern_time_s"] == "real or (low, high)"
+    assert SETTING_TYPES["sensor_noise"] == "sensor noise"  # from the field's metadata
+    assert "predictor" not in SETTING_TYPES  # checked where it is resolved
+
+    @dataclasses.dataclass
+    class Gusty(DeckLandingConfig):  # a user's subclass: its new setting is typed too
+        gust_kn: float = 0.0
+
+    @dataclasses.dataclass
+    class Tagged(DeckLandingConfig):
+        tags: Any = None
+
+    assert setting_types(Gusty)["gust_kn"] == "real"
+    with pytest.raises(TypeError, match="setting tags of Tagged: no type check"):
+        setting_types(Tagged)
