@@ -53,9 +53,8 @@ POLICY_HYPERPARAMS: dict[str, Any] = {
 POLICY_SETTINGS: dict[str, Any] = {
     #: predictor in the loop: the one whose selected threshold agent was cheapest on validation
     #: when these defaults were set (agents.benchmark.decisions.run_benchmark, 400 validation
-    #: episodes:
-    #: ar 0.1025, sine 0.1218, none 0.361); scripts/evaluate_decisions.py takes the benchmark's
-    #: own choice instead
+    #: episodes: ar 0.1025, sine 0.1218, none 0.361); scripts/evaluate_decisions.py takes the
+    #: benchmark's own choice instead
     "predictor": "ar",
     #: the threshold agent a residual policy departs from (its parameters), or None: a policy
     #: from scratch. AR's setting selected on validation in that run (the script: its own)

@@ -1,9 +1,9 @@
 """Benchmark DeckLanding-v0 and write docs/benchmarks/env.md.
 
 The measurements are :func:`deck_env.benchmark.measure` (Gymnasium only); this script adds
-the Stable-Baselines3 vector-env timings of :func:`agents.benchmark.vec_speed.sb3_vector_speeds` to
-the
-speed table and writes the report with :func:`deck_env.benchmark.write_report`.
+the Stable-Baselines3 vector-env timings of :func:`agents.benchmark.vec_speed.sb3_vector_speeds`
+and the ``deck-landing --help`` start-up time to the speed table and writes the report with
+:func:`deck_env.benchmark.write_report`.
 
     python scripts/benchmark_env.py            # the committed report (about 10 minutes, 2 cores)
     python scripts/benchmark_env.py --quick -o /tmp/env.md   # smoke run (about 2 minutes)

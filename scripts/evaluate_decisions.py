@@ -1,9 +1,8 @@
 """Generate docs/benchmarks/decisions.md: landing-decision agents with each predictor in the loop.
 
-Runs ``agents.benchmark.decisions.run_benchmark`` (selection on the validation split, report on the
-test
-split: baselines, threshold sweeps per predictor, oracle agent), then trains the learned policy
-with the default settings of ``agents.policy.train_policy`` (MaskablePPO, residual on the
+Runs ``agents.benchmark.decisions.run_benchmark`` (selection on the validation split, report on
+the test split: baselines, threshold sweeps per predictor, oracle agent), then trains the learned
+policy with the default settings of ``agents.policy.train_policy`` (MaskablePPO, residual on the
 threshold setting the benchmark selected on validation for the best deployable predictor, model
 selection on validation), evaluates it on the same test episodes and writes the report, JSON and
 plots (the learning curve among them).

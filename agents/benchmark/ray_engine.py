@@ -66,8 +66,7 @@ def threshold_sweep_ray(
     **kwargs: Any,
 ) -> Any:
     """:func:`agents.benchmark.sweep.threshold_sweep` with each (predictor, value) point, and the
-    oracle
-    agent, as one Ray Tune trial; equal to the serial sweep. ``kwargs`` are the sweep's."""
+    oracle agent, as one Ray Tune trial; equal to the serial sweep. ``kwargs`` are the sweep's."""
     from agents.benchmark.sweep import DEFAULT_MARGINS, PREDICTORS, threshold_sweep
 
     engine = RayEngine(address, num_cpus, cpus_per_trial=cpus_per_trial, prepare=prepare,

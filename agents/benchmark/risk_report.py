@@ -2,9 +2,8 @@
 
 Every sentence is decided from the numbers: the paired cost difference against the selected
 threshold agent on the same predictor and episodes
-(:func:`agents.benchmark.verdicts.compare_costs`),
-the rates (:func:`agents.benchmark.verdicts.compare_rates`) and, where the risk-aware agent is not
-the
+(:func:`agents.benchmark.verdicts.compare_costs`), the rates
+(:func:`predictor._lib.verdicts.compare_rates`) and, where the risk-aware agent is not the
 cheaper, the terms of the cost difference (:func:`agents.benchmark.risk.cost_components`).
 """
 

@@ -1,16 +1,14 @@
 """The rotorcraft recovery's benchmark: agents x predictors in ``DeckLandingRotorcraft-v0``.
 
 :func:`run` is :func:`agents.benchmark.decisions.run_benchmark` with
-``env_id="DeckLandingRotorcraft-v0"``
-and the rotorcraft's defaults: on the same published test seeds, the always-land-now and random
-baselines, the oracle agent (upper bound), a margin sweep of the threshold agent's land-now rule
-for every predictor and of the Energy Index agent (the fielded current-state baseline, the
-``"none"`` rows), the setting of each selected on the validation split, the value of each
-predictor (the fraction of the expected-cost gap between the selected Energy Index setting and
-the oracle agent that the selected threshold on that predictor closes, paired bootstrap) and,
-in every row, the mean time to recovery (``mean_time_to_recovery_s``). Composing a report
-from it is left to the caller (``agents.benchmark.reports`` writes the generic one).
-"""
+``env_id="DeckLandingRotorcraft-v0"`` and the rotorcraft's defaults: on the same published test
+seeds, the always-land-now and random baselines, the oracle agent (upper bound), a margin sweep of
+the threshold agent's land-now rule for every predictor and of the Energy Index agent (the fielded
+current-state baseline, the ``"none"`` rows), the setting of each selected on the validation split,
+the value of each predictor (the fraction of the expected-cost gap between the selected Energy Index
+setting and the oracle agent that the selected threshold on that predictor closes, paired bootstrap)
+and, in every row, the mean time to recovery (``mean_time_to_recovery_s``). Composing a report from
+it is left to the caller (``agents.benchmark.reports`` writes the generic one). """
 
 from __future__ import annotations
 

@@ -44,8 +44,7 @@ ENVS: dict[str, str] = {"fixed-wing": "DeckLanding-v0", "rotorcraft": "DeckLandi
 def single_threaded(command: Callable[[argparse.Namespace], int]
                     ) -> Callable[[argparse.Namespace], int]:
     """Run ``command`` with single-threaded BLAS (:mod:`predictor._lib.blas`): the forecasts fit
-    small
-    matrices, for which OpenBLAS threads only add latency on shared cores."""
+    small matrices, for which OpenBLAS threads only add latency on shared cores."""
 
     @functools.wraps(command)
     def run(args: argparse.Namespace) -> int:

@@ -193,8 +193,7 @@ def vector_speeds(records: dict[str, list[Any]], cache_dir: str, quick: bool
     """Steps per second (all sub-envs) of ``gymnasium.make_vec``, sync and async, cached sine.
 
     (The SB3 vector envs are timed by :func:`agents.benchmark.vec_speed.sb3_vector_speeds`, which
-    adds
-    them to the results: ``deck_env`` does not depend on Stable-Baselines3.)"""
+    adds them to the results: ``deck_env`` does not depend on Stable-Baselines3.)"""
     import gymnasium as gym
 
     kw = vector_env_kwargs(records, cache_dir)

@@ -1,6 +1,5 @@
 """Sweeps and training on Ray Tune (``agents.benchmark.ray_engine``): equal to the serial engine,
-and the
-engine's bad input (unknown engine, Ray missing, unreachable address) fails cleanly, leaving
+and the engine's bad input (unknown engine, Ray missing, unreachable address) fails cleanly, leaving
 nothing behind.
 
 One local Ray instance (2 CPUs) serves the whole module; the tests needing it skip where Ray is
