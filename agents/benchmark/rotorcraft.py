@@ -8,7 +8,7 @@ current-state baseline, the ``"none"`` rows), the setting of each selected on th
 the value of each predictor (the fraction of the expected-cost gap between the selected Energy Index
 setting and the oracle agent that the selected threshold on that predictor closes, paired bootstrap)
 and, in every row, the mean time to recovery (``mean_time_to_recovery_s``). Composing a report from
-it is left to the caller (``agents.benchmark.reports`` writes the generic one). """
+it is left to the caller (``agents.benchmark.reports`` writes the generic one)."""
 
 from __future__ import annotations
 
