@@ -66,69 +66,58 @@ def record_frames(
     return record, frames
 
 
-def write_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
-    """Write frames (H x W x 3 uint8) as an animated GIF with matplotlib's ``PillowWriter``."""
+def _write_animation(frames: list[np.ndarray], path: Path, fps: float, writer: Any) -> Path:
+    """Write frames (H x W x 3 uint8) to ``path`` with the matplotlib animation writer class
+    ``writer(fps)`` (atomically: nothing is left at ``path`` if it fails)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.animation import PillowWriter
 
-    if not frames:
-        raise ValueError("no frames to write")
-    if fps <= 0:
-        raise ValueError(f"fps must be > 0, got {fps}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     h, w = frames[0].shape[:2]
     dpi = 100
     fig = plt.figure(figsize=(w / dpi, h / dpi), dpi=dpi)
     ax = fig.add_axes((0, 0, 1, 1))
     ax.set_axis_off()
     image = ax.imshow(frames[0])
-    writer = PillowWriter(fps=fps)
     try:
-        with atomic_path(path) as tmp, writer.saving(fig, str(tmp), dpi):
+        with atomic_path(path) as tmp, writer(fps).saving(fig, str(tmp), dpi) as saving:
             for frame in frames:
                 image.set_data(frame)
-                writer.grab_frame()
+                saving.grab_frame()
     finally:
         plt.close(fig)
     return path
 
 
-def write_mp4(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
-    """Write frames (H x W x 3 uint8) as an H.264 MP4 with matplotlib's ``FFMpegWriter``
-    (``ValueError`` if ffmpeg is missing, see :func:`check_output`)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.animation import FFMpegWriter
-
+def _check_frames(frames: list[np.ndarray], fps: float) -> None:
     if not frames:
         raise ValueError("no frames to write")
     if not fps > 0:
         raise ValueError(f"fps must be > 0, got {fps}")
+
+
+def write_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
+    """Write frames (H x W x 3 uint8) as an animated GIF with matplotlib's ``PillowWriter``."""
+    from matplotlib.animation import PillowWriter
+
+    _check_frames(frames, fps)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return _write_animation(frames, path, fps, lambda f: PillowWriter(fps=f))
+
+
+def write_mp4(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
+    """Write frames (H x W x 3 uint8) as an H.264 MP4 with matplotlib's ``FFMpegWriter``
+    (``ValueError`` if ffmpeg is missing, see :func:`check_output`); even width and height for
+    yuv420p, which every player decodes."""
+    from matplotlib.animation import FFMpegWriter
+
+    _check_frames(frames, fps)
     path = check_output(path)
-    h, w = frames[0].shape[:2]
-    dpi = 100
-    fig = plt.figure(figsize=(w / dpi, h / dpi), dpi=dpi)
-    ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_axis_off()
-    image = ax.imshow(frames[0])
-    # even width and height for yuv420p, which every player decodes
-    writer = FFMpegWriter(fps=fps, codec="libx264",
-                          extra_args=["-pix_fmt", "yuv420p", "-vf",
-                                      "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-    try:
-        with atomic_path(path) as tmp, writer.saving(fig, str(tmp), dpi):
-            for frame in frames:
-                image.set_data(frame)
-                writer.grab_frame()
-    finally:
-        plt.close(fig)
-    return path
+    return _write_animation(frames, path, fps, lambda f: FFMpegWriter(
+        fps=f, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-vf",
+                                            "pad=ceil(iw/2)*2:ceil(ih/2)*2"]))
 
 
 def write_frames(frames: list[np.ndarray], directory: str | os.PathLike) -> list[Path]:
