@@ -1,6 +1,6 @@
 """Each agent's decisions on constructed observations (physical values encoded by the layout).
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Pins of the threshold agents (issue 13): the current-state agent's touchdown estimate with a
   pitched deck against a hand computation from the touchdown geometry of ``deck_env/touchdown.py``'s

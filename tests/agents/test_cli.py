@@ -1,7 +1,7 @@
 """``deck-landing --help`` imports none of the command groups' heavy dependencies (not a timing
 test: ``agents.benchmark.startup`` times it).
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * The ``deck-landing`` commands as a new user and an attacker meet them (issue 12): output paths
   checked before the work, report sets with one run id, per-episode exports, version and provenance,

@@ -1,6 +1,6 @@
 """The evaluation harness and sweeps on the real DeckLanding-v0 (cheap predictors, tmp cache).
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Pins of the evaluation summary on constructed episode records (issue 13): the sign of the paired
   cost difference, what counts as a spent approach budget, and the summary's ratios.

@@ -1,6 +1,6 @@
 """Short PPO and DQN runs on DeckLanding-v0: train, save, load, evaluate; hyperparameter files.
 
-Also here (merged, marked by aspect):
+Also here:
 
 * An SB3 model refuses an env whose observations differ from its training env's (issue 16):
   observation layout, ``lead_times_s``, ``decision_dt``, ``obs_mode``, env id; split, conditions and

@@ -1,6 +1,6 @@
 """Wilson intervals, bootstraps and the evaluation summary from constructed episode records.
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Pins of ``agents.stats`` (issue 13): the result objects carry exactly the numbers of
   ``predictor._lib.intervals``, with the seed and bootstrap size they were asked for.

@@ -1,7 +1,7 @@
 """DeckLanding-v0 and the Gymnasium / SB3 conventions: registration, both env checkers,
 determinism, spaces, vector envs, pickling, rendering and configuration errors.
 
-Also here (merged, marked by aspect):
+Also here:
 
 * DeckLanding episodes on constructed records: every outcome, the wave-off manoeuvre and its window,
   the pattern, the approach budget and truncation (carrier geometry, no dispersion: hand-computed

@@ -1,6 +1,6 @@
 """The touchdown solver against hand-computed cases, and the outcome classification.
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Pins of the touchdown classification and the solver's sink rate (issue 13). Each test here kills a
   mutation that the rest of the suite let survive: the classification's precedence and its limits at

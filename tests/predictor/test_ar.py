@@ -1,4 +1,9 @@
-"""ARPredictor's long memory: the order rule, stabilisation, real-time state updates, bad input."""
+"""ARPredictor's long memory: the order rule, stabilisation, real-time state updates, bad input.
+
+Also here:
+
+* ARPredictor on known processes.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,11 @@ import json
 import numpy as np
 import pytest
 
-from predictor import ARPredictor, clone
+from predictor import (
+    ARPredictor,
+    clone,
+    rmse,
+)
 from predictor.ar import HUGE_DATA, MAX_LEAD_S, schur_stable, stabilize
 
 FS = 20.0
@@ -268,3 +277,69 @@ def test_invalid_hyperparameters_name_themselves():
                      ({"fit_rate_hz": float("nan")}, "fit_rate_hz"), ({"ridge": -1}, "ridge")):
         with pytest.raises(ValueError, match=name):
             ARPredictor(**kw).fit(y, FS)
+
+
+def _ar2(n, a1, a2, seed=0):
+    rng = np.random.default_rng(seed)
+    x = np.zeros(n + 200)
+    e = rng.standard_normal(n + 200)
+    for t in range(2, n + 200):
+        x[t] = a1 * x[t - 1] + a2 * x[t - 2] + e[t]
+    return x[200:]
+
+
+def test_ar_recovers_known_process():
+    x = _ar2(4000, 1.5, -0.8, seed=1)
+    p = ARPredictor(order=2, fit_rate_hz=1.0).fit(x, 1.0)
+    np.testing.assert_allclose(p.coef_, [1.5, -0.8], atol=0.03)
+    assert p.fit_rmse_ == pytest.approx(1.0, abs=0.05)
+    assert p.decimation_ == 1 and not p.stabilized_
+
+
+def test_ar_forecast_of_noise_free_recursion_is_exact():
+    x = _ar2(500, 1.5, -0.8, seed=2)
+    p = ARPredictor(order=2, fit_rate_hz=1.0).fit(x[:400], 1.0)
+    # one step ahead on the decimated grid: a1 x_{t-1} + a2 x_{t-2} (spline passes through nodes)
+    expect = p.mean_ + p.coef_ @ (x[399:397:-1] - p.mean_)
+    assert p.predict([1.0])[0] == pytest.approx(expect, rel=1e-9)
+
+
+def test_ar_derivatives_match_numerical():
+    t = np.arange(1000) / FS
+    y = np.sin(0.6 * t) + 0.4 * np.sin(1.1 * t + 1)
+    p = ARPredictor().fit(y, FS)
+    lt = np.linspace(0.5, 15, 30)
+    h = 1e-4
+    d1 = (p.predict(lt + h) - p.predict(lt - h)) / (2 * h)
+    np.testing.assert_allclose(p.predict(lt, derivative=1), d1, atol=1e-5)
+    # forecast of a clean two-sine signal is good
+    truth = np.sin(0.6 * (t[-1] + lt)) + 0.4 * np.sin(1.1 * (t[-1] + lt) + 1)
+    assert rmse(p.predict(lt), truth) < 0.2
+
+
+def test_ar_update_with_refit_at_every_step_matches_fresh_fit():
+    t = np.arange(1100) / FS
+    y = np.sin(0.6 * t) + 0.2 * np.random.default_rng(4).standard_normal(t.size)
+    p = ARPredictor(order=25, refit_every_s=0.0).fit(y[:1000], FS)
+    for k in range(10):
+        p.update(y[1000 + 10 * k : 1010 + 10 * k])
+    fresh = ARPredictor(order=25, refit_every_s=0.0).fit(y[100:], FS)
+    lt = np.linspace(0, 20, 21)
+    np.testing.assert_array_equal(p.predict(lt), fresh.predict(lt))
+    assert p.n_refits_ == 11
+
+
+def test_ar_unstable_fit_is_stabilized():
+    y = np.exp(0.01 * np.arange(400))  # explosive growth
+    p = ARPredictor(order=3, fit_rate_hz=FS).fit(y, FS)
+    assert np.all(np.abs(np.roots(np.concatenate([[1], -p.coef_]))) < 1.0)
+    assert np.all(np.isfinite(p.predict(np.linspace(0, 100, 11))))
+
+
+def test_ar_bad_input():
+    with pytest.raises(ValueError, match="order"):
+        ARPredictor(order=50).fit(np.random.default_rng(0).standard_normal(100), FS)
+    with pytest.raises(ValueError, match="samples"):
+        ARPredictor().fit(np.ones(10), FS)
+    with pytest.raises(ValueError, match="one-dimensional"):
+        ARPredictor().fit(np.ones((10, 10)), FS)

@@ -1,6 +1,6 @@
 """Sine-summation predictor: recovery, paper-mode guesses, derivatives, real-time updates.
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Pins of the sine-summation engine's real-time path and recency weights (issue 13). Counted through
   the public ``n_full_fits_`` / ``n_warm_updates_`` attributes: a stationary signal is tracked by

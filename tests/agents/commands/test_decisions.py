@@ -1,6 +1,6 @@
 """``deck-landing evaluate --quick`` end to end, play, and the commands' bad-input errors.
 
-Also here (merged, marked by aspect):
+Also here:
 
 * ``deck-landing evaluate | sweep | train | play --env rotorcraft`` (and ``--env-id``).
 """

@@ -3,7 +3,7 @@ the tables changes the key, and the code version follows the source files the ta
 imports (lazy and ``from package import module`` imports, and a foreign predictor's package).
 Each test kills a bug ``scripts/mutation_test.py`` plants that the rest of the suite let survive.
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * The forecast cache against edited files, unstable keys and unbounded growth (issue 12, items 2 and
   9).

@@ -4,7 +4,7 @@ Each test reproduces a failure of the loaders as they were before this file exis
 user's or an attacker's file that was mis-read, silently altered, or crashed with something
 other than a ``ValueError`` naming the file and the problem).
 
-Also here (merged, marked by aspect):
+Also here (the aspects marked `pinned` or `hardening`):
 
 * Loader hardening: headers, gaps, timestamp jitter, file lines, hostile files, memory. Each test
   reproduces a failure of the loaders as they were before this file existed (a new user's or an

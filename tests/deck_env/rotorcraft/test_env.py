@@ -2,7 +2,7 @@
 the docstring's table, determinism, dict observations, vector envs, live mode, the shared cache,
 pickling, rendering and configuration errors.
 
-Also here (merged, marked by aspect):
+Also here:
 
 * DeckLandingRotorcraft-v0 on constructed records: every phase and every outcome, the abort's
   manoeuvre, the hover budget, uncommanded contacts and the observation's forecast fields, each
