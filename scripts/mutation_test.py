@@ -94,7 +94,7 @@ INTERVAL_TESTS = ("tests/predictor/_lib/test_intervals.py", "tests/agents/test_s
 STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
 EVALUATION_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
 SINE_TESTS = ("tests/predictor/test_sine_summation.py", "tests/predictor/test_fast_fit.py",
-              "tests/predictor/test_properties.py")
+              "tests/predictor/test_base.py")
 AGENT_TESTS = ("tests/agents/test_baselines.py",)
 WAVE_OFF_TESTS = TOUCHDOWN_TESTS
 FLIGHT_TESTS = ("tests/deck_env/test_flight.py", "tests/deck_env/test_env.py",
