@@ -1,13 +1,7 @@
 """predictor.base: the validation vocabulary every package uses (``check_positive``,
-``check_nonneg``) refuses what ``float()`` would silently take.
-
-Also here:
-
-* The shared behaviour of every predictor.
-
-Also here (merged, marked by aspect):
-
-* Property test: every predictor gives finite forecasts and derivatives on arbitrary windows.
+``check_nonneg``) refuses what ``float()`` would silently take; the shared behaviour of every
+predictor (flat forecasts of a constant window, common errors, ``clone``), and a property test:
+every predictor gives finite forecasts and derivatives on arbitrary windows.
 """
 
 from __future__ import annotations
