@@ -89,7 +89,21 @@ class Outcome:
 
 # -- the mutations ------------------------------------------------------------------------------
 
-TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", "tests/deck_env/test_env.py")
+#: The env tests that exercise the touchdown and the wave-off (the former test_outcomes.py):
+#: the rest of test_env.py (API, spaces, checkers) cannot kill a physics mutation and is slow.
+ENV_OUTCOME_TESTS = tuple(f"tests/deck_env/test_env.py::{name}" for name in (
+    "test_each_outcome_from_a_constructed_record",
+    "test_flying_steps_have_no_outcome_and_zero_reward",
+    "test_short_touchdown_with_clearance_is_a_one_wire_trap",
+    "test_wave_off_manoeuvre_by_hand_on_a_still_deck", "test_wave_off_window_ends_at_the_ramp",
+    "test_late_wave_off_in_a_rising_deck_is_unsafe_an_early_one_never",
+    "test_configurable_wave_off_cutoff", "test_pattern_after_wave_off_and_bolter",
+    "test_pattern_time_drawn_from_range_on_the_grid", "test_budget_exhausted_terminates",
+    "test_truncated_when_record_runs_out", "test_reset_options_are_checked",
+    "test_calibration_outcome_table_api",
+    "test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome",
+    "test_sensor_noise_off_reproduces_the_noise_free_observations_exactly"))
+TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", *ENV_OUTCOME_TESTS)
 INTERVAL_TESTS = ("tests/predictor/_lib/test_intervals.py", "tests/agents/test_stats.py")
 STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
 EVALUATION_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
@@ -97,7 +111,7 @@ SINE_TESTS = ("tests/predictor/test_sine_summation.py", "tests/predictor/test_fa
               "tests/predictor/test_base.py")
 AGENT_TESTS = ("tests/agents/test_baselines.py",)
 WAVE_OFF_TESTS = TOUCHDOWN_TESTS
-FLIGHT_TESTS = ("tests/deck_env/test_flight.py", "tests/deck_env/test_env.py",
+FLIGHT_TESTS = ("tests/deck_env/test_flight.py", *ENV_OUTCOME_TESTS,
                 "tests/deck_env/test_calibration.py")
 DISPERSION_TESTS = FLIGHT_TESTS
 VERDICT_TESTS = ("tests/agents/benchmark/test_verdicts.py",)
