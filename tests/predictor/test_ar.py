@@ -106,6 +106,18 @@ def test_outside_mode_moves_only_the_roots_outside_the_circle():
     assert np.max(np.abs(r)) == pytest.approx(0.99)
 
 
+def test_outside_mode_leaves_roots_between_the_radius_and_the_unit_circle():
+    """Only roots on or outside the unit circle move: a stable root above ``stable_radius``
+    (here 0.995 > 0.99) is the fit's own and stays where it is."""
+    between = [0.995 * np.exp(0.7j), 0.995 * np.exp(-0.7j)]
+    outside = [1.04]
+    new, moved, _ = stabilize(_coef_from_roots(between + outside), 0.99, "outside")
+    r = _roots(new)
+    assert moved
+    for z in [*between, 0.99]:
+        assert np.min(np.abs(r - z)) < 1e-9
+
+
 def test_outside_mode_leaves_a_stable_fit_alone_and_scale_mode_scales_every_root():
     inside = [0.999 * np.exp(0.5j), 0.999 * np.exp(-0.5j), 0.6]
     coef = _coef_from_roots(inside)
