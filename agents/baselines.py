@@ -52,7 +52,7 @@ from agents.base import (
     unwrapped,
 )
 from deck_env.rotorcraft.physics import RotorcraftLimits
-from predictor.base import check_positive
+from predictor.base import check_finite, check_in_range, check_positive
 
 #: The rotorcraft's actions: 1 is "land now" in the hover and "abort" in the descent.
 LAND_NOW: int = 1
@@ -209,14 +209,11 @@ class ThresholdAgent(Agent):
         limits: Any | None = None,
         clearance_scale_m: float = DEFAULT_CLEARANCE_SCALE_M,
     ) -> None:
-        margin = float(margin)
-        if not math.isfinite(margin) or margin >= 1.0:
-            raise ValueError(f"margin must be finite and < 1, got {margin}")
+        margin = check_in_range("margin", margin, high=1.0, high_open=True)
         check_positive("decision_window_s", decision_window_s)
         if not rmse_gain >= 0:
             raise ValueError(f"rmse_gain must be >= 0, got {rmse_gain}")
-        if not math.isfinite(wave_off_clearance):
-            raise ValueError(f"wave_off_clearance must be finite, got {wave_off_clearance}")
+        check_finite("wave_off_clearance", wave_off_clearance)
         self.margin = margin
         self.overrides = {
             "max_sink_rate": max_sink_rate,

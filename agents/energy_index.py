@@ -48,7 +48,7 @@ from typing import Any
 
 from agents.base import CONTINUE, ROTORCRAFT, Agent, ObservationDecoder, env_kind, phase_of
 from agents.base import unwrapped as _unwrapped
-from predictor.base import check_nonneg, check_positive
+from predictor.base import check_in_range, check_nonneg, check_positive
 
 __all__ = ["DEFAULT_DWELL_S", "DEFAULT_PERIODS_S", "EnergyIndexAgent"]
 
@@ -99,9 +99,7 @@ class EnergyIndexAgent(Agent):
         decision_dt: float | None = None,
         layout: Any | None = None,
     ) -> None:
-        margin = float(margin)
-        if not math.isfinite(margin) or margin >= 1.0:
-            raise ValueError(f"margin must be finite and < 1, got {margin}")
+        margin = check_in_range("margin", margin, high=1.0, high_open=True)
         check_nonneg("dwell_s", dwell_s)
         if combine not in COMBINE:
             raise ValueError(f"combine must be one of {COMBINE}, got {combine!r}")

@@ -27,6 +27,7 @@ from agents.sb3 import (
     training_params,
 )
 from predictor._lib.blas import single_threaded_blas
+from predictor.base import check_in_range
 
 _log = logging.getLogger("agents.policy")
 
@@ -172,8 +173,7 @@ def _set_initial_action_prob(model: Any, p: float | None) -> None:
 
     if p is None:
         return
-    if not 0 < p < 1:
-        raise ValueError(f"initial_action_prob must lie in (0, 1), got {p}")
+    check_in_range("initial_action_prob", p, 0.0, 1.0, low_open=True, high_open=True)
     with torch.no_grad():
         bias = model.policy.action_net.bias
         bias.zero_()

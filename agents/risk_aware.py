@@ -24,7 +24,7 @@ from typing import Any
 
 from agents.base import CONTINUE, WAVE_OFF, Agent, ObservationDecoder, unwrapped
 from agents.baselines import DEFAULT_DECISION_WINDOW_S, approach_geometry
-from predictor.base import check_positive
+from predictor.base import check_in_range, check_positive
 
 __all__ = ["DEFAULT_ALPHA", "DEFAULT_ALPHAS", "RiskAwareAgent"]
 
@@ -56,11 +56,7 @@ class RiskAwareAgent(Agent):
                  decision_window_s: float = DEFAULT_DECISION_WINDOW_S,
                  wave_off_long: bool = True, layout: Any | None = None,
                  zone_x_max: float | None = None, glideslope_deg: float = 3.5) -> None:
-        if isinstance(alpha, bool) or not isinstance(alpha, (int, float)):
-            raise ValueError(f"alpha must be a number in (0, 1), got {alpha!r}")
-        if not (math.isfinite(alpha) and 0.0 < alpha < 1.0):
-            raise ValueError(f"alpha must lie strictly between 0 and 1, got {alpha!r}")
-        self.alpha = float(alpha)
+        self.alpha = check_in_range("alpha", alpha, 0.0, 1.0, low_open=True, high_open=True)
         self.decision_window_s = check_positive("decision_window_s", decision_window_s)
         self.wave_off_long = bool(wave_off_long)
         self.decoder = ObservationDecoder(layout)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import inspect
 import math
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -41,32 +42,60 @@ def check_series(y: Any, name: str = "y", min_samples: int = 1) -> np.ndarray:
     return arr
 
 
-def _check_number(name: str, value: Any, strict: bool, what: str) -> float:
-    bound = "> 0" if strict else ">= 0"
+def _bound_text(low: float, high: float, low_open: bool, high_open: bool) -> str:
+    if low == -math.inf and high == math.inf:
+        return ""
+    if high == math.inf:
+        return f" {'>' if low_open else '>='} {low:g}"
+    if low == -math.inf:
+        return f" {'<' if high_open else '<='} {high:g}"
+    return f" in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+
+
+def check_in_range(name: str, value: Any, low: float = -math.inf, high: float = math.inf, *,
+                   low_open: bool = False, high_open: bool = False,
+                   what: str = "number") -> float:
+    """Return ``value`` as a finite float between ``low`` and ``high`` (each bound included
+    unless ``low_open`` / ``high_open``; an infinite bound is no bound), or raise ``ValueError``
+    naming ``name``, the bound and the value. Bools and strings are refused."""
+    bound = _bound_text(low, high, low_open, high_open)
     if isinstance(value, (bool, np.bool_, str, bytes)):  # float() would take True, "2", b"2"
-        raise ValueError(f"{name} must be a {what} {bound}, got {value!r}")
+        raise ValueError(f"{name} must be a {what}{bound}, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a {what} {bound}, got {value!r}") from exc
-    if not np.isfinite(v) or v < 0 or (strict and v == 0):
-        raise ValueError(f"{name} must be a finite {what} {bound}, got {value!r}")
+        raise ValueError(f"{name} must be a {what}{bound}, got {value!r}") from exc
+    if not (math.isfinite(v) and (low < v if low_open else low <= v)
+            and (v < high if high_open else v <= high)):
+        raise ValueError(f"{name} must be a finite {what}{bound}, got {value!r}")
     return v
+
+
+def check_finite(name: str, value: Any, what: str = "number") -> float:
+    """Return ``value`` as a finite float, or raise ``ValueError`` naming ``name``."""
+    return check_in_range(name, value, what=what)
 
 
 def check_positive(name: str, value: Any, what: str = "number") -> float:
     """Return ``value`` as a finite float > 0, or raise ``ValueError`` naming ``name``."""
-    return _check_number(name, value, True, what)
+    return check_in_range(name, value, 0.0, low_open=True, what=what)
 
 
 def check_nonneg(name: str, value: Any, what: str = "number") -> float:
     """Return ``value`` as a finite float >= 0, or raise ``ValueError`` naming ``name``."""
-    return _check_number(name, value, False, what)
+    return check_in_range(name, value, 0.0, what=what)
 
 
 def check_fs(fs: Any) -> float:
     """Return the sample rate as a positive finite float, or raise ``ValueError``."""
     return check_positive("fs", fs, "sample rate in Hz")
+
+
+def check_predictor(predictor: Any, name: str = "base") -> None:
+    """Raise ``ValueError`` naming ``name`` unless ``predictor`` has ``fit``, ``predict`` and
+    ``update``."""
+    if not all(callable(getattr(predictor, m, None)) for m in ("fit", "predict", "update")):
+        raise ValueError(f"{name} must be a predictor (fit, predict, update), got {predictor!r}")
 
 
 def check_lead_times(lead_times_s: Any) -> np.ndarray:
@@ -85,6 +114,14 @@ def check_derivative(derivative: Any) -> int:
     if isinstance(derivative, bool) or derivative not in (0, 1, 2):
         raise ValueError(f"derivative must be 0, 1 or 2, got {derivative!r}")
     return int(derivative)
+
+
+def check_derivatives(derivatives: Iterable[Any]) -> list[int]:
+    """The derivative orders of a ``predict_many`` call: at least one, each 0, 1 or 2."""
+    ds = [check_derivative(d) for d in derivatives]
+    if not ds:
+        raise ValueError("derivatives must name at least one derivative order")
+    return ds
 
 
 class BasePredictor:

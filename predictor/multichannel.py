@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from predictor.base import BasePredictor, NotFittedError, check_fs, clone
+from predictor.base import BasePredictor, NotFittedError, check_derivatives, check_fs, clone
 
 
 class MultiChannelPredictor:
@@ -134,10 +134,8 @@ class MultiChannelPredictor:
         together by it, the others by their ``predict``.
         """
         self._check_fitted()
-        ds = tuple(derivatives)
+        ds = tuple(check_derivatives(derivatives))
         preds = [self.predictors_[c] for c in self.channels]
-        if not ds:
-            raise ValueError("derivatives must name at least one derivative order")
         parts = []
         for cls, idx in _by_class(preds).items():
             many = getattr(cls, "predict_many", None)

@@ -21,13 +21,14 @@ from typing import Any
 
 import numpy as np
 
-from predictor._lib.rolling_origin import rolling_origin, stepped_origins
+from predictor._lib.rolling_origin import check_stepped_runs, rolling_origin, stepped_origins
 from predictor.base import (
     NotFittedError,
     WrappedPredictor,
-    check_derivative,
+    check_derivatives,
     check_fs,
     check_lead_times,
+    check_predictor,
     check_series,
 )
 
@@ -89,8 +90,7 @@ class ShrunkPredictor(WrappedPredictor):
         return getattr(self.base, "history_s", None)
 
     def _validate_params(self) -> None:
-        if not all(callable(getattr(self.base, m, None)) for m in ("fit", "predict", "update")):
-            raise ValueError(f"base must be a predictor (fit, predict, update), got {self.base!r}")
+        check_predictor(self.base)
         for name in ("lead_times_s", "weights"):
             v = getattr(self, name)
             if not isinstance(v, tuple) or not v:
@@ -163,9 +163,7 @@ class ShrunkPredictor(WrappedPredictor):
         """
         preds = list(predictors)
         lt = check_lead_times(lead_times_s)
-        ds = [check_derivative(d) for d in derivatives]
-        if not ds:
-            raise ValueError("derivatives must name at least one derivative order")
+        ds = check_derivatives(derivatives)
         q = lt.reshape(-1)
         out = np.empty((len(ds), len(preds), q.size))
         # plain shrunk predictors (a subclass with its own _predict is asked for its predict)
@@ -258,17 +256,9 @@ def fit_shrinkage(
                                                              for x in leads):
         raise ValueError(f"lead_times_s must be finite numbers >= 0, got {lead_times_s!r}")
     lt = np.asarray(leads)
-    items = list(series)
-    if not items:
-        raise ValueError("fit_shrinkage needs at least one series")
-    rates = list(fs) if isinstance(fs, (list, tuple, np.ndarray)) else [fs] * len(items)
-    if len(rates) != len(items):
-        raise ValueError(f"fs gives {len(rates)} sample rates for {len(items)} series")
-    win_s = preferred_window_s(base) if window_s is None else float(window_s)
-    if not (math.isfinite(win_s) and win_s > 0):
-        raise ValueError(f"window_s must be a positive number of seconds, got {window_s!r}")
-    if not (math.isfinite(float(step_s)) and float(step_s) > 0):
-        raise ValueError(f"step_s must be a positive number of seconds, got {step_s!r}")
+    items, rates, _, win_s, step_s = check_stepped_runs(
+        "fit_shrinkage", series, fs, preferred_window_s(base) if window_s is None else window_s,
+        step_s)
     rng = np.random.default_rng(seed)
     num = np.zeros(lt.size)
     den = np.zeros(lt.size)
@@ -282,7 +272,7 @@ def fit_shrinkage(
         f_s = check_fs(rates[i])
         y = check_series(items[i], f"series[{i}]", 2)
         org = stepped_origins(y.size, f_s, int(round(win_s * f_s)), float(lt.max()),
-                              max(1, int(round(float(step_s) * f_s))),
+                              max(1, int(round(step_s * f_s))),
                               max_duration_s=max_duration_s, rng=rng, where=f"series[{i}]")
         r = rolling_origin(base, y, f_s, win_s, lt, origins=org, mode="update")
         g = r.predictions - r.window_mean[:, None]

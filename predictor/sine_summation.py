@@ -32,7 +32,7 @@ from predictor._sines import canonical, evaluate_many, evaluate_sines
 from predictor.base import (
     BasePredictor,
     NotFittedError,
-    check_derivative,
+    check_derivatives,
     check_lead_times,
     check_nonneg,
     check_positive,
@@ -377,9 +377,7 @@ class SineSummationPredictor(BasePredictor):
         """
         preds = list(predictors)
         lt = check_lead_times(lead_times_s)
-        ds = [check_derivative(d) for d in derivatives]
-        if not ds:
-            raise ValueError("derivatives must name at least one derivative order")
+        ds = check_derivatives(derivatives)
         # plain sine summations (a subclass with its own _predict is asked for its predict)
         sines = [i for i, p in enumerate(preds) if isinstance(p, SineSummationPredictor)
                  and type(p)._predict is SineSummationPredictor._predict]

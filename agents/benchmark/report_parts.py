@@ -84,17 +84,18 @@ def tradeoff_figure(draw: Callable[[Any, str], None], oracle: Any, title: str,
     axes[0].set_ylabel("unsafe-landing rate (per episode)")
     axes[0].legend(fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
     return save_figure(fig, path, metadata)
 
 
 def save_figure(fig: Any, path: str | os.PathLike,
                 metadata: Mapping[str, str] | None = None) -> Path:
-    """Write ``fig`` atomically as a PNG (110 dpi, ``metadata`` in its text chunks); close it."""
+    """Lay ``fig`` out tight and write it atomically as a PNG (110 dpi, ``metadata`` in its text
+    chunks); close it."""
     import matplotlib.pyplot as plt
 
     from predictor._lib.atomic_io import atomic_path
 
+    fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, metadata=dict(metadata or {}))
     plt.close(fig)

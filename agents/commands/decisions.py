@@ -80,9 +80,9 @@ def _predictors(text: str) -> list[str]:
     return names
 
 
-def _positive(value: int | None, what: str) -> int | None:
-    if value is not None and value < 1:
-        raise ValueError(f"{what} must be >= 1, got {value}")
+def _at_least(value: int | None, what: str, least: int = 1) -> int | None:
+    if value is not None and value < least:
+        raise ValueError(f"{what} must be >= {least}, got {value}")
     return value
 
 
@@ -362,7 +362,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         defaults = ROTORCRAFT_EVALUATE_QUICK if args.quick else ROTORCRAFT_EVALUATE_DEFAULTS
     else:
         defaults = EVALUATE_QUICK if args.quick else EVALUATE_DEFAULTS
-    episodes = _positive(args.episodes, "--episodes") or defaults["episodes"]
+    episodes = _at_least(args.episodes, "--episodes") or defaults["episodes"]
     predictors = _predictors(args.predictors or defaults["predictors"])
     margins = _numbers(args.margins or defaults["margins"], "--margins")
     windows_text = args.windows or defaults["windows"]
@@ -371,7 +371,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                          "window); leave it out")
     windows = [] if windows_text == "none" else _numbers(windows_text, "--windows")
     _check_windows(windows)
-    _positive(args.jobs, "--jobs")
+    _at_least(args.jobs, "--jobs")
     risk = _predictors(args.risk_predictors) if args.risk_predictors.strip() else []
     if risk and (rotorcraft or "none" in risk):
         raise ValueError("--risk-predictors: the risk-aware agent needs DeckLanding-v0 and a "
@@ -401,8 +401,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     on_ray = _check_engine(args)
     predictors = _predictors(args.predictors)
     values = _numbers(args.values, "--values")
-    _positive(args.episodes, "--episodes")
-    _positive(args.jobs, "--jobs")
+    _at_least(args.episodes, "--episodes")
+    _at_least(args.jobs, "--jobs")
     kw = _env_kwargs(args, predictors + ["none"])
     with _new_dirs_removed_on_error([args.output]):
         check_writable_dir(args.output)  # before the work
@@ -464,12 +464,10 @@ def cmd_train(args: argparse.Namespace) -> int:
     from predictor._lib.atomic_io import check_writable_dir, check_writable_file
 
     on_ray = _check_engine(args)
-    _positive(args.timesteps, "--timesteps")
-    _positive(args.n_envs, "--n-envs")
-    if args.eval_freq is not None and args.eval_freq < 0:
-        raise ValueError(f"--eval-freq must be >= 0, got {args.eval_freq}")
-    if args.eval_episodes < 0:
-        raise ValueError(f"--eval-episodes must be >= 0, got {args.eval_episodes}")
+    _at_least(args.timesteps, "--timesteps")
+    _at_least(args.n_envs, "--n-envs")
+    _at_least(args.eval_freq, "--eval-freq", 0)
+    _at_least(args.eval_episodes, "--eval-episodes", 0)
     if args.seeds is not None and args.seed is not None:
         raise ValueError("give --seed or --seeds, not both")
     if args.seeds is not None:
@@ -536,17 +534,14 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_play(args: argparse.Namespace) -> int:
-    import math
-
     from agents.benchmark.play import check_output, play
     from agents.evaluation import TEST_SEEDS
     from agents.registry import make_agent
+    from predictor.base import check_positive
 
-    if args.seed is not None and args.seed < 0:
-        raise ValueError(f"--seed must be >= 0, got {args.seed}")
-    if not (math.isfinite(args.fps) and args.fps > 0):
-        raise ValueError(f"--fps must be > 0, got {args.fps}")
-    _positive(args.max_frames, "--max-frames")
+    _at_least(args.seed, "--seed", 0)
+    check_positive("--fps", args.fps)
+    _at_least(args.max_frames, "--max-frames")
     kw = _env_kwargs(args, [args.predictor])
     if "render_mode" in kw:
         raise ValueError("play renders render_mode='rgb_array' frames; do not set render_mode "

@@ -54,7 +54,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -90,7 +89,7 @@ from deck_env.motion._validation import (
     _where,
 )
 from deck_env.motion.record import QUANTITIES, MotionMetadata, MotionRecord
-from predictor.base import check_positive
+from predictor.base import check_fs, check_positive
 
 __all__ = [
     "FORMAT_NAME",
@@ -261,10 +260,12 @@ def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
     else:
         if fs is None:
             raise ValueError(f"{path}: the file has no time column; pass fs= (sample rate, Hz)")
-        if not (isinstance(fs, (int, float)) and math.isfinite(fs) and fs > 0):
-            raise ValueError(f"sample rate fs must be positive, got {fs!r}")
-        t = np.arange(n, dtype=np.float64) / float(fs)
-        extra["time_from_fs"] = float(fs)
+        try:
+            fs = check_fs(fs)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+        t = np.arange(n, dtype=np.float64) / fs
+        extra["time_from_fs"] = fs
     if own is None:
         extra.update({
             "path": str(path),

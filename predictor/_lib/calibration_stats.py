@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from predictor._lib.intervals import Z_95, wilson_interval
+from predictor.base import check_in_range
 
 __all__ = [
     "Coverage",
@@ -164,9 +165,7 @@ def mean_width(low: Any, high: Any) -> np.ndarray:
 def interval_score(truth: Any, low: Any, high: Any, coverage: float) -> np.ndarray:
     """Gneiting & Raftery's interval score of the central ``coverage`` interval, per sample:
     ``(high - low) + 2/alpha (low - y)+ + 2/alpha (y - high)+``, ``alpha = 1 - coverage``."""
-    c = float(coverage)
-    if not (math.isfinite(c) and 0.0 < c < 1.0):
-        raise ValueError(f"coverage must lie strictly between 0 and 1, got {coverage!r}")
+    c = check_in_range("coverage", coverage, 0.0, 1.0, low_open=True, high_open=True)
     y, lo, hi = _triple(truth, low, high)
     a = 1.0 - c
     return (hi - lo) + (2.0 / a) * np.maximum(lo - y, 0.0) + (2.0 / a) * np.maximum(y - hi, 0.0)

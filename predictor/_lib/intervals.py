@@ -24,6 +24,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from predictor.base import check_in_range, check_positive
+
 __all__ = ["Z_95", "bootstrap_indices", "bootstrap_interval", "wilson_interval"]
 
 #: Two-sided 95 % standard-normal quantile, ``scipy.stats.norm.ppf(0.975)``.
@@ -39,8 +41,7 @@ def wilson_interval(k: int, n: int, z: float = Z_95) -> tuple[float, float]:
     k, n = int(k), int(n)
     if n < 0 or k < 0 or k > n:
         raise ValueError(f"wilson_interval needs 0 <= k <= n, got k={k}, n={n}")
-    if z <= 0 or not math.isfinite(z):
-        raise ValueError(f"z must be positive and finite, got {z}")
+    check_positive("z", z)
     if n == 0:
         return 0.0, 1.0
     p = k / n
@@ -84,8 +85,7 @@ def bootstrap_interval(
     """
     if n_boot < 1:
         raise ValueError(f"n_boot must be >= 1, got {n_boot}")
-    if not 0 < level < 1:
-        raise ValueError(f"level must be in (0, 1), got {level}")
+    check_in_range("level", level, 0.0, 1.0, low_open=True, high_open=True)
     if n <= 0:
         return math.nan, math.nan
     idx = bootstrap_indices(n, n_boot, seed)

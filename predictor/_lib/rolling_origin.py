@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from predictor._lib.metrics import skill
-from predictor.base import check_fs, check_lead_times, check_series, clone
+from predictor.base import check_fs, check_lead_times, check_positive, check_series, clone
 
 
 @dataclass
@@ -88,6 +88,26 @@ def spread_origins(n: int, window: int, max_lead_samples: int, n_windows: int) -
     if n_windows < 1:
         raise ValueError(f"n_windows must be >= 1, got {n_windows}")
     return np.unique(np.round(np.linspace(first, last, n_windows)).astype(int))
+
+
+def check_stepped_runs(caller: str, series: Iterable[Any], fs: Any, window_s: Any, step_s: Any,
+                       start_s: Any = None) -> tuple[list, list, list, float, float]:
+    """The shared arguments of a real-time run along several series (the shrinkage fit, the
+    conformal residuals), checked: the series as a list (at least one, else ``ValueError`` naming
+    ``caller``), one sample rate and one ``start_s`` per series (a sequence of that length, or one
+    value for all), and ``window_s`` and ``step_s`` as positive floats."""
+    items = list(series)
+    if not items:
+        raise ValueError(f"{caller} needs at least one series")
+    per_series = []
+    for name, value, what in (("fs", fs, "sample rates"), ("start_s", start_s, "start times")):
+        values = list(value) if isinstance(value, (list, tuple, np.ndarray)) \
+            else [value] * len(items)
+        if len(values) != len(items):
+            raise ValueError(f"{name} gives {len(values)} {what} for {len(items)} series")
+        per_series.append(values)
+    return (items, *per_series, check_positive("window_s", window_s, "number of seconds"),
+            check_positive("step_s", step_s, "number of seconds"))
 
 
 def stepped_origins(n: int, fs: float, window: int, max_lead_s: float, step: int, *,

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from predictor._lib.atomic_io import atomic_path
-from predictor.benchmark.settings import BOUND, SKILL_CHANNELS, SKILL_LEADS
+from predictor.benchmark.settings import BOUND, SKILL_CHANNELS, SKILL_LEADS, measured_parts
 
 __all__ = [
     "plot_all",
@@ -141,17 +141,25 @@ def plot_hakusan(hk: Mapping[str, Any], fig_dir: Path) -> str:
     return _save(fig, fig_dir, "hakusan_skill.png")
 
 
+def _part_panels(section: Mapping[str, Any], panel_height: float) -> tuple[Any, list]:
+    """A figure with one panel per (part, channel) of a section measured on the test split and
+    HAKUSAN, three to a row (unused panels hidden): the figure and ``(ax, part, channel,
+    title)`` for each panel."""
+    panels = [(label, part, ch) for _, label, part in measured_parts(section)
+              for ch in part["channels"]]
+    nrow = max(1, -(-len(panels) // 3))
+    fig, axs = _pyplot().subplots(nrow, 3, figsize=(15, panel_height * nrow), squeeze=False,
+                                  layout="constrained")
+    for ax in list(axs.flat)[len(panels):]:
+        ax.set_visible(False)
+    return fig, [(ax, part, ch, f"{ch}, {label}")
+                 for ax, (label, part, ch) in zip(axs.flat, panels, strict=False)]
+
+
 def plot_longmem(lm: Mapping[str, Any], fig_dir: Path) -> str:
     """Section 7: skill against lead with the bound, one panel per (part, channel)."""
-    plt = _pyplot()
-    panels = [(key, ch) for key in ("test", "hakusan") if "skipped" not in lm[key]
-              for ch in lm[key]["channels"]]
-    ncol = 3
-    nrow = max(1, -(-len(panels) // ncol))
-    fig, axs = plt.subplots(nrow, ncol, figsize=(15, 4.2 * nrow), squeeze=False,
-                            layout="constrained")
-    for ax, (key, ch) in zip(axs.flat, panels, strict=False):
-        part = lm[key]
+    fig, panels = _part_panels(lm, 4.2)
+    for ax, part, ch, title in panels:
         for n in lm["methods"]:
             s = part["skill"].get((ch, n))
             if s is None:
@@ -159,26 +167,17 @@ def plot_longmem(lm: Mapping[str, Any], fig_dir: Path) -> str:
             style = {"color": "k", "ls": "--", "lw": 2} if n == BOUND else {"marker": "."}
             ax.plot(lm["leads"], s, label=n, **style)
         ax.axhline(0, color="grey", lw=0.8)
-        ax.set(title=f"{ch}, {'test split' if key == 'test' else 'HAKUSAN 2nd half'}",
-               xlabel="lead [s]", ylabel="skill vs 50 s window mean", ylim=(-1.0, 1.05))
+        ax.set(title=title, xlabel="lead [s]", ylabel="skill vs 50 s window mean",
+               ylim=(-1.0, 1.05))
         ax.legend(fontsize=6)
-    for ax in list(axs.flat)[len(panels):]:
-        ax.set_visible(False)
     return _save(fig, fig_dir, "longmem_skill.png")
 
 
 def plot_calibration(cs: Mapping[str, Any], fig_dir: Path) -> str:
     """Section 8: reliability diagrams (nominal against observed coverage, pooled over the leads,
     Wilson intervals on the effective origins), one panel per (part, channel)."""
-    plt = _pyplot()
-    panels = [(key, ch) for key in ("test", "hakusan") if "skipped" not in cs[key]
-              for ch in cs[key]["channels"]]
-    ncol = 3
-    nrow = max(1, -(-len(panels) // ncol))
-    fig, axs = plt.subplots(nrow, ncol, figsize=(15, 4.4 * nrow), squeeze=False,
-                            layout="constrained")
-    for ax, (key, ch) in zip(axs.flat, panels, strict=False):
-        part = cs[key]
+    fig, panels = _part_panels(cs, 4.4)
+    for ax, part, ch, title in panels:
         ax.plot([0, 1], [0, 1], color="grey", lw=0.8)
         for n in cs["methods"]:
             row = part["rows"].get((ch, n))
@@ -188,12 +187,9 @@ def plot_calibration(cs: Mapping[str, Any], fig_dir: Path) -> str:
             err = [rel["observed"] - rel["low"], rel["high"] - rel["observed"]]
             ax.errorbar(rel["nominal"], rel["observed"], yerr=err, marker=".", capsize=2,
                         ls=":" if "unscaled" in n else "-", label=n)
-        ax.set(title=f"{ch}, {'test split' if key == 'test' else 'HAKUSAN 2nd half'}",
-               xlabel="nominal coverage", ylabel="observed coverage (leads 1-15 s)",
-               xlim=(0, 1), ylim=(0, 1))
+        ax.set(title=title, xlabel="nominal coverage",
+               ylabel="observed coverage (leads 1-15 s)", xlim=(0, 1), ylim=(0, 1))
         ax.legend(fontsize=6)
-    for ax in list(axs.flat)[len(panels):]:
-        ax.set_visible(False)
     return _save(fig, fig_dir, "calibration_reliability.png")
 
 

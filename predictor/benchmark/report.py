@@ -7,12 +7,12 @@ Each ``section_*`` function returns the section's lines from the measurements of
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from predictor.benchmark.settings import BOUND, CALIBRATION_TARGET
+from predictor.benchmark.settings import BOUND, CALIBRATION_TARGET, measured_parts
 from predictor.benchmark.verdicts import (
     BOUND_FRACTION_LEADS,
     bound_fractions,
@@ -286,9 +286,14 @@ def section_polish(res: Res) -> list[str]:
     return lines + [""]
 
 
-def _skill_table_head() -> list[str]:
+def _skill_table(part: Res, idx: Sequence[int]) -> list[str]:
+    """The skill table at :data:`SHOW_LEADS`: one row per (channel, predictor), its window count
+    and its skill at the leads ``part["skill"]`` holds at indices ``idx``."""
     return ["| channel | predictor (windows) | " + " | ".join(f"{x} s" for x in SHOW_LEADS)
-            + " |", "|---|---|" + "---|" * len(SHOW_LEADS)]
+            + " |", "|---|---|" + "---|" * len(SHOW_LEADS),
+            *(f"| {ch} | {name} ({part['n_windows'][(ch, name)]}) | "
+              + " | ".join(f"{s[i]:+.2f}" for i in idx) + " |"
+              for (ch, name), s in part["skill"].items())]
 
 
 def section_skill(res: Res, fig_rel: str) -> list[str]:
@@ -302,11 +307,8 @@ def section_skill(res: Res, fig_rel: str) -> list[str]:
         "brackets) spread over all records; 50 s windows. 0 = no better than the window "
         "mean, negative = worse." + (f" {described}" if described else ""),
         "",
-        *_skill_table_head(),
+        *_skill_table(sk, idx),
     ]
-    for (ch, name), s in sk["skill"].items():
-        lines.append(f"| {ch} | {name} ({sk['n_windows'][(ch, name)]}) | "
-                     + " | ".join(f"{s[i]:+.2f}" for i in idx) + " |")
     for (ch, name), s in rt["skill"].items():
         if name in ("sine fast", "AR"):
             lines.append(f"| {ch} | {name}, real-time updates ({rt['n_updates'][(ch, name)] + 1})"
@@ -324,11 +326,8 @@ def section_hakusan(res: Res, fig_rel: str) -> list[str]:
         "paper mode: windows spread over the record); skill against the window mean. "
         f"Fallbacks to the window mean: {hk.get('fallbacks', 0)}.",
         "",
-        *_skill_table_head(),
+        *_skill_table(hk, [x - 1 for x in SHOW_LEADS]),
     ]
-    for (ch, name), s in hk["skill"].items():
-        lines.append(f"| {ch} | {name} ({hk['n_windows'][(ch, name)]}) | "
-                     + " | ".join(f"{s[x - 1]:+.2f}" for x in SHOW_LEADS) + " |")
     return lines + ["", f"![HAKUSAN]({fig_rel}/hakusan_skill.png)", ""]
 
 
@@ -338,10 +337,7 @@ def _weights_table(lm: Res) -> list[str]:
     cols = [wl.index(float(x)) for x in show if float(x) in wl]
     lines = ["| fitted on | channel | base | " + " | ".join(f"w({wl[i]:g} s)" for i in cols)
              + " | origins |", "|---|---|---|" + "---|" * (len(cols) + 1)]
-    for key in ("test", "hakusan"):
-        part = lm[key]
-        if "skipped" in part:
-            continue
+    for _, _, part in measured_parts(lm):
         where = ", ".join(part["fit_records"])
         for (ch, base), w in part["weights"].items():
             lines.append(f"| {where} | {ch} | {base} | " + " | ".join(f"{w[i]:.2f}" for i in cols)
@@ -351,6 +347,18 @@ def _weights_table(lm: Res) -> list[str]:
 
 def _signed(x: float) -> str:
     return f"{x:+.2f}" if np.isfinite(x) else "n/a"
+
+
+def _split_parts(section: Res, lines: list[str]) -> Iterator[Res]:
+    """The measured parts of a section, the synthetic test split's and HAKUSAN's, each yielded
+    after its heading is appended to ``lines``; a skipped part gets its reason there instead."""
+    for key, title in (("test", "Synthetic test split"), ("hakusan", "HAKUSAN")):
+        part = section[key]
+        lines += [f"### {title}", ""]
+        if "skipped" in part:
+            lines += [f"Skipped: {part['skipped']}", ""]
+        else:
+            yield part
 
 
 def _longmem_table(lm: Res, part: Res) -> list[str]:
@@ -406,12 +414,7 @@ def section_longmem(res: Res, fig_rel: str) -> list[str]:
         *_weights_table(lm),
         "",
     ]
-    for key, title in (("test", "Synthetic test split"), ("hakusan", "HAKUSAN")):
-        part = lm[key]
-        lines += [f"### {title}", ""]
-        if "skipped" in part:
-            lines += [f"Skipped: {part['skipped']}", ""]
-            continue
+    for part in _split_parts(lm, lines):
         n_o = ", ".join(f"{ch} {part['n_origins'][ch]}" for ch in part["channels"])
         lines += [f"{part['label']}: records {', '.join(part['records'])}; origins per channel: "
                   f"{n_o} ({part['n_blocks'][part['channels'][0]]} bootstrap blocks).", "",
@@ -502,12 +505,7 @@ def section_calibration(res: Res, fig_rel: str) -> list[str]:
         "from independent.",
         "",
     ]
-    for key, title in (("test", "Synthetic test split"), ("hakusan", "HAKUSAN")):
-        part = cs[key]
-        lines += [f"### {title}", ""]
-        if "skipped" in part:
-            lines += [f"Skipped: {part['skipped']}", ""]
-            continue
+    for part in _split_parts(cs, lines):
         wins = ", ".join(f"{b} {w:g} s" for b, w in part["windows"].items())
         lines += [f"{part['label']}; calibrated on {part['fit_label']}; windows: {wins}."
                   + ("" if part["shrunk"] else " No shrunk rows (section 7 gave no weights)."),

@@ -10,7 +10,7 @@ RMSE alone) on the synthetic records and on measured roll and pitch.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from predictor import (
@@ -34,6 +34,7 @@ __all__ = [
     "HAKUSAN_HISTORY_S",
     "LONG_MEAN",
     "MEASURED_CHANNELS",
+    "PART_LABELS",
     "PREDICTABILITY_AR_BAND",
     "PREDICTABILITY_HAKUSAN_TOLERANCE",
     "PREDICTABILITY_MIN_BANDWIDTH",
@@ -51,6 +52,7 @@ __all__ = [
     "calibration_set",
     "fast",
     "longmem_set",
+    "measured_parts",
     "paper",
     "predictor_set",
 ]
@@ -200,6 +202,8 @@ ENV_WINDOW_S = 50.0
 #: Section 7's row names of the best achievable line and of the AR's own-window mean.
 BOUND = "bound (optimal linear, 60 s memory)"
 LONG_MEAN = "window mean, AR's history"
+#: Sections 7 and 8's parts, in order, and how the report's sentences name them.
+PART_LABELS = {"test": "test split", "hakusan": "HAKUSAN 2nd half"}
 
 
 #: Section 8: leads [s] calibrated and scored; the coverages reported; the nominal coverages of
@@ -210,6 +214,15 @@ CALIBRATION_COVERAGES = (0.5, 0.8, 0.9, 0.95)
 RELIABILITY_NOMINAL = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
 CALIBRATION_TARGET = (0.9, 0.87, 0.93)
 CALIBRATED_BASES = ("sine fast", "AR")
+
+
+def measured_parts(section: Mapping[str, Any]) -> Iterator[tuple[str, str, Mapping[str, Any]]]:
+    """``(key, label, part)`` of each part of section 7's or 8's results that was measured (an
+    absent or skipped part is passed over), in :data:`PART_LABELS`' order."""
+    for key, label in PART_LABELS.items():
+        part = section.get(key, {"skipped": "absent"})
+        if "skipped" not in part:
+            yield key, label, part
 
 
 #: Section 9's targets (issue 19, item 7): the default AR's 10 s skill on ``deck_z`` in the

@@ -23,6 +23,7 @@ from predictor.benchmark.settings import (
     PREDICTABILITY_MIN_BANDWIDTH,
     PREDICTABILITY_NU_CHANNELS,
     SKILL_CHANNELS,
+    measured_parts,
 )
 
 __all__ = [
@@ -325,10 +326,7 @@ def longmem_verdicts(lm: Mapping[str, Any]) -> list[str]:
         return []
     out: list[str] = []
     leads = np.asarray(lm["leads"])
-    for key, label in (("test", "test split"), ("hakusan", "HAKUSAN 2nd half")):
-        part = lm[key]
-        if "skipped" in part:
-            continue
+    for _, label, part in measured_parts(lm):
         for ch in part["channels"]:
             names = [n for n in lm["methods"] if n != BOUND and (ch, n) in part["skill"]]
             out += _longmem_bands(part, ch, names, leads, label)
@@ -349,11 +347,8 @@ def longmem_targets(lm: Mapping[str, Any]) -> list[Target]:
     rows: list[Target] = []
     leads = np.asarray(lm["leads"])
     worst, n_sig, n_pts, parts = None, 0, 0, []
-    for key in ("test", "hakusan"):
-        part = lm[key]
-        if "skipped" in part:
-            continue
-        parts.append(key)
+    for key, label, part in measured_parts(lm):
+        parts.append(label)
         for (ch, n), s in part["skill"].items():
             if not n.startswith("shrunk "):
                 continue
@@ -365,8 +360,7 @@ def longmem_targets(lm: Mapping[str, Any]) -> list[Target]:
                 worst = (float(s[i]), key, ch, n, float(leads[i]))
     if worst is not None:
         rows.append(("no shrunk predictor worse than the 50 s window mean at any lead ("
-                     + " and ".join("test split" if k == "test" else "HAKUSAN 2nd half"
-                                    for k in parts)
+                     + " and ".join(parts)
                      + "; worse = the 95 % interval of skill below 0)",
                      f"{n_sig} of {n_pts} (predictor, channel, lead) points worse; lowest skill "
                      f"{worst[0]:+.3f} ({worst[3]}, {worst[2]}, {worst[1]}, {worst[4]:g} s)",
@@ -450,10 +444,7 @@ def calibration_verdicts(cs: Mapping[str, Any]) -> list[str]:
     nominal, lo, hi = CALIBRATION_TARGET
     leads = np.asarray(cs["leads"])
     out: list[str] = []
-    for key, label in (("test", "test split"), ("hakusan", "HAKUSAN 2nd half")):
-        part = cs.get(key, {"skipped": "absent"})
-        if "skipped" in part:
-            continue
+    for _, label, part in measured_parts(cs):
         chance = _chance_line(part, label, nominal, lo, hi)
         if chance:
             out.append(chance)

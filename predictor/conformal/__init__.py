@@ -65,13 +65,12 @@ every public name is imported from ``predictor.conformal``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from predictor.base import WrappedPredictor, check_lead_times
+from predictor.base import WrappedPredictor, check_lead_times, check_positive, check_predictor
 from predictor.conformal._fitting import (
     ResidualSet,
     base_description,
@@ -165,20 +164,12 @@ class ConformalPredictor(WrappedPredictor):
 
     # ----------------------------------------------------------------------------- checks
     def _validate_params(self) -> None:
-        if not all(callable(getattr(self.base, m, None)) for m in ("fit", "predict", "update")):
-            raise ValueError(f"base must be a predictor (fit, predict, update), got {self.base!r}")
+        check_predictor(self.base)
         if self.window_s is not None:
-            w = self.window_s
-            if isinstance(w, bool) or not isinstance(w, (int, float, np.number)) \
-                    or not (math.isfinite(float(w)) and float(w) > 0):
-                raise ValueError(f"window_s must be None or a positive number of seconds, got "
-                                 f"{w!r}")
+            check_positive("window_s", self.window_s, "number of seconds")
         if self.scale not in SCALES:
             raise ValueError(f"scale must be one of {SCALES}, got {self.scale!r}")
-        f = self.spread_floor
-        if isinstance(f, bool) or not isinstance(f, (int, float, np.number)) \
-                or not (math.isfinite(float(f)) and float(f) > 0):
-            raise ValueError(f"spread_floor must be a finite number > 0, got {f!r}")
+        check_positive("spread_floor", self.spread_floor)
         m = self.max_levels
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
             raise ValueError(f"max_levels must be an integer >= 1, got {m!r}")

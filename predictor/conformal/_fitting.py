@@ -6,15 +6,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from predictor._lib.jsonable import to_jsonable
-from predictor._lib.rolling_origin import rolling_origin, stepped_origins
-from predictor.base import check_fs, check_lead_times, check_series
+from predictor._lib.rolling_origin import check_stepped_runs, rolling_origin, stepped_origins
+from predictor.base import check_fs, check_lead_times, check_positive, check_predictor, check_series
 from predictor.conformal._tables import (
     DEFAULT_CALIBRATION_LEADS_S,
     DEFAULT_MAX_LEVELS,
@@ -119,24 +118,10 @@ def collect_residuals(
     or one per series. ``progress`` shows a tqdm bar over the origins (tqdm imported only then).
     """
     lt = _check_leads_for_calibration(lead_times_s)
-    for m in ("fit", "predict", "update"):
-        if not callable(getattr(base, m, None)):
-            raise ValueError(f"base must be a predictor (fit, predict, update), got {base!r}")
-    items = list(series)
-    if not items:
-        raise ValueError("collect_residuals needs at least one series")
-    rates = list(fs) if isinstance(fs, (list, tuple, np.ndarray)) else [fs] * len(items)
-    if len(rates) != len(items):
-        raise ValueError(f"fs gives {len(rates)} sample rates for {len(items)} series")
-    starts = (list(start_s) if isinstance(start_s, (list, tuple, np.ndarray))
-              else [start_s] * len(items))
-    if len(starts) != len(items):
-        raise ValueError(f"start_s gives {len(starts)} start times for {len(items)} series")
-    win_s = preferred_window_s(base) if window_s is None else float(window_s)
-    if not (math.isfinite(win_s) and win_s > 0):
-        raise ValueError(f"window_s must be a positive number of seconds, got {window_s!r}")
-    if not (math.isfinite(float(step_s)) and float(step_s) > 0):
-        raise ValueError(f"step_s must be a positive number of seconds, got {step_s!r}")
+    check_predictor(base)
+    items, rates, starts, win_s, step_s = check_stepped_runs(
+        "collect_residuals", series, fs,
+        preferred_window_s(base) if window_s is None else window_s, step_s, start_s)
     rng = np.random.default_rng(seed)
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("p", "t", "s", "m", "i", "o")}
     rates_f: list[float] = []
@@ -147,7 +132,7 @@ def collect_residuals(
         where = f"series[{i}]"
         y = check_series(item, where, 2)
         window = int(round(win_s * f_s))
-        step = max(1, int(round(float(step_s) * f_s)))
+        step = max(1, int(round(step_s * f_s)))
         org = stepped_origins(y.size, f_s, window, float(lt[-1]), step, start_s=starts[i],
                               max_duration_s=max_duration_s, rng=rng, where=where)
         iterate = None
@@ -168,7 +153,7 @@ def collect_residuals(
     cat = {k: np.concatenate(v) for k, v in parts.items()}
     return ResidualSet(lead_times_s=lt, predictions=cat["p"], truth=cat["t"], spreads=cat["s"],
                        window_means=cat["m"], series_index=cat["i"], origins=cat["o"],
-                       window_s=win_s, step_s=float(step_s), fs=tuple(rates_f),
+                       window_s=win_s, step_s=step_s, fs=tuple(rates_f),
                        base=base_description(base), fallbacks=fallbacks)
 
 
@@ -194,9 +179,7 @@ def calibration_from_residuals(
     """The :class:`ConformalCalibration` of a :class:`ResidualSet` (see the module docstring)."""
     if scale not in SCALES:
         raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
-    floor = float(spread_floor)
-    if not (math.isfinite(floor) and floor > 0):
-        raise ValueError(f"spread_floor must be a finite number > 0, got {spread_floor!r}")
+    floor = check_positive("spread_floor", spread_floor)
     if isinstance(max_levels, bool) or not isinstance(max_levels, (int, np.integer)) \
             or max_levels < 1:
         raise ValueError(f"max_levels must be an integer >= 1, got {max_levels!r}")

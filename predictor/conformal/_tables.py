@@ -13,7 +13,13 @@ from typing import Any
 import numpy as np
 
 from predictor._lib.jsonable import to_jsonable
-from predictor.base import check_lead_times, check_series
+from predictor.base import (
+    check_in_range,
+    check_lead_times,
+    check_nonneg,
+    check_positive,
+    check_series,
+)
 
 #: Leads [s] calibrated by default: 0-30 s, 1 s apart (the environment asks for up to 29.9 s).
 DEFAULT_CALIBRATION_LEADS_S: tuple[float, ...] = tuple(float(x) for x in range(0, 31))
@@ -32,13 +38,7 @@ _FUZZ = 1e-9  # rank arithmetic: (n + 1) c is an integer up to rounding
 # ------------------------------------------------------------------------------- validation
 def check_coverage(coverage: Any) -> float:
     """``coverage`` as a float in (0, 1), or ``ValueError``."""
-    try:
-        c = float(coverage)
-    except (TypeError, ValueError):
-        raise ValueError(f"coverage must be a number in (0, 1), got {coverage!r}") from None
-    if not (math.isfinite(c) and 0.0 < c < 1.0):
-        raise ValueError(f"coverage must lie strictly between 0 and 1, got {coverage!r}")
-    return c
+    return check_in_range("coverage", coverage, 0.0, 1.0, low_open=True, high_open=True)
 
 
 def check_quantile_levels(q: Any) -> np.ndarray:
@@ -140,19 +140,11 @@ class ConformalCalibration:
         if self.scale not in SCALES:
             raise ValueError(f"calibration scale must be one of {SCALES}, got {self.scale!r}")
         for name in ("min_spread", "reference_spread"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) \
-                    or not math.isfinite(v) or v < 0:
-                raise ValueError(f"calibration {name} must be a finite number >= 0, got {v!r}")
-            set_(self, name, float(v))
+            set_(self, name, check_nonneg(f"calibration {name}", getattr(self, name)))
         if self.scale == "window_std" and not self.min_spread > 0:
             raise ValueError("calibration with scale='window_std' needs min_spread > 0")
         for name in ("window_s", "step_s"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) \
-                    or not (math.isfinite(v) and v > 0):
-                raise ValueError(f"calibration {name} must be a positive number, got {v!r}")
-            set_(self, name, float(v))
+            set_(self, name, check_positive(f"calibration {name}", getattr(self, name)))
         try:
             rates = tuple(float(f) for f in self.fs)
         except (TypeError, ValueError):

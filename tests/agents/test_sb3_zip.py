@@ -56,6 +56,15 @@ def _data(path: pathlib.Path) -> dict:
         return json.loads(z.read("data"))
 
 
+def _evil_model(src: pathlib.Path, tmp_path: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
+    """``tmp_path / "evil.zip"``, a copy of ``src`` whose data holds an unknown pickled entry
+    ``"evil"``, and the file that unpickling it would create."""
+    marker = tmp_path / "pwned"
+    data = _data(src)
+    data["evil"] = {":type:": "<class 'builtins.object'>", ":serialized:": _payload(marker)}
+    return _rewrite(src, tmp_path / "evil.zip", data=data), marker
+
+
 OBS = np.random.default_rng(7).normal(scale=[1.0, 1.0, 0.2, 1.0], size=(200, 4)).astype(np.float32)
 
 
@@ -111,10 +120,7 @@ def test_unknown_serialized_entry_is_refused_and_not_run(models, tmp_path) -> No
     from stable_baselines3 import PPO
 
     _, src = models["ppo"]
-    marker = tmp_path / "pwned"
-    data = _data(src)
-    data["evil"] = {":type:": "<class 'builtins.object'>", ":serialized:": _payload(marker)}
-    bad = _rewrite(src, tmp_path / "evil.zip", data=data)
+    bad, marker = _evil_model(src, tmp_path)
     with pytest.raises(ValueError, match=r"evil\.zip.*serialized.*\['evil'\]"):
         load(bad)
     assert not marker.exists()
@@ -427,10 +433,7 @@ def test_cli_play_refuses_a_malicious_model(models, tmp_path, capsys) -> None:
     from agents.cli import main
 
     _, src = models["ppo"]
-    marker = tmp_path / "pwned"
-    data = _data(src)
-    data["evil"] = {":type:": "<class 'builtins.object'>", ":serialized:": _payload(marker)}
-    bad = _rewrite(src, tmp_path / "evil.zip", data=data)
+    bad, marker = _evil_model(src, tmp_path)
     assert main(["play", "--agent", str(bad), "-o", str(tmp_path / "e.gif")]) == 2
     err = capsys.readouterr().err
     assert "evil.zip: its data holds serialized (pickled) entries ['evil']" in err

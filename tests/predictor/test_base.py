@@ -1,6 +1,7 @@
 """predictor.base: the validation vocabulary every package uses (``check_positive``,
-``check_nonneg``) refuses what ``float()`` would silently take; the shared behaviour of every
-predictor (flat forecasts of a constant window, common errors, ``clone``), and a property test:
+``check_nonneg``, ``check_finite``, ``check_in_range``) refuses what ``float()`` would silently
+take and names the setting, the bound and the value; the shared behaviour of every predictor
+(flat forecasts of a constant window, common errors, ``clone``), and a property test:
 every predictor gives finite forecasts and derivatives on arbitrary windows.
 """
 
@@ -22,15 +23,17 @@ from predictor import (
     WindowMeanPredictor,
     clone,
 )
-from predictor.base import check_nonneg, check_positive
+from predictor.base import check_finite, check_in_range, check_nonneg, check_positive
 from predictor.sine_summation import EXPLOSION_RATIO
 
 
 @pytest.mark.parametrize("value", [True, False, np.bool_(True), "2", b"2", None, [1.0], "nan"])
 def test_checks_refuse_non_numbers_naming_the_setting(value):
-    for check in (check_positive, check_nonneg):
+    for check in (check_positive, check_nonneg, check_finite):
         with pytest.raises(ValueError, match=r"^speed_kn must be a number"):
             check("speed_kn", value)
+    with pytest.raises(ValueError, match=r"^speed_kn must be a number in \(0, 1\)"):
+        check_in_range("speed_kn", value, 0, 1, low_open=True, high_open=True)
 
 
 @pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan, -1.0, -1e-300])
@@ -44,6 +47,38 @@ def test_zero_is_non_negative_but_not_positive():
     assert check_nonneg("x", 0) == 0.0
     with pytest.raises(ValueError, match="x must be a finite number > 0, got 0"):
         check_positive("x", 0)
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_check_finite_refuses_only_non_finite_values(value):
+    with pytest.raises(ValueError, match=r"^speed_kn must be a finite number, got"):
+        check_finite("speed_kn", value)
+    for fine in (-1e300, -1, 0, 2.5, np.float32(-0.5)):
+        assert check_finite("x", fine) == float(fine)
+
+
+@pytest.mark.parametrize("low_open, high_open, bound, inside, outside", [
+    (False, False, r"in \[0, 1\]", [0, 0.5, 1], [-1e-12, 1 + 1e-12]),
+    (True, True, r"in \(0, 1\)", [1e-12, 0.5, 1 - 1e-12], [0, 1]),
+    (True, False, r"in \(0, 1\]", [1e-12, 1], [0, 1.5]),
+    (False, True, r"in \[0, 1\)", [0, 1 - 1e-12], [-0.5, 1]),
+])
+def test_check_in_range_honours_each_bound(low_open, high_open, bound, inside, outside):
+    for v in inside:
+        assert check_in_range("c", v, 0, 1, low_open=low_open, high_open=high_open) == v
+    for v in [*outside, math.nan, math.inf]:
+        with pytest.raises(ValueError, match=rf"^c must be a finite number {bound}, got"):
+            check_in_range("c", v, 0, 1, low_open=low_open, high_open=high_open)
+
+
+def test_check_in_range_one_sided_bounds_read_as_comparisons():
+    assert check_in_range("m", -5.0, high=1.0, high_open=True) == -5.0
+    with pytest.raises(ValueError, match=r"^m must be a finite number < 1, got 1.0"):
+        check_in_range("m", 1.0, high=1.0, high_open=True)
+    with pytest.raises(ValueError, match=r"^m must be a finite number < 1, got -inf"):
+        check_in_range("m", -math.inf, high=1.0, high_open=True)
+    with pytest.raises(ValueError, match=r"^f must be a finite rate >= 2, got 1.5"):
+        check_in_range("f", 1.5, low=2, what="rate")
 
 
 def test_numbers_come_back_as_floats():

@@ -370,7 +370,7 @@ def test_bad_use_and_settings(calibrated):
         ConformalPredictor(WindowMeanPredictor(), scale="mad").fit(y[:40], FS)
     with pytest.raises(ValueError, match="spread_floor must be"):
         ConformalPredictor(WindowMeanPredictor(), spread_floor=0).fit(y[:40], FS)
-    with pytest.raises(ValueError, match="window_s must be None or a positive"):
+    with pytest.raises(ValueError, match="window_s must be a finite number of seconds > 0"):
         ConformalPredictor(WindowMeanPredictor(), window_s=-1).fit(y[:40], FS)
     with pytest.raises(ValueError, match="base must be a predictor"):
         ConformalPredictor("ar").fit(y[:40], FS)

@@ -10,6 +10,7 @@ import pytest
 from predictor import (
     ARPredictor,
     BasePredictor,
+    MultiChannelPredictor,
     ShrunkPredictor,
     SineSummationPredictor,
     WindowMeanPredictor,
@@ -217,3 +218,52 @@ def test_shrunk_run_equals_the_blend_of_the_base_run():
     rs = rolling_origin(ShrunkPredictor(base, leads, w), y, FS, 60.0, leads, **kw)
     m = rb.window_mean[:, None]
     np.testing.assert_allclose(rs.predictions, m + w * (rb.predictions - m), rtol=0, atol=1e-12)
+
+
+# ------------------------------------------------- predict_many: every shrunk predictor at once
+N_WINDOW = 1000  # 50 s, the paper's window
+STEP = 10  # 0.5 s between updates, the env's decision interval
+
+
+def test_shrunk_predict_many_equals_predict_along_a_record(ship_record):
+    # the env's "sine": three shrunk sine channels tracked in real time, every derivative order
+    y = ship_record(9)
+    names = ("heave", "roll", "pitch")
+    proto = ShrunkPredictor(SineSummationPredictor(), (0.0, 5.0, 12.0), (0.95, 0.6, 0.2))
+    mc = MultiChannelPredictor(proto, names).fit(
+        {c: y[i, :N_WINDOW] for i, c in enumerate(names)}, FS)
+    grid = 0.05 * np.arange(290)
+    worst = 0.0
+    for k, end in enumerate(range(N_WINDOW + STEP, N_WINDOW + 40 * STEP + 1, STEP)):
+        mc.update({c: y[i, end - STEP : end] for i, c in enumerate(names)})
+        if k % 10:
+            continue
+        leads = grid + 0.025 * (k % 3)
+        out = mc.predict_many(leads, (0, 1, 2))
+        for i, c in enumerate(names):
+            p, scale = mc.predictors_[c], y[i].std()
+            for j in range(3):
+                worst = max(worst, np.max(np.abs(out[j, i] - p.predict(leads, j))) / scale)
+    assert 0 < worst < 1e-9  # rounding only (the bases are evaluated together)
+
+
+def test_shrunk_predict_many_other_bases_subclasses_and_errors(ship_record):
+    class Shifted(ShrunkPredictor):
+        def _predict(self, lead_times_s, derivative):
+            return super()._predict(lead_times_s, derivative) + (1.0 if derivative == 0 else 0.0)
+
+    y = ship_record(10, seconds=60.0, n_channels=3)
+    lt, w = (0.0, 8.0), (0.9, 0.3)
+    ps = [ShrunkPredictor(ARPredictor(), lt, w).fit(y[0, :N_WINDOW], FS),
+          Shifted(SineSummationPredictor(), lt, w).fit(y[1, :N_WINDOW], FS),
+          ShrunkPredictor(ARPredictor(), lt, w).fit(y[2, :N_WINDOW], FS)]
+    leads = np.array([[0.0, 1.0], [2.5, 9.0]])
+    out = ShrunkPredictor.predict_many(ps, leads, (1, 0))
+    assert out.shape == (2, 3, 2, 2)
+    for i, p in enumerate(ps):  # AR bases have no predict_many: their predict, exactly
+        assert np.array_equal(out[0, i], p.predict(leads, 1))
+        assert np.array_equal(out[1, i], p.predict(leads, 0))
+    with pytest.raises(ValueError, match="not fitted"):
+        ShrunkPredictor.predict_many([ShrunkPredictor(ARPredictor())], leads)
+    with pytest.raises(ValueError, match="at least one"):
+        ShrunkPredictor.predict_many(ps, leads, ())

@@ -21,7 +21,7 @@ import pytest
 from predictor import SineSummationPredictor
 from predictor._fast_fit import block_gain, corrected_initial_guess
 from predictor._paper_fit import paper_initial_guess, paper_spectra, upfront_w_max
-from predictor._sines import canonical, evaluate_sines
+from predictor._sines import canonical, evaluate_many, evaluate_sines
 
 FS = 20.0
 
@@ -485,3 +485,43 @@ def test_rmse_tol_keeps_a_component_worth_more_than_it(recency_s):
         assert p.n_sines_ == kept, (a2, p.rmse_history_, p.stop_reason_)
         if kept == 2:
             np.testing.assert_allclose(np.sort(p.frequencies_), [0.8, 1.7], atol=1e-3)
+
+
+# ------------------------------------ predict_many and evaluate_many: every predictor at once
+N_WINDOW = N
+
+
+@pytest.mark.parametrize("leads", [
+    np.linspace(0.0, 14.45, 290),  # evenly spaced (the env's lead grid): phasor tables
+    np.array([0.0, 0.3, 2.0, 7.5, 12.25]),  # a few leads: direct evaluation
+    np.sort(np.random.default_rng(5).uniform(0, 20, 40)),  # uneven
+])
+def test_evaluate_many_equals_evaluate_sines(leads):
+    rng = np.random.default_rng(6)
+    sizes = [10, 0, 7]
+    amps = [rng.uniform(0, 1, k) for k in sizes]
+    freqs = [rng.uniform(0.2, 2.0, k) for k in sizes]
+    phases = [rng.uniform(-np.pi, np.pi, k) for k in sizes]
+    origins, offsets = [49.95, 49.95, 12.0], [0.3, -1.0, 2.0]
+    ds = [0, 1, 2]
+    out = evaluate_many(leads, origins, offsets, amps, freqs, phases, ds)
+    assert out.shape == (3, 3, leads.size)
+    for j, d in enumerate(ds):
+        for i in range(3):
+            ref = evaluate_sines(origins[i] + leads, offsets[i], amps[i], freqs[i], phases[i], d)
+            np.testing.assert_allclose(out[j, i], ref, rtol=0, atol=1e-12 * (1 + 4**d))
+
+
+def test_predict_many_asks_a_subclass_with_its_own_forecast(ship_record):
+    class Shifted(SineSummationPredictor):
+        def _predict(self, lead_times_s, derivative):
+            return super()._predict(lead_times_s, derivative) + (1.0 if derivative == 0 else 0.0)
+
+    y = ship_record(8, seconds=60.0, n_channels=2)
+    ps = [SineSummationPredictor().fit(y[0, :N_WINDOW], FS), Shifted().fit(y[1, :N_WINDOW], FS)]
+    leads = np.linspace(0.0, 10.0, 30)
+    out = SineSummationPredictor.predict_many(ps, leads, (0,))
+    np.testing.assert_allclose(out[0, 1], ps[1].predict(leads), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[0, 0], ps[0].predict(leads), rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="not fitted"):
+        SineSummationPredictor.predict_many([SineSummationPredictor()], leads)

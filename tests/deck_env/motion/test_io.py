@@ -251,7 +251,8 @@ COLS = {"time": "t", "heave": "z"}
         ("t,z\n0,1\n1,2\n", {"units": {"heave": "m/s"}}, "velocity unit"),
         ("t,z\n0,1\n1,2\n", {"units": {"rudder": "deg"}}, "units given for 'rudder'"),
         ("t,z\n0,1\n1,2\n", {"fs": 2.0}, "fs only for a file without a time column"),
-        ("z\n1\n2\n", {"columns": {"heave": "z"}, "fs": -1.0}, "fs must be positive"),
+        ("z\n1\n2\n", {"columns": {"heave": "z"}, "fs": -1.0},
+         r"\.csv: fs must be a finite sample rate in Hz > 0"),
         ("t,z\n0,1\n1,2\n", {"columns": {"time": "t"}}, "names no DOF"),
     ],
 )

@@ -27,7 +27,7 @@ def test_interval_score_of_constructed_cases():
     # on the upper limit: inside
     np.testing.assert_allclose(interval_score(y, low, high, 0.9), [1.0, 11.0, 6.0, 1.0])
     np.testing.assert_allclose(interval_score(y, low, high, 0.5), [1.0, 3.0, 2.0, 1.0])
-    with pytest.raises(ValueError, match="coverage must lie strictly between 0 and 1"):
+    with pytest.raises(ValueError, match=r"coverage must be a finite number in \(0, 1\)"):
         interval_score(y, low, high, 1.0)
     with pytest.raises(ValueError, match="low must not exceed high"):
         interval_score(y, high, low, 0.9)
