@@ -22,8 +22,12 @@ keys of :data:`SUMMARY_KEYS`:
 The summary reads both envs' outcomes: for the rotorcraft, ``secured`` is the recovery (a
 trap's place), ``aborted`` a wave-off (counted in ``wave_offs_per_recovery`` and charged the
 wave-off cost), a ``timeout`` (or an abort ending after the hover budget) an exhausted budget,
-and its unsafe outcomes (``hard_landing``, ``attitude_exceeded``, ``not_secured``) landings;
-the rotorcraft has no bolters. The keys are the same for both envs.
+and its unsafe outcomes (``hard_landing``, ``attitude_exceeded``, ``not_secured``,
+``hover_contact``) landings; the rotorcraft has no bolters. Its default costs
+(:func:`rotorcraft_costs`, :func:`default_costs`) charge time, ``c_time`` 0.01 per second, as
+its env's default ``reward_per_second`` does (one constant,
+``deck_env.rotorcraft.physics.TIME_COST_PER_S``); the fixed-wing's do not. The keys are the
+same for both envs.
 
 The oracle used for missed opportunities is ``env.unwrapped.oracle_outcome()``, queried just
 before a wave-off (or an abort) is executed (evaluation only; the agent never sees it). Waving
@@ -60,8 +64,9 @@ import numpy as np
 from agents.base import WAVE_OFF, Agent, env_kind, unwrapped
 from agents.stats import Estimate, Rate, UnsafeLandingRate, estimate, rate
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
+from deck_env.rotorcraft.physics import TIME_COST_PER_S as ROTORCRAFT_TIME_COST_PER_S
 from deck_env.rotorcraft.physics import UNSAFE_OUTCOMES as ROTORCRAFT_UNSAFE
-from deck_env.touchdown import SAFE_LANDING_OUTCOMES, UNSAFE_OUTCOMES
+from deck_env.touchdown import BOLTER_OUTCOMES, SAFE_LANDING_OUTCOMES, UNSAFE_OUTCOMES
 from predictor._lib.jsonable import to_jsonable
 
 #: Published evaluation seeds (test split, reports only): episode ``i`` uses ``TEST_SEEDS[i]``.
@@ -87,7 +92,7 @@ SUMMARY_KEYS: tuple[str, ...] = (
 UNSAFE = UNSAFE_OUTCOMES
 SAFE_LANDING = SAFE_LANDING_OUTCOMES
 #: Unsafe outcomes of either env (the rotorcraft's ``hard_landing`` and ``attitude_exceeded``
-#: share the fixed-wing names; ``not_secured`` is its own).
+#: share the fixed-wing names; ``not_secured`` and ``hover_contact`` are its own).
 ANY_UNSAFE = UNSAFE | ROTORCRAFT_UNSAFE
 #: The rotorcraft's landing outcomes the fixed-wing sets do not name.
 ROTORCRAFT_ONLY_LANDINGS = (ROTORCRAFT_UNSAFE | {"secured"}) - UNSAFE - SAFE_LANDING
@@ -109,7 +114,8 @@ class Costs:
     values are *assumed* (no source gives cost ratios): they mirror the env's default rewards
     (``deck_env.approach.Rewards``: unsafe -10, wave-off -0.05, bolter -0.1, budget
     exhausted -1) with no
-    separate time cost; sweep them for other cost ratios.
+    separate time cost; sweep them for other cost ratios. The rotorcraft's defaults add its
+    env's cost of time (:func:`rotorcraft_costs`).
     """
 
     c_unsafe: float = 10.0
@@ -122,6 +128,19 @@ class Costs:
         for name, value in asdict(self).items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"cost {name} must be finite and >= 0, got {value}")
+
+
+def rotorcraft_costs() -> Costs:
+    """The rotorcraft's default costs: :class:`Costs`'s with ``c_time`` the cost of time its
+    env's default ``reward_per_second`` charges (``deck_env.rotorcraft.physics.
+    TIME_COST_PER_S``, 0.01 per second, *assumed*)."""
+    return Costs(c_time=ROTORCRAFT_TIME_COST_PER_S)
+
+
+def default_costs(env_id: str = ENV_ID) -> Costs:
+    """The default costs of an env: :func:`rotorcraft_costs` for ``DeckLandingRotorcraft-v0``,
+    else :class:`Costs` ``()``."""
+    return rotorcraft_costs() if check_env_id(env_id) == ROTORCRAFT_ENV_ID else Costs()
 
 
 @dataclass(frozen=True)
@@ -153,7 +172,8 @@ class EpisodeRecord:
 
     @property
     def n_bolters(self) -> int:
-        return self.outcomes.count("bolter")
+        """Bolters, and touch-and-goes (wave-offs that met the deck: costed as bolters)."""
+        return sum(o in BOLTER_OUTCOMES for o in self.outcomes)
 
     @property
     def n_landings(self) -> int:
@@ -593,7 +613,8 @@ def evaluate(
     ``n_jobs > 1`` runs episodes on that many spawned processes (the agent must
     pickle; in a script, call it under ``if __name__ == "__main__":`` as multiprocessing
     requires); the result is identical to ``n_jobs=1``. ``envs``: an :class:`EnvCache` to take
-    the env from (and keep it in) for a run of several evaluations.
+    the env from (and keep it in) for a run of several evaluations. ``costs``: ``None`` is the
+    env's :func:`default_costs`.
     """
     if not hasattr(agent, "act"):
         raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")
@@ -601,7 +622,7 @@ def evaluate(
     env_id = check_env_id(env_id)
     episodes = run_episodes(agent, env_kwargs, seed_list, n_jobs=n_jobs, progress=progress,
                             env_id=env_id, envs=envs)
-    summary, details = summarize(episodes, costs=costs, n_boot=n_boot)
+    summary, details = summarize(episodes, costs=costs or default_costs(env_id), n_boot=n_boot)
     details["env_id"] = env_id
     details["agent"] = repr(agent)
     details["env_kwargs"] = to_jsonable(dict(env_kwargs or {}))

@@ -6,8 +6,9 @@ what the current approach ends in if the aircraft continues
 (``env.unwrapped.oracle_wave_off_outcome()``: the manoeuvre flown over the true deck, which may
 still meet the ramp or the deck), both from the true future of deck and aircraft (documented in
 ``deck_env``; never part of the observation), and takes the better one. Outcomes rank
-trap < wave-off < bolter < unsafe (``deck_env.touchdown.UNSAFE_OUTCOMES``): a bolter is safe but
-a go-around that costs more than a wave-off and uses an approach all the same. Ties continue. A
+trap < wave-off < bolter = touch-and-go < unsafe (``deck_env.touchdown.UNSAFE_OUTCOMES``): a
+bolter is safe but a go-around that costs more than a wave-off and uses an approach all the same,
+and so is a wave-off that touches the deck (``touch_and_go``: never a trap). Ties continue. A
 replayed record makes this oracle free (``../shared/reference/ship-and-approach-facts.md``,
 "Evaluating decision policies"). No deployable policy can have this information.
 
@@ -25,7 +26,7 @@ from typing import Any
 
 from agents.base import CONTINUE, ROTORCRAFT, WAVE_OFF, Agent, env_kind, unwrapped
 from deck_env.rotorcraft.physics import UNSAFE_OUTCOMES as ROTORCRAFT_UNSAFE
-from deck_env.touchdown import UNSAFE_OUTCOMES
+from deck_env.touchdown import BOLTER_OUTCOMES, UNSAFE_OUTCOMES
 
 
 class OracleAgent(Agent):
@@ -59,11 +60,11 @@ class OracleAgent(Agent):
         self.rotorcraft = rotorcraft
 
     def rank(self, outcome: str) -> int:
-        """Lower is better: trap (secured) 0, wave-off (aborted) 1, bolter 2 (0 with
-        ``wave_off_bolters=False``), unsafe 3."""
+        """Lower is better: trap (secured) 0, wave-off (aborted) 1, bolter and touch-and-go 2
+        (0 with ``wave_off_bolters=False``), unsafe 3."""
         if outcome in UNSAFE_OUTCOMES or outcome in ROTORCRAFT_UNSAFE:
             return 3
-        if outcome == "bolter":
+        if outcome in BOLTER_OUTCOMES:
             return 2 if self.wave_off_bolters else 0
         return 1 if outcome in ("wave_off", "aborted", "timeout") else 0
 

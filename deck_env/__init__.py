@@ -53,6 +53,7 @@ _EXPORTS: dict[str, str] = {
     "RotorcraftConfig": "deck_env.rotorcraft.config",
     "ObservationLayout": "deck_env.observation",
     "Scenario": "deck_env.scenario",
+    "BOLTER_OUTCOMES": "deck_env.touchdown",
     "OUTCOMES": "deck_env.touchdown",
     "SAFE_LANDING_OUTCOMES": "deck_env.touchdown",
     "UNSAFE_OUTCOMES": "deck_env.touchdown",

@@ -22,8 +22,9 @@ Sources (``../shared/reference/ship-and-approach-facts.md``, called *facts* belo
   correlation (*assumed* in the facts); touchdown dispersion of about 6 m (precision landing mode)
   to 12 m (unaided) sigma, which 0.5 m of height error gives through the glideslope
   (0.5 m / tan(3.5 deg) = 8 m);
-- STANAG 4154 significant amplitudes roll 5 deg, pitch 3 deg (RMS operability limits doubled:
-  using them as instantaneous touchdown limits is a modelling choice, stated here).
+- the 10 ft (3.05 m) minimum hook-to-ramp clearance as an unsafe limit; relative roll and
+  deck pitch limits from the aircraft's geometry (:class:`LandingLimits`, *assumed*), not the
+  STANAG 4154 helicopter limits.
 
 The aircraft flies a straight glideslope fixed in the ship's *mean* frame: it does not track or
 compensate deck motion. Its hook reaches the touchdown target point at mean deck height (z = 0)
@@ -39,6 +40,7 @@ import math
 
 import numpy as np
 
+from deck_env.motion.hulls import CVN, DDG51
 from predictor.base import check_nonneg, check_positive
 
 KNOT = 0.514444  # m/s per knot (exact: 1852 m / 3600 s)
@@ -47,18 +49,19 @@ KNOT = 0.514444  # m/s per knot (exact: 1852 m / 3600 s)
 #: facts give only "4 wires, the target between the 2nd and 3rd").
 WIRE_SPACING_M = 40 * 0.3048
 #: Landing geometry presets: target point and ramp [m from the ship's CG], and the first and
-#: last wire [m relative to the target, + forward].
+#: last wire [m relative to the target, + forward]. The target and ramp are the hull presets'
+#: (:data:`deck_env.motion.hulls.HULLS`: one source of truth for where the deck is).
 GEOMETRY_PRESETS: dict[str, dict[str, float]] = {
-    # Carrier (facts: target 70 m past the ramp, between wires 2 and 3 of 4). The ramp 150 m aft
-    # of the CG (about L/2 of the 317 m hull preset) and the angled deck's 5 m to port are
-    # *assumed*.
-    "carrier": {"target_x": -80.0, "target_y": 5.0, "ramp_x": -150.0,
+    # Carrier (facts: target 70 m past the ramp, between wires 2 and 3 of 4), on the ``cvn``
+    # hull: its ramp 150 m aft of the CG (about L/2 of the 317 m hull) and the angled deck's
+    # 5 m to port are *assumed* there.
+    "carrier": {"target_x": CVN.touchdown_x, "target_y": CVN.touchdown_y, "ramp_x": CVN.ramp_x,
                 "zone_x_min": -1.5 * WIRE_SPACING_M, "zone_x_max": 1.5 * WIRE_SPACING_M},
     # DDG-51 stern flight deck (target 60 m aft of the CG, its aft edge 10 m further): a
     # rotorcraft deck; no fixed-wing aircraft recovers aboard a DDG (facts). Kept for
     # experiments; the zone (-8, +10) m about the target is *assumed*.
-    "ddg51": {"target_x": -60.0, "target_y": 0.0, "ramp_x": -70.0,
-              "zone_x_min": -8.0, "zone_x_max": 10.0},
+    "ddg51": {"target_x": DDG51.touchdown_x, "target_y": DDG51.touchdown_y,
+              "ramp_x": DDG51.ramp_x, "zone_x_min": -8.0, "zone_x_max": 10.0},
 }
 
 
@@ -189,25 +192,37 @@ class LandingGeometry:
 
 @dataclasses.dataclass(frozen=True)
 class LandingLimits:
-    """Limits that classify a touchdown (see :func:`deck_env.touchdown.classify`).
+    """Limits that classify a fixed-wing touchdown (see :func:`deck_env.touchdown.classify`).
 
     Attributes
     ----------
-    max_sink_rate: 7.3 m/s relative sink rate (facts: gear designed for about 24 ft/s).
+    max_sink_rate: 7.3 m/s sink rate relative to the deck (facts: the gear is designed for about
+        24 ft/s, the structural limit). It is taken at the hook's touchdown point; the main gear
+        lies a few metres further forward (about 5 m on an F/A-18, *recalled*), where the deck's
+        vertical velocity differs by that distance times the pitch rate: under 0.05 m/s on the
+        ``cvn`` hull (pitch rate about 0.3 deg/s RMS in its "moderate" sea), below the model's
+        resolution, so the hook point stands for the gear.
     zone_x_max: the last wire along the deck relative to the target [m]: a touchdown beyond it
         is a bolter (the geometry's, *assumed* wire spacing).
-    min_ramp_clearance: 0.0 m: hook height above the ramp as the aircraft passes it; below this
-        it is a ramp strike. The physical strike is at 0; set 3.05 m (facts: LSO 10 ft minimum)
-        to count a violation of the LSO minimum as unsafe.
-    max_roll, max_pitch: 5 deg and 3 deg absolute deck attitude at touchdown (facts: STANAG 4154
-        RMS limits 2.5 and 1.5 deg as single significant amplitudes).
+    min_ramp_clearance: 3.05 m, the LSO's 10 ft minimum hook-to-ramp clearance (facts): a pass
+        below it is ``low_ramp_clearance``, unsafe although nothing is hit; below 0 the hook
+        meets the ramp (``ramp_strike``, physics, not a setting). 0 counts strikes only.
+    max_roll: 10 deg of roll of the deck relative to the aircraft, which touches down wings
+        level in the ship's mean frame (*assumed*: an F/A-18E/F on its gear touches a wingtip at
+        about 20 deg of relative roll, from a 6.8 m half-span, a 3.1 m gear track and the
+        wingtip about 2 m above the deck, *recalled* figures; half of it bounds the one-wheel
+        landing the gear design allows). The STANAG 4154 values (5 deg roll, 3 deg pitch) are
+        helicopter operating limits and stay with the rotorcraft env.
+    max_pitch: 10 deg of deck pitch at touchdown (*assumed*, a hook-and-tail geometry bound
+        never approached on a carrier deck, whose pitch stays under 1 deg RMS in these seas;
+        the deck's pitch acts on the touchdown through the gap and sink formulas).
     """
 
     max_sink_rate: float = 7.3
     zone_x_max: float = 1.5 * WIRE_SPACING_M
-    min_ramp_clearance: float = 0.0
-    max_roll: float = 5.0
-    max_pitch: float = 3.0
+    min_ramp_clearance: float = 3.05
+    max_roll: float = 10.0
+    max_pitch: float = 10.0
 
     def __post_init__(self) -> None:
         for name in ("max_sink_rate", "max_roll", "max_pitch"):
@@ -228,14 +243,20 @@ class WaveOffManoeuvre:
         automatic systems).
     accel: 2.0 m/s^2 upward acceleration once it climbs (facts: about 1-3 m/s^2).
     max_climb: 5.0 m/s climb-rate cap (facts: about 5 m/s).
+    margin_m: 1.0 m: the wave-off clears only when the hook stays at least this far above the
+        ramp, the deck and the wires (*assumed*, about 1-1.5 m: a hook passing closer over the
+        wires risks an in-flight engagement); closer, or meeting the deck, is a touch-and-go
+        (:func:`deck_env.flight.wave_off`).
     """
 
     delay_s: float = 1.0
     accel: float = 2.0
     max_climb: float = 5.0
+    margin_m: float = 1.0
 
     def __post_init__(self) -> None:
         check_nonneg("wave-off delay_s", self.delay_s)
+        check_nonneg("wave-off margin_m", self.margin_m)
         for name in ("accel", "max_climb"):
             check_positive(f"wave-off {name}", getattr(self, name))
 
@@ -334,7 +355,8 @@ class Rewards:
     """Reward per event (issue 4 defaults; all configurable).
 
     trap +1; wave-off -0.05 and bolter -0.1 (small costs: a pattern costs fuel and time);
-    unsafe outcome (hard landing, ramp strike, attitude exceeded) -10; approach budget
+    unsafe outcome (hard landing, ramp strike, low ramp clearance, attitude exceeded) -10; a
+    touch-and-go (a wave-off that met the deck) costs a bolter's; approach budget
     exhausted without a trap -1 (added to the last approach's reward).
     """
 

@@ -329,16 +329,20 @@ class DeckLandingConfig(ReplayConfig):
             fitting), ``"validation"`` (5-6: calibration and every selection step), ``"test"``
             (3-4: reports only) or ``"all"`` (0-6). Train/test follow the facts file
             ("Evaluating decision policies"); the validation realizations are ours (*assumed*).
-        conditions: sea conditions of the synthesised set, from ``("low", "moderate", "high")``
-            (Bales sea states 4, 5, 6: :data:`deck_env.motion.CONDITIONS`).
-        hull: hull preset name (or ``Hull``) of the synthesised records: ``"ddg51"``, the seed
-            paper's SCONE-like DDG-51 motion. Replayed on the carrier geometry it is a
-            *labelled proxy*, as in the seed paper (facts: no fixed-wing aircraft lands on a
-            DDG; carrier motion in these sea states leaves almost no decision to make:
-            docs/benchmarks/env.md measures both).
+        conditions: sea conditions of the synthesised set, from ``("low", "moderate", "high")``:
+            on the ``cvn`` hull Bales sea states 5, 6, 7 with 12-16 s peak periods, head to bow
+            seas (:data:`deck_env.motion.CARRIER_CONDITIONS`); on the ``ddg51`` sea states 4, 5,
+            6 (:data:`deck_env.motion.CONDITIONS`).
+        hull: hull preset name (or ``Hull``) of the synthesised records: ``"cvn"`` (default),
+            the carrier-size hull the ``"carrier"`` geometry lies on, in its own long-period
+            conditions (:data:`deck_env.motion.CARRIER_CONDITIONS`). ``"ddg51"``, the seed
+            paper's SCONE-like DDG-51 motion, replayed on the carrier geometry is a *labelled
+            stress test*, as the seed paper's proxy (facts: no fixed-wing aircraft lands on a
+            DDG; its ramp then sits 79 m beyond the DDG's stern and moves several times more
+            than a carrier's: docs/benchmarks/env.md measures both).
         geometry: the landing deck (:data:`deck_env.approach.GEOMETRY_PRESETS`): ``"carrier"``
-            (target 70 m past the ramp, 4.3 m nominal hook-to-ramp clearance, four wires) or a
-            ``LandingGeometry``.
+            (target 70 m past the ramp, 4.3 m nominal hook-to-ramp clearance, four wires; its
+            target and ramp are the ``cvn`` hull's) or a ``LandingGeometry``.
         record_duration_s: 1800 s, the paper's 30-minute records (facts, "The seed paper").
         sea: ``"short-crested"`` (default) or ``"long-crested"`` (the earlier synthesis): the
             sea model of the synthesised set (``deck_env.motion.synthesis.SEA_MODELS``; facts,
@@ -417,14 +421,22 @@ class DeckLandingConfig(ReplayConfig):
     Wave-off manoeuvre (:class:`deck_env.approach.WaveOffManoeuvre`; facts, "Wave-off
     manoeuvre", all *assumed* there)
         wave_off_delay_s 1.0 s on the path after the call (reaction and spool-up; facts 0.5-1.5),
-        wave_off_accel 2.0 m/s^2 upward (facts 1-3), wave_off_max_climb 5 m/s (facts about 5).
+        wave_off_accel 2.0 m/s^2 upward (facts 1-3), wave_off_max_climb 5 m/s (facts about 5);
+        wave_off_margin_m 1.0 m: a wave-off clears only when its hook stays this far above the
+        ramp, the deck and the wires (*assumed*, about 1-1.5 m: closer risks an in-flight
+        engagement); a wave-off that meets the deck or comes closer is a ``touch_and_go``
+        (costed as a bolter, never a trap; unsafe where its contact exceeds a limit).
     Aircraft dispersion (:class:`deck_env.approach.AircraftDispersion`, *assumed*)
         glidepath_sd_m 0.5 m tracking error (facts: order 0.5 m at the ramp; 0 turns it off),
-        glidepath_period_s 8 s (facts: a few seconds' correlation).
-    Limits (:class:`deck_env.approach.LandingLimits`)
-        max_sink_rate 7.3 m/s (gear limit 24 ft/s), max_roll 5 deg and max_pitch 3 deg (STANAG
-        4154 significant amplitudes), min_ramp_clearance 0 m (strike; 3.05 m is the LSO
-        minimum), zone_x_min/zone_x_max: the first and last wire [m from the target],
+        glidepath_period_s 4 s (facts: a few seconds' correlation), which gives the touchdown
+        sink rate a spread of 0.79 m/s (sd) on a still deck: carrier sink-speed surveys report
+        roughly 2.5 ft/s (0.8 m/s), *recalled*, not checked against a source.
+    Limits (:class:`deck_env.approach.LandingLimits`: fixed-wing limits, their sources there)
+        max_sink_rate 7.3 m/s relative to the deck (gear limit 24 ft/s), max_roll 10 deg of
+        relative roll and max_pitch 10 deg of deck pitch (wingtip and hook geometry,
+        *assumed*), min_ramp_clearance 3.05 m (the 10 ft rule: a pass below it is
+        ``low_ramp_clearance``, unsafe; below 0 it is a ``ramp_strike``; 0 counts strikes
+        only), zone_x_min/zone_x_max: the first and last wire [m from the target],
         ``None`` for the geometry's (*assumed* 40 ft wire spacing,
         :data:`deck_env.approach.GEOMETRY_PRESETS`): beyond the last is a bolter, short of the
         first (the hook above the ramp) a 1-wire trap.
@@ -440,6 +452,8 @@ class DeckLandingConfig(ReplayConfig):
     POSITIVE_TIMES: ClassVar[tuple[str, ...]] = (*ReplayConfig.POSITIVE_TIMES, "groove_time_s",
                                                  "touchdown_search_s")
 
+    hull: Any = "cvn"
+
     groove_time_s: float = 18.0
     wave_off_cutoff_s: float | None = None
     touchdown_search_s: float = 2.0
@@ -453,13 +467,14 @@ class DeckLandingConfig(ReplayConfig):
     wave_off_delay_s: float = 1.0
     wave_off_accel: float = 2.0
     wave_off_max_climb: float = 5.0
+    wave_off_margin_m: float = 1.0
     glidepath_sd_m: float = 0.5
-    glidepath_period_s: float = 8.0
+    glidepath_period_s: float = 4.0
 
     max_sink_rate: float = 7.3
-    max_roll: float = 5.0
-    max_pitch: float = 3.0
-    min_ramp_clearance: float = 0.0
+    max_roll: float = 10.0
+    max_pitch: float = 10.0
+    min_ramp_clearance: float = 3.05
     zone_x_min: float | None = None
     zone_x_max: float | None = None
 
@@ -561,7 +576,8 @@ class DeckLandingConfig(ReplayConfig):
 
     def wave_off_manoeuvre(self) -> WaveOffManoeuvre:
         return WaveOffManoeuvre(delay_s=self.wave_off_delay_s, accel=self.wave_off_accel,
-                                max_climb=self.wave_off_max_climb)
+                                max_climb=self.wave_off_max_climb,
+                                margin_m=self.wave_off_margin_m)
 
     def dispersion(self) -> AircraftDispersion:
         return AircraftDispersion(glidepath_sd_m=self.glidepath_sd_m,

@@ -23,7 +23,14 @@ from deck_env.observer import ApproachView, LiveObserver, TableObserver
 from deck_env.rendering import EpisodeSnapshot, Renderer
 from deck_env.replay import ReplayEnv
 from deck_env.scenario import DeckScenarioBuilder, Scenario
-from deck_env.touchdown import BOLTER, OUTCOMES, TRAP, UNSAFE_CODES, WAVE_OFF
+from deck_env.touchdown import (
+    BOLTER,
+    OUTCOMES,
+    TOUCH_AND_GO,
+    TRAP,
+    UNSAFE_CODES,
+    WAVE_OFF,
+)
 
 _EPS = 1e-9
 
@@ -80,18 +87,20 @@ class DeckLandingEnv(ReplayEnv):
     ## Description
 
     One recovery of a fixed-wing aircraft onto a moving ship deck. The env replays a six-DOF
-    ship-motion record (by default the synthesised SCONE-like DDG-51 set,
-    `deck_env.motion.scone_like_set`, on the carrier geometry: a labelled proxy, as in the seed
-    paper; `hull` and `geometry` choose) and flies the aircraft down a 3.5 deg glideslope fixed in
-    the ship's *mean* frame, with its own seeded glidepath-tracking error (order 0.5 m): the hook
-    aims at the target point, 70 m past the ramp between the 2nd and 3rd of four wires, and does
-    not track the deck's motion. Touchdown is the first time the hook meets the moving deck after
-    passing the ramp (`deck_env.touchdown`, solved on the record's samples): a hook below the ramp
-    when passing it is a ramp strike; a touchdown past the ramp engages the next wire ahead (a
-    short one is a 1-wire trap); past the last wire, or no contact, is a bolter; limits exceeded
-    at contact are unsafe. Every `decision_dt` seconds the agent sees the current deck state, the
-    aircraft's current deviation, and a forecast by the predictor in the loop (which has seen only
-    the past), and decides to continue or to wave off.
+    ship-motion record (by default the synthesised SCONE-like set of the carrier-size `cvn`
+    hull in its long-period seas, `deck_env.motion.scone_like_set`, on the carrier geometry;
+    `hull="ddg51"`, the seed paper's proxy, is a labelled stress test; `hull` and `geometry`
+    choose) and flies the aircraft down a 3.5 deg glideslope fixed in the ship's *mean* frame, with
+    its own seeded glidepath-tracking error (order 0.5 m): the hook aims at the target point, 70 m
+    past the ramp between the 2nd and 3rd of four wires, and does not track the deck's motion.
+    Touchdown is the first time the hook meets the moving deck after passing the ramp
+    (`deck_env.touchdown`, solved on the record's samples): a hook below the ramp when passing it is
+    a ramp strike, one less than 10 ft (3.05 m) above it a `low_ramp_clearance` (unsafe: the LSO
+    minimum); a touchdown past the ramp engages the next wire ahead (a short one is a 1-wire trap);
+    past the last wire, or no contact, is a bolter; limits exceeded at contact are unsafe. Every
+    `decision_dt` seconds the agent sees the current deck state, the aircraft's current deviation,
+    and a forecast by the predictor in the loop (which has seen only the past), and decides to
+    continue or to wave off.
 
     Truth and measurement: the record is the ship's *true* motion, which the aircraft meets (the
     touchdown, every outcome and reward, the realised ramp clearance, the oracle). What the agent
@@ -108,10 +117,12 @@ class DeckLandingEnv(ReplayEnv):
 
     A wave-off is a manoeuvre, not a teleport (`deck_env.approach.WaveOffManoeuvre`): after the
     call the aircraft keeps its path for `wave_off_delay_s` (1 s), then accelerates upward at
-    `wave_off_accel` (2 m/s^2) up to `wave_off_max_climb` (5 m/s), losing about
-    `w0 tau + w0^2 / (2 a)` = 6 m below its path first. The same solver runs it against the true
-    deck: a late call in a rising deck still meets the ramp or the deck, and that contact's class
-    is the approach's outcome. The physics, not a cut-off, decides which forecast horizon pays.
+    `wave_off_accel` (2 m/s^2) up to `wave_off_max_climb` (5 m/s), losing about `w0 tau + w0^2 / (2
+    a)` = 6 m below its path first. The same solver runs it against the true deck: a late call in a
+    rising deck still meets the ramp or the deck. It clears only with `wave_off_margin_m` (1 m,
+    assumed) above the ramp, the deck and the wires; a wave-off whose hook meets the deck, or comes
+    closer, is a `touch_and_go` (costed as a bolter, never a trap), or unsafe where its pass or
+    contact breaks a limit. The physics, not a cut-off, decides which forecast horizon pays.
 
     ## Action Space
 
@@ -180,15 +191,16 @@ class DeckLandingEnv(ReplayEnv):
     (`predictor.conformal.calibration_from_residuals`) on the residuals of the env's own
     deck-height forecast on the *validation* records of the same condition (never the train
     split of the shrinkage weights, nor the test split), scaled by the deck height's standard
-    deviation over the predictor's window; `env.unwrapped.forecast_calibration(condition)`
-    returns it (cached as JSON beside the forecast tables; its fingerprint is part of their
-    key). The half-widths are of the symmetric split-conformal interval (it always contains the
-    forecast). `p_unsafe` runs that error, as one offset of the deck height over the touchdown
-    solve, through the touchdown model on the nominal glideslope with the hook at its current
-    `glidepath_dev` (assumed to persist; its rate is not included): ramp strike, hard landing or
-    attitude exceeded. `p_wave_off_contact` is the probability that a wave-off called now meets
-    the ramp or the deck, 1 where none can be called (`deck_env.forecasts.uncertainty`). With
-    `predictor="oracle"` the intervals have zero width and the probabilities are 0 or 1;
+    deviation over the predictor's window; `env.unwrapped.forecast_calibration(condition)` returns
+    it (cached as JSON beside the forecast tables; its fingerprint is part of their key). The
+    half-widths are of the symmetric split-conformal interval (it always contains the forecast).
+    `p_unsafe` runs that error, as one offset of the deck height over the touchdown solve, through
+    the touchdown model on the nominal glideslope with the hook at its current `glidepath_dev`
+    (assumed to persist; its rate is not included): ramp strike, hard landing or attitude exceeded
+    (and, with the default limits, a pass under 10 ft). `p_wave_off_contact` is the probability that
+    a wave-off called now meets the ramp or the deck, 1 where none can be called
+    (`deck_env.forecasts.uncertainty`). With `predictor="oracle"` the intervals have zero width and
+    the probabilities are 0 or 1;
     `predictor="none"` is refused (no forecast), and so are records without a validation split.
 
     The `pred_*` fields are the touchdown model run on the forecast deck for the *nominal*
@@ -202,10 +214,10 @@ class DeckLandingEnv(ReplayEnv):
 
     ## Rewards
 
-    Per approach outcome (`info["outcome"]`): trap +1; wave-off -0.05; bolter -0.1; unsafe
-    (`hard_landing`, `ramp_strike`, `attitude_exceeded`) -10; and -1 more when the approach
-    budget is exhausted without a trap. A wave-off that meets the deck is rewarded by its contact's
-    class (a trap in the wires is a recovery). 0 on steps where nothing ends. `info["cost"]` is
+    Per approach outcome (`info["outcome"]`): trap +1; wave-off -0.05; bolter and `touch_and_go`
+    -0.1; unsafe (`hard_landing`, `ramp_strike`, `low_ramp_clearance`, `attitude_exceeded`) -10; and
+    -1 more when the approach budget is exhausted without a trap. A wave-off is never a trap: one
+    that meets the deck safely is a `touch_and_go`. 0 on steps where nothing ends. `info["cost"]` is
     1.0 on an unsafe outcome (for constrained RL), else 0.0.
 
     ## Starting State
@@ -218,8 +230,8 @@ class DeckLandingEnv(ReplayEnv):
 
     ## Episode End
 
-    1. Termination: a trap, an unsafe outcome, or the approach budget (5) spent on wave-offs and
-       bolters.
+    1. Termination: a trap, an unsafe outcome, or the approach budget (5) spent on wave-offs,
+       bolters and touch-and-goes.
     2. Truncation: the record runs out before the next approach (after the pattern time, 60-90 s
        after a wave-off or bolter) could be flown.
 
@@ -232,7 +244,7 @@ class DeckLandingEnv(ReplayEnv):
     |---|---|---|
     | `records` | `None` | `MotionRecord`s/paths, or `{split: [...]}`; `None`: SCONE-like set |
     | `split`, `conditions` | `"train"`, `("moderate",)` | train 0-2, validation 5-6, test 3-4 |
-    | `hull` | `"ddg51"` | hull of the synthesised records (DDG-51: the proxy) |
+    | `hull` | `"cvn"` | hull of the synthesised records (`"ddg51"`: the stress test) |
     | `sea` | `"short-crested"` | sea model of the synthesised records (or `"long-crested"`) |
     | `sensor_noise` | `"mru"` | MRU error of what is seen (`"none"`/0: off; a mapping) |
     | `sensor_seed` | 0 | seed of the sensor noise (mixed with each record's content) |
@@ -251,13 +263,13 @@ class DeckLandingEnv(ReplayEnv):
     | `groove_time_s` | 18 s | groove start to nominal touchdown |
     | `wave_off_cutoff_s` | `None` | a command limit on wave-off calls (`None`: the ramp) |
     | `wave_off_delay_s`, `wave_off_accel` | 1 s, 2 m/s^2 | wave-off manoeuvre (assumed) |
-    | `wave_off_max_climb` | 5 m/s | its climb-rate cap (assumed) |
-    | `glidepath_sd_m`, `glidepath_period_s` | 0.5 m, 8 s | aircraft dispersion (assumed) |
+    | `wave_off_max_climb`, `wave_off_margin_m` | 5 m/s, 1 m | climb cap, clearing margin |
+    | `glidepath_sd_m`, `glidepath_period_s` | 0.5 m, 4 s | aircraft dispersion (assumed) |
     | `pattern_time_s` | (60, 90) s | round the pattern, drawn from `np_random` (or fixed) |
     | `approach_budget` | 5 | approaches per episode (fuel) |
     | `glideslope_deg`, `approach_speed_kn`, `wind_over_deck_kn` | 3.5, 130, 25 | approach |
-    | `max_sink_rate`, `max_roll`, `max_pitch` | 7.3 m/s, 5 deg, 3 deg | landing limits |
-    | `min_ramp_clearance`, `zone_x_min`, `zone_x_max` | 0 m, wires 1 and 4 | ramp, wires |
+    | `max_sink_rate`, `max_roll`, `max_pitch` | 7.3 m/s, 10 deg, 10 deg | landing limits |
+    | `min_ramp_clearance`, `zone_x_min`, `zone_x_max` | 3.05 m, wires 1 and 4 | ramp, wires |
     | `reward_trap`, `reward_wave_off`, `reward_bolter` | 1, -0.05, -0.1 | rewards |
     | `reward_unsafe`, `reward_budget_exhausted` | -10, -1 | |
     | `obs_mode` | `"flat"` | `flat` (`Box`) or `dict` (`Dict`) |
@@ -356,7 +368,8 @@ class DeckLandingEnv(ReplayEnv):
             update_every=cfg.update_every(),
             history_s=cfg.env_history_s(min(r.duration for r in self.records)),
             manoeuvre=self.manoeuvre,
-            risk=RiskSpec.from_limits(self.limits) if cfg.forecast_intervals else None,
+            risk=(RiskSpec.from_limits(self.limits, self.manoeuvre) if cfg.forecast_intervals
+                  else None),
         )
         self._ttg = spec.ttg
         self.layout: ObservationLayout = build_layout(
@@ -494,10 +507,10 @@ class DeckLandingEnv(ReplayEnv):
         ep = self._ep
         ended = ep.number
         rw = self.rewards
-        touched = ep.wave_off is not None
+        touched = ep.wave_off is not None and ep.wave_off.touched
         touchdown: dict[str, Any] = {}
         if code != WAVE_OFF:
-            td = ep.wave_off.touchdown if touched else ep.flight.touchdown
+            td = ep.flight.touchdown if ep.wave_off is None else ep.wave_off.touchdown
             touchdown = td.as_dict(0, ep.flight.t_nominal)
         terminated = truncated = False
         cost = 0.0
@@ -506,7 +519,7 @@ class DeckLandingEnv(ReplayEnv):
         elif code in UNSAFE_CODES:
             reward, terminated, cost = rw.unsafe, True, 1.0
         else:
-            assert code in (WAVE_OFF, BOLTER)
+            assert code in (WAVE_OFF, BOLTER, TOUCH_AND_GO)
             reward = rw.wave_off if code == WAVE_OFF else rw.bolter
             ep.used += 1
             if ep.used >= self.config.approach_budget:

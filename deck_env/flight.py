@@ -19,7 +19,10 @@ import numpy as np
 from deck_env.approach import Aircraft, ApproachModel
 from deck_env.scenario import Scenario
 from deck_env.touchdown import (
+    LOW_RAMP_CLEARANCE,
     RAMP_STRIKE,
+    TOUCH_AND_GO,
+    UNSAFE_CODES,
     WAVE_OFF,
     TouchdownBatch,
     classify,
@@ -60,11 +63,11 @@ class ApproachFlight:
 
 @dataclasses.dataclass(frozen=True)
 class WaveOffResult:
-    """The outcome of a wave-off called at ``d_call``: ``code`` (``WAVE_OFF`` when the hook
-    clears the ramp and the deck, else the contact's class), ``touchdown`` (the manoeuvre's
-    solve, a batch of one), ``d_resolved`` (when the outcome happens: the call for a clean
-    wave-off, the contact or the ramp pass otherwise) and ``touched`` (the hook met the ramp or
-    the deck)."""
+    """The outcome of a wave-off called at ``d_call``: ``code`` (``WAVE_OFF`` when the hook clears
+    the ramp and the deck by the manoeuvre's margin, else :func:`wave_off`'s class), ``touchdown``
+    (the manoeuvre's solve, a batch of one), ``d_resolved`` (when the outcome happens: the call for
+    a clean wave-off, the contact or the ramp pass otherwise) and ``touched`` (the hook met the ramp
+    or the deck)."""
 
     d_call: float
     code: int
@@ -134,13 +137,24 @@ def _row(deck: np.ndarray, t0: float, fs: float, t_nominal: float, groove_time_s
 
 
 def wave_off(flight: ApproachFlight, d_call: float, aircraft: Aircraft) -> WaveOffResult:
-    """What a wave-off called at ``d_call`` (relative to the nominal touchdown) ends in."""
+    """What a wave-off called at ``d_call`` (relative to the nominal touchdown) ends in.
+
+    The manoeuvre's path over the true deck, classified as a pass (:func:`deck_env.touchdown.
+    classify`): below the ramp a ``ramp_strike``, over it by less than ``min_ramp_clearance``
+    ``low_ramp_clearance`` (resolved at the ramp); a deck contact beyond a limit its unsafe
+    class, any other contact a ``touch_and_go`` (resolved at the contact); no contact but the
+    hook within the manoeuvre's ``margin_m`` of the deck or wires also a ``touch_and_go``
+    (resolved at the end of the search); otherwise a clean ``wave_off`` at the call.
+    """
     h, s = wave_off_path(flight.d, float(d_call), flight.height, flight.sink, aircraft.manoeuvre)
     td = _solve(aircraft, flight.d, flight.rows, h, s)
     code = int(classify(td, aircraft.limits)[0])
-    if code == RAMP_STRIKE:
-        return WaveOffResult(float(d_call), code, td, max(float(d_call), aircraft.ramp_time),
-                             True)
+    d_call = float(d_call)
+    if code in (RAMP_STRIKE, LOW_RAMP_CLEARANCE):
+        return WaveOffResult(d_call, code, td, max(d_call, aircraft.ramp_time), True)
     if bool(td.contact[0]):
-        return WaveOffResult(float(d_call), code, td, float(td.d[0]), True)
-    return WaveOffResult(float(d_call), WAVE_OFF, td, float(d_call), False)
+        return WaveOffResult(d_call, code if code in UNSAFE_CODES else TOUCH_AND_GO, td,
+                             float(td.d[0]), True)
+    if td.min_clearance[0] < aircraft.manoeuvre.margin_m:
+        return WaveOffResult(d_call, TOUCH_AND_GO, td, max(d_call, float(td.d[0])), False)
+    return WaveOffResult(d_call, WAVE_OFF, td, d_call, False)

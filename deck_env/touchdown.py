@@ -30,11 +30,13 @@ The hook-to-ramp clearance is the gap at the instant the aircraft passes the ram
 hook came to the ramp or the deck; <= 0 where it met the deck). A constant deck offset ``z0``
 shifts the touchdown point on the glideslope by ``-z0 / tan(gs)`` (short when the deck is high).
 
-Classification (:func:`classify`): the hook meeting the ramp (clearance below the limit) is a
-ramp strike; a hook touching down after the ramp engages the next wire ahead of it, so a short
-touchdown with positive clearance is a low (1-wire) trap, not a strike (facts, "Wave-off
-manoeuvre, ramp geometry, dispersion"); a touchdown beyond the last wire, or no contact within
-the search, is a bolter; limits exceeded at contact are unsafe whatever the point.
+Classification (:func:`classify`): the hook meeting the ramp (clearance below 0) is a ramp
+strike; passing it by less than the LSO's 10 ft minimum is its own unsafe outcome
+(``low_ramp_clearance``); a hook touching down after the ramp engages the next wire ahead of
+it, so a short touchdown with positive clearance is a low (1-wire) trap, not a strike (facts,
+"Wave-off manoeuvre, ramp geometry, dispersion"); a touchdown beyond the last wire, or no
+contact within the search, is a bolter; limits exceeded at contact are unsafe whatever the
+point.
 """
 
 from __future__ import annotations
@@ -54,13 +56,22 @@ OUTCOMES: tuple[str, ...] = (
     "ramp_strike",
     "attitude_exceeded",
     "wave_off",
+    "low_ramp_clearance",
+    "touch_and_go",
 )
-UNSAFE_OUTCOMES: frozenset[str] = frozenset({"hard_landing", "ramp_strike", "attitude_exceeded"})
+UNSAFE_OUTCOMES: frozenset[str] = frozenset(
+    {"hard_landing", "ramp_strike", "attitude_exceeded", "low_ramp_clearance"})
+#: Landings that are not unsafe.
 SAFE_LANDING_OUTCOMES: frozenset[str] = frozenset({"trap", "bolter"})
+#: Outcomes that cost and use an approach as a bolter does (the harness's bolter count): the
+#: bolter and the ``touch_and_go``, a wave-off whose hook met the deck (or came within the
+#: wave-off margin of it) and flew on: never a trap, not a landing.
+BOLTER_OUTCOMES: frozenset[str] = frozenset({"bolter", "touch_and_go"})
 OUTCOME_CODES: dict[str, int] = {name: i for i, name in enumerate(OUTCOMES)}
-TRAP, BOLTER, HARD_LANDING, RAMP_STRIKE, ATTITUDE_EXCEEDED, WAVE_OFF = range(6)
+(TRAP, BOLTER, HARD_LANDING, RAMP_STRIKE, ATTITUDE_EXCEEDED, WAVE_OFF, LOW_RAMP_CLEARANCE,
+ TOUCH_AND_GO) = range(8)
 #: Codes of the unsafe outcomes, for vectorised tests (``np.isin(codes, UNSAFE_CODES)``).
-UNSAFE_CODES: tuple[int, ...] = (HARD_LANDING, RAMP_STRIKE, ATTITUDE_EXCEEDED)
+UNSAFE_CODES: tuple[int, ...] = (HARD_LANDING, RAMP_STRIKE, ATTITUDE_EXCEEDED, LOW_RAMP_CLEARANCE)
 
 
 class RowBatch:
@@ -416,23 +427,25 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
 def classify(td: TouchdownBatch, limits: LandingLimits) -> np.ndarray:
     """Outcome code (index into :data:`OUTCOMES`) of each touchdown, by this precedence:
 
-    1. ``ramp_strike``: hook-to-ramp clearance below ``min_ramp_clearance`` (the hook meets the
-       ramp);
-    2. ``bolter``: the hook never met the deck within the search (it flew past the wires);
-    3. ``hard_landing``: relative sink rate above ``max_sink_rate``;
-    4. ``attitude_exceeded``: ``|roll| > max_roll`` or ``|pitch| > max_pitch``;
-    5. ``bolter``: touchdown beyond ``zone_x_max`` (past the last wire: a touch-and-go);
-    6. ``trap`` otherwise: the hook engages the next wire ahead of its touchdown point, so a
+    1. ``ramp_strike``: the hook passes the ramp below it (clearance < 0: it meets the ramp);
+    2. ``low_ramp_clearance``: it passes above the ramp by less than ``min_ramp_clearance``
+       (the LSO's 10 ft = 3.05 m minimum, facts: unsafe although nothing is hit);
+    3. ``bolter``: the hook never met the deck within the search (it flew past the wires);
+    4. ``hard_landing``: relative sink rate above ``max_sink_rate``;
+    5. ``attitude_exceeded``: ``|roll| > max_roll`` or ``|pitch| > max_pitch``;
+    6. ``bolter``: touchdown beyond ``zone_x_max`` (past the last wire: a touch-and-go);
+    7. ``trap`` otherwise: the hook engages the next wire ahead of its touchdown point, so a
        touchdown short of the first wire with the hook above the ramp is a 1-wire trap.
 
     A bolter touchdown with an excessive sink rate or attitude is therefore unsafe, as on a real
-    deck. A NaN clearance (ramp passed before the data) never triggers rule 1. Limits are strict:
-    a value exactly at a limit is safe.
+    deck. A NaN clearance (ramp passed before the data) never triggers rules 1-2. Limits are
+    strict: a value exactly at a limit is safe.
     """
     if len(td) == 1:
         return np.array([_classify_one(td, limits)], dtype=np.int8)
     with np.errstate(invalid="ignore"):
         low_clear = td.ramp_clearance < limits.min_ramp_clearance
+        strike = td.ramp_clearance < 0.0
     codes = np.full(len(td), TRAP, dtype=np.int8)
     codes[td.touchdown_x > limits.zone_x_max] = BOLTER
     codes[(np.abs(td.roll) > limits.max_roll) | (np.abs(td.pitch) > limits.max_pitch)] = (
@@ -440,15 +453,19 @@ def classify(td: TouchdownBatch, limits: LandingLimits) -> np.ndarray:
     )
     codes[td.sink_rate > limits.max_sink_rate] = HARD_LANDING
     codes[~td.contact] = BOLTER
-    codes[low_clear] = RAMP_STRIKE
+    codes[low_clear] = LOW_RAMP_CLEARANCE
+    codes[strike] = RAMP_STRIKE
     return codes
 
 
 def _classify_one(td: TouchdownBatch, limits: LandingLimits) -> int:
     """:func:`classify` of a batch of one (the env's approaches), the same comparisons on
     scalars in the same precedence."""
-    if td.ramp_clearance[0] < limits.min_ramp_clearance:  # False for NaN
+    clearance = td.ramp_clearance[0]
+    if clearance < 0.0:  # False for NaN
         return RAMP_STRIKE
+    if clearance < limits.min_ramp_clearance:
+        return LOW_RAMP_CLEARANCE
     if not td.contact[0]:
         return BOLTER
     if td.sink_rate[0] > limits.max_sink_rate:

@@ -179,8 +179,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        "classify: the short touchdown's 1-wire-trap rule applied after the limits (a hard "
        "short touchdown counted a trap)"),
     _m("td-short-ramp-strike", TD,
-       "    codes[low_clear] = RAMP_STRIKE\n",
-       "    codes[low_clear] = RAMP_STRIKE\n"
+       "    codes[strike] = RAMP_STRIKE\n",
+       "    codes[strike] = RAMP_STRIKE\n"
        "    codes[td.touchdown_x < -limits.zone_x_max] = RAMP_STRIKE\n",
        TOUCHDOWN_TESTS,
        "classify: the old rule back: a touchdown short of the first wire is a ramp strike "
@@ -195,10 +195,19 @@ MUTATIONS: tuple[Mutation, ...] = (
        "classify: the long-touchdown bolter rule applied after the limits (a hard landing or "
        "an attitude exceedance past the last wire counted a bolter)"),
     _m("td-precedence-ramp-contact", TD,
-       "    codes[~td.contact] = BOLTER\n    codes[low_clear] = RAMP_STRIKE\n",
-       "    codes[low_clear] = RAMP_STRIKE\n    codes[~td.contact] = BOLTER\n", TOUCHDOWN_TESTS,
-       "classify: 'no contact' beats a low ramp clearance (a hook that met the ramp and flew "
-       "on counted a bolter)"),
+       "    codes[~td.contact] = BOLTER\n    codes[low_clear] = LOW_RAMP_CLEARANCE\n",
+       "    codes[low_clear] = LOW_RAMP_CLEARANCE\n    codes[~td.contact] = BOLTER\n",
+       TOUCHDOWN_TESTS,
+       "classify: 'no contact' beats a low ramp clearance (a pass under 10 ft that flew on "
+       "counted a bolter)"),
+    _m("td-10ft-rule-dropped", TD, "    codes[low_clear] = LOW_RAMP_CLEARANCE\n", "",
+       TOUCHDOWN_TESTS,
+       "classify: the 10 ft rule dropped (a pass under the LSO minimum that does not strike "
+       "judged by the later rules)"),
+    _m("td-strike-at-the-minimum", TD, "        strike = td.ramp_clearance < 0.0\n",
+       "        strike = td.ramp_clearance < limits.min_ramp_clearance\n", TOUCHDOWN_TESTS,
+       "classify: every pass under 10 ft a ramp strike (the 10 ft rule and the strike "
+       "confused)"),
     _m("td-ramp-strike-min-clearance", TD,
        "low_clear = td.ramp_clearance < limits.min_ramp_clearance",
        "low_clear = td.min_clearance < limits.min_ramp_clearance", TOUCHDOWN_TESTS,
@@ -350,6 +359,13 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    _m("fly-wave-off-contact-a-trap", FL,
+       "code if code in UNSAFE_CODES else TOUCH_AND_GO", "code", FLIGHT_TESTS,
+       "wave_off: a wave-off that meets the deck in the wires scored as a trap (the old rule)"),
+    _m("fly-wave-off-margin-ignored", FL,
+       "    if td.min_clearance[0] < aircraft.manoeuvre.margin_m:\n",
+       "    if td.min_clearance[0] < 0.0:\n", FLIGHT_TESTS,
+       "wave_off: a hook passing within the margin over the wires counted a clean wave-off"),
     # deck_env/approach.py (the tracking error: an AR(2) from its stationary start) ------------
     _m("disp-start-independent", AP,
        "x1 = rho1 * x0 + u[:, 1] * math.sqrt(var * (1.0 - rho1 * rho1))",
@@ -469,7 +485,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        "i = np.searchsorted(lt, x, side=\"left\") - 1", SHRINK_TESTS,
        "ShrunkPredictor: the weight's slope at a point from the segment to its left"),
     _m("shr-many-slope-term", SH, "out[j, i] = w1 * g + w * g_all[1, k]",
-       "out[j, i] = w * g_all[1, k]", SHRINK_TESTS + ("tests/predictor/test_predict_many.py",),
+       "out[j, i] = w * g_all[1, k]", SHRINK_TESTS,
        "ShrunkPredictor.predict_many (the env's path): the weight's slope left out of the "
        "first derivative"),
     _m("shr-mean-stale", SH, "self.mean_ = float(np.mean(y))",

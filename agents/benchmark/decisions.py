@@ -59,6 +59,7 @@ from agents.evaluation import (
     EnvCache,
     EpisodeRecord,
     check_env_id,
+    default_costs,
     paired_cost_difference,
     prepare_envs,
     resolve_seeds,
@@ -206,7 +207,7 @@ def run_benchmark(
     rotorcraft = env_id == ROTORCRAFT_ENV_ID
     if rotorcraft and list(windows):
         raise ValueError("the rotorcraft env has no decision window to sweep: give windows=()")
-    costs = costs or Costs()
+    costs = costs or default_costs(env_id)
     env_kwargs = {k: v for k, v in dict(env_kwargs or {}).items() if k != "split"}
     test_seeds = resolve_seeds(n_episodes, TEST_SEEDS)
     val_seeds = resolve_seeds(n_validation or n_episodes, VALIDATION_SEEDS)

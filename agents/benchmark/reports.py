@@ -29,7 +29,7 @@ from agents.benchmark.report_parts import save_figure, setting, subplots, tradeo
 from agents.benchmark.risk_report import plot_risk_tradeoff, risk_json, risk_lines
 from agents.benchmark.sweep import SweepResult
 from agents.benchmark.verdicts import compare_costs, rank_with_ties, window_optimum
-from agents.evaluation import VALIDATION_SEEDS, Costs, EpisodeRecord
+from agents.evaluation import VALIDATION_SEEDS, Costs, EpisodeRecord, paired_cost_difference
 from agents.stats import Estimate, Rate
 from deck_env import ROTORCRAFT_ENV_ID
 from predictor._lib.atomic_io import ReportSet
@@ -145,7 +145,6 @@ def plot_value_of_predictor(vop: dict[str, Estimate], path: str | os.PathLike,
     ax.set_ylabel("fraction of cost gap closed")
     ax.set_title("Value of the predictor (best threshold; bootstrap 95 %)")
     ax.tick_params(axis="x", rotation=20)
-    fig.tight_layout()
     return save_figure(fig, path, metadata)
 
 
@@ -297,6 +296,32 @@ def ranking_lines(bench: BenchmarkResult) -> list[str]:
     return lines
 
 
+#: Unsafe landings per 1,000 episodes as a cost (the paired difference of that count).
+UNSAFE_PER_1000 = Costs(c_unsafe=1000.0, c_waveoff=0.0, c_bolter=0.0, c_time=0.0, c_budget=0.0)
+
+
+def foresight_lines(bench: BenchmarkResult, a: str = "ar", b: str = "oracle") -> list[str]:
+    """The fixed-wing target of the carrier recovery issue, from the numbers: the selected
+    threshold agents on ``a`` (AR) and ``b`` (the true future) separated in expected cost or in
+    unsafe landings per 1,000 episodes (paired 95 % intervals on the same test episodes)."""
+    if is_rotorcraft(bench) or a not in bench.predictors or b not in bench.predictors:
+        return []
+    ea, eb = (bench.predictors[k].test_selected.episodes for k in (a, b))
+    la, lb = (f"the threshold agent on {_label(k)}" for k in (a, b))
+    cost = compare_costs(la, lb, bench.difference(ea, eb))
+    d = paired_cost_difference(ea, eb, costs=UNSAFE_PER_1000)
+    apart = d.low > 0 or d.high < 0
+    met = cost.outcome in ("cheaper", "costlier") or apart
+    return ["## Does foresight separate the agents?", "",
+            f"Target (carrier recovery issue): {la} and {lb}, each with its selected setting, "
+            "separated in expected cost or in unsafe landings per 1,000 episodes (paired 95 % "
+            f"interval excludes 0): **{'met' if met else 'not met'}**.", "",
+            f"- Cost: {cost.sentence}.",
+            f"- Unsafe landings per 1,000 episodes, {la} minus {lb}: {d.value:+.1f}, 95 % "
+            f"[{d.low:+.1f}, {d.high:+.1f}]: "
+            + ("separated." if apart else "a tie (the interval includes 0)."), ""]
+
+
 def value_lines(bench: BenchmarkResult, plots_dir: str) -> list[str]:
     if not bench.value_of_predictor:
         return []
@@ -390,6 +415,7 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
     lines += [""]
     lines += window_lines(bench, plots_dir)
     lines += ranking_lines(bench)
+    lines += foresight_lines(bench)
     lines += ["## Trade-off curves", "",
               "Test episodes; each predictor's margin swept"
               + ("." if rotorcraft else " at its selected window."), "",
@@ -397,6 +423,15 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
     lines += value_lines(bench, plots_dir)
     lines += risk_lines(bench, plots_dir)
     return "\n".join(lines) + "\n"
+
+
+def _save_cost_plot(fig: Any, ax: Any, xlabel: str, ylabel: str, title: str,
+                    path: str | os.PathLike, metadata: Mapping[str, str] | None) -> Path:
+    """Finish a plot of the expected cost per episode (log scale, grid, legend) and save it."""
+    ax.set(xlabel=xlabel, ylabel=ylabel, yscale="log", title=title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return save_figure(fig, path, metadata)
 
 
 def plot_decision_window(bench: BenchmarkResult, path: str | os.PathLike,
@@ -417,14 +452,10 @@ def plot_decision_window(bench: BenchmarkResult, path: str | os.PathLike,
                 color=line[0].get_color(), alpha=0.7)
     o = _cost(bench.oracle).value
     ax.axhline(o, color="k", ls=":", lw=1, label="oracle agent")
-    ax.set_xlabel("decision window W [s before nominal touchdown]")
-    ax.set_ylabel("expected cost per episode")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    ax.set_title("Decision window: test (solid, 95 %) and validation (dashed)")
-    fig.tight_layout()
-    return save_figure(fig, path, metadata)
+    return _save_cost_plot(fig, ax, "decision window W [s before nominal touchdown]",
+                           "expected cost per episode",
+                           "Decision window: test (solid, 95 %) and validation (dashed)",
+                           path, metadata)
 
 
 def episodes_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
@@ -586,14 +617,8 @@ def plot_learning_curve(curve: Sequence[Mapping[str, Any]], path: str | os.PathL
     if reference is not None:
         ax.axhline(reference, color="k", ls="--", lw=1,
                    label=f"{reference_label} (same episodes)")
-    ax.set_xlabel("training timesteps")
-    ax.set_ylabel("expected cost per episode (validation)")
-    ax.set_yscale("log")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    ax.set_title("Learning curve: validation cost of each checkpoint")
-    fig.tight_layout()
-    return save_figure(fig, path, metadata)
+    return _save_cost_plot(fig, ax, "training timesteps", "expected cost per episode (validation)",
+                           "Learning curve: validation cost of each checkpoint", path, metadata)
 
 
 def _policy_setup(agent: str, config: Mapping[str, Any], bench: BenchmarkResult) -> list[str]:

@@ -8,18 +8,22 @@ current-state baseline, the ``"none"`` rows), the setting of each selected on th
 the value of each predictor (the fraction of the expected-cost gap between the selected Energy Index
 setting and the oracle agent that the selected threshold on that predictor closes, paired bootstrap)
 and, in every row, the mean time to recovery (``mean_time_to_recovery_s``). Composing a report from
-it is left to the caller (``agents.benchmark.reports`` writes the generic one)."""
+it is left to the caller (``agents.benchmark.reports`` writes the generic one). Its default costs
+are the rotorcraft's (:func:`agents.evaluation.rotorcraft_costs`: a cost of time, ``c_time``
+0.01 per second, as the env's default ``reward_per_second`` charges)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from agents.benchmark.decisions import BenchmarkResult, run_benchmark
 from agents.benchmark.report_parts import setting
 from agents.benchmark.sweep import DEFAULT_MARGINS, ROTORCRAFT_PREDICTORS
 from agents.benchmark.verdicts import compare_costs
-from agents.evaluation import Costs
+from agents.evaluation import Costs, rotorcraft_costs
 from deck_env import ROTORCRAFT_ENV_ID
 
 __all__ = ["run"]
@@ -43,11 +47,12 @@ def run(
     on ``n_validation`` validation episodes, reported on ``n_episodes`` test episodes. The
     result's rows: ``always-land-now``, ``random``, per predictor ``threshold`` (margin 0.1)
     and ``selected threshold`` (``energy-index`` and ``selected energy-index`` for ``"none"``),
-    ``oracle agent``; ``value_of_predictor`` per predictor."""
+    ``oracle agent``; ``value_of_predictor`` per predictor. ``costs``: ``None`` is
+    :func:`agents.evaluation.rotorcraft_costs` (the time the env charges, ``c_time`` 0.01/s)."""
     return run_benchmark(predictors, margins, windows=(), n_episodes=n_episodes,
                          n_validation=n_validation, env_kwargs=env_kwargs, n_jobs=n_jobs,
-                         costs=costs, extra_agents=extra_agents, progress=progress,
-                         n_boot=n_boot, env_id=ROTORCRAFT_ENV_ID)
+                         costs=costs or rotorcraft_costs(), extra_agents=extra_agents,
+                         progress=progress, n_boot=n_boot, env_id=ROTORCRAFT_ENV_ID)
 
 
 #: The issue's target (issue 15): the threshold agent on AR forecasts, its margin selected on
@@ -83,6 +88,7 @@ def target_lines(bench: BenchmarkResult, predictor: str = TARGET_PREDICTOR) -> l
         v = compare_costs(f"`{p}`", "the Energy Index agent",
                           bench.difference(r.test_selected.episodes, ei.episodes))
         lines.append(f"- {v.sentence}.")
+    lines += ["", *separation_lines(bench)]
     lines += ["", "Mean time to recovery [s] (from the episode start to secured; episodes that "
               "recover), selected settings:", "",
               "| agent | predictor | mean time to recovery [s] |", "|---|---|---|"]
@@ -93,3 +99,39 @@ def target_lines(bench: BenchmarkResult, predictor: str = TARGET_PREDICTOR) -> l
                     else "n/a")
             lines.append(f"| {row.agent} | {row.predictor} | {cell} |")
     return lines + [""]
+
+
+#: The agents whose costs the carrier-recovery issue asks to separate, in order of foresight:
+#: (label, predictor key; ``None`` for the oracle agent).
+LADDER: tuple[tuple[str, str | None], ...] = (
+    ("the Energy Index agent", "none"), ("the threshold agent on sine", "sine"),
+    ("the threshold agent on AR", "ar"), ("the threshold agent on the true future", "oracle"),
+    ("the oracle agent", None))
+
+
+def separation_lines(bench: BenchmarkResult) -> list[str]:
+    """Markdown lines: the :data:`LADDER` agents present (selected settings) ordered by mean test
+    cost, each against its neighbour (paired 95 % interval, :func:`compare_costs`), whether
+    every neighbour is separated, and whether the AR threshold agent beats the Energy Index
+    agent (the issue's targets, from the numbers)."""
+    eps = {label: (bench.oracle.episodes if key is None else
+                   bench.predictors[key].test_selected.episodes)
+           for label, key in LADDER if key is None or key in bench.predictors}
+    mean = {k: float(np.mean([e.cost(bench.costs) for e in v])) for k, v in eps.items()}
+    order = sorted(mean, key=lambda k: (-mean[k], k))
+    lines = ["Separation of the agents by foresight (selected settings, ordered by mean test "
+             "cost; each against the next cheaper one, paired on the same episodes):", ""]
+    separated = True
+    for a, b in zip(order, order[1:], strict=False):
+        v = compare_costs(f"{b} ({mean[b]:.3f})", f"{a} ({mean[a]:.3f})",
+                          bench.difference(eps[b], eps[a]))
+        separated &= v.outcome == "cheaper"
+        lines.append(f"- {v.sentence}.")
+    lines += ["", f"Target (carrier recovery issue): every neighbour separated (interval "
+              f"excludes 0): **{'met' if separated else 'not met'}**."]
+    ar, ei = "the threshold agent on AR", "the Energy Index agent"
+    if ar in eps and ei in eps:
+        v = compare_costs(ar, ei, bench.difference(eps[ar], eps[ei]))
+        lines.append(f"Target: the AR threshold agent beats the Energy Index agent: "
+                     f"**{'met' if v.outcome == 'cheaper' else 'not met'}** ({v.sentence}).")
+    return lines

@@ -33,6 +33,7 @@ from agents.evaluation import (
     EnvCache,
     EpisodeRecord,
     check_env_id,
+    default_costs,
     resolve_seeds,
     run_many,
     summarize,
@@ -194,7 +195,7 @@ def threshold_sweep(
     if not values:
         raise ValueError("give at least one value to sweep")
     seed_list = resolve_seeds(n_episodes, seeds)
-    costs = costs or Costs()
+    costs = costs or default_costs(env_id)
     env_kwargs = dict(env_kwargs or {})
     jobs = []
     keys = []

@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from deck_env.benchmark.calibration import calibration_section
+from deck_env.benchmark.calibration import calibration_section, rotorcraft_calibration
 from deck_env.benchmark.common import record_sets
 from deck_env.benchmark.forecasts import forecast_section, update_interval_section
 from deck_env.benchmark.intervals import intervals_section, plot_reliability
@@ -91,9 +91,11 @@ def measure(quick: bool = False, cache_dir: str | None = None) -> dict[str, Any]
         res["update_interval"] = update_interval_section(sets["moderate"], cache_dir,
                                                          "moderate")
         _log("calibration")
-        res["calibration"] = calibration_section(sets, "ddg51", quick)
         cvn = record_sets(conditions, quick, hull="cvn")
-        res["calibration_cvn"] = calibration_section(cvn, "cvn", quick)
+        res["calibration"] = calibration_section(cvn, "cvn", quick)
+        res["calibration_ddg51"] = calibration_section(sets, "ddg51", quick)
+        res["calibration_rotorcraft"] = {c: rotorcraft_calibration(s["test"], 60 if quick else 300)
+                                         for c, s in sets.items()}
         _log("deck-height intervals")
         res["intervals"] = intervals_section(conditions, quick, cache_dir)
     res["decision_lead_s"] = res["calibration"]["moderate"]["latest_wave_off"][

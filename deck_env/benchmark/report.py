@@ -163,6 +163,34 @@ def forecast_lines(res: dict[str, Any]) -> list[str]:
     return L
 
 
+def rotorcraft_calibration_lines(cal: dict[str, Any]) -> list[str]:
+    """The rotorcraft recovery's calibration table (:func:`deck_env.benchmark.calibration.
+    rotorcraft_calibration`), one row per condition of the DDG's test records."""
+    if not cal:
+        return []
+    L = ["", "**Rotorcraft recovery** (`DeckLandingRotorcraft-v0` with its defaults on the DDG's "
+         "test records of each condition; the default condition is `high`). Land now: the outcome "
+         "of a land-now call at every call time; oracle: the true future of landing and aborting "
+         "through whole episodes (95 % Wilson interval); hover contact: the share of the "
+         "oracle's episodes in which the deck rises to the hovering aircraft.", "",
+         "| condition | hover heights [m] | call times | land now secured | hard landing | "
+         "attitude | not secured | oracle episodes | oracle unsafe | oracle hover contact |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
+    for cond, c in cal.items():
+        r = c["land_now_rates"]
+        lo, hi = c["oracle_unsafe_ci"]
+        L.append(f"| {cond} | {', '.join(f'{h:.2f}' for h in c['hover_heights_m'])} | "
+                 f"{c['n_calls']} | {r['secured']:.1%} | {r['hard_landing']:.1%} | "
+                 f"{r['attitude_exceeded']:.1%} | {r['not_secured']:.1%} | "
+                 f"{c['oracle_episodes']} | {c['oracle_unsafe']:.1%} ({lo:.1%}-{hi:.1%}) | "
+                 f"{c['oracle_hover_contact']:.1%} |")
+    return L
+
+
+#: The calibration sections of the report: the default hull first, then the stress test.
+CALIBRATION_HULLS = (("cvn", "calibration"), ("ddg51", "calibration_ddg51"))
+
+
 def calibration_lines(res: dict[str, Any]) -> list[str]:
     L = ["## Calibration of the default physics", "",
          "Always land: every approach start of the test records (one per 0.5 s) flown to "
@@ -170,30 +198,37 @@ def calibration_lines(res: dict[str, Any]) -> list[str]:
          "aircraft through whole episodes; it waves off when continuing ends in a bolter or "
          "worse and a wave-off called now clears. 95 % Wilson intervals.", "",
          "| hull | condition | approaches | trap | bolter | hard landing | ramp strike | "
-         "attitude | always land unsafe | median ramp clearance [m] | oracle landings | "
-         "oracle unsafe | oracle wave-offs |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for hull, key in (("ddg51", "calibration"), ("cvn", "calibration_cvn")):
+         "under 10 ft, no strike | attitude | always land unsafe | passes under 10 ft | ramp "
+         "motion RMS [m] | median ramp clearance [m] | oracle landings | oracle unsafe | "
+         "oracle wave-offs |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for hull, key in CALIBRATION_HULLS:
         for cond, c in res[key].items():
             r, o = c["rates"], c["oracle"]
             L.append(f"| {hull} | {cond} | {c['n']} | {r['trap']:.1%} | {r['bolter']:.1%} | "
                      f"{r['hard_landing']:.1%} | {r['ramp_strike']:.1%} | "
+                     f"{r['low_ramp_clearance']:.1%} | "
                      f"{r['attitude_exceeded']:.1%} | {c['unsafe']:.1%} "
                      f"({c['unsafe_ci'][0]:.1%}-{c['unsafe_ci'][1]:.1%}) | "
+                     f"{c['below_10ft']:.1%} | {c['ramp_rms_m']:.2f} | "
                      f"{c['median_ramp_clearance_m']:.2f} | {o['landings']} | "
                      f"{o['unsafe']:.2%} ({o['unsafe_ci'][0]:.2%}-{o['unsafe_ci'][1]:.2%}) | "
                      f"{o['wave_offs']} |")
-    L += ["", "Against the targets (issue 11; the limits are the facts file's, not tuned to "
-          "these bands), ddg51 records:", ""]
+    L += ["", "The `cvn` rows are the default (the carrier hull under the carrier geometry, in "
+          "its long-period conditions); the `ddg51` rows replay the DDG's motion on the carrier "
+          "geometry, the seed paper's proxy, kept as a labelled stress test (its ramp then lies "
+          "79 m beyond the DDG's stern). Against the targets (the limits are the facts file's "
+          "or marked assumed, not tuned to these bands), cvn records:", ""]
     L += [f"- {v}" for v in calibration_verdicts(res["calibration"])]
+    L += rotorcraft_calibration_lines(res.get("calibration_rotorcraft", {}))
     L += ["", "**The latest wave-off that still clears.** Approaches flown on (one per seed) that "
           "end unsafely; for each, the last time to go at which a wave-off called then climbs "
-          "away without touching the deck (the manoeuvre: 1 s pilot and engine delay, then "
-          "2 m/s² up to 5 m/s climb).", "",
+          "away clear of the deck by the 1 m margin (the manoeuvre: 1 s pilot and engine delay, "
+          "then 2 m/s² up to 5 m/s climb).", "",
           "| hull | condition | approaches | unsafe if flown on | no clearing wave-off | "
           "latest clearing call, time to go [s]: 10 % / median / 90 % |",
           "|---|---|---|---|---|---|"]
-    for hull, key in (("ddg51", "calibration"), ("cvn", "calibration_cvn")):
+    for hull, key in CALIBRATION_HULLS:
         for cond, c in res[key].items():
             w = c["latest_wave_off"]
             q = w["latest_ttg_q10_50_90"]

@@ -22,25 +22,26 @@ search, under 3 s: forecast errors at leads so close are strongly correlated; *a
 deck's velocity, roll and pitch keep their forecast values). A hook ``delta`` above its glideslope
 is the same as a deck ``delta`` lower, so the touchdown on the forecast deck raised by ``x = e -
 delta`` decides the outcome. For each forecast row the set of ``x`` for which landing is unsafe is
-computed once: exactly in the ramp clearance (``x > clearance - min_ramp_clearance``: a ramp
-strike) and, for the contact classes (hard landing, attitude exceeded), by following the touchdown
-point as ``x`` moves it along the row (the limit margins at the row's samples, by the solver's
-formulas, taken as linear in ``x`` between consecutive samples, as the solver interpolates the
-touchdown between them). The set is stored as at most :data:`N_INTERVALS` intervals ``[lo, hi)`` of
-``x`` (more are merged, which can only over-state the risk). A wave-off called now meets the ramp
-or the deck when ``x`` reaches one threshold (its least clearance, or its ramp clearance less
-``min_ramp_clearance``). These are the cached tables ``unsafe_lo``, ``unsafe_hi`` and
-``wave_off_x`` (they depend on the landing limits, not on the calibration); live mode computes the
-same rows step by step.
+computed once: exactly in the ramp clearance (``x > clearance - min_ramp_clearance``: a pass under
+the minimum or a strike) and, for the contact classes (hard landing, attitude exceeded), by
+following the touchdown point as ``x`` moves it along the row (the limit margins at the row's
+samples, by the solver's formulas, taken as linear in ``x`` between consecutive samples, as the
+solver interpolates the touchdown between them). The set is stored as at most :data:`N_INTERVALS`
+intervals ``[lo, hi)`` of ``x`` (more are merged, which can only over-state the risk). A wave-off
+called now meets the ramp or the deck, or fails to clear them, when ``x`` reaches one threshold (its
+least clearance less the wave-off margin, or its ramp clearance less ``min_ramp_clearance``). These
+are the cached tables ``unsafe_lo``, ``unsafe_hi`` and ``wave_off_x`` (they depend on the landing
+limits, not on the calibration); live mode computes the same rows step by step.
 
-**3. The probabilities** (:meth:`DeckErrorModel.probabilities`), at each step from the tables,
-the window's spread ``s`` and the aircraft's observed glidepath deviation ``delta`` (assumed to
-persist, as the threshold agent assumes): ``p_unsafe = sum_i F((hi_i + delta) / s) - F((lo_i +
-delta) / s)`` and ``p_wave_off_contact = 1 - F((wave_off_x + delta) / s)`` with ``F`` the
-conformal CDF of the scaled error at the step's lead (:meth:`predictor.conformal.
-ConformalCalibration.cdf`'s rule: linear between order statistics, shrunk toward 1/2 so no finite
-event gets probability 0 or 1). The deviation's rate (which changes the sink rate) is not
-included. ``p_wave_off_contact`` is 1 where no wave-off can be called.
+**3. The probabilities** (:meth:`DeckErrorModel.probabilities`), at each step from the tables, the
+window's spread ``s`` and the aircraft's observed glidepath deviation ``delta`` (assumed to persist,
+as the threshold agent assumes): ``p_unsafe = sum_i F((hi_i + delta) / s) - F((lo_i + delta) / s)``
+and ``p_wave_off_contact = 1 - F((wave_off_x + delta) / s)`` with ``F`` the conformal CDF of the
+scaled error at the step's lead (:meth:`predictor.conformal. ConformalCalibration.cdf`'s rule:
+linear between order statistics, shrunk toward 1/2 so no finite event gets probability 0 or 1). The
+deviation's rate (which changes the sink rate) is not included. ``p_wave_off_contact`` (a wave-off
+called now meets the deck or does not clear it, or the ramp, by the env's rules) is 1 where no
+wave-off can be called.
 
 **4. Calibration storage**: :class:`deck_env.forecasts.calibration.ForecastCalibrator`, one
 calibration per (forecast source, settings, condition, validation records, code version), kept as
@@ -95,7 +96,8 @@ RISK_TABLE_NAMES: tuple[str, ...] = ("unsafe_lo", "unsafe_hi", "wave_off_x")
 @dataclasses.dataclass(frozen=True)
 class RiskSpec:
     """What the risk tables depend on besides the forecast rows: the landing limits (those of
-    :class:`deck_env.approach.LandingLimits` that make an outcome unsafe); and, for a record's
+    :class:`deck_env.approach.LandingLimits` that make an outcome unsafe), the wave-off's
+    clearing margin (:class:`deck_env.approach.WaveOffManoeuvre` ``margin_m``); and, for a record's
     tables, ``calibration``: the fingerprint of the forecast calibration the env pairs them with
     (not used by the arithmetic; it puts the calibration in the tables' cache key)."""
 
@@ -103,13 +105,16 @@ class RiskSpec:
     max_roll: float
     max_pitch: float
     min_ramp_clearance: float
+    wave_off_margin: float = 0.0
     n_intervals: int = N_INTERVALS
     calibration: str = ""
 
     @classmethod
-    def from_limits(cls, limits: Any) -> RiskSpec:
+    def from_limits(cls, limits: Any, manoeuvre: Any = None) -> RiskSpec:
+        """The spec of ``limits`` and the wave-off ``manoeuvre``'s margin (``None``: 0)."""
         return cls(float(limits.max_sink_rate), float(limits.max_roll), float(limits.max_pitch),
-                   float(limits.min_ramp_clearance))
+                   float(limits.min_ramp_clearance),
+                   0.0 if manoeuvre is None else float(manoeuvre.margin_m))
 
     def key_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -242,7 +247,7 @@ def risk_tables(dd: np.ndarray, rows: Sequence[np.ndarray], td: Any, wave_off_td
         u_lo[busy], u_hi[busy] = _runs(lo_all[busy], hi_all[busy], flag_all[busy], k)
     wo_min = np.reshape(np.asarray(wave_off_td.min_clearance, np.float64), (R,))
     wo_ramp = np.reshape(np.asarray(wave_off_td.ramp_clearance, np.float64), (R,))
-    wo_x = np.fmin(wo_min, wo_ramp - risk.min_ramp_clearance)
+    wo_x = np.fmin(wo_min - risk.wave_off_margin, wo_ramp - risk.min_ramp_clearance)
     ok = np.reshape(np.asarray(allowed), (R,))
     return {"unsafe_lo": u_lo, "unsafe_hi": u_hi, "wave_off_x": np.where(ok, wo_x, -np.inf)}
 

@@ -31,9 +31,11 @@ from deck_env.motion.series import DECK_Z, SERIES_CHANNELS, record_series
 from deck_env.motion.spectrum import SEA_STATES, SeaState, jonswap
 from deck_env.motion.summary import format_summary, summarize
 from deck_env.motion.synthesis import (
+    CARRIER_CONDITIONS,
     CONDITION_NAMES,
     CONDITIONS,
     Condition,
+    conditions_for,
     scone_like_set,
     synthesize,
     wave_elevation,
@@ -41,6 +43,7 @@ from deck_env.motion.synthesis import (
 
 __all__ = [
     "ANGULAR_DOFS",
+    "CARRIER_CONDITIONS",
     "CONDITIONS",
     "CONDITION_NAMES",
     "Condition",
@@ -59,6 +62,7 @@ __all__ = [
     "PointMotion",
     "SeaState",
     "benchmark_series",
+    "conditions_for",
     "default_hakusan_path",
     "format_summary",
     "get_hull",

@@ -114,8 +114,10 @@ DDG51 = Hull(
 
 #: Carrier-size hull: L 317 m, B 41 m, T 11.3 m (facts file, assumed round Nimitz figures).
 #: Assumed here: Cb 0.62 (V = Cb L B T, about 91,000 m^3, roughly the 100,000 t class), KG 15 m,
-#: GM 3.0 m (an IMO-estimate roll period of about 15 s), ramp at -150 m (L/2 = 158.5 m), target
-#: wire area 65 m forward of the ramp (x = -85 m) and 5 m to port (the angled deck), all *assumed*.
+#: GM 3.0 m (an IMO-estimate roll period of about 15 s), ramp at -150 m (L/2 = 158.5 m) and the
+#: angled deck's target 5 m to port, all *assumed*; the target 70 m forward of the ramp
+#: (x = -80 m: facts, "about 230 ft past the ramp"). The ``"carrier"`` landing geometry
+#: (``deck_env.approach.GEOMETRY_PRESETS``) takes its target and ramp from here.
 CVN = Hull(
     name="cvn",
     length=317.0,
@@ -125,7 +127,7 @@ CVN = Hull(
     displacement_volume=0.62 * 317.0 * 41.0 * 11.3,
     kg=15.0,
     gm=3.0,
-    touchdown_x=-85.0,
+    touchdown_x=-80.0,
     touchdown_y=5.0,
     ramp_x=-150.0,
     roll_damping=0.07,  # assumed, as for the DDG

@@ -207,7 +207,10 @@ def noise_identity(record: MotionRecord) -> str:
     h.update(json.dumps(record.metadata.to_dict(), sort_keys=True, default=str).encode())
     for dof in record.dofs:
         x = record.displacement(dof)
-        q = IDENTITY_RESOLUTION * (float(np.std(x)) or 1.0)
+        sd = float(np.std(x))
+        # a constant channel's std is rounding noise (1e-16 of its value): x / q would overflow
+        # the int64 cast (a platform-dependent digest); such a channel is digested in metres
+        q = IDENTITY_RESOLUTION * (sd if sd > 1e-9 * (1.0 + float(np.max(np.abs(x)))) else 1.0)
         h.update(dof.encode())
         h.update(np.round(x / q).astype(np.int64).tobytes())
     return h.hexdigest()

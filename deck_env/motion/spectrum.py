@@ -40,19 +40,22 @@ class SeaState:
     tp_range_s: tuple[float, float]  # 5-95 % peak period [s]
 
 
-#: Bales (1983) open-ocean North Atlantic sea states 3-6 (facts file, "Sea states").
+#: Bales (1983) open-ocean North Atlantic sea states 3-6 (facts file, "Sea states") and 7
+#: (Hs 6-9 m, mean 7.5 m, Tp most probable 15.0 s, 5-95 % 11.7-18.5 s: the same table as
+#: usually reproduced, *recalled*, not in the facts file; used by the carrier's "high").
 SEA_STATES = MappingProxyType(
     {
         3: SeaState(3, (0.5, 1.25), 0.88, 7.5, (5.0, 14.8)),
         4: SeaState(4, (1.25, 2.5), 1.88, 8.8, (6.1, 15.2)),
         5: SeaState(5, (2.5, 4.0), 3.25, 9.7, (8.3, 15.5)),
         6: SeaState(6, (4.0, 6.0), 5.0, 12.4, (9.8, 16.2)),
+        7: SeaState(7, (6.0, 9.0), 7.5, 15.0, (11.7, 18.5)),
     }
 )
 
 
 def get_sea_state(number: int) -> SeaState:
-    """The Bales sea state ``number`` (3-6); ``ValueError`` for others."""
+    """The Bales sea state ``number`` (3-7); ``ValueError`` for others."""
     try:
         return SEA_STATES[int(number)]
     except (KeyError, TypeError, ValueError):

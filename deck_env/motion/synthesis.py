@@ -69,7 +69,7 @@ import dataclasses
 import math
 import sys
 import zlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 from typing import Any
 
@@ -80,6 +80,7 @@ from deck_env.motion.record import DOFS, MotionMetadata, MotionRecord
 from deck_env.motion.response import KNOT, G, equivalent_roll_damping, transfer_functions
 from deck_env.motion.seas import SeaDraw, SeaRanges, draw_sea, mitsuyasu_s
 from deck_env.motion.spectrum import (
+    SeaState,
     get_sea_state,
     jonswap,
     sample_cos2s_directions,
@@ -88,9 +89,11 @@ from deck_env.motion.spectrum import (
 from predictor.base import check_nonneg, check_positive
 
 __all__ = [
+    "CARRIER_CONDITIONS",
     "CONDITIONS",
     "CONDITION_NAMES",
     "Condition",
+    "HULL_CONDITIONS",
     "DEFAULT_SEA",
     "OMEGA_E_MIN",
     "SEA_MODELS",
@@ -98,6 +101,7 @@ __all__ = [
     "WaveComponents",
     "clear_cache",
     "condition_seed",
+    "conditions_for",
     "record_components",
     "scone_like_set",
     "synthesize",
@@ -127,13 +131,24 @@ _CHUNK = 2048  # samples per time chunk (bounds memory: chunk x 2 n_components f
 
 @dataclasses.dataclass(frozen=True)
 class Condition:
-    """A named synthesis condition: a Bales sea state, a heading and a speed."""
+    """A named synthesis condition: a Bales sea state, a heading and a speed; ``tp_range_s``
+    [s] narrows the wind sea's peak period to a band of the condition's own (its most probable
+    value then the band's middle), ``None`` keeps the Bales table's."""
 
     name: str
     sea_state: int
     heading_deg: float  # waves: 180 = head seas, 90 = beam seas from starboard, 0 = following
     speed_kn: float
     description: str
+    tp_range_s: tuple[float, float] | None = None
+
+    def sea(self) -> SeaState:
+        """The condition's row of the Bales table, its peak period band applied."""
+        ss = get_sea_state(self.sea_state)
+        if self.tp_range_s is None:
+            return ss
+        lo, hi = self.tp_range_s
+        return dataclasses.replace(ss, tp_s=0.5 * (lo + hi), tp_range_s=(lo, hi))
 
 
 #: Our own labels (not SCONE's, whose sea states, headings and speeds are not published), chosen
@@ -143,7 +158,7 @@ class Condition:
 #: at the same heading and speed (the facts file: "sea state 6 roughly doubles the deck-point
 #: figures"); ``low`` is sea state 4 30 deg off the bow. Measured with the DDG hull (30 min):
 #: heave-rate RMS about 0.10 / 0.43 / 0.76 m/s and roll-rate RMS 0.09 / 0.43 / 1.7 deg/s (mean
-#: of realizations 0-4).
+#: of realizations 0-4). The conditions of every hull without its own (:data:`HULL_CONDITIONS`).
 CONDITIONS = MappingProxyType(
     {
         "low": Condition("low", 4, 150.0, 15.0, "sea state 4, 30 deg off the bow, 15 kn"),
@@ -152,15 +167,44 @@ CONDITIONS = MappingProxyType(
     }
 )
 
+#: The carrier's conditions (the ``cvn`` hull): a 317 m hull barely answers the short seas of
+#: :data:`CONDITIONS` (its deck is nearly still there: docs/benchmarks/env.md), so its deck
+#: moves in long-period seas, the sea states one step rougher. Peak periods 12-16 s (inside the
+#: Bales 5-95 % range of sea states 5-7: facts file, "Sea states"; sea state 7 *recalled*),
+#: head to bow seas (165 and 150 deg), 15 kn: our choice (*assumed*), made so that the default
+#: ``moderate`` gives the fleet-like figures the env benchmark measures (ramp motion RMS
+#: within 0.5-2.5 m, some passes under the 10 ft minimum, few off the limits).
+CARRIER_CONDITIONS = MappingProxyType(
+    {
+        "low": Condition("low", 5, 165.0, 15.0, "sea state 5, Tp 12-16 s, 15 deg off the bow, "
+                         "15 kn", (12.0, 16.0)),
+        "moderate": Condition("moderate", 6, 165.0, 15.0, "sea state 6, Tp 12-16 s, 15 deg "
+                              "off the bow, 15 kn", (12.0, 16.0)),
+        "high": Condition("high", 7, 150.0, 15.0, "sea state 7, Tp 12-16 s, 30 deg off the "
+                          "bow, 15 kn", (12.0, 16.0)),
+    }
+)
+#: Hulls with conditions of their own (by hull name); every other hull has :data:`CONDITIONS`.
+HULL_CONDITIONS = MappingProxyType({"cvn": CARRIER_CONDITIONS})
+
 
 #: The condition names, in order of severity: the one list every package uses.
 CONDITION_NAMES: tuple[str, ...] = tuple(CONDITIONS)
 
 
-def _get_condition(name: str) -> Condition:
-    if isinstance(name, str) and name in CONDITIONS:
-        return CONDITIONS[name]
-    raise ValueError(f"unknown condition {name!r}; known: {sorted(CONDITIONS)}")
+def conditions_for(hull: str | Hull = "ddg51") -> Mapping[str, Condition]:
+    """The conditions of ``hull`` (a preset name or a ``Hull``): its own, or
+    :data:`CONDITIONS`; the names are :data:`CONDITION_NAMES` for every hull."""
+    return HULL_CONDITIONS.get(get_hull(hull).name, CONDITIONS)
+
+
+def _get_condition(name: str | Condition, hull: str | Hull = "ddg51") -> Condition:
+    if isinstance(name, Condition):  # a condition of the caller's own (or another hull's)
+        return name
+    table = conditions_for(hull)
+    if isinstance(name, str) and name in table:
+        return table[name]
+    raise ValueError(f"unknown condition {name!r}; known: {sorted(table)}")
 
 
 def condition_seed(condition: str, realization: int) -> np.random.SeedSequence:
@@ -240,6 +284,7 @@ def record_components(
     n_components: int = 400,
     sea: str = DEFAULT_SEA,
     sea_ranges: SeaRanges | None = None,
+    hull: str | Hull = "ddg51",
 ) -> WaveComponents:
     """The wave components :func:`synthesize` uses for these arguments (same meaning), before
     the exclusion of low encounter frequencies; for the short-crested sea the wind sea's
@@ -247,12 +292,12 @@ def record_components(
     wander)."""
     if _check_sea(sea) == "short-crested":
         heading_fixed = heading_deg is not None
-        cond, _, _, heading_deg, _, _ = _resolve(condition, None, heading_deg, hs, tp)
+        cond, _, _, heading_deg, _, _ = _resolve(condition, hull, None, heading_deg, hs, tp)
         seed_seq = _seed_sequence(cond.name, realization, seed)
         return _short_crested_components(
             cond, hs, tp, heading_deg, gamma, spreading_s, n_components, seed_seq,
             SeaRanges() if sea_ranges is None else sea_ranges, heading_fixed).comps
-    cond, _, _, heading_deg, hs, tp = _resolve(condition, None, heading_deg, hs, tp)
+    cond, _, _, heading_deg, hs, tp = _resolve(condition, hull, None, heading_deg, hs, tp)
     seed_seq = _seed_sequence(cond.name, realization, seed)
     return wave_components(hs, tp, heading_deg, 3.3 if gamma is None else gamma, spreading_s,
                            n_components, seed_seq)
@@ -270,9 +315,9 @@ def _seed_sequence(condition: str, realization: int, seed: int | None) -> np.ran
         np.random.SeedSequence(int(seed)))
 
 
-def _resolve(condition, speed_kn, heading_deg, hs, tp):
-    cond = _get_condition(condition)
-    ss = get_sea_state(cond.sea_state)
+def _resolve(condition, hull, speed_kn, heading_deg, hs, tp):
+    cond = _get_condition(condition, hull)
+    ss = cond.sea()
     speed_kn = cond.speed_kn if speed_kn is None else float(speed_kn)
     heading_deg = cond.heading_deg if heading_deg is None else float(heading_deg)
     hs = ss.hs_m if hs is None else float(hs)
@@ -332,7 +377,8 @@ def _build(
     condition, realization, duration, fs, hull, speed_kn, heading_deg, seed, hs, tp, gamma,
     spreading_s, n_components,
 ):
-    cond, ss, speed_kn, heading_deg, hs, tp = _resolve(condition, speed_kn, heading_deg, hs, tp)
+    cond, ss, speed_kn, heading_deg, hs, tp = _resolve(condition, hull, speed_kn, heading_deg,
+                                                       hs, tp)
     hull_obj = get_hull(hull)
     seed_seq = _seed_sequence(cond.name, realization, seed)
     realization = int(realization)
@@ -404,7 +450,7 @@ def _short_crested_components(cond, hs, tp, heading_deg, gamma, spreading_s, n_c
     if n < 10:
         raise ValueError(f"n_components must be at least 10, got {n_components!r}")
     draw = draw_sea(np.random.default_rng(_child(seed_seq, _SEA_CHILD)),
-                    get_sea_state(cond.sea_state), heading_deg, ranges, hs=hs, tp=tp,
+                    cond.sea(), heading_deg, ranges, hs=hs, tp=tp,
                     gamma=gamma, heading_fixed=heading_fixed)
     if spreading_s is not None:
         draw = dataclasses.replace(draw, spreading_s_max=float(spreading_s))
@@ -567,7 +613,8 @@ def _build_short_crested(
     spreading_s, n_components, ranges,
 ):
     heading_fixed = heading_deg is not None
-    cond, ss, speed_kn, heading_deg, _, _ = _resolve(condition, speed_kn, heading_deg, hs, tp)
+    cond, ss, speed_kn, heading_deg, _, _ = _resolve(condition, hull, speed_kn, heading_deg, hs,
+                                                     tp)
     ranges = SeaRanges() if ranges is None else ranges
     if not isinstance(ranges, SeaRanges):
         raise ValueError(f"sea_ranges must be a SeaRanges, got {type(ranges).__name__}")
@@ -655,9 +702,10 @@ def synthesize(
       directions only with ``spreading_s``), the Bales mean Hs and most probable Tp for every
       realization (``gamma`` 3.3 unless given), constant heading and speed, linear roll damping.
 
-    ``condition`` is one of :data:`CONDITIONS`; ``speed_kn`` overrides the condition's speed.
-    With ``return_elevation=True`` also returns the wave elevation at the CG [m] (of the
-    components used) as a second value.
+    ``condition`` is one of the hull's conditions (:func:`conditions_for`: the carrier's
+    :data:`CARRIER_CONDITIONS` for ``"cvn"``, else :data:`CONDITIONS`); ``speed_kn`` overrides the
+    condition's speed. With ``return_elevation=True`` also returns the wave elevation at the CG [m]
+    (of the components used) as a second value.
 
     The record holds ``floor(duration * fs) + 1`` samples at ``t = i / fs`` (both ends included:
     36001 for the defaults). ``seed`` (a non-negative int) replaces the seed derived from
@@ -719,7 +767,7 @@ def scone_like_set(
     conditions = tuple(conditions)
     realizations = tuple(int(r) for r in realizations)
     for c in conditions:
-        _get_condition(c)
+        _get_condition(c, kw.get("hull", "ddg51"))
     pairs = [(c, r) for c in conditions for r in realizations]
     cacheable = not pairs or _safe_key(pairs[0], kw) is not None  # unhashable kw: no caching
     todo = [p for p in pairs if not cacheable or _safe_key(p, kw) not in _SET_CACHE]

@@ -14,7 +14,16 @@ from typing import Any, ClassVar
 from deck_env.approach import LandingGeometry, WaveOffManoeuvre
 from deck_env.config import ReplayConfig, setting_types
 from deck_env.rotorcraft.observation import ROTORCRAFT_LEAD_TIMES_S
-from deck_env.rotorcraft.physics import RotorcraftLimits, RotorcraftModel, RotorcraftRewards
+from deck_env.rotorcraft.physics import (
+    HOVER_CLEARANCE_M,
+    HOVER_FLOOR_M,
+    TIME_COST_PER_S,
+    RotorcraftLimits,
+    RotorcraftModel,
+    RotorcraftRewards,
+    sea_hover_height,
+)
+from predictor.base import check_nonneg
 
 __all__ = ["ROTORCRAFT_ENV_ID", "ROTORCRAFT_SETTING_TYPES", "RotorcraftConfig"]
 
@@ -28,14 +37,15 @@ class RotorcraftConfig(ReplayConfig):
     :class:`deck_env.config.DeckLandingConfig`; the differences and the recovery's:
 
     Records and forecasts
-        conditions: ``("moderate",)``, as for the fixed-wing env: the condition in which
-            landing at the first hover moment is unsafe on 10-40 % of attempts with the facts'
-            illustrative parameters (measured: the env docstring's "Calibration"; nothing was
-            tuned to it). Its deck vertical velocity at the spot, 1.25 m/s RMS on the test
-            records, exceeds STANAG 4154's 1.0 m/s RMS operating limit (its roll, 0.6 deg RMS,
-            and pitch, 1.3 deg RMS, are within the 2.5 and 1.5 deg): a condition at the edge of
-            normal operations, stated. ``"high"`` exceeds all three (2.8 deg, 1.6 deg, 1.5 m/s
-            RMS), and its deck rises to the 4.5 m hover often (2.0 m RMS at the spot).
+        conditions: ``("high",)``, sea state 6 short-crested on the DDG hull (the default
+            ``sea="short-crested"``): a condition in which foresight decides. Its deck exceeds
+            all three of STANAG 4154's RMS operating limits at the spot (roll 2.8 deg, pitch
+            1.6 deg, deck vertical velocity 1.5 m/s RMS against 2.5 deg, 1.5 deg and 1.0 m/s, as
+            measured on the test records; facts, "Landing limits and approach parameters"):
+            a stress condition at the edge of operations and beyond normal ones, stated. In
+            ``"moderate"`` (1.25 m/s RMS, beyond only the velocity limit; roll 0.6, pitch
+            1.3 deg RMS) most call times land safely and waiting costs little, so every agent
+            does about as well (the task saturates).
         geometry: ``"ddg51"``: the DDG's own flight deck (``deck_env.approach.
             GEOMETRY_PRESETS``); the landing spot is its target point (60 m aft of the CG on
             the centreline).
@@ -44,30 +54,40 @@ class RotorcraftConfig(ReplayConfig):
     Recovery (:class:`deck_env.rotorcraft.physics.RotorcraftModel`; facts' illustrative values,
     all *assumed*)
         approach_time_s 10 s, approach_speed_kn 10 kn, approach_glideslope_deg 3 deg (*assumed*);
-        hover_height_m 4.5 m (facts 4-5 m), hover_budget_s 120 s (*assumed*);
-        descent_rate 0.9 m/s (facts), reaction_latency_s 0.7 s (facts), descent_floor_m 10 m
-        (*assumed*); securing_s 2 s (facts);
+        hover_height_m ``None``: set by the sea, per record, ``max(4.5 m, 2 sigma_z +
+        hover_clearance_m)`` with ``sigma_z`` the RMS of the *measured* deck height at the spot
+        over the record (the significant single amplitude of its heave; 4.5 m: facts "hover
+        4-5 m above the spot"; :func:`deck_env.rotorcraft.physics.sea_hover_height`); a
+        number fixes it for every record; hover_clearance_m 2 m (*assumed*; unused when
+        hover_height_m is a number); hover_budget_s 60 s (*assumed*);
+        descent_rate 1.2 m/s (*assumed*: the facts' is about 0.9 m/s; a faster descent
+        shortens the exposure to the deck's motion), reaction_latency_s 0.7 s (facts),
+        descent_floor_m 10 m (*assumed*); securing_s 2 s (facts);
         abort_delay_s 0.7 s, abort_accel 1.5 m/s^2, abort_climb_rate 2 m/s (*assumed*).
     Limits (:class:`deck_env.rotorcraft.physics.RotorcraftLimits`)
         max_sink_rate 3 m/s relative to the deck, max_roll 5 deg, max_pitch 3 deg (facts);
         secure_max_roll, secure_max_pitch ``None``: the touchdown's (*assumed*).
     Rewards (:class:`deck_env.rotorcraft.physics.RotorcraftRewards`; as the fixed-wing env's)
         reward_secured +1, reward_abort -0.05, reward_unsafe -10, reward_timeout -1,
-        reward_per_second 0 (an optional cost of time, per second of the episode).
+        reward_per_second -0.01 (a cost of time per second of the episode, so that waiting in
+        the hover is not free; *assumed*: ``-deck_env.rotorcraft.physics.TIME_COST_PER_S``,
+        which the evaluation's rotorcraft ``c_time`` mirrors, ``agents.evaluation.
+        rotorcraft_costs``).
     """
 
     ENV_ID: ClassVar[str] = ROTORCRAFT_ENV_ID
 
-    conditions: Sequence[str] = ("moderate",)
+    conditions: Sequence[str] = ("high",)
     geometry: Any = "ddg51"
     lead_times_s: Sequence[float] = ROTORCRAFT_LEAD_TIMES_S
 
     approach_time_s: float = 10.0
     approach_speed_kn: float = 10.0
     approach_glideslope_deg: float = 3.0
-    hover_height_m: float = 4.5
-    hover_budget_s: float = 120.0
-    descent_rate: float = 0.9
+    hover_height_m: float | None = None
+    hover_clearance_m: float = HOVER_CLEARANCE_M
+    hover_budget_s: float = 60.0
+    descent_rate: float = 1.2
     reaction_latency_s: float = 0.7
     descent_floor_m: float = 10.0
     securing_s: float = 2.0
@@ -85,11 +105,12 @@ class RotorcraftConfig(ReplayConfig):
     reward_abort: float = -0.05
     reward_unsafe: float = -10.0
     reward_timeout: float = -1.0
-    reward_per_second: float = 0.0
+    reward_per_second: float = -TIME_COST_PER_S
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad setting."""
         self.validate_common()
+        check_nonneg("hover_clearance_m", self.hover_clearance_m)
         model = self.model()  # the dataclasses check their own fields, naming them
         limits = self.limits()
         self.rewards()
@@ -101,7 +122,26 @@ class RotorcraftConfig(ReplayConfig):
             )
 
     # ------------------------------------------------------------------ parts
-    def model(self) -> RotorcraftModel:
+    @property
+    def hover_by_sea(self) -> bool:
+        """Whether the hover height is set by each record's sea (``hover_height_m=None``)."""
+        return self.hover_height_m is None
+
+    def hover_height(self, deck_z: Any = None) -> float:
+        """The hover height [m]: ``hover_height_m`` when it is a number, else the one set by
+        the sea of a measured deck-height series at the spot ``deck_z``
+        (:func:`deck_env.rotorcraft.physics.sea_hover_height` with ``hover_clearance_m``; no
+        series: the calm sea's, 4.5 m)."""
+        if self.hover_height_m is not None:
+            return float(self.hover_height_m)
+        if deck_z is None:
+            check_nonneg("hover_clearance_m", self.hover_clearance_m)
+            return HOVER_FLOOR_M
+        return sea_hover_height(deck_z, self.hover_clearance_m, HOVER_FLOOR_M)
+
+    def model(self, hover_height_m: float | None = None) -> RotorcraftModel:
+        """The recovery's parameters, hovering at ``hover_height_m`` (``None``:
+        :meth:`hover_height` without a series: the fixed height, or the calm sea's)."""
         try:
             abort = WaveOffManoeuvre(delay_s=self.abort_delay_s, accel=self.abort_accel,
                                      max_climb=self.abort_climb_rate)
@@ -113,7 +153,8 @@ class RotorcraftConfig(ReplayConfig):
                 msg = msg.replace(f"wave-off {field}", setting)
             raise ValueError(msg) from None
         return RotorcraftModel(
-            hover_height_m=self.hover_height_m, descent_rate=self.descent_rate,
+            hover_height_m=(self.hover_height() if hover_height_m is None
+                            else float(hover_height_m)), descent_rate=self.descent_rate,
             reaction_latency_s=self.reaction_latency_s, securing_s=self.securing_s,
             descent_floor_m=self.descent_floor_m, approach_time_s=self.approach_time_s,
             approach_speed_kn=self.approach_speed_kn,

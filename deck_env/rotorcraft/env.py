@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from deck_env.env import check_action
+from deck_env.motion.sensor import measure
 from deck_env.observation import ObservationLayout
 from deck_env.replay import ReplayEnv
 from deck_env.rotorcraft.config import ROTORCRAFT_ENV_ID, RotorcraftConfig
@@ -31,6 +32,7 @@ from deck_env.rotorcraft.scenario import (
     abort_outcome,
     build_rotorcraft_scenario,
     hover_contact,
+    record_hover_height,
 )
 from deck_env.rotorcraft.tables import RotorcraftSpec
 from deck_env.scenario import ScenarioBuilder
@@ -99,7 +101,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     at a set rate; its touchdown is the first time its wheels meet the moving deck (solved on
     the record's samples), and a securing window follows during which the deck must stay
     within the limits. From the call to touchdown takes several seconds (3-7.5 s with the
-    defaults), so the decision needs forecasts 5-10 s ahead: every `decision_dt` seconds the
+    facts' illustrative parameters; 4.5-6 s on a still deck with the defaults' 4.5-6.3 m hovers
+    and 1.2 m/s), so the decision needs forecasts 5-10 s ahead: every `decision_dt` seconds the
     agent sees the current deck state, a forecast by the predictor in the loop (which has seen
     only the past) to at least 10 s ahead, what the touchdown model says a landing now (or the
     descent in progress) ends in on that forecast, and the forecast quiescent period.
@@ -116,13 +119,18 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
 
     1. `"approach"` (`approach_time_s`, 10 s): along a 3 deg path to the hover point; actions
        are ignored (`info["action_ignored"]`).
-    2. `"hover"`: at `hover_height_m` (4.5 m) above the spot's *mean* height, held in the ship's
-       mean frame (the aircraft does not chase the deck's heave), for at most `hover_budget_s`
-       (120 s of fuel, from the first hover moment); still hovering after it is a `timeout`.
-       The deck rising to the hovering aircraft is a contact too (`info["uncommanded_contact"]`),
-       classified like any touchdown.
+    2. `"hover"`: at the record's hover height above the spot's *mean* height, held in the
+       ship's mean frame (the aircraft does not chase the deck's heave), for at most
+       `hover_budget_s` (60 s of fuel, from the first hover moment); still hovering after it is
+       a `timeout`. The hover height is set by the sea (`hover_height_m=None`, the default):
+       `max(4.5 m, 2 sigma_z + hover_clearance_m)` (2 m), `sigma_z` the RMS of the *measured*
+       deck height at the spot over the record (2 sigma: the significant single amplitude of
+       its heave), computed once per record (`env.unwrapped.hover_heights`,
+       `scenario(i).hover_height_m`); a number fixes it. The deck rising to the hovering
+       aircraft is its own unsafe outcome, `hover_contact` (`info["uncommanded_contact"]`
+       True; known at contact).
     3. `"descent"`: after a land-now call, `reaction_latency_s` (0.7 s) in the hover, then down
-       at `descent_rate` (0.9 m/s). An abort climbs back to the hover: on the descent path for
+       at `descent_rate` (1.2 m/s). An abort climbs back to the hover: on the descent path for
        `abort_delay_s` (0.7 s), then up at `abort_accel` (1.5 m/s^2) to `abort_climb_rate`
        (2 m/s) until back at the hover height (`info["abort_in_progress"]`; the observation's
        `climbing`); a contact before that is the abort's outcome (an abort too late still
@@ -148,8 +156,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     |---|---|---|---|---|---|
     | 0-3 | `phase` | - | 1 | [0, 1] | one-hot: approach, hover, descent, securing |
     | 4 | `time_to_hover` | s | 10 | [0, 10] | approach: time to the hover |
-    | 5 | `hover_time_left` | s | 100 | [0, 120] | hover (fuel) budget left |
-    | 6 | `descent_time` | s | 10 | [0, 26.48] | since the land-now call (0 in the hover) |
+    | 5 | `hover_time_left` | s | 100 | [0, 60] | hover (fuel) budget left |
+    | 6 | `descent_time` | s | 10 | [0, 22.86] | since the land-now call (0 in the hover) |
     | 7 | `height` | m | 5 | [-20, 20] | aircraft wheel height above the spot's mean |
     | 8 | `aborts` | count | 1 | [0, 10] | aborts so far |
     | 9 | `climbing` | - | 1 | [0, 1] | 1 while an abort climbs back to the hover |
@@ -163,15 +171,15 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     | 27-37 | `fc_vz_lead` | m/s | 1 | [-20, 20] | forecast deck vz at them |
     | 38-48 | `fc_roll_lead` | deg | 2 | [-45, 45] | forecast roll at them |
     | 49-59 | `fc_pitch_lead` | deg | 1 | [-20, 20] | forecast pitch at them |
-    | 60 | `pred_time_to_touchdown` | s | 10 | [0, 16.81] | forecast: touchdown in (land/continue) |
+    | 60 | `pred_time_to_touchdown` | s | 10 | [0, 12.78] | forecast: touchdown in (land/continue) |
     | 61 | `pred_sink_rate` | m/s | 2 | [-20, 20] | forecast relative sink at it (+ closing) |
     | 62 | `pred_roll` | deg | 2 | [-45, 45] | forecast roll at it |
     | 63 | `pred_pitch` | deg | 1 | [-20, 20] | forecast pitch at it |
     | 64 | `pred_secure_roll` | deg | 2 | [0, 45] | forecast max abs roll while securing |
     | 65 | `pred_secure_pitch` | deg | 1 | [0, 20] | forecast max abs pitch while securing |
     | 66 | `pred_abort_clearance` | m | 2 | [-20, 20] | abort now: forecast least clearance |
-    | 67 | `fc_quiescent_s` | s | 10 | [0, 19] | forecast time the deck stays within limits |
-    | 68 | `fc_next_quiescent_s` | s | 10 | [0, 19] | forecast time until it is next within them |
+    | 67 | `fc_quiescent_s` | s | 10 | [0, 14.9] | forecast time the deck stays within limits |
+    | 68 | `fc_next_quiescent_s` | s | 10 | [0, 14.9] | forecast time until it is next within them |
     | 69 | `fit_rmse` | m | 0.005 | [0, 20] | predictor's fit RMSE of the deck height |
 
     The table is `env.unwrapped.layout.markdown_table()` for the defaults (a test keeps the two
@@ -186,15 +194,20 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     for which a contact at the descent rate would stay within the touchdown limits (deck
     `vz <= max_sink_rate - descent_rate`, |roll| and |pitch| within theirs; 0 if not now);
     `fc_next_quiescent_s` the forecast time until it next is (0 if now); both capped at the
-    tables' horizon. With `predictor="none"` every forecast slot is 0.
+    tables' horizon. With `predictor="none"` every forecast slot is 0. The clip ranges of
+    `descent_time`, `pred_time_to_touchdown` and the quiescent fields are those of the nominal
+    hover (`hover_height_m`, or 4.5 m when the sea sets it: the same observation space for every
+    set of records); a higher hover's longer values are clipped.
 
     ## Rewards
 
     As `DeckLanding-v0`'s: `secured` +1; `aborted` -0.05 (a wave-off); unsafe (`hard_landing`,
-    `attitude_exceeded`, `not_secured`) -10; `timeout` -1 (an exhausted budget; added to the
-    abort's reward when an abort gets back to the hover after the budget); 0 on steps where
-    nothing ends, plus `reward_per_second` (default 0) for every second. `info["cost"]` is 1.0 on
-    an unsafe outcome, else 0.0.
+    `attitude_exceeded`, `not_secured`, `hover_contact`) -10; `timeout` -1 (an exhausted budget;
+    added to the abort's reward when an abort gets back to the hover after the budget); 0 on
+    steps where nothing ends, plus `reward_per_second` (default -0.01, *assumed*: a cost of
+    time, so waiting is not free; `agents.evaluation.rotorcraft_costs` charges the same
+    `c_time`) for every second of the episode (`decision_dt` times it per step).
+    `info["cost"]` is 1.0 on an unsafe outcome, else 0.0.
 
     ## Starting State
 
@@ -214,16 +227,18 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     Outcomes (`info["outcome"]`, None while nothing ends): `secured` (recovered, safe),
     `hard_landing` (relative sink above `max_sink_rate`, 3 m/s), `attitude_exceeded` (|roll|
     above `max_roll`, 5 deg, or |pitch| above `max_pitch`, 3 deg, at touchdown), `not_secured`
-    (the securing limits broken within `securing_s` of touchdown), `aborted` (safe, costs time),
-    `timeout` (budget spent). The three unsafe ones each count as a landing in the per-landing
-    rates.
+    (the securing limits broken within `securing_s` of touchdown), `hover_contact` (the deck
+    rose to the hovering aircraft, before any call or back in the hover after an abort; unsafe
+    whatever its sink and attitude), `aborted` (safe, costs time), `timeout` (budget spent). The
+    four unsafe ones each count as a landing in the per-landing rates.
 
     ## Calibration
 
     Measured on the test split (realizations 3-4, two 30-minute records per condition,
     `predictor="none"`), 300 episodes on `agents.evaluation.TEST_SEEDS[:300]`, Wilson 95 %
     intervals; `tests/deck_env/rotorcraft/test_calibration.py` checks the bands. The parameters
-    are the facts' illustrative ones, not tuned to the bands.
+    are the facts' illustrative ones (hover 4.5 m, descent 0.9 m/s, 120 s budget, no cost of
+    time; long-crested sea, noise-free), not tuned to the bands; the defaults differ (below).
 
     Unsafe share of: a land-now call at each of the 4726 decision times (hard landing / not
     secured / attitude exceeded), landing at the first hover moment, the oracle's landings:
@@ -231,27 +246,40 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     | condition | every decision time | first hover moment | oracle |
     |---|---|---|---|
     | `low` | 0.0 % | 0.0 % [0.0, 1.3] | 0.0 % [0.0, 1.3] |
-    | `moderate` (default) | 16.0 % (14.1 / 1.6 / 0.3) | 18.3 % [14.4, 23.1] | 0.0 % [0.0, 1.3] |
+    | `moderate` | 16.0 % (14.1 / 1.6 / 0.3) | 18.3 % [14.4, 23.1] | 0.0 % [0.0, 1.3] |
     | `high` | 40.6 % (25.3 / 8.6 / 6.7) | 42.0 % [36.6, 47.7] | 17.0 % [13.2, 21.7] |
 
     (The oracle lands exactly when the true future says the landing will be secured; its rate
     is per landing.) Most unsafe landings are hard: contact comes preferentially while the deck
     rises (the gap closes faster then), so 14 % of the moderate-sea landings meet a deck rising
-    faster than 2.1 m/s, which it does 4.7 % of the time. The default condition is `moderate`,
-    where landing at the first hover moment is unsafe on 10-40 % of attempts; its deck vertical
-    velocity at the spot (1.25 m/s RMS) already exceeds STANAG 4154's 1.0 m/s RMS operating limit
-    (its roll and pitch, 0.6 and 1.3 deg RMS, are within 2.5 and 1.5 deg): at the edge of normal
-    operations. `high` exceeds all three (2.8 deg, 1.6 deg, 1.5 m/s RMS), outside normal
-    operations; there the deck at the spot is at or above the 4.5 m hover 1.5 % of the time, and
-    all 51 of the oracle's unsafe outcomes are such uncommanded contacts while it waits (a pilot
-    would hover higher: `hover_height_m`).
+    faster than 2.1 m/s, which it does 4.7 % of the time. In `moderate` landing at the first
+    hover moment is unsafe on 10-40 % of attempts; its deck vertical velocity at the spot
+    (1.25 m/s RMS) already exceeds STANAG 4154's 1.0 m/s RMS operating limit (its roll and
+    pitch, 0.6 and 1.3 deg RMS, are within 2.5 and 1.5 deg): at the edge of normal operations.
+    `high` exceeds all three (2.8 deg, 1.6 deg, 1.5 m/s RMS), outside normal operations; there
+    the deck at the spot is at or above the 4.5 m hover 1.5 % of the time, and all 51 of the
+    oracle's unsafe outcomes are such contacts while it waits: hence the hover set by the sea.
+
+    With the defaults (`high`, short-crested, MRU noise, the hover set by the sea, 1.2 m/s,
+    60 s, -0.01 per second; the default condition is a stress condition at the edge of
+    operations, chosen because there foresight decides: in `moderate` most call times land
+    safely and every agent does about as well), measured on the validation split
+    (realizations 5-6, `predictor="none"`, 300 episodes on
+    `agents.evaluation.VALIDATION_SEEDS[:300]`, Wilson 95 % intervals): the hovers set by the
+    sea are 5.4 and 6.2 m (sigma_z 1.7 and 2.1 m; 5.5-5.8 m on the train records, 6.3-7.3 m on
+    the test ones); a land-now call is secured at 72.1 % of the 4737 decision times (hard
+    23.0 %, not secured 2.9 %, attitude 2.0 %); the oracle agent is unsafe in 3.0 % [1.6, 5.6]
+    of its episodes, every one a `hover_contact` (it cannot foresee and avoid the deck rising
+    to it while it waits); holding to the budget meets a `hover_contact` in 8.7 % [6.0, 12.4]
+    of the episodes (56 % [50, 62] with the old fixed 4.5 m hover and 120 s budget, whose
+    oracle is unsafe in 5.7 % [3.6, 8.9]).
 
     ## Arguments
 
     Every field of `deck_env.rotorcraft.RotorcraftConfig` is a `gymnasium.make` keyword (its
     docstring gives every default and its source; the facts' illustrative values are all
     *assumed*, and none was tuned to the calibration bands). The shared ones (`records`,
-    `split`, `conditions` (default `("moderate",)`), `hull`, `geometry` (default `"ddg51"`),
+    `split`, `conditions` (default `("high",)`), `hull`, `geometry` (default `"ddg51"`),
     `sea` (default `"short-crested"`), `sensor_noise` (default `"mru"`), `sensor_seed` (0),
     `predictor`, `predictor_window_s`, `history_s`, `forecast_channels`, `forecast_mode`,
     `forecast_dt`, `forecast_update_s`, `lead_times_s`, `cache_dir`, `use_cache`, `decision_dt`,
@@ -262,8 +290,9 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     |---|---|---|
     | `approach_time_s`, `approach_speed_kn` | 10 s, 10 kn | approach (assumed) |
     | `approach_glideslope_deg` | 3 deg | its path (assumed) |
-    | `hover_height_m`, `hover_budget_s` | 4.5 m, 120 s | hover (facts 4-5 m; budget assumed) |
-    | `descent_rate`, `reaction_latency_s` | 0.9 m/s, 0.7 s | descent (facts, assumed) |
+    | `hover_height_m` | `None` | `None`: set by the sea (above); a number fixes it |
+    | `hover_clearance_m`, `hover_budget_s` | 2 m, 60 s | hover over the sea, budget (assumed) |
+    | `descent_rate`, `reaction_latency_s` | 1.2 m/s, 0.7 s | descent (assumed; facts 0.9, 0.7) |
     | `descent_floor_m` | 10 m | the descent's search ends there below the mean (assumed) |
     | `securing_s` | 2 s | securing window (facts, assumed) |
     | `abort_delay_s`, `abort_accel` | 0.7 s, 1.5 m/s^2 | abort (assumed) |
@@ -271,7 +300,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     | `max_sink_rate`, `max_roll`, `max_pitch` | 3 m/s, 5 deg, 3 deg | touchdown limits (facts) |
     | `secure_max_roll`, `secure_max_pitch` | `None` | securing limits (`None`: the touchdown's) |
     | `reward_secured`, `reward_abort`, `reward_unsafe` | 1, -0.05, -10 | rewards |
-    | `reward_timeout`, `reward_per_second` | -1, 0 | |
+    | `reward_timeout`, `reward_per_second` | -1, -0.01 | per second: a cost of time (assumed) |
 
     Settings are checked at construction (`ValueError` naming the setting), e.g. a
     `descent_rate` at or above `max_sink_rate`.
@@ -299,7 +328,10 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     * v0: initial version (issue 15). Truth and measured motion (issue 19): the observation
       and the forecasts come from the MRU-measured record (`sensor_noise="mru"` by default;
       `sensor_noise=0`: the earlier noise-free observations exactly); `sea="short-crested"` is
-      the synthesised set's default sea.
+      the synthesised set's default sea. Defaults where foresight decides: the `high` sea, the
+      hover set by the sea (`hover_height_m=None`, `hover_clearance_m`), 1.2 m/s descent, 60 s
+      budget, a cost of time (-0.01/s), and the deck rising to the hovering aircraft as its own
+      unsafe outcome, `hover_contact`.
     """
 
     ENV_ID = ROTORCRAFT_ENV_ID
@@ -308,11 +340,22 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         cfg: RotorcraftConfig = self._init_config(RotorcraftConfig, render_mode, kwargs)
-        self.model = cfg.model()
         self.limits = cfg.limits()
         self.rewards = cfg.rewards()
         self.geometry = cfg.landing_geometry()
         self._init_records()
+        #: each record's hover height [m] (:func:`deck_env.rotorcraft.scenario.
+        #: record_hover_height`, once per record: the episode's length depends on it, so it
+        #: is needed before the grids; its scenario gets it)
+        self.hover_heights: tuple[float, ...] = self._hover_heights()
+        #: the recovery's parameters at the nominal hover (``hover_height_m``, or 4.5 m, the
+        #: calm sea's, when set by the sea): the observation's ranges are sized for it, the
+        #: same for every set of records (values beyond are clipped); each scenario's
+        #: ``model`` hovers at its record's height
+        self.model = cfg.model()
+        #: the tables' spec: its model hovers at the highest of the records' hovers, so that
+        #: every record's grid holds a whole recovery at its own hover
+        sizing = cfg.model(max(self.hover_heights))
         spec = RotorcraftSpec(
             window_s=float(cfg.predictor_window_s),
             channels=cfg.forecast_channels,
@@ -320,16 +363,17 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
             lead_times_s=tuple(cfg.lead_times_s),
             decision_dt=float(cfg.decision_dt),
             geometry=self.geometry,
-            model=self.model,
+            model=sizing,
             limits=self.limits,
             update_every=cfg.update_every(),
             history_s=cfg.env_history_s(min(r.duration for r in self.records)),
         )
         m = self.model
+        nominal = dataclasses.replace(spec, model=m)
         self.layout: ObservationLayout = build_rotorcraft_layout(
             approach_time_s=m.approach_time_s, hover_budget_s=m.hover_budget_s,
             search_s=m.search_s, abort_return_s=m.abort_return_s, horizon_s=float(
-                spec.lead_grid[-1]), lead_times_s=cfg.lead_times_s,
+                nominal.lead_grid[-1]), lead_times_s=cfg.lead_times_s,
             max_height_m=float(m.approach_height(m.approach_time_s)),
         )
         self.action_space = spaces.Discrete(2)
@@ -340,7 +384,6 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
                          layout=self.layout)
         self._dt = float(cfg.decision_dt)
         self._n_app = spec.n_approach_steps
-        self._J = spec.n_descent_steps
         source = self.forecast_source if self._live else None  # the config checks it is live
         self._observer = RotorcraftObserver(self.layout, spec, source)
         self._head = self.layout.block("phase", "climbing")
@@ -350,6 +393,22 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
                                     dtype=np.float32)
         self._ep: _Recovery | None = None
         self._renderer: RotorcraftRenderer | None = None
+
+    def _hover_heights(self) -> tuple[float, ...]:
+        """Each record's hover height: the fixed ``hover_height_m``, or the one set by its
+        measured sea (the record as :meth:`measured` gives it: the same sensor model, noise
+        settings and seed, deterministic)."""
+        cfg = self.config
+        if not cfg.hover_by_sea:
+            return (cfg.hover_height(),) * len(self.records)
+        noise = cfg.sensor()
+        return tuple(record_hover_height(measure(r, noise, cfg.sensor_seed), self.geometry,
+                                         None, cfg.hover_clearance_m) for r in self.records)
+
+    def _build_scenario(self, index: int) -> RotorcraftScenario:
+        record = self.records[index]
+        return self._builder.build(index, record, self._grids[index], self.measured(record),
+                                   hover_height_m=self.hover_heights[index])
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -411,7 +470,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         """An abort called at record time ``t`` of the descent in progress (False when the
         record ends first)."""
         ep = self._ep
-        res = abort_outcome(ep.scenario, ep.t_call, t, self.model, self.limits)
+        model = ep.scenario.model
+        res = abort_outcome(ep.scenario, ep.t_call, t, model, self.limits)
         if res is None:
             return False
         contact, code, t_resolved, t_back = res
@@ -422,16 +482,17 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
             ep.t_back = math.inf
         else:
             ep.t_back = t_back
-        d = np.linspace(0.0, self.model.abort_return_s + self.model.securing_s, 400)
-        h, s = descent_path(d, self.model, t - ep.t_call)
-        h_ab, _, _ = abort_path(d[None], h[None], s[None], self.model)
+        d = np.linspace(0.0, model.abort_return_s + model.securing_s, 400)
+        h, s = descent_path(d, model, t - ep.t_call)
+        h_ab, _, _ = abort_path(d[None], h[None], s[None], model)
         ep.abort_path = (d, h_ab[0])
         return True
 
     def _advance(self, t1: float) -> tuple[str | None, dict[str, Any], bool, float]:
         """Resolve what happens up to record time ``t1``: ``(outcome, touchdown info,
         terminated, reward)``."""
-        ep, rw, model = self._ep, self.rewards, self.model
+        ep, rw = self._ep, self.rewards
+        model = ep.scenario.model
         budget_end = ep.t_hover + model.hover_budget_s
         while True:
             if ep.mode == "approach":
@@ -480,7 +541,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     # ------------------------------------------------------------------ observation
     def _height(self, t: float) -> float:
         """The aircraft's wheel height [m above the spot's mean] at record time ``t``."""
-        ep, m = self._ep, self.model
+        ep = self._ep
+        m = ep.scenario.model
         if ep.mode == "approach":
             return float(m.approach_height(ep.t_hover - t))
         if ep.mode == "hover":
@@ -514,7 +576,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         if ep.mode in ("approach", "hover"):
             tail = np.concatenate([pred[0], abort[0]])
         elif ep.mode == "descent":
-            j = min(k - ep.k_call, self._J - 1)
+            j = min(k - ep.k_call, pred.shape[0] - 1)  # the record's descent steps
             tail = np.concatenate([pred[j], abort[j]])
         else:
             tail = self._zeros_pred
@@ -579,7 +641,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         sc = ep.scenario
         if ep.mode == "approach":
             k_h = ep.k0 + max(self._n_app, ep.j)
-            hc = hover_contact(sc, ep.t_hover, float(sc.grid.time(k_h)), self.model,
+            hc = hover_contact(sc, ep.t_hover, float(sc.grid.time(k_h)), sc.model,
                                self.limits)
             if hc is not None:
                 return OUTCOMES[hc[1]]
@@ -599,7 +661,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         if not self.abort_allowed():
             return self.oracle_outcome()
         ep = self._ep
-        res = abort_outcome(ep.scenario, ep.t_call, self._time(ep.j), self.model, self.limits)
+        res = abort_outcome(ep.scenario, ep.t_call, self._time(ep.j), ep.scenario.model,
+                            self.limits)
         if res is None:
             return self.oracle_outcome()
         return "aborted" if res[1] == NO_CONTACT else OUTCOMES[res[1]]
@@ -622,7 +685,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
             scenario=ep.scenario, time_s=t, phase=self.phase, height=self._height(t),
             observation=self.layout.decode(ep.last_obs), predictor=self.predictor_name,
             lead_times_s=self.layout.lead_times_s, last_outcome=ep.last_outcome,
-            aborts=ep.aborts, model=self.model,
+            aborts=ep.aborts, model=ep.scenario.model,
         )
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from deck_env.forecasts import LiveForecaster, PredictorForecasts
 from deck_env.observation import ObservationLayout
-from deck_env.rotorcraft.scenario import RotorcraftScenario
+from deck_env.rotorcraft.scenario import RotorcraftScenario, record_spec
 from deck_env.rotorcraft.tables import RotorcraftSpec
 
 __all__ = ["ForecastRows", "RotorcraftObserver"]
@@ -38,7 +38,9 @@ class RotorcraftObserver:
             return
         f = self.forecaster
         if f is None or f.record is not scenario.measured:  # the predictor sees the sensor
-            self.forecaster = LiveForecaster(scenario.measured, self.source, self.spec,
+            # the tables of the record's own hover (its scenario's model)
+            spec = record_spec(self.spec, scenario.hover_height_m)
+            self.forecaster = LiveForecaster(scenario.measured, self.source, spec,
                                              scenario.grid)
 
     def rows(self, scenario: RotorcraftScenario, k: int) -> ForecastRows:

@@ -8,15 +8,30 @@ VTOL-UAV recovery on a small ship", unless a value says otherwise):
   judged quiescent, a descent from the hover height, and securing (harpoon, grid or deck lock)
   within a few seconds of touchdown;
 - illustrative parameters, all *assumed* in the facts ("for a model, not test values"): hover
-  4-5 m above the spot (4.5 m here), descent about 0.9 m/s, reaction latency about 0.7 s,
-  securing window about 2 s; touchdown limits of order sink 3 m/s relative to the deck, roll
-  5 deg, pitch 3 deg (the STANAG 4154 significant amplitudes, "Landing limits and approach
-  parameters");
+  4-5 m above the spot (:data:`HOVER_FLOOR_M`, 4.5 m: the lowest hover), descent about
+  0.9 m/s, reaction latency about 0.7 s, securing window about 2 s; touchdown limits of order
+  sink 3 m/s relative to the deck, roll 5 deg, pitch 3 deg (the STANAG 4154 significant
+  amplitudes, "Landing limits and approach parameters");
 - everything else here has no source and is *assumed*: the approach (10 s along a 3 deg path
-  at 10 kn relative to the ship), the hover budget (120 s of fuel for waiting), the abort
-  manoeuvre (0.7 s latency like the land-now call, then 1.5 m/s^2 upward to a 2 m/s climb
-  back to the hover), the securing limits (the touchdown's attitude limits), the floor of the
-  descent (10 m below the mean deck; our records' deck point stays within +-8 m).
+  at 10 kn relative to the ship), the hover set by the sea (:func:`sea_hover_height`: the
+  significant deck-heave amplitude at the spot plus :data:`HOVER_CLEARANCE_M`, 2 m), the
+  descent rate of the env's default, 1.2 m/s (faster than the facts' 0.9 m/s: a shorter
+  exposure to the deck's motion), the hover budget (60 s of fuel for waiting), the cost of
+  time (:data:`TIME_COST_PER_S`, 0.01 per second), the abort manoeuvre (0.7 s latency like the
+  land-now call, then 1.5 m/s^2 upward to a 2 m/s climb back to the hover), the securing
+  limits (the touchdown's attitude limits), the floor of the descent (10 m below the mean
+  deck; our records' deck point stays within +-8 m).
+
+Hover height set by the sea (:func:`sea_hover_height`). A pilot hovers clear of the deck's
+motion: the hover is ``max(HOVER_FLOOR_M, 2 sigma_z + hover_clearance_m)``, ``sigma_z`` the
+RMS (about its mean) of the deck height at the spot. ``2 sigma_z`` is the significant single
+amplitude of the deck heave (for a narrow-band Gaussian process the significant double
+amplitude is ``4 sigma``, as ``Hs = 4 sqrt(m0)``, facts "Sea states"; half of it is the single
+amplitude, the convention of the facts' STANAG figures, "Landing limits"). ``sigma_z`` is the
+*measured* deck height (what the ship's motion reference unit gives, not the truth) over the
+whole record, computed once per record by the scenario builder
+(:func:`deck_env.rotorcraft.scenario.record_hover_height`): the sea state a landing officer
+would have judged before the recovery; within a record the hover is constant.
 
 Geometry. The aircraft is over the landing spot (the deck geometry's target point) from the
 first hover moment on; its wheel height ``h`` is measured above the spot's *mean* height in the
@@ -31,8 +46,10 @@ velocity ``vz``.
 
 Paths (``d``: time from now [s]):
 
-- hover: ``h = hover_height_m``, sink 0. The deck rising to the hovering aircraft is a contact
-  too (an uncommanded touchdown, classified like any other);
+- hover: ``h = hover_height_m``, sink 0. The deck rising to the hovering aircraft (before any
+  call, or back in the hover after an abort) is its own unsafe outcome, ``hover_contact``
+  (:data:`HOVER_CONTACT`): an uncommanded contact, known at contact whatever its sink and
+  attitude (the aircraft was not landing);
 - descent after a land-now call ``e`` seconds ago: ``h = hover_height - descent_rate *
   max(d + e - reaction_latency_s, 0)``;
 - abort: on the descent path for the abort's latency, then climbing
@@ -40,10 +57,11 @@ Paths (``d``: time from now [s]):
   height, then hovering. A contact before that is the abort's outcome ("an abort too late
   still touches down").
 
-Classification (:func:`classify`), strict limits as in :func:`deck_env.touchdown.classify`:
-``hard_landing`` (relative sink above ``max_sink_rate``), else ``attitude_exceeded`` (``|roll|``
-or ``|pitch|`` at contact above its limit), else ``not_secured`` (``|roll|`` or ``|pitch|``
-above the securing limits at any time in the ``securing_s`` after contact), else ``secured``.
+Classification of a landing (:func:`classify`), strict limits as in
+:func:`deck_env.touchdown.classify`: ``hard_landing`` (relative sink above ``max_sink_rate``),
+else ``attitude_exceeded`` (``|roll|`` or ``|pitch|`` at contact above its limit), else
+``not_secured`` (``|roll|`` or ``|pitch|`` above the securing limits at any time in the
+``securing_s`` after contact), else ``secured``.
 """
 
 from __future__ import annotations
@@ -66,19 +84,34 @@ from deck_env.touchdown import (
 from predictor.base import check_nonneg, check_positive
 
 __all__ = [
-    "ABORTED", "ATTITUDE_EXCEEDED", "HARD_LANDING", "NOT_SECURED", "OUTCOMES", "PHASES",
-    "RECOVERY_OUTCOMES", "SECURED", "TIMEOUT", "UNSAFE_CODES", "UNSAFE_OUTCOMES",
-    "ContactBatch", "RotorcraftLimits", "RotorcraftModel", "RotorcraftRewards", "abort_path",
-    "classify", "descent_path", "resolution_time", "solve_contact", "within_limits",
+    "ABORTED", "ATTITUDE_EXCEEDED", "HARD_LANDING", "HOVER_CLEARANCE_M", "HOVER_CONTACT",
+    "HOVER_FLOOR_M", "NOT_SECURED", "OUTCOMES", "PHASES", "RECOVERY_OUTCOMES", "SECURED",
+    "TIMEOUT", "TIME_COST_PER_S", "UNSAFE_CODES", "UNSAFE_OUTCOMES", "ContactBatch",
+    "RotorcraftLimits", "RotorcraftModel", "RotorcraftRewards", "abort_path", "classify",
+    "descent_path", "resolution_time", "sea_hover_height", "solve_contact", "within_limits",
 ]
 
 OUTCOMES: tuple[str, ...] = (
     "secured", "hard_landing", "attitude_exceeded", "not_secured", "aborted", "timeout",
+    "hover_contact",
 )
-SECURED, HARD_LANDING, ATTITUDE_EXCEEDED, NOT_SECURED, ABORTED, TIMEOUT = range(6)
-#: Unsafe outcomes (each a landing in the per-landing rates).
-UNSAFE_OUTCOMES: frozenset[str] = frozenset({"hard_landing", "attitude_exceeded", "not_secured"})
-UNSAFE_CODES: tuple[int, ...] = (HARD_LANDING, ATTITUDE_EXCEEDED, NOT_SECURED)
+SECURED, HARD_LANDING, ATTITUDE_EXCEEDED, NOT_SECURED, ABORTED, TIMEOUT, HOVER_CONTACT = range(7)
+#: Unsafe outcomes (each a landing in the per-landing rates; ``hover_contact``, the deck rising
+#: to the hovering aircraft, is no landing the aircraft chose but counts as one there).
+UNSAFE_OUTCOMES: frozenset[str] = frozenset({"hard_landing", "attitude_exceeded", "not_secured",
+                                             "hover_contact"})
+UNSAFE_CODES: tuple[int, ...] = (HARD_LANDING, ATTITUDE_EXCEEDED, NOT_SECURED, HOVER_CONTACT)
+#: The lowest hover [m above the spot's mean]: the facts' "hover 4-5 m above the spot"
+#: (illustrative, *assumed* there), the hover of a calm sea (:func:`sea_hover_height`).
+HOVER_FLOOR_M = 4.5
+#: Clearance [m] of the hover set by the sea above the deck's significant heave amplitude at
+#: the spot (:func:`sea_hover_height`; *assumed*: no source gives one).
+HOVER_CLEARANCE_M = 2.0
+#: Cost of time per second of the episode: the env's default ``reward_per_second`` is its
+#: negative and the evaluation's rotorcraft ``c_time`` (``agents.evaluation.
+#: rotorcraft_costs``) is it (*assumed*: no source gives a cost ratio; at 0.01/s a minute of
+#: hover costs 0.6, about 12 aborts, 6 % of an unsafe landing).
+TIME_COST_PER_S = 0.01
 #: The outcome that recovers the aircraft.
 RECOVERY_OUTCOMES: frozenset[str] = frozenset({"secured"})
 #: ``info["phase"]`` values, in order (the observation's one-hot ``phase`` field).
@@ -97,8 +130,10 @@ def _finite(name: str, v: Any) -> None:
 class RotorcraftModel:
     """The recovery's parameters (module docstring: sources; all *assumed*).
 
-    hover_height_m: 4.5 m wheel height above the spot's mean height (facts: 4-5 m).
-    descent_rate: 0.9 m/s after the call and the latency (facts: about 0.9 m/s).
+    hover_height_m: 4.5 m wheel height above the spot's mean height (facts: 4-5 m); the env's
+        default sets it per record from the sea (:func:`sea_hover_height`).
+    descent_rate: 0.9 m/s after the call and the latency (facts: about 0.9 m/s; the env's
+        default is 1.2 m/s, *assumed*).
     reaction_latency_s: 0.7 s from the call to the start of the descent (facts: about 0.7 s).
     securing_s: 2.0 s after contact during which the deck must stay within the securing limits
         (facts: about 2 s).
@@ -110,7 +145,7 @@ class RotorcraftModel:
         height shown during the approach (no contact is modelled before the hover: the aircraft
         is aft of and above the deck).
     hover_budget_s: 120 s of hover (fuel) from the first hover moment; still airborne in the
-        hover after it is a timeout (*assumed*).
+        hover after it is a timeout (*assumed*; the env's default is 60 s, *assumed*).
     abort: the abort manoeuvre (a :class:`deck_env.approach.WaveOffManoeuvre`): 0.7 s latency,
         1.5 m/s^2 upward, 2 m/s climb back to the hover height (*assumed*).
     """
@@ -205,18 +240,36 @@ class RotorcraftLimits:
 class RotorcraftRewards:
     """Reward per event, as the fixed-wing env's (``deck_env.approach.Rewards``): secured +1;
     an abort -0.05 (a wave-off); unsafe -10; a timeout -1 (an exhausted budget, added to the
-    last event's reward when an abort ends after the budget); ``per_second`` (default 0) added
-    for every second of the episode (e.g. -0.01: a cost of time)."""
+    last event's reward when an abort ends after the budget); ``per_second`` (default
+    ``-TIME_COST_PER_S``, -0.01, *assumed*) added for every second of the episode: a cost of
+    time, so that waiting in the hover is not free."""
 
     secured: float = 1.0
     abort: float = -0.05
     unsafe: float = -10.0
     timeout: float = -1.0
-    per_second: float = 0.0
+    per_second: float = -TIME_COST_PER_S
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _finite(f"reward_{f.name}", getattr(self, f.name))
+
+
+def sea_hover_height(deck_z: np.ndarray, clearance_m: float = HOVER_CLEARANCE_M,
+                     floor_m: float = HOVER_FLOOR_M) -> float:
+    """The hover height set by the sea [m above the spot's mean] (module docstring):
+    ``max(floor_m, 2 * RMS(deck_z - mean) + clearance_m)`` of a deck-height series at the spot
+    (the measured record's, :func:`deck_env.rotorcraft.scenario.record_hover_height`).
+    ``ValueError`` for a negative clearance, a floor <= 0 or a series without finite values."""
+    check_nonneg("hover_clearance_m", clearance_m)
+    check_positive("hover_floor_m", floor_m)
+    z = np.asarray(deck_z, dtype=np.float64).ravel()
+    z = z[np.isfinite(z)]
+    if z.size < 2:
+        raise ValueError(f"the deck height series needs at least two finite samples for the "
+                         f"hover height set by the sea, got {z.size}")
+    significant = 2.0 * float(np.std(z))
+    return max(float(floor_m), significant + float(clearance_m))
 
 
 # ---------------------------------------------------------------------------- paths

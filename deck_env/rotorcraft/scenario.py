@@ -11,15 +11,21 @@
 - the land-now truth: the true contact and outcome code of a land-now call at every decision
   time (:func:`deck_env.rotorcraft.physics.solve_contact` on the record's samples), and when
   each outcome is known;
-- the samples at which the deck is at or above the hovering aircraft (for uncommanded contacts
-  in the hover);
+- the hover height of the record (:func:`record_hover_height`): fixed by ``hover_height_m``, or
+  set by the sea, ``max(4.5 m, 2 sigma_z + hover_clearance_m)``, ``sigma_z`` the RMS of the
+  *measured* deck height at the spot over the whole record (what the ship's sensor gives; the
+  whole record: the sea state judged before the recovery, one hover per record;
+  :func:`deck_env.rotorcraft.physics.sea_hover_height`), and the recovery's parameters with it
+  (``model``; everything below is solved with it);
+- the samples at which the deck is at or above the hovering aircraft (for the ``hover_contact``
+  outcome: the deck rising to the hovering aircraft);
 - the forecast tables (cached mode; :func:`deck_env.forecasts.tables_for_record`) of the
   predictor run on the measured record (the oracle's: the true future), scaled into observation
   blocks.
 
 Truth decides what happens (``deck``, the land-now truth, ``above``, every contact the env
 solves, the oracle); the measurement is what is seen (``current``, the forecasts, the fit
-RMSE), as in :mod:`deck_env.scenario`.
+RMSE) and what the hover height is chosen from, as in :mod:`deck_env.scenario`.
 
 A scenario is frozen and its arrays are read-only; ``reset`` only picks a record and a start.
 """
@@ -31,6 +37,7 @@ import math
 
 import numpy as np
 
+from deck_env.approach import LandingGeometry
 from deck_env.forecasts import (
     DecisionGrid,
     ForecastCache,
@@ -42,6 +49,9 @@ from deck_env.forecasts import (
 from deck_env.motion.record import MotionRecord
 from deck_env.observation import ObservationLayout
 from deck_env.rotorcraft.physics import (
+    HOVER_CLEARANCE_M,
+    HOVER_CONTACT,
+    HOVER_FLOOR_M,
     NO_CONTACT,
     ContactBatch,
     RotorcraftLimits,
@@ -50,6 +60,7 @@ from deck_env.rotorcraft.physics import (
     classify,
     descent_path,
     resolution_time,
+    sea_hover_height,
     solve_contact,
 )
 from deck_env.rotorcraft.tables import RotorcraftSpec, RotorcraftTables
@@ -62,7 +73,8 @@ from deck_env.scenario import (
 )
 from deck_env.touchdown import sample_rows
 
-__all__ = ["RotorcraftObserved", "RotorcraftScenario", "build_rotorcraft_scenario"]
+__all__ = ["RotorcraftObserved", "RotorcraftScenario", "build_rotorcraft_scenario",
+           "record_hover_height"]
 
 #: Rows per chunk of the land-now truth solve.
 _CHUNK = 512
@@ -95,8 +107,10 @@ class RotorcraftScenario(RecordScenario):
     time, ``d`` from the call), ``land_codes`` (their outcome codes; ``NO_CONTACT`` where the
     row does not fit in the record), ``land_resolved`` (when each outcome is known, s after the
     call), ``above`` (cumulative count of samples at which the deck is at or above the hover
-    height), ``forecasts`` (physical :class:`~deck_env.rotorcraft.tables.RotorcraftTables`;
-    ``None`` in live mode) and ``observed`` (:class:`RotorcraftObserved`).
+    height), ``model`` (the recovery's parameters on this record: its ``hover_height_m`` is
+    the record's, :func:`record_hover_height`), ``forecasts`` (physical
+    :class:`~deck_env.rotorcraft.tables.RotorcraftTables`; ``None`` in live mode) and
+    ``observed`` (:class:`RotorcraftObserved`).
     """
 
     deck: np.ndarray
@@ -106,8 +120,14 @@ class RotorcraftScenario(RecordScenario):
     land_codes: np.ndarray
     land_resolved: np.ndarray
     above: np.ndarray
+    model: RotorcraftModel
     forecasts: RotorcraftTables | None
     observed: RotorcraftObserved
+
+    @property
+    def hover_height_m(self) -> float:
+        """The record's hover height [m above the spot's mean]."""
+        return float(self.model.hover_height_m)
 
     def row_index(self, k: int) -> int:
         """Index into the per-decision-time arrays of grid index ``k``."""
@@ -177,6 +197,20 @@ def land_now_truth(deck: np.ndarray, grid: DecisionGrid, model: RotorcraftModel,
     return batch, codes, resolution_time(batch, codes, model.securing_s)
 
 
+def record_hover_height(measured: MotionRecord, geometry: LandingGeometry,
+                        hover_height_m: float | None = None,
+                        clearance_m: float = HOVER_CLEARANCE_M) -> float:
+    """A record's hover height [m above the spot's mean]: ``hover_height_m`` when given, else
+    the one set by its sea, ``max(4.5 m, 2 sigma_z + clearance_m)`` with ``sigma_z`` the RMS
+    (about its mean) of the deck height at the spot (``geometry``'s target point) over the
+    whole *measured* record ``measured`` (the record as the ship's motion reference unit
+    gives it, not the truth: :func:`deck_env.rotorcraft.physics.sea_hover_height`)."""
+    if hover_height_m is not None:
+        return float(hover_height_m)
+    z = true_deck(measured, geometry)[0]  # the deck-point formula on the measured motion
+    return sea_hover_height(z, clearance_m, HOVER_FLOOR_M)
+
+
 def build_rotorcraft_scenario(
     index: int,
     record: MotionRecord,
@@ -189,13 +223,25 @@ def build_rotorcraft_scenario(
     progress: bool | None = None,
     grid: DecisionGrid | None = None,
     measured: MotionRecord | None = None,
+    hover_height_m: float | None = None,
 ) -> RotorcraftScenario:
     """Build the scenario of one record (module docstring). ``live=True`` leaves out the
-    forecast tables; ``grid`` may be passed when already made (``make_grid(record, spec)``);
-    ``measured``: the record as measured (``None``: no sensor noise, the record itself)."""
+    forecast tables; ``grid`` may be passed when already made (``make_grid(record, spec)``,
+    with a ``spec`` whose hover is at least the record's, so that a recovery fits);
+    ``measured``: the record as measured (``None``: no sensor noise, the record itself);
+    ``hover_height_m``: the record's hover height (:func:`record_hover_height`; ``None``:
+    ``spec.model``'s). ``spec.model`` with the record's hover height is the scenario's
+    ``model``, and the land-now truth, the hover contacts and the tables are solved with it."""
     grid = grid or make_grid(record, spec)
     measured = record if measured is None else measured
     check_measured(record, measured)
+    if hover_height_m is not None and float(hover_height_m) > spec.model.hover_height_m:
+        raise ValueError(
+            f"hover_height_m={hover_height_m:g} m of record {index} is above the spec's hover "
+            f"({spec.model.hover_height_m:g} m), for which its grid leaves room: build the spec "
+            "with the highest hover of the records"
+        )
+    spec = record_spec(spec, hover_height_m)
     deck = true_deck(record, spec.geometry)
     seen = deck if measured is record else true_deck(measured, spec.geometry)
     channels = np.vstack([seen[:4], measured.velocity("roll")[None], seen[4:5]])
@@ -234,9 +280,19 @@ def build_rotorcraft_scenario(
         land_codes=read_only(codes),
         land_resolved=read_only(resolved),
         above=read_only(above),
+        model=spec.model,
         forecasts=forecasts,
         observed=RotorcraftObserved(**{k: read_only(v) for k, v in observed.items()}),
     )
+
+
+def record_spec(spec: RotorcraftSpec, hover_height_m: float | None) -> RotorcraftSpec:
+    """``spec`` with its model hovering at ``hover_height_m`` (``None`` or the same: ``spec``
+    itself)."""
+    if hover_height_m is None or float(hover_height_m) == spec.model.hover_height_m:
+        return spec
+    model = dataclasses.replace(spec.model, hover_height_m=float(hover_height_m))
+    return dataclasses.replace(spec, model=model)
 
 
 def abort_outcome(scenario: RotorcraftScenario, t_call: float, t_abort: float,
@@ -265,8 +321,10 @@ def hover_contact(scenario: RotorcraftScenario, t_from: float, t_to: float,
                   model: RotorcraftModel, limits: RotorcraftLimits
                   ) -> tuple[ContactBatch, int, float] | None:
     """The first contact of the deck with the aircraft hovering from ``t_from`` to ``t_to``
-    (record times): ``(contact, code, t_resolved)`` with ``contact.d`` from ``t_from``, or
-    ``None`` without one (or when the record ends first)."""
+    (record times): ``(contact, HOVER_CONTACT, t_resolved)`` with ``contact.d`` from
+    ``t_from`` and ``t_resolved`` the contact's time (the outcome is known at contact: unsafe
+    whatever the sink and attitude, the aircraft was not landing), or ``None`` without one (or
+    when the record ends first). ``limits`` is kept for the callers' symmetry."""
     if not scenario.deck_above(t_from, t_to):
         return None
     row = scenario.deck_row(t_from, t_from, t_to + model.securing_s)
@@ -274,10 +332,7 @@ def hover_contact(scenario: RotorcraftScenario, t_from: float, t_to: float,
         return None
     d, (z, vz, roll, pitch) = row
     c = solve_contact(d, z, vz, roll, pitch, model.hover_height_m, 0.0, d_min=0.0,
-                      d_max=t_to - t_from, securing_s=model.securing_s,
-                      secure_limits=(limits.secure_roll, limits.secure_pitch))
+                      d_max=t_to - t_from)
     if not bool(c.contact[0]):
         return None
-    code = int(classify(c, limits)[0])
-    resolved = float(resolution_time(c, np.array([code]), model.securing_s)[0])
-    return c, code, t_from + resolved
+    return c, HOVER_CONTACT, t_from + float(c.d[0])

@@ -29,6 +29,7 @@ from agents import (
 )
 from agents.base import CONTINUE, WAVE_OFF
 from agents.benchmark.sweep import threshold_sweep
+from deck_env.rotorcraft.physics import RotorcraftLimits
 from predictor._lib.verdicts import compare_rates
 
 LIMITS = SimpleNamespace(
@@ -371,3 +372,28 @@ def test_a_2_s_decision_window_lands_unsafely_more_often_than_5_s():
     late, early = res[2.0], res[5.0]
     v = compare_rates("2 s", "5 s", late.k, late.n, early.k, early.n, "unsafe-landing rate")
     assert v.outcome == "higher", v.sentence
+
+
+# ------------------------------------------------------------------ the rotorcraft threshold rule
+def pred(phase, **v):
+    base = dict(pred_sink_rate=1.0, pred_roll=0.0, pred_pitch=0.0, pred_secure_roll=1.0,
+                pred_secure_pitch=1.0, pred_abort_clearance=1.0, fit_rmse=0.0)
+    base.update(v)
+    return dict(base, phase=phase)
+
+
+def test_threshold_agent_rotorcraft_rule():
+    ag = ThresholdAgent(margin=0.1, limits=RotorcraftLimits())  # sink 2.7, roll 4.5, pitch 2.7
+    assert ag.kind == "rotorcraft"
+    assert ag.act(pred("hover")) == 1
+    assert ag.act(pred("hover", pred_sink_rate=2.8)) == 0
+    assert ag.act(pred("hover", pred_secure_pitch=2.8)) == 0
+    assert ag.act(pred("hover", pred_roll=-4.6)) == 0
+    assert ag.act(pred("approach")) == 0 and ag.act(pred("securing", pred_sink_rate=9)) == 0
+    assert ag.act(pred("descent")) == 0
+    assert ag.act(pred("descent", pred_sink_rate=3.5)) == 1  # breaks, the abort clears
+    assert ag.act(pred("descent", pred_sink_rate=3.5, pred_abort_clearance=-0.1)) == 0
+    strict = ThresholdAgent(margin=0.1, rmse_gain=10.0, limits=RotorcraftLimits())
+    assert strict.act(pred("hover", pred_sink_rate=2.0, fit_rmse=0.08)) == 0  # 2.7 - 0.8
+    assert ThresholdAgent(max_sink_rate=1.5, limits=RotorcraftLimits()).act(pred("hover")) == 1
+    assert ThresholdAgent(max_sink_rate=0.5, limits=RotorcraftLimits()).act(pred("hover")) == 0

@@ -1,4 +1,6 @@
-"""The evaluation harness and sweeps on the real DeckLanding-v0 (cheap predictors, tmp cache).
+"""The evaluation harness and sweeps on the real DeckLanding-v0 (cheap predictors, tmp cache),
+and in DeckLandingRotorcraft-v0 (the rotorcraft outcomes in the summary, hover contacts, env_id
+in worker processes).
 
 Also here (the aspects marked `pinned` or `hardening`):
 
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -23,11 +26,13 @@ from agents import (
     TEST_SEEDS,
     AlwaysLand,
     CurrentStateThresholdAgent,
+    EnergyIndexAgent,
     OracleAgent,
     RandomAgent,
     ThresholdAgent,
     evaluate,
 )
+from agents.base import Agent
 from agents.benchmark.sweep import threshold_sweep, value_of_predictor
 from agents.evaluation import (
     SAFE_LANDING,
@@ -35,12 +40,18 @@ from agents.evaluation import (
     Costs,
     EnvCache,
     EpisodeRecord,
+    default_costs,
     paired_cost_difference,
     prepare_envs,
+    rotorcraft_costs,
     run_many,
     summarize,
 )
 from agents.stats import bootstrap_interval
+from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
+from deck_env import ROTORCRAFT_ENV_ID as ID
+from deck_env.rotorcraft import RotorcraftConfig
+from deck_env.rotorcraft.physics import TIME_COST_PER_S
 
 N = 40
 
@@ -77,8 +88,8 @@ def test_evaluate_summary_and_records(env_kwargs) -> None:
     assert [e.seed for e in res.episodes] == list(TEST_SEEDS[:N])
     for e in res.episodes:
         assert e.n_wave_offs == 0 and e.missed_opportunities == 0
-        assert e.outcomes[-1] in {"trap", "hard_landing", "ramp_strike", "attitude_exceeded",
-                                  "bolter"}
+        # a landing of the fixed-wing env's (its outcome sets: deck_env.touchdown)
+        assert e.outcomes[-1] in SAFE_LANDING | UNSAFE
     s = res.summary
     n_trap = sum(e.recovered for e in res.episodes)
     assert s["safe_recovery_rate"].k == n_trap and s["safe_recovery_rate"].n == N
@@ -374,3 +385,173 @@ def test_benchmark_builds_each_distinct_setting_once(env_kwargs, builds) -> None
     assert len(builds["envs"]) == len(settings)
     assert len(builds["scenarios"]) == sum(len(e.records) for e in builds["envs"])
     assert bench.rows and bench.risk_aware
+
+
+def test_the_rotorcraft_default_costs_charge_the_envs_time_cost():
+    """One source: the env's default reward per second is minus the evaluation's c_time; the
+    fixed-wing defaults are unchanged (no time cost)."""
+    assert TIME_COST_PER_S == 0.01
+    assert rotorcraft_costs() == Costs(c_time=0.01) == default_costs(ROTORCRAFT_ENV_ID)
+    assert default_costs(f"deck_env:{ROTORCRAFT_ENV_ID}") == rotorcraft_costs()
+    assert -RotorcraftConfig().reward_per_second == rotorcraft_costs().c_time
+    assert default_costs(ENV_ID) == Costs() and Costs().c_time == 0.0
+    fixed = rotorcraft_costs()
+    assert (fixed.c_unsafe, fixed.c_waveoff, fixed.c_bolter, fixed.c_budget) == (
+        Costs().c_unsafe, Costs().c_waveoff, Costs().c_bolter, Costs().c_budget)
+    with pytest.raises(ValueError, match="unknown env_id"):
+        default_costs("CartPole-v1")
+
+
+# --- the harness in DeckLandingRotorcraft-v0: always-land-now and the oracle on a constructed
+# deck, the summary of the rotorcraft outcomes, agents with a forecast, env_id in workers ------
+
+
+#: The hand-computed cases' recovery: the facts' fixed 4.5 m hover and 0.9 m/s descent, no
+#: reward for time (the defaults hover by the sea at 1.2 m/s and charge 0.01/s).
+FACTS = dict(hover_height_m=4.5, descent_rate=0.9, reward_per_second=0.0)
+
+
+def facts(kw):
+    """``kw`` with :data:`FACTS` (a setting given to the result wins)."""
+    return lambda rec, **extra: kw(rec, **{**FACTS, **extra})
+
+
+def one_start_record(record, kw, **deck):
+    """A record just long enough for one recovery (10 s hover budget): every seed starts the
+    episode at the same time; returns it and its hover's start."""
+    for duration in np.arange(95.0, 110.0, 0.05):
+        try:
+            env = gym.make(ID, **kw(record(duration=duration), hover_budget_s=10.0))
+        except ValueError:
+            continue
+        g = env.unwrapped.scenario(0).grid
+        assert g.first_start == g.last_start
+        t_hover = float(g.time(g.first_start)) + 10.0
+        heave = deck["heave"](t_hover)
+        return record(duration=duration, heave=heave), t_hover
+    raise AssertionError("no duration fits one recovery")
+
+
+def test_always_land_now_and_the_oracle_on_a_constructed_deck(rotorcraft_record, rotorcraft_kw):
+    kw = facts(rotorcraft_kw)
+    # a deck ramp rising at 2.5 m/s through the first landing's touchdown: hard (0.9 + 2.5 m/s);
+    # the oracle waits until a landing meets the deck after the ramp, at rest 3 m up: secured
+    def heave(t_hover):
+        t0 = t_hover + 0.7 + 3.0
+        return lambda t: np.clip(2.5 * (t - t0), -2.0, 3.0)
+
+    rec, _ = one_start_record(rotorcraft_record, kw, heave=heave)
+    env_kw = kw(rec, hover_budget_s=10.0)
+    opts = dict(n_episodes=None, seeds=[1, 2], progress=False, env_id=ID)
+    first = evaluate(AlwaysLand(), env_kw, **opts)
+    oracle = evaluate(OracleAgent(), env_kw, **opts)
+    assert first.episodes[0].outcomes == ("hard_landing",)
+    assert oracle.episodes[0].outcomes == ("secured",)
+    assert oracle.episodes[0].recovery_time_s > first.episodes[0].elapsed_s
+
+
+class AbortOnce(Agent):
+    """Land at once, abort 2 s into the first descent, land again at once."""
+
+    name = "abort-once"
+
+    def bind(self, env):
+        self.env = env.unwrapped
+
+    def reset(self, seed=None):
+        self.calls, self.steps = 0, 0
+
+    def act(self, obs):
+        u = self.env
+        if u.land_allowed():
+            self.calls += 1
+            self.steps = 0
+            return 1
+        if u.abort_allowed():
+            self.steps += 1
+            return int(self.calls == 1 and self.steps == 5)
+        return 0
+
+
+class Hold(Agent):
+    name = "hold"
+
+    def act(self, obs):
+        return 0
+
+
+def test_the_summary_reads_the_rotorcraft_outcomes(rotorcraft_record, rotorcraft_kw):
+    record, kw = rotorcraft_record, facts(rotorcraft_kw)
+    env_kw = kw(record(), hover_budget_s=20.0)
+    opts = dict(n_episodes=None, seeds=[1, 2], progress=False, env_id=ID)
+    res = evaluate(AbortOnce(), env_kw, **opts)
+    assert set(res.summary) == set(SUMMARY_KEYS)
+    e = res.episodes[0]
+    assert e.outcomes == ("aborted", "secured") and e.recovered and e.n_wave_offs == 1
+    assert e.missed_opportunities == 1  # the aborted descent would have been secured
+    assert e.n_landings == 1 and e.n_approaches == 2 and not e.budget_exhausted
+    s = res.summary
+    assert s["safe_recovery_rate"].value == 1.0
+    assert s["wave_offs_per_recovery"].value == pytest.approx(1.0)
+    assert s["missed_opportunity_rate"].value == pytest.approx(0.5)
+    assert s["unsafe_landing_rate"].per_landing.value == 0.0
+    assert s["mean_time_to_recovery_s"].value == pytest.approx(e.recovery_time_s)
+    # the rotorcraft's default costs: one wave-off's and 0.01 per second of the episode
+    assert res.details["costs"]["c_time"] == 0.01
+    assert s["expected_cost"].value == pytest.approx(
+        0.05 + 0.01 * np.mean([x.elapsed_s for x in res.episodes]))
+    free = evaluate(AbortOnce(), env_kw, **opts, costs=Costs())
+    assert free.summary["expected_cost"].value == pytest.approx(0.05)  # without the time cost
+    hold = evaluate(Hold(), env_kw, **opts)
+    assert hold.episodes[0].outcomes == ("timeout",) and hold.episodes[0].budget_exhausted
+    assert hold.summary["budget_exhausted_rate"].value == 1.0
+    assert hold.episodes[0].elapsed_s == pytest.approx(30.0)  # 10 s approach + 20 s budget
+    assert hold.summary["expected_cost"].value == pytest.approx(1.0 + 0.01 * 30.0)
+    assert hold.details["n_approaches"] == 0 and hold.details["env_id"] == ID
+    unsafe = evaluate(AlwaysLand(), kw(record(roll=6.0)), **opts)
+    assert unsafe.episodes[0].outcomes == ("attitude_exceeded",)
+    assert unsafe.summary["unsafe_landing_rate"].per_landing.value == 1.0
+
+
+def test_agents_in_the_rotorcraft_env_with_a_forecast(rotorcraft_sea, rotorcraft_kw):
+    sea, kw = rotorcraft_sea, rotorcraft_kw
+    opts = dict(n_episodes=None, seeds=list(range(1_000_000, 1_000_012)), progress=False,
+                env_id=ID)
+    oracle = evaluate(OracleAgent(), kw(sea), **opts)
+    assert oracle.summary["unsafe_landing_rate"].value == 0.0
+    assert oracle.summary["safe_recovery_rate"].value == 1.0
+    thr = evaluate(ThresholdAgent(margin=0.1), kw(sea, predictor="oracle"), **opts)
+    assert thr.summary["unsafe_landing_rate"].value == 0.0  # the true future, shrunk limits
+    ei = evaluate(EnergyIndexAgent(), kw(sea), **opts)
+    rnd = evaluate(RandomAgent(seed=0, p_wave_off=0.2), kw(sea), **opts)
+    for r in (thr, ei, rnd):
+        assert all(e.outcomes and e.terminated for e in r.episodes)
+
+
+def test_env_id_reaches_the_worker_processes(rotorcraft_sea, rotorcraft_kw):
+    sea, kw = rotorcraft_sea, rotorcraft_kw
+    seeds = [1_000_000, 1_000_001, 1_000_002]
+    jobs = [(ThresholdAgent(), kw(sea, predictor="persistence"), seeds),
+            (EnergyIndexAgent(), kw(sea), seeds)]
+    serial = run_many(jobs, n_jobs=1, progress=False, env_id=ID)
+    parallel = run_many(jobs, n_jobs=2, progress=False, env_id=ID)
+    assert serial == parallel
+    with pytest.raises(ValueError, match="unknown env_id"):
+        run_many(jobs, progress=False, env_id="CartPole-v1")
+
+
+def test_a_hover_contact_is_an_unsafe_episode_in_the_summary(rotorcraft_record, rotorcraft_kw):
+    # the deck stands 5 m up, above the 4.5 m hover: it meets the aircraft as it arrives in
+    # the hover, whatever the agent does; unsafe, a landing in the per-landing rate, not a
+    # recovery, and the oracle cannot avoid it
+    kw = facts(rotorcraft_kw)
+    env_kw = kw(rotorcraft_record(heave=5.0))
+    opts = dict(n_episodes=None, seeds=[1, 2], progress=False, env_id=ID, costs=Costs())
+    for agent in (Hold(), OracleAgent()):
+        res = evaluate(agent, env_kw, **opts)
+        for e in res.episodes:
+            assert e.outcomes == ("hover_contact",)
+            assert e.unsafe and not e.recovered and not e.budget_exhausted and e.n_landings == 1
+        assert res.summary["unsafe_landing_rate"].per_landing.value == 1.0
+        assert res.summary["expected_cost"].value == pytest.approx(10.0)
+        assert res.details["outcome_counts"] == {"hover_contact": 2}

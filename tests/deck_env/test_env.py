@@ -18,8 +18,10 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.wrappers import FlattenObservation
 
 import deck_env
+from deck_env.env import DeckLandingEnv
 from deck_env.motion.record import MotionRecord
 
 FS = 20.0
@@ -61,13 +63,17 @@ def test_registration_and_exports(records):
 
     importlib.reload(deck_env)  # re-import does not register twice (no error)
     assert deck_env.OUTCOMES == (
-        "trap", "bolter", "hard_landing", "ramp_strike", "attitude_exceeded", "wave_off"
+        "trap", "bolter", "hard_landing", "ramp_strike", "attitude_exceeded", "wave_off",
+        "low_ramp_clearance", "touch_and_go",
     )
-    assert deck_env.UNSAFE_OUTCOMES == {"hard_landing", "ramp_strike", "attitude_exceeded"}
+    assert deck_env.UNSAFE_OUTCOMES == {"hard_landing", "ramp_strike", "attitude_exceeded",
+                                        "low_ramp_clearance"}
     assert deck_env.SAFE_LANDING_OUTCOMES == {"trap", "bolter"}
+    assert deck_env.BOLTER_OUTCOMES == {"bolter", "touch_and_go"}
     lim = env.unwrapped.limits
     assert isinstance(lim, deck_env.LandingLimits)
-    assert (lim.max_sink_rate, lim.max_roll, lim.max_pitch) == (7.3, 5.0, 3.0)
+    assert (lim.max_sink_rate, lim.max_roll, lim.max_pitch, lim.min_ramp_clearance) == (
+        7.3, 10.0, 10.0, 3.05)
     assert isinstance(env.unwrapped.layout, deck_env.ObservationLayout)
     assert env.metadata["render_fps"] == 2.0
 
@@ -399,8 +405,9 @@ CASES = {
     "trap": dict(),
     "bolter": dict(heave=-1.5),  # deck 1.5 m low: touchdown 24.5 m long, past the 4th wire
     "ramp_strike": dict(heave=5.0),  # deck 5 m high: hook below the ramp (4.28 m nominal)
+    "low_ramp_clearance": dict(heave=2.0),  # 2.28 m over the ramp: under the 10 ft minimum
     "hard_landing": dict(heave=lambda t: np.clip(5.0 * (t - T_NOM), -2.5, 2.5)),
-    "attitude_exceeded": dict(roll=6.0),
+    "attitude_exceeded": dict(roll=11.0),
 }
 
 
@@ -433,6 +440,8 @@ def test_each_outcome_from_a_constructed_record(outcome):
         assert td["sink_rate"] == pytest.approx(env.unwrapped.approach.sink_rate + 5.0, abs=1e-3)
     if outcome == "ramp_strike":
         assert td["ramp_clearance"] < 0
+    if outcome == "low_ramp_clearance":
+        assert td["ramp_clearance"] == pytest.approx(70.0 * TAN - 2.0, abs=1e-9)
 
 
 def test_flying_steps_have_no_outcome_and_zero_reward():
@@ -448,14 +457,19 @@ def test_flying_steps_have_no_outcome_and_zero_reward():
 
 
 def test_short_touchdown_with_clearance_is_a_one_wire_trap():
-    # deck 1.5 m high: touchdown 24.5 m short of the target, 6 m short of the 1st wire, but the
-    # hook passed the ramp 2.78 m above it: it engages wire 1 (facts: a low trap, not a strike)
-    env = make_env(make_record(heave=1.5))
+    # deck 1.2 m high: touchdown 19.6 m short of the target, 1.3 m short of the 1st wire, the
+    # hook 3.08 m over the ramp: it engages wire 1 (facts: a low trap, not a strike)
+    env = make_env(make_record(heave=1.2))
     info = fly(env)[-1][4]
     assert info["outcome"] == "trap"
-    assert info["touchdown"]["touchdown_x"] == pytest.approx(-1.5 / TAN, abs=1e-4)
+    assert info["touchdown"]["touchdown_x"] == pytest.approx(-1.2 / TAN, abs=1e-4)
     assert info["touchdown"]["touchdown_x"] < env.unwrapped.geometry.zone_x_min
-    assert info["touchdown"]["ramp_clearance"] == pytest.approx(70.0 * TAN - 1.5, abs=1e-9)
+    assert info["touchdown"]["ramp_clearance"] == pytest.approx(70.0 * TAN - 1.2, abs=1e-9)
+    # deck 1.5 m high: 2.78 m over the ramp breaks the 10 ft rule; counting strikes only
+    # (min_ramp_clearance=0) it is the same 1-wire trap
+    assert fly(make_env(make_record(heave=1.5)))[-1][4]["outcome"] == "low_ramp_clearance"
+    env = make_env(make_record(heave=1.5), min_ramp_clearance=0.0)
+    assert fly(env)[-1][4]["outcome"] == "trap"
 
 
 def test_wave_off_manoeuvre_by_hand_on_a_still_deck():
@@ -471,20 +485,30 @@ def test_wave_off_manoeuvre_by_hand_on_a_still_deck():
     h0 = 0.5 * w0
     s_c = (w0 - math.sqrt(w0 * w0 - 4.0 * h0)) / 2.0
     d_contact = -0.5 + s_c
-    assert info["outcome"] == "trap" and info["wave_off_touched_deck"]  # in the wires
+    # in the wires, but a wave-off is never a trap: a touch-and-go, costed as a bolter
+    assert info["outcome"] == "touch_and_go" and info["wave_off_touched_deck"]
     assert info["touchdown"]["time_s"] == pytest.approx(T_NOM + d_contact, abs=2e-3)
     assert info["touchdown"]["touchdown_x"] == pytest.approx(
         u.approach.closure_speed * d_contact, abs=0.1)
     assert info["touchdown"]["sink_rate"] == pytest.approx(w0 - 2.0 * s_c, abs=0.01)
-    assert steps[-1][1] == u.rewards.trap
+    assert steps[-1][1] == u.rewards.bolter and not steps[-1][2] and info["approaches_used"] == 1
     # the lowest point of a wave-off: w0 tau + w0^2 / (2 a) below the path (facts: 4-10 m)
     assert u.manoeuvre.altitude_loss(w0) == pytest.approx(w0 + w0 * w0 / 4.0)
-    # called at 2.0 s the hook stays w0 (2 - 1) - w0^2 / 4 = 0.58 m above the deck: it clears
+    # called at 2.0 s the hook stays w0 (2 - 1) - w0^2 / 4 = 0.58 m above the deck: inside the
+    # 1 m margin over the wires, a touch-and-go without contact, reported once the hook has
+    # passed the wires (the end of the search, 2 s after the nominal touchdown)
     steps = fly(env, actions=[0] * 32 + [1])
+    info = steps[-1][4]
+    assert info["outcome"] == "touch_and_go" and not info["wave_off_touched_deck"]
+    assert len(steps) == 40 and steps[-1][1] == u.rewards.bolter  # resolved at d = +2 s
+    # with a 0.5 m margin it clears, at the call
+    steps = fly(make_env(make_record(), wave_off_margin_m=0.5), actions=[0] * 32 + [1])
     info = steps[-1][4]
     assert len(steps) == 33 and info["outcome"] == "wave_off"
     assert not info["wave_off_touched_deck"] and info["touchdown"] == {}
     assert steps[-1][1] == u.rewards.wave_off
+    # called at 2.5 s it stays w0 1.5 - w0^2 / 4 = 2.23 m above the deck: clear by the default
+    assert fly(env, actions=[0] * 31 + [1])[-1][4]["outcome"] == "wave_off"
 
 
 def test_wave_off_window_ends_at_the_ramp():
@@ -698,3 +722,102 @@ def fly_all(env, n=60):
         if out[-1][2] or out[-1][3]:
             break
     return out
+
+
+# --- the env's shape on public objects: scenarios, dict observations, snapshots ---------
+
+
+def structure_record(duration=240.0, seed=0) -> MotionRecord:
+    rng = np.random.default_rng(seed)
+    t = np.arange(int(duration * FS) + 1) / FS
+    ph = rng.uniform(0, 2 * np.pi, 3)
+    return MotionRecord(
+        t, {"heave": 0.6 * np.sin(0.6 * t + ph[0]) + 0.3 * np.sin(0.9 * t),
+            "roll": 1.2 * np.sin(0.5 * t + ph[1]), "pitch": 0.9 * np.sin(0.7 * t + ph[2])},
+        metadata={"source": "test", "condition": "moderate", "realization": seed},
+    )
+
+
+@pytest.fixture(scope="module")
+def recs():
+    return [structure_record(seed=0), structure_record(seed=1)]
+
+
+@pytest.mark.parametrize("predictor", ["persistence", "oracle", "none"])
+def test_flattened_dict_observations_equal_the_flat_ones(recs, predictor):
+    kw = dict(records=recs, predictor=predictor, use_cache=False)
+    flat = gym.make("DeckLanding-v0", **kw)
+    wrapped = FlattenObservation(gym.make("DeckLanding-v0", obs_mode="dict", **kw))
+    assert wrapped.observation_space == flat.observation_space
+    lay = flat.unwrapped.layout
+    # the Dict space keeps the layout's order (a plain dict would be sorted by Gymnasium)
+    assert tuple(wrapped.unwrapped.observation_space.spaces) == lay.names
+    for seed in (0, 5):
+        o1, _ = flat.reset(seed=seed)
+        o2, _ = wrapped.reset(seed=seed)
+        for _ in range(20):
+            np.testing.assert_array_equal(o1, o2)
+            d1, d2 = lay.decode(o1), lay.decode(o2)
+            for name in lay.names:
+                np.testing.assert_array_equal(d1[name], d2[name])
+            o1, _, t1, tr1, _ = flat.step(0)
+            o2, _, t2, tr2, _ = wrapped.step(0)
+            if t1 or tr1:
+                break
+
+
+def test_env_docstring_table_is_the_layout(recs):
+    env = gym.make("DeckLanding-v0", records=recs, predictor="none", use_cache=False)
+    table = env.unwrapped.layout.markdown_table()
+    doc_lines = [line.strip() for line in DeckLandingEnv.__doc__.splitlines()]
+    start = doc_lines.index(table.splitlines()[0])
+    assert doc_lines[start : start + len(table.splitlines())] == table.splitlines()
+    assert "CONTRACTS.md" not in DeckLandingEnv.__doc__
+
+
+def test_scenario_is_built_once_and_read_only(recs):
+    env = gym.make("DeckLanding-v0", records=recs, predictor="persistence", use_cache=False)
+    u = env.unwrapped
+    s = u.scenario(1)
+    assert u.scenario(1) is s and s.index == 1 and s.record is u.records[1]
+    for a in (s.deck, s.codes, s.current, s.truth.d, s.forecasts.pred, s.observed.fc_lead):
+        assert not a.flags.writeable
+        with pytest.raises(ValueError):
+            a[(0,) * a.ndim] = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.record = None
+    # the filled clearance: no NaN left in the physical tables the scenario hands out
+    assert np.isfinite(s.forecasts.pred).all()
+    # reset only picks a start: the same scenario object serves every episode on the record
+    env.reset(seed=0, options={"record": 1})
+    assert env.unwrapped.snapshot().scenario is s
+
+
+def test_snapshot_follows_the_episode(recs):
+    env = gym.make("DeckLanding-v0", records=recs, predictor="oracle", use_cache=False)
+    obs, info = env.reset(seed=3)
+    snap = env.unwrapped.snapshot()
+    assert snap.time_s == info["time_s"] and snap.step == 0 and snap.approach == 1
+    assert snap.observation["deck_z"] == pytest.approx(env.unwrapped.layout.decode(obs)["deck_z"])
+    _, _, _, _, info = env.step(0)
+    snap2 = env.unwrapped.snapshot()
+    assert snap2.step == 1 and snap2.time_s == info["time_s"]
+    assert snap.step == 0  # snapshots are values, not views
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        snap2.step = 5
+
+
+@pytest.mark.parametrize("predictor", ["oracle", "none"])
+def test_live_mode_needs_a_real_time_predictor(recs, predictor):
+    with pytest.raises(ValueError, match="forecast_mode='live' needs a predictor"):
+        gym.make("DeckLanding-v0", records=recs, predictor=predictor, forecast_mode="live")
+
+
+def test_renderer_draws_the_snapshot(recs):
+    env = gym.make("DeckLanding-v0", records=recs, predictor="persistence", use_cache=False,
+                   render_mode="ansi")
+    env.reset(seed=1)
+    line = env.render()
+    snap = env.unwrapped.snapshot()
+    assert f"t={snap.time_s:7.1f}s" in line and "approach 1/5" in line
+    env.close()

@@ -123,26 +123,37 @@ def _wave_off(flight: ApproachFlight, d_call: float):
 
 
 @pytest.mark.parametrize(
-    ("offset_m", "d_call", "clears"),
+    ("offset_m", "d_call", "outcome"),
     [
-        # on the glideslope (test_outcomes.py by hand): at 2.0 s it clears by 0.58 m, at 1.5 s
-        # it touches. The lowest point is h0 - w0^2 / (2 a) with h0 = w0 (-d_call - 1) + offset
-        (0.0, -2.0, True),
-        (0.0, -1.5, False),
-        (1.5, -1.5, True),  # 1.5 m high: h0 = 3.15 m, lowest 0.43 m
-        (-1.0, -2.0, False),  # 1 m low: h0 = 2.30 m, lowest -0.42 m: it touches
+        # on the glideslope (test_env.py by hand): the lowest point is h0 - w0^2 / (2 a) with
+        # h0 = w0 (-d_call - 1) + offset; the wave-off clears only above the 1 m margin
+        (0.0, -2.5, "wave_off"),  # lowest 2.23 m
+        (1.5, -2.0, "wave_off"),  # 1.5 m high: lowest 2.08 m
+        (0.0, -2.0, "near"),  # lowest 0.58 m: no contact, inside the margin: a touch-and-go
+        (1.5, -1.5, "near"),  # h0 = 3.15 m, lowest 0.43 m
+        (0.0, -1.5, "contact"),
+        (-1.0, -2.0, "contact"),  # 1 m low: h0 = 2.30 m, lowest -0.42 m: it touches
     ],
 )
-def test_the_wave_off_is_flown_from_the_aircraft_path(offset_m, d_call, clears):
+def test_the_wave_off_is_flown_from_the_aircraft_path(offset_m, d_call, outcome):
     res = _wave_off(_still_flight(offset_m), d_call)
     h0 = W0 * (-d_call - MANOEUVRE.delay_s) + offset_m
-    assert (h0 - W0 * W0 / (2.0 * MANOEUVRE.accel) > 0) == clears  # the hand computation
-    if clears:
+    lowest = h0 - W0 * W0 / (2.0 * MANOEUVRE.accel)  # the hand computation
+    assert {"wave_off": lowest > MANOEUVRE.margin_m, "near": 0 < lowest < MANOEUVRE.margin_m,
+            "contact": lowest < 0}[outcome]
+    if outcome == "wave_off":
         assert res.code == WAVE_OFF and not res.touched and res.d_resolved == d_call
-    else:
-        assert res.touched and OUTCOMES[res.code] == "trap"  # it meets the deck in the wires
-        assert res.d_resolved == pytest.approx(float(res.touchdown.d[0]))
+        return
+    # never a trap: a wave-off that meets the deck in the wires, or comes within the margin of
+    # it, is a touch-and-go (costed as a bolter)
+    assert OUTCOMES[res.code] == "touch_and_go"
+    assert res.touched == (outcome == "contact")
+    assert res.d_resolved == pytest.approx(float(res.touchdown.d[0]))
+    if outcome == "contact":
+        assert res.touchdown.min_clearance[0] <= 0.0
         assert res.d_resolved > d_call + MANOEUVRE.delay_s
+    else:
+        assert res.touchdown.min_clearance[0] == pytest.approx(lowest, abs=0.02)
 
 
 def test_the_aircraft_carries_the_envs_approach_parameters():

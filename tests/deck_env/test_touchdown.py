@@ -17,6 +17,7 @@ import pytest
 
 from deck_env.approach import ApproachModel, LandingGeometry, LandingLimits
 from deck_env.touchdown import (
+    BOLTER_OUTCOMES,
     OUTCOMES,
     SAFE_LANDING_OUTCOMES,
     UNSAFE_OUTCOMES,
@@ -142,7 +143,7 @@ def test_batched_rows_match_single_rows():
 
 
 def _batch(**kw):
-    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=4.3,
                 contact=True, min_clearance=0.0)
     base.update(kw)
     return TouchdownBatch(**{k: np.array([v]) for k, v in base.items()})
@@ -161,9 +162,13 @@ LIM = LandingLimits(zone_x_max=10.0)
         ({"ramp_clearance": -0.1}, "ramp_strike"),
         # short of the first wire with the hook above the ramp: a low (1-wire) trap
         ({"touchdown_x": -9.0}, "trap"),
-        ({"touchdown_x": -60.0, "ramp_clearance": 0.05}, "trap"),
-        ({"roll": 5.5}, "attitude_exceeded"),
-        ({"pitch": -3.2}, "attitude_exceeded"),
+        ({"touchdown_x": -60.0, "ramp_clearance": 3.1}, "trap"),
+        # the 10 ft rule: over the ramp by less than 3.05 m is unsafe, but not a strike
+        ({"ramp_clearance": 3.0}, "low_ramp_clearance"),
+        ({"ramp_clearance": 0.05, "touchdown_x": -60.0}, "low_ramp_clearance"),
+        ({"ramp_clearance": 1.0, "contact": False, "touchdown_x": 100.0}, "low_ramp_clearance"),
+        ({"roll": 10.5}, "attitude_exceeded"),
+        ({"pitch": -10.2}, "attitude_exceeded"),
         ({"touchdown_x": 12.0, "sink_rate": 8.0}, "hard_landing"),  # unsafe beats bolter
         ({"ramp_clearance": float("nan")}, "trap"),
     ],
@@ -180,19 +185,23 @@ def test_classify_of_one_equals_the_batch_rule():
     cols = dict(
         d=rng.normal(0, 1, n), touchdown_x=rng.choice([-60.0, -9.0, 0.0, 10.0, 12.0], n),
         sink_rate=rng.choice([3.0, LIM.max_sink_rate, 7.5, np.nan], n),
-        roll=rng.choice([0.0, LIM.max_roll, -5.5], n),
-        pitch=rng.choice([0.0, -LIM.max_pitch, 3.2], n),
-        ramp_clearance=rng.choice([0.6, LIM.min_ramp_clearance, -0.1, np.nan], n),
+        roll=rng.choice([0.0, LIM.max_roll, -10.5], n),
+        pitch=rng.choice([0.0, -LIM.max_pitch, 10.2], n),
+        ramp_clearance=rng.choice([4.3, LIM.min_ramp_clearance, 1.0, -0.1, np.nan], n),
         contact=rng.random(n) < 0.8, min_clearance=np.zeros(n))
     batch = TouchdownBatch(**cols)
     codes = classify(batch, LIM)
-    assert len(set(codes.tolist())) == 5  # every class occurs (wave_off is not classified)
+    # every class occurs (wave_off and touch_and_go are not a pass's)
+    assert len(set(codes.tolist())) == 6
     assert [int(classify(batch.row(i), LIM)[0]) for i in range(n)] == codes.tolist()
 
 
 def test_outcome_sets():
-    assert set(OUTCOMES) == SAFE_LANDING_OUTCOMES | UNSAFE_OUTCOMES | {"wave_off"}
+    assert set(OUTCOMES) == SAFE_LANDING_OUTCOMES | UNSAFE_OUTCOMES | {"wave_off",
+                                                                      "touch_and_go"}
     assert not SAFE_LANDING_OUTCOMES & UNSAFE_OUTCOMES
+    assert BOLTER_OUTCOMES == {"bolter", "touch_and_go"}
+    assert "low_ramp_clearance" in UNSAFE_OUTCOMES and "touch_and_go" not in UNSAFE_OUTCOMES
 
 
 def test_solve_on_samples_matches_direct_solve():
@@ -346,11 +355,11 @@ def test_the_gap_and_sink_formulas():
 PINNED_TAN = AP.tan_glideslope
 
 
-PINNED_LIM = LandingLimits()  # facts-file limits: sink 7.3 m/s, roll 5 deg, pitch 3 deg, 4th wire
+PINNED_LIM = LandingLimits()  # defaults: sink 7.3 m/s, roll and pitch 10 deg, 10 ft, 4th wire
 
 
 def _pinned_batch(**kw) -> TouchdownBatch:
-    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=4.3,
                 contact=True, min_clearance=0.0)
     base.update(kw)
     return TouchdownBatch(**{k: np.array([v]) for k, v in base.items()})
@@ -366,7 +375,7 @@ def _outcome(**kw) -> str:
     [
         {"touchdown_x": 0.0},  # the last sample lies inside the zone: still no touchdown
         {"touchdown_x": 3.0, "sink_rate": 9.0},  # no touchdown, so no hard landing
-        {"touchdown_x": 3.0, "roll": 7.0, "pitch": -4.0},  # nor an attitude exceedance
+        {"touchdown_x": 3.0, "roll": 12.0, "pitch": -11.0},  # nor an attitude exceedance
         {"touchdown_x": -9.0, "sink_rate": 8.0},  # nor a short hard landing
     ],
 )
@@ -388,14 +397,15 @@ def test_low_ramp_clearance_beats_no_contact():
         # a short touchdown with the hook above the ramp is a 1-wire trap, so the limits
         # decide: rule 3 (hard landing), rule 4 (attitude)
         ({"touchdown_x": -30.0, "sink_rate": 8.0}, "hard_landing"),
-        ({"touchdown_x": -30.0, "roll": 6.0}, "attitude_exceeded"),
+        ({"touchdown_x": -30.0, "roll": 11.0}, "attitude_exceeded"),
         ({"touchdown_x": -30.0}, "trap"),
         # rule 3 before rule 4
-        ({"sink_rate": 8.0, "pitch": 3.5}, "hard_landing"),
+        ({"sink_rate": 8.0, "pitch": 10.5}, "hard_landing"),
         # rule 4 before rule 5 (long)
-        ({"touchdown_x": 19.0, "roll": -6.0}, "attitude_exceeded"),
-        # rule 1 before everything
-        ({"ramp_clearance": -0.5, "sink_rate": 8.0, "roll": 6.0}, "ramp_strike"),
+        ({"touchdown_x": 19.0, "roll": -11.0}, "attitude_exceeded"),
+        # rule 1 before everything, rule 2 before the rest
+        ({"ramp_clearance": -0.5, "sink_rate": 8.0, "roll": 11.0}, "ramp_strike"),
+        ({"ramp_clearance": 2.5, "sink_rate": 8.0, "roll": 11.0}, "low_ramp_clearance"),
     ],
 )
 def test_classify_precedence(kw, outcome):
@@ -407,15 +417,17 @@ def test_precedence_is_per_row_in_a_batch():
     # the same rows in one batch (vectorised masks must not leak between rows)
     rows = [
         dict(ramp_clearance=-0.1, sink_rate=8.0),
-        dict(sink_rate=8.0, roll=6.0),
+        dict(sink_rate=8.0, roll=11.0),
         dict(contact=False, sink_rate=9.0),
         dict(touchdown_x=-30.0),
+        dict(ramp_clearance=2.0, sink_rate=8.0),
     ]
-    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=0.6,
+    base = dict(d=0.0, touchdown_x=0.0, sink_rate=3.3, roll=0.0, pitch=0.0, ramp_clearance=4.3,
                 contact=True, min_clearance=0.0)
     cols = {k: np.array([dict(base, **r)[k] for r in rows]) for k in base}
     codes = classify(TouchdownBatch(**cols), PINNED_LIM)
-    assert [OUTCOMES[c] for c in codes] == ["ramp_strike", "hard_landing", "bolter", "trap"]
+    assert [OUTCOMES[c] for c in codes] == ["ramp_strike", "hard_landing", "bolter", "trap",
+                                            "low_ramp_clearance"]
 
 
 @pytest.mark.pinned
@@ -444,7 +456,8 @@ def test_values_exactly_at_a_limit_are_safe(kw):
         ({"pitch": -math.nextafter(PINNED_LIM.max_pitch, math.inf)}, "attitude_exceeded"),
         ({"touchdown_x": math.nextafter(PINNED_LIM.zone_x_max, math.inf)}, "bolter"),
         ({"ramp_clearance": math.nextafter(PINNED_LIM.min_ramp_clearance, -math.inf)},
-         "ramp_strike"),
+         "low_ramp_clearance"),
+        ({"ramp_clearance": math.nextafter(0.0, -math.inf)}, "ramp_strike"),
     ],
 )
 def test_values_just_past_a_limit_are_not(kw, outcome):

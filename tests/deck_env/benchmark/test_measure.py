@@ -92,14 +92,23 @@ def test_forecast_verdicts_on_constructed_numbers():
 
 
 def test_calibration_verdicts_state_met_and_not_met():
-    c = {"unsafe": 0.2, "unsafe_ci": (0.18, 0.22), "rates": {},
-         "oracle": {"unsafe": 0.01, "unsafe_ci": (0.0, 0.03), "landings": 100},
+    c = {"unsafe": 0.2, "unsafe_ci": (0.18, 0.22), "rates": {}, "below_10ft": 0.2,
+         "ramp_rms_m": 1.5, "oracle": {"unsafe": 0.005, "unsafe_ci": (0.0, 0.03), "landings": 100},
          "median_ramp_clearance_m": 4.0}
     v = cal.calibration_verdicts({"moderate": c})
-    assert v[0].endswith(": met") and v[1].endswith(": met")
-    c2 = dict(c, unsafe=0.05, oracle=dict(c["oracle"], unsafe=0.05))
-    v = cal.calibration_verdicts({"moderate": c2})
-    assert v[0].endswith("NOT met") and v[1].endswith("NOT met")
+    assert len(v) == 4 and all(x.endswith(": met") for x in v), v
+    # each target on its own: just outside its band
+    for key, bad in (("unsafe", 0.05), ("below_10ft", 0.36), ("ramp_rms_m", 0.49),
+                     ("oracle", dict(c["oracle"], unsafe=0.011))):
+        v = cal.calibration_verdicts({"moderate": dict(c, **{key: bad})})
+        assert [x.endswith("NOT met") for x in v].count(True) == 1, (key, v)
+    rates = {o: 0.01 for o in cal.REQUIRED_CLASSES}
+    v = cal.calibration_verdicts({"moderate": dict(c, rates=rates),
+                                  "high": dict(c, rates=dict(rates, hard_landing=0.0))})
+    assert v[-1].endswith(": met")
+    v = cal.calibration_verdicts({"moderate": dict(c, rates=dict(rates, hard_landing=0.0)),
+                                  "high": dict(c, rates=dict(rates, hard_landing=0.004))})
+    assert v[-1].endswith("NOT met (hard_landing)")
 
 
 def _fake_results(short_records):
@@ -127,7 +136,7 @@ def _fake_results(short_records):
         speed[k] = (500.0, 500.0)
     del sets
     return {"quick": True, "conditions": ["moderate"], "speed": speed, "forecast": fc,
-            "update_interval": [], "calibration": calib, "calibration_cvn": calib,
+            "update_interval": [], "calibration": calib, "calibration_ddg51": calib,
             "decision_lead_s": 3.5, "decision_leads": (3.0, 5.0), "machine": "test",
             "date": "today", "run_time_s": 1.0}
 
@@ -168,3 +177,19 @@ def test_run_steps_takes_every_step_in_chunks_and_resets_at_episode_ends():
     wall, cpu = run_steps(env, 1000, 0.05, chunks=3)
     assert env.steps == 1000 and env.resets == 1 + 100  # the first reset and one per episode
     assert wall > 0 and cpu > 0
+
+
+def test_rotorcraft_calibration_rows_come_from_the_env():
+    from deck_env.benchmark.report import rotorcraft_calibration_lines
+    from deck_env.records import records_for_split
+    from deck_env.rotorcraft.physics import HOVER_FLOOR_M
+
+    recs = records_for_split(None, "test", ("high",), "ddg51", 900.0)
+    c = cal.rotorcraft_calibration(recs, 8)
+    assert len(c["hover_heights_m"]) == 2 and min(c["hover_heights_m"]) >= HOVER_FLOOR_M
+    assert sum(c["land_now_rates"].values()) == pytest.approx(1.0)
+    assert 0.0 < c["land_now_rates"]["secured"] < 1.0  # the "high" sea decides some calls
+    assert c["oracle_hover_contact"] <= c["oracle_unsafe"] <= 1.0
+    lines = rotorcraft_calibration_lines({"high": c})
+    assert lines[-1].startswith("| high | ") and f"| {c['n_calls']} |" in lines[-1]
+    assert rotorcraft_calibration_lines({}) == []

@@ -57,7 +57,10 @@ def test_unsafe_set_matches_monte_carlo_through_the_touchdown_solver():
     error, equal the fraction of seeded Monte Carlo offsets for which the solver (run on the
     raised deck) classifies the landing unsafe / the wave-off meets the deck."""
     rec = synthesize("high", 1, duration=900.0)
-    env = gym.make("DeckLanding-v0", records=[rec], predictor="none", use_cache=False)
+    # strikes only and no wave-off margin: "meets" is then the wave-off table's clearance <= 0
+    # (the defaults' thresholds are checked below)
+    env = gym.make("DeckLanding-v0", records=[rec], predictor="none", use_cache=False,
+                   min_ramp_clearance=0.0, wave_off_margin_m=0.0)
     u = env.unwrapped
     spec, limits = u.forecast_spec, u.limits
     risk = RiskSpec.from_limits(limits)
@@ -107,6 +110,15 @@ def test_unsafe_set_matches_monte_carlo_through_the_touchdown_solver():
     # MC standard error <= 0.025 per row: the largest of ~1000 rows stays within 4 of them
     assert np.abs(p_wo[ok] - meets[ok]).max() < 0.1
     assert np.abs(p_wo[ok] - meets[ok]).mean() < 0.01
+    # the default limits: a wave-off fails to clear when its least clearance is under the 1 m
+    # margin or it passes the ramp under 10 ft; the unsafe set grows with the 10 ft rule
+    d = gym.make("DeckLanding-v0", records=[rec], predictor="none", use_cache=False).unwrapped
+    t_def = derive_tables(deck, spec, risk=RiskSpec.from_limits(d.limits, d.manoeuvre))
+    shift = t_def["wave_off_x"][ok] - t["wave_off_x"][ok]
+    assert np.all(shift <= -min(d.manoeuvre.margin_m, d.limits.min_ramp_clearance) + 1e-9)
+    p_def = np.clip(np.sum(norm.cdf(t_def["unsafe_hi"] / sd) - norm.cdf(t_def["unsafe_lo"] / sd),
+                           axis=-1), 0, 1)
+    assert np.all(p_def >= p - 1e-9) and p_def.mean() > p.mean()
 
 
 def test_error_model_cdf_is_the_calibration_cdf():

@@ -356,7 +356,10 @@ def test_long_crested_reproduces_the_first_model():
     # kernel may round differently, so they are compared to 1e-12 (on the machine that
     # recorded them they are equal bit for bit: the file's sha256 of every channel's bytes).
     for case in json.loads(_REFERENCE.read_text()):
-        rec, el = synthesize(**case["kwargs"], return_elevation=True)
+        kw = dict(case["kwargs"])
+        if kw.get("hull") == "cvn":  # the carrier then met the DDG's conditions
+            kw["condition"] = CONDITIONS[kw["condition"]]
+        rec, el = synthesize(**kw, return_elevation=True)
         idx = case["idx"]
         for name, got in (("heave", rec.displacement("heave")), ("roll", rec.displacement("roll")),
                           ("pitch_velocity", rec.velocity("pitch")), ("elevation", el)):

@@ -4,10 +4,12 @@ condition a land-now call at the first hover moment is unsafe on 10-40 % of atte
 of its landings, low seas are benign, and every unsafe outcome class occurs. The parameters are
 the facts' illustrative ones, not tuned to these bands (the env docstring's "Calibration").
 
-They were calibrated on the long-crested sea, so these bands are pinned there
-(``sea="long-crested"``, noise-free); the short-crested default's rates vary with each record's
-drawn sea (docs/benchmarks/rotorcraft/decisions.md), and its test checks that they rise with
-the condition."""
+They were calibrated on the long-crested sea with the facts' illustrative recovery (a fixed
+4.5 m hover, 0.9 m/s descent, 120 s budget, no cost of time: :data:`FACTS`), so these bands are
+pinned there (``sea="long-crested"``, noise-free); the short-crested sea's rates vary with each
+record's drawn sea (docs/benchmarks/rotorcraft/decisions.md), and its test checks that they rise
+with the condition. The env's defaults differ (the ``high`` sea, the hover set by the sea,
+1.2 m/s, 60 s, a cost of time): their own test is the last one here."""
 
 from __future__ import annotations
 
@@ -15,16 +17,18 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import deck_env
 from deck_env.rotorcraft import OUTCOMES, UNSAFE_OUTCOMES
 
 SEEDS = range(1_000_000, 1_000_300)  # agents.evaluation.TEST_SEEDS[:300]
+#: The facts' illustrative recovery the bands were calibrated with (not the env's defaults).
+FACTS = dict(hover_height_m=4.5, descent_rate=0.9, hover_budget_s=120.0, reward_per_second=0.0)
 
 
 @pytest.fixture(scope="module")
 def envs():
     return {c: gym.make("DeckLandingRotorcraft-v0", split="test", conditions=(c,),
-                        predictor="none", use_cache=False, sea="long-crested", sensor_noise=0)
+                        predictor="none", use_cache=False, sea="long-crested", sensor_noise=0,
+                        **FACTS)
             for c in ("low", "moderate", "high")}
 
 
@@ -45,7 +49,6 @@ def unsafe_share(outcomes):
 
 
 def test_landing_at_the_first_hover_moment_is_unsafe_on_10_to_40_percent(envs):
-    assert deck_env.RotorcraftConfig().conditions == ("moderate",)
     out = first_hover_outcomes(envs["moderate"])
     assert all(o in OUTCOMES for o in out) and "timeout" not in out
     assert 0.10 <= unsafe_share(out) <= 0.40, {o: out.count(o) for o in set(out)}
@@ -55,7 +58,7 @@ def test_landing_at_the_first_hover_moment_is_unsafe_on_10_to_40_percent(envs):
 def test_short_crested_default_first_hover_unsafe_share_rises_with_the_condition():
     share = {c: unsafe_share(first_hover_outcomes(gym.make(
         "DeckLandingRotorcraft-v0", split="test", conditions=(c,), predictor="none",
-        use_cache=False))) for c in ("low", "moderate", "high")}
+        use_cache=False, **FACTS))) for c in ("low", "moderate", "high")}
     assert share["low"] <= share["moderate"] < share["high"], share
     assert share["high"] > 0.05, share
 
@@ -83,10 +86,11 @@ def test_every_unsafe_outcome_occurs_in_some_condition(envs):
     codes = {c: np.concatenate([e.unwrapped.land_now_outcomes(i)[1]
                                 for i in range(len(e.unwrapped.records))])
              for c, e in envs.items()}
-    for name in UNSAFE_OUTCOMES:
+    landing_unsafe = UNSAFE_OUTCOMES - {"hover_contact"}  # the deck rising to the hover: no call
+    for name in landing_unsafe:
         code = OUTCOMES.index(name)
         assert max(np.mean(v == code) for v in codes.values()) >= 0.005, name
     # land-now calls at every decision time: safe in low seas, worse as the sea grows
-    share = {c: np.mean(np.isin(v, [OUTCOMES.index(o) for o in UNSAFE_OUTCOMES]))
+    share = {c: np.mean(np.isin(v, [OUTCOMES.index(o) for o in landing_unsafe]))
              for c, v in codes.items()}
     assert share["low"] < share["moderate"] < share["high"]

@@ -67,16 +67,20 @@ def test_registration_and_exports(records):
     with pytest.raises(ValueError, match="unknown env id"):
         deck_env.config_class("CartPole-v1")
     assert deck_env.rotorcraft.OUTCOMES == ("secured", "hard_landing", "attitude_exceeded",
-                                            "not_secured", "aborted", "timeout")
+                                            "not_secured", "aborted", "timeout",
+                                            "hover_contact")
     assert deck_env.rotorcraft.UNSAFE_OUTCOMES == {"hard_landing", "attitude_exceeded",
-                                                   "not_secured"}
+                                                   "not_secured", "hover_contact"}
     lim = u.limits
     assert (lim.max_sink_rate, lim.max_roll, lim.max_pitch) == (3.0, 5.0, 3.0)
-    m = u.model
-    assert (m.hover_height_m, m.descent_rate, m.reaction_latency_s, m.securing_s) == (
-        4.5, 0.9, 0.7, 2.0)
+    m = u.model  # the nominal model: the calm sea's 4.5 m hover when the sea sets it
+    assert (m.hover_height_m, m.descent_rate, m.reaction_latency_s, m.securing_s,
+            m.hover_budget_s) == (4.5, 1.2, 0.7, 2.0, 60.0)
+    assert u.rewards.per_second == -0.01
     assert u.geometry.name == "ddg51" and u.geometry.target_x == -60.0
-    assert deck_env.RotorcraftConfig().conditions == ("moderate",)
+    cfg = deck_env.RotorcraftConfig()
+    assert cfg.conditions == ("high",) and cfg.hover_height_m is None
+    assert cfg.hover_clearance_m == 2.0 and cfg.reward_per_second == -0.01
     assert max(u.layout.lead_times_s) >= 10.0
 
 
@@ -243,6 +247,8 @@ def test_pickles_and_renders(records):
 
 @pytest.mark.parametrize("kw,match", [
     (dict(hover_height_m=-1.0), "hover_height_m"),
+    (dict(hover_clearance_m=-1.0), "hover_clearance_m"),
+    (dict(hover_clearance_m=None), "hover_clearance_m"),
     (dict(descent_rate="0.9"), "descent_rate"),
     (dict(descent_rate=3.5), "descent_rate .* must be below max_sink_rate"),
     (dict(reaction_latency_s=-0.1), "reaction_latency_s"),
@@ -269,7 +275,7 @@ def test_bad_settings_are_refused_at_make(records, kw, match):
 
 def test_a_record_too_short_for_a_recovery_is_refused():
     with pytest.raises(ValueError, match=r"record 0: record is too short.*one recovery"):
-        gym.make(ID, **kwargs([sea_record(duration=150.0)]))
+        gym.make(ID, **kwargs([sea_record(duration=100.0)]))
 
 
 def test_the_oracle_matches_what_happens(records):
@@ -358,6 +364,11 @@ def make_record(duration=400.0, heave=0.0, roll=0.0, pitch=0.0) -> MotionRecord:
 
 
 def make_env(record, **kw):
+    """The env on one constructed record with the hand-computed cases' recovery: a fixed
+    4.5 m hover, 0.9 m/s descent, 120 s budget, no cost of time (the defaults differ)."""
+    for k, v in (("hover_height_m", H), ("descent_rate", VD), ("hover_budget_s", 120.0),
+                 ("reward_per_second", 0.0)):
+        kw.setdefault(k, v)
     kw.setdefault("predictor", "none")
     kw.setdefault("use_cache", False)
     kw.setdefault("history_s", 50.0)
@@ -539,17 +550,104 @@ def test_holding_spends_the_budget():
     assert steps[-1][2] and not steps[-1][3]
 
 
-@pytest.mark.parametrize("rate,expected", [(2.0, "secured"), (4.0, "hard_landing")])
-def test_the_deck_rising_to_the_hovering_aircraft_is_an_uncommanded_contact(rate, expected):
+@pytest.mark.parametrize("rate", [2.0, 4.0])
+def test_the_deck_rising_to_the_hovering_aircraft_is_its_own_unsafe_outcome(rate):
     # deck rising from 0 at `rate` m/s from 3 s into the hover, to 5 m: it meets the wheels
-    # (4.5 m) at 3 + 4.5 / rate s; relative sink = rate (the aircraft is still)
+    # (4.5 m) at 3 + 4.5 / rate s; relative sink = rate (the aircraft is still). Gentle (2 m/s,
+    # a landing at that sink would be secured) or hard, it is a hover contact, known at contact
     t1 = T_HOVER + 3.0
+    t_td = t1 + 4.5 / rate
     env = make_env(make_record(heave=lambda t: np.clip(rate * (t - t1), 0.0, 5.0)))
     steps = run(env, lambda i, info: 0)
-    info = steps[-1][4]
-    assert info["outcome"] == expected and info["uncommanded_contact"]
-    assert info["touchdown"]["time_s"] == pytest.approx(t1 + 4.5 / rate, abs=1e-6)
+    obs, r, term, trunc, info = steps[-1]
+    assert info["outcome"] == "hover_contact" and info["uncommanded_contact"]
+    assert term and not trunc and r == -10.0 and info["cost"] == 1.0
+    assert outcomes(steps) == ["hover_contact"]
+    assert info["touchdown"]["time_s"] == pytest.approx(t_td, abs=1e-6)
     assert info["touchdown"]["sink_rate"] == pytest.approx(rate, abs=1e-6)
+    # known at contact: the episode ends at the first step after it (no securing window)
+    assert info["time_s"] == pytest.approx(START + math.ceil((t_td - START) / 0.5) * 0.5)
+    assert "hover_contact" in deck_env.rotorcraft.UNSAFE_OUTCOMES
+
+
+def test_a_hover_contact_is_not_a_landing_outcome():
+    from deck_env.rotorcraft.physics import HOVER_CONTACT, OUTCOMES, UNSAFE_CODES
+
+    assert OUTCOMES[HOVER_CONTACT] == "hover_contact" and HOVER_CONTACT in UNSAFE_CODES
+    t1 = T_HOVER + 3.0
+    env = make_env(make_record(heave=lambda t: np.clip(2.0 * (t - t1), 0.0, 5.0)))
+    _, codes = env.unwrapped.land_now_outcomes(0)
+    assert HOVER_CONTACT not in set(codes.tolist())  # a landing is classified as a landing
+    # landing before the deck rises: secured (no hover contact)
+    steps = run(env, land_at_first_hover)
+    assert outcomes(steps) == ["secured"] and not steps[-1][4]["uncommanded_contact"]
+
+
+# ------------------------------------------------------------------ hover height and time cost
+def test_the_hover_height_is_set_by_the_measured_sea():
+    from deck_env.rotorcraft.physics import sea_hover_height
+    from deck_env.rotorcraft.scenario import record_hover_height
+
+    calm = make_record(heave=lambda t: 0.3 * np.sin(0.6 * t))
+    rough = make_record(heave=lambda t: 3.0 * np.sin(0.6 * t) + 1.0)
+    by_sea = dict(hover_height_m=None, sensor_noise=0)
+    u_calm = make_env(calm, **by_sea).unwrapped
+    u_rough = make_env(rough, **by_sea).unwrapped
+    assert u_calm.scenario(0).hover_height_m == 4.5  # 2 * 0.21 + 2 m < 4.5 m: the floor
+    # a 3 m sine: sigma = 3 / sqrt(2) about its mean (the 1 m offset is not motion)
+    sigma = float(np.std(rough.point_motion(-60.0, 0.0).z))
+    assert sigma == pytest.approx(3.0 / math.sqrt(2.0), rel=1e-3)
+    h = u_rough.scenario(0).hover_height_m
+    assert h == pytest.approx(2.0 * sigma + 2.0, rel=1e-9) and h == u_rough.hover_heights[0]
+    assert u_rough.scenario(0).model.hover_height_m == h
+    assert make_env(rough, hover_height_m=None, hover_clearance_m=3.0, sensor_noise=0
+                    ).unwrapped.hover_heights[0] == pytest.approx(h + 1.0)
+    # a number fixes it whatever the sea
+    assert make_env(rough, hover_height_m=5.0).unwrapped.scenario(0).hover_height_m == 5.0
+    assert sea_hover_height(np.zeros(10)) == 4.5
+    with pytest.raises(ValueError, match="hover_clearance_m"):
+        sea_hover_height(np.ones(10), clearance_m=-1.0)
+    # from the measured record, not the truth: a sensor that sees twice the heave doubles sigma
+    doubled = make_record(heave=lambda t: 6.0 * np.sin(0.6 * t) + 2.0)
+    assert record_hover_height(doubled, u_rough.geometry) == pytest.approx(4.0 * sigma + 2.0,
+                                                                           rel=1e-3)
+    assert record_hover_height(doubled, u_rough.geometry, 6.5) == 6.5
+
+
+def test_the_aircraft_hovers_at_its_records_height():
+    # a rough record's hover: the aircraft holds it, a land-now call descends from it, and the
+    # forecast touchdown time is that of its own height
+    rough = make_record(heave=lambda t: np.where(t > T_HOVER + 40.0, 3.0 * np.sin(0.6 * t), 0.0))
+    env = make_env(rough, hover_height_m=None, sensor_noise=0, predictor="oracle")
+    u = env.unwrapped
+    h = u.scenario(0).hover_height_m
+    assert h > 4.5
+    lay = u.layout
+    obs, _ = env.reset(seed=0, options={"record": 0, "start_time": START})
+    for _ in range(20):
+        obs, *_ = env.step(0)
+    v = lay.decode(obs)
+    assert v["height"] == pytest.approx(h, abs=1e-5)
+    assert v["pred_time_to_touchdown"] == pytest.approx(TAU + h / VD, abs=1e-5)
+    steps = [env.step(1)]
+    while not (steps[-1][2] or steps[-1][3]):
+        steps.append(env.step(0))
+    info = steps[-1][4]
+    assert info["outcome"] == "secured"  # the still deck before the sea starts
+    assert info["touchdown"]["time_s"] == pytest.approx(T_HOVER + TAU + h / VD, abs=1e-6)
+
+
+def test_reward_per_second_charges_every_step():
+    steps = run(make_env(make_record(), reward_per_second=-0.01), land_at_first_hover)
+    rewards = [s[1] for s in steps[1:]]
+    assert all(r == pytest.approx(-0.005) for r in rewards[:-1])  # 0.5 s steps
+    assert rewards[-1] == pytest.approx(1.0 - 0.005)
+    assert sum(rewards) == pytest.approx(1.0 - 0.01 * steps[-1][4]["elapsed_s"])
+    # holding to the timeout: every second of the episode is charged
+    default = run(make_env(make_record(), reward_per_second=-0.01), lambda i, info: 0)
+    assert default[-1][4]["outcome"] == "timeout"
+    assert sum(s[1] for s in default[1:]) == pytest.approx(-1.0 - 0.01 * 130.0)
+    assert deck_env.RotorcraftConfig().rewards().per_second == -0.01
 
 
 def test_forecast_fields_by_hand_with_the_true_future():
@@ -638,11 +736,12 @@ def test_the_setting_types_are_read_from_the_config_annotations():
     own = {k: v for k, v in ROTORCRAFT_SETTING_TYPES.items() if k not in COMMON_SETTING_TYPES}
     assert own == {
         **dict.fromkeys(("approach_time_s", "approach_speed_kn", "approach_glideslope_deg",
-                         "hover_height_m", "hover_budget_s", "descent_rate",
+                         "hover_clearance_m", "hover_budget_s", "descent_rate",
                          "reaction_latency_s", "descent_floor_m", "securing_s", "abort_delay_s",
                          "abort_accel", "abort_climb_rate", "max_sink_rate", "max_roll",
                          "max_pitch", "reward_secured", "reward_abort", "reward_unsafe",
                          "reward_timeout", "reward_per_second"), "real"),
-        **dict.fromkeys(("secure_max_roll", "secure_max_pitch"), "real or None"),
+        **dict.fromkeys(("hover_height_m", "secure_max_roll", "secure_max_pitch"),
+                        "real or None"),
     }
     assert set(COMMON_SETTING_TYPES) <= set(ROTORCRAFT_SETTING_TYPES)

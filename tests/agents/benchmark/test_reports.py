@@ -1,0 +1,49 @@
+"""agents.benchmark.reports: the fixed-wing foresight target (the AR threshold agent against the
+threshold agent on the true future), computed from constructed test episodes."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+from agents.benchmark.decisions import BenchmarkResult
+from agents.benchmark.reports import foresight_lines
+from agents.evaluation import Costs, EpisodeRecord
+from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
+
+
+def _episodes(outcomes_of):
+    return tuple(EpisodeRecord(seed=i, outcomes=tuple(outcomes_of(i)), oracle_at_wave_offs=(),
+                               elapsed_s=20.0, recovery_time_s=None, terminated=True,
+                               truncated=False, total_reward=0.0, n_steps=40)
+                 for i in range(200))
+
+
+def _bench(ar, oracle, env_id=ENV_ID):
+    preds = {k: SimpleNamespace(test_selected=SimpleNamespace(episodes=v))
+             for k, v in (("ar", ar), ("oracle", oracle))}
+    return BenchmarkResult(rows=[], predictors=preds, oracle=None, value_of_predictor={},
+                           settings={"costs": Costs(), "env_id": env_id})
+
+
+def test_foresight_target_is_met_when_unsafe_landings_separate():
+    # every 10th AR episode lands unsafely, the true-future agent's never: separated
+    ar = _episodes(lambda i: ["low_ramp_clearance"] if i % 10 == 0 else ["trap"])
+    perfect = _episodes(lambda i: ["trap"])
+    lines = foresight_lines(_bench(ar, perfect))
+    assert "**met**" in lines[2]
+    assert lines[4].startswith("- Cost: the threshold agent on AR") and "costs more" in lines[4]
+    assert ": +100.0, 95 % [" in lines[5] and lines[5].endswith("separated.")  # 0.1 per episode
+
+
+def test_foresight_target_is_a_tie_when_nothing_separates():
+    same = _episodes(lambda i: ["wave_off", "trap"] if i % 2 else ["trap"])
+    lines = foresight_lines(_bench(same, same))
+    assert "**not met**" in lines[2] and "tie" in lines[4] and lines[5].endswith("0).")
+
+
+def test_no_foresight_lines_without_both_predictors_or_in_the_rotorcraft_env():
+    eps = _episodes(lambda i: ["trap"])
+    assert foresight_lines(_bench(eps, eps, env_id=ROTORCRAFT_ENV_ID)) == []
+    bench = _bench(eps, eps)
+    del bench.predictors["oracle"]
+    assert foresight_lines(bench) == []
