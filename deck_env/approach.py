@@ -196,11 +196,11 @@ class LandingLimits:
 
     Attributes
     ----------
-    max_sink_rate: 7.3 m/s sink rate relative to the deck (facts: the gear is designed for about
-        24 ft/s, the structural limit). It is taken at the hook's touchdown point; the main gear
-        lies a few metres further forward (about 5 m on an F/A-18, *recalled*), where the deck's
-        vertical velocity differs by that distance times the pitch rate: under 0.05 m/s on the
-        ``cvn`` hull (pitch rate about 0.3 deg/s RMS in its "moderate" sea), below the model's
+    max_sink_rate: 7.3 m/s sink rate relative to the deck (facts: the gear is designed for about 24
+        ft/s, the structural limit). It is taken at the hook's touchdown point; the main gear lies a
+        few metres further forward (about 5 m on an F/A-18, *recalled*), where the deck's vertical
+        velocity differs by that distance times the pitch rate: about 0.03 m/s RMS on the ``cvn``
+        hull (pitch rate 0.27-0.31 deg/s RMS on its "moderate" test records), below the model's
         resolution, so the hook point stands for the gear.
     zone_x_max: the last wire along the deck relative to the target [m]: a touchdown beyond it
         is a bolter (the geometry's, *assumed* wire spacing).
@@ -271,16 +271,18 @@ class AircraftDispersion:
 
     ``e'' + 2 zeta omega e' + omega^2 e = noise`` with ``omega = 2 pi / period_s``, scaled to a
     standard deviation of ``glidepath_sd_m`` (height error, + high); its rate ``e'`` changes the
-    touchdown sink rate (sd ``omega * glidepath_sd_m``, 0.39 m/s with the defaults).
+    touchdown sink rate (sd ``omega * glidepath_sd_m``, 0.79 m/s with the defaults).
 
     glidepath_sd_m: 0.5 m (facts: glideslope tracking error of order 0.5 m at the ramp,
         *assumed*); 0 turns the dispersion off.
-    period_s: 8 s natural period (*assumed*; facts: "a few seconds' correlation time").
+    period_s: 4 s natural period (*assumed*; facts: "a few seconds' correlation time"): the
+        touchdown sink rate then spreads by 0.79 m/s on a still deck, about the 2.5 ft/s of
+        carrier sink-speed surveys (*recalled*, not checked against a source).
     damping: 0.7 (*assumed*: a well-damped pilot-in-the-loop correction).
     """
 
     glidepath_sd_m: float = 0.5
-    period_s: float = 8.0
+    period_s: float = 4.0
     damping: float = 0.7
 
     def __post_init__(self) -> None:

@@ -62,14 +62,14 @@ def test_tracking_error_is_correlated_like_the_damped_oscillator_from_its_start(
     for start in (0, 100):  # the start is drawn stationary: its correlations are the same
         for lag in (1, 20, 40):
             c = np.corrcoef(e[:, start], e[:, start + lag])[0, 1]
-            assert c == pytest.approx(_oscillator_correlation(lag / fs, 8.0, 0.7), abs=0.03), (
+            assert c == pytest.approx(_oscillator_correlation(lag / fs, 4.0, 0.7), abs=0.03), (
                 start, lag)
 
 
 def test_tracking_error_rate_is_per_second(tracking_error):
     e, rate, fs = tracking_error
-    # the docstring's figure: sd of the rate about omega * sd = 2 pi / 8 * 0.5 = 0.39 m/s
-    assert rate.std() == pytest.approx(2.0 * math.pi / 8.0 * 0.5, rel=0.05)
+    # the docstring's figure: sd of the rate about omega * sd = 2 pi / 4 * 0.5 = 0.79 m/s
+    assert rate.std() == pytest.approx(2.0 * math.pi / 4.0 * 0.5, rel=0.05)
     np.testing.assert_allclose(rate[:, 1:], np.diff(e, axis=1) * fs, rtol=1e-9, atol=1e-12)
 
 
