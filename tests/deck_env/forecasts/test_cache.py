@@ -395,3 +395,19 @@ def test_cache_location_order(monkeypatch, tmp_path):
     assert forecasts.default_cache_dir() == tmp_path / "home" / ".cache" / "deck-landing"
     monkeypatch.delenv("XDG_CACHE_HOME")
     assert forecasts.default_cache_dir() == tmp_path / "home" / ".cache" / "deck-landing"
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("condition", ["../../../../outside/escaped", "..", "a/../../b",
+                                       "/abs/path", "..\\..\\win", "x\x00y"])
+def test_a_condition_naming_a_path_writes_nothing_outside_the_cache(tmp_path, condition):
+    cache_dir = tmp_path / "a" / "b" / "cache"
+    s = Shrinkage(train_records=lambda c: [sine_record(seed=1)],
+                  cache=forecasts.ForecastCache(cache_dir), leads_s=(0.0, 1.0))
+    s.weights(PredictorForecasts(PersistencePredictor(), name="persistence"),
+              lambda r: {"heave": r.displacement("heave")}, FS, 20.0, 0.5, condition)
+    written = [p for p in tmp_path.rglob("*") if p.is_file()]
+    # every file (the weights JSON) lies in the cache directory itself, named without a
+    # separator or a parent reference
+    assert written and all(p.parent == cache_dir for p in written), written
+    assert all("\\" not in p.name and not p.name.startswith(".") for p in written), written
