@@ -359,6 +359,11 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    _m("fly-wave-off-strike-at-the-call", FL,
+       "        return WaveOffResult(d_call, code, td, max(d_call, aircraft.ramp_time), True)",
+       "        return WaveOffResult(d_call, code, td, d_call, True)", FLIGHT_TESTS,
+       "wave_off: a ramp strike during the manoeuvre reported at the call, not when the hook "
+       "reaches the ramp"),
     _m("fly-wave-off-contact-a-trap", FL,
        "code if code in UNSAFE_CODES else TOUCH_AND_GO", "code", FLIGHT_TESTS,
        "wave_off: a wave-off that meets the deck in the wires scored as a trap (the old rule)"),

@@ -531,8 +531,12 @@ def test_late_wave_off_in_a_rising_deck_is_unsafe_an_early_one_never():
     heave = lambda t: np.clip(3.0 * (t - (T_NOM - 3.3)), 0.0, 6.0)  # noqa: E731
     env = make_env(make_record(heave=heave))
     assert fly(env)[-1][4]["outcome"] == "ramp_strike"  # continuing strikes the ramp
-    late = fly(env, actions=[0] * 32 + [1])[-1][4]  # called at 2.0 s: still on the path there
+    steps = fly(env, actions=[0] * 32 + [1])  # called at 2.0 s: still on the path there
+    late = steps[-1][4]
     assert late["outcome"] == "ramp_strike" and late["wave_off_touched_deck"]
+    # reported when the hook reaches the ramp (1.30 s to go), not at the call (2.0 s): the
+    # first decision step after it, 1.0 s to go (the call was step 33)
+    assert len(steps) == 34 and late["time_to_go"] == pytest.approx(1.0)
     for j in range(0, 21):  # called 8 s out or earlier: it clears whatever the deck does
         info = fly(env, actions=[0] * j + [1])[-1][4]
         assert info["outcome"] == "wave_off", j
