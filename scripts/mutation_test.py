@@ -102,7 +102,8 @@ ENV_OUTCOME_TESTS = tuple(f"tests/deck_env/test_env.py::{name}" for name in (
     "test_truncated_when_record_runs_out", "test_reset_options_are_checked",
     "test_calibration_outcome_table_api",
     "test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome",
-    "test_sensor_noise_off_reproduces_the_noise_free_observations_exactly"))
+    "test_sensor_noise_off_reproduces_the_noise_free_observations_exactly",
+    "test_every_approach_draws_its_own_tracking_error_from_the_envs_generator"))
 TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", *ENV_OUTCOME_TESTS)
 INTERVAL_TESTS = ("tests/predictor/_lib/test_intervals.py", "tests/agents/test_stats.py")
 STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
@@ -359,6 +360,12 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    _m("fly-dispersion-fixed-generator", FL,
+       "e, rate = aircraft.dispersion.sample(rng, 1, d.shape[0], g.fs)",
+       "e, rate = aircraft.dispersion.sample(np.random.default_rng(0), 1, d.shape[0], g.fs)",
+       FLIGHT_TESTS,
+       "fly_approach: every approach flies the same tracking error (a fixed generator, not the "
+       "env's np_random)"),
     _m("fly-wave-off-strike-at-the-call", FL,
        "        return WaveOffResult(d_call, code, td, max(d_call, aircraft.ramp_time), True)",
        "        return WaveOffResult(d_call, code, td, d_call, True)", FLIGHT_TESTS,

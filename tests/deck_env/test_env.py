@@ -825,3 +825,23 @@ def test_renderer_draws_the_snapshot(recs):
     snap = env.unwrapped.snapshot()
     assert f"t={snap.time_s:7.1f}s" in line and "approach 1/5" in line
     env.close()
+
+
+def test_every_approach_draws_its_own_tracking_error_from_the_envs_generator():
+    env = make_env(make_record(duration=600.0), glidepath_sd_m=0.5)
+    lay = env.unwrapped.layout
+
+    def first_devs(seed):
+        obs, _ = env.reset(seed=seed, options={"record": 0, "start_time": START})
+        devs = [float(lay.decode(obs)["glidepath_dev"])]
+        while True:  # wave off at once: the next approach's first observation
+            obs, _, term, trunc, info = env.step(1)
+            if info["outcome"] == "wave_off":
+                devs.append(float(lay.decode(obs)["glidepath_dev"]))
+            if term or trunc or len(devs) == 3:
+                return devs
+
+    a, b = first_devs(0), first_devs(1)
+    assert len(a) == 3 and len(set(a)) == 3  # each approach its own draw
+    assert a != b  # another seed, other draws
+    assert first_devs(0) == a  # and the same seed the same, bit for bit
