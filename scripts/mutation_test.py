@@ -103,7 +103,8 @@ ENV_OUTCOME_TESTS = tuple(f"tests/deck_env/test_env.py::{name}" for name in (
     "test_calibration_outcome_table_api",
     "test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome",
     "test_sensor_noise_off_reproduces_the_noise_free_observations_exactly",
-    "test_every_approach_draws_its_own_tracking_error_from_the_envs_generator"))
+    "test_every_approach_draws_its_own_tracking_error_from_the_envs_generator",
+    "test_the_realised_ramp_clearance_is_observed_only_once_the_ramp_is_passed"))
 TOUCHDOWN_TESTS = ("tests/deck_env/test_touchdown.py", *ENV_OUTCOME_TESTS)
 INTERVAL_TESTS = ("tests/predictor/_lib/test_intervals.py", "tests/agents/test_stats.py")
 STATS_TESTS = ("tests/agents/test_stats.py", "tests/agents/test_evaluation.py")
@@ -360,6 +361,13 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    _m("obs-realised-clearance-early", "deck_env/observer.py",
+       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
+       "        if self._ramp_passed[j]:\n",
+       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
+       "        if True:\n", ENV_OUTCOME_TESTS,
+       "observer: the true future ramp clearance shown before the hook has passed the ramp "
+       "(the truth leaks into the observation)"),
     _m("fly-dispersion-fixed-generator", FL,
        "e, rate = aircraft.dispersion.sample(rng, 1, d.shape[0], g.fs)",
        "e, rate = aircraft.dispersion.sample(np.random.default_rng(0), 1, d.shape[0], g.fs)",

@@ -845,3 +845,27 @@ def test_every_approach_draws_its_own_tracking_error_from_the_envs_generator():
     assert len(a) == 3 and len(set(a)) == 3  # each approach its own draw
     assert a != b  # another seed, other draws
     assert first_devs(0) == a  # and the same seed the same, bit for bit
+
+
+@pytest.mark.parametrize("predictor", ["none", "persistence"])
+def test_the_realised_ramp_clearance_is_observed_only_once_the_ramp_is_passed(predictor):
+    # the deck steps up 2 m just before the hook reaches the ramp (1.30 s to go): a forecast
+    # made before it cannot know, the realised clearance after it is 4.28 - 2 m
+    heave = lambda t: np.where(t >= T_NOM - 1.6, 2.0, 0.0)  # noqa: E731
+    env = make_env(make_record(heave=heave), predictor=predictor, sensor_noise=0)
+    lay, ramp_ttg = env.unwrapped.layout, env.unwrapped.ramp_time_to_go
+    obs, info = env.reset(seed=0, options={"record": 0, "start_time": START})
+    seen = []
+    while True:
+        seen.append((info.get("time_to_go", 18.0), float(lay.decode(obs)["pred_ramp_clearance"])))
+        obs, _, term, trunc, info = env.step(0)
+        if info["outcome"] is not None or term or trunc:
+            break
+    before = [c for ttg, c in seen if ttg > ramp_ttg]
+    after = [c for ttg, c in seen if ttg < ramp_ttg]
+    realised = 70.0 * TAN - 2.0
+    assert after and all(c == pytest.approx(realised, abs=1e-5) for c in after)
+    # before the ramp the field is the forecast's: 0 with no forecast, the still deck's
+    # 4.28 m for persistence (the step has not happened yet at any decision time before it)
+    want = 0.0 if predictor == "none" else 70.0 * TAN
+    assert before and all(c == pytest.approx(want, abs=1e-3) for c in before[:-1]), before
