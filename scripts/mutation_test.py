@@ -135,6 +135,10 @@ TD, IV, ST, EV = ("deck_env/touchdown.py", "predictor/_lib/intervals.py", "agent
                   "agents/evaluation.py")
 SS, FF, BL = "predictor/sine_summation.py", "predictor/_fast_fit.py", "agents/baselines.py"
 FL, AP = "deck_env/flight.py", "deck_env/approach.py"
+RCP = "deck_env/rotorcraft/physics.py"
+#: The rotorcraft env's tests of each landing outcome on a constructed record.
+RC_OUTCOME_TESTS = (
+    "tests/deck_env/rotorcraft/test_env.py::test_each_landing_outcome_from_a_constructed_record",)
 VDL = "predictor/_lib/verdicts.py"
 CFF = "predictor/conformal/_fitting.py"
 VD, CF, SH, ARF = ("agents/benchmark/verdicts.py", "predictor/conformal/_tables.py",
@@ -361,6 +365,23 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    # deck_env/rotorcraft/physics.py: the recovery's outcome -----------------------------------
+    _m("rc-securing-window-ignored", RCP,
+       "    secure_roll = np.maximum.reduce([np.abs(roll_td), roll_end,\n"
+       "                                     np.where(window, ar, 0.0).max(axis=1)])\n",
+       "    secure_roll = np.maximum.reduce([np.abs(roll_td), roll_end])\n", RC_OUTCOME_TESTS,
+       "rotorcraft contact: the roll inside the securing window ignored (only at touchdown and "
+       "at the window's end)"),
+    _m("rc-precedence-attitude-first", RCP,
+       "    codes[(np.abs(batch.roll) > limits.max_roll)\n"
+       "          | (np.abs(batch.pitch) > limits.max_pitch)] = ATTITUDE_EXCEEDED\n"
+       "    codes[batch.sink_rate > limits.max_sink_rate] = HARD_LANDING\n",
+       "    codes[batch.sink_rate > limits.max_sink_rate] = HARD_LANDING\n"
+       "    codes[(np.abs(batch.roll) > limits.max_roll)\n"
+       "          | (np.abs(batch.pitch) > limits.max_pitch)] = ATTITUDE_EXCEEDED\n",
+       RC_OUTCOME_TESTS,
+       "rotorcraft classify: an attitude exceedance beats a hard landing (the precedence "
+       "reversed)"),
     _m("obs-realised-clearance-early", "deck_env/observer.py",
        "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
        "        if self._ramp_passed[j]:\n",

@@ -433,15 +433,22 @@ def test_actions_in_the_approach_are_ignored():
 
 
 @pytest.mark.parametrize("outcome", ["hard_landing", "attitude_exceeded", "not_secured",
-                                     "secured_late_roll"])
+                                     "secured_late_roll", "hard_and_rolled", "roll_pulse"])
 def test_each_landing_outcome_from_a_constructed_record(outcome):
     t_call = T_HOVER
     t0 = t_call + TAU + 3.0  # the deck ramp's mid-point: the aircraft is then 1.8 m up
-    if outcome == "hard_landing":
+    if outcome in ("hard_landing", "hard_and_rolled"):
         # deck rising at 2.5 m/s from -2 to 3 m: meets the aircraft (1.8 - 0.9 u = 2.5 u) at
-        # u = 0.529 s after t0; relative sink 0.9 + 2.5 = 3.4 > 3 m/s
-        rec = make_record(heave=lambda t: np.clip(2.5 * (t - t0), -2.0, 3.0))
+        # u = 0.529 s after t0; relative sink 0.9 + 2.5 = 3.4 > 3 m/s; rolled 6 deg as well,
+        # the hard landing comes first in the precedence
+        roll = 6.0 if outcome == "hard_and_rolled" else 0.0
+        rec = make_record(heave=lambda t: np.clip(2.5 * (t - t0), -2.0, 3.0), roll=roll)
         t_td = t0 + 1.8 / 3.4
+    elif outcome == "roll_pulse":
+        # within the limits at touchdown and at the window's end, but 6 deg for a moment inside
+        # the 2 s securing window (a triangle from 0.5 to 1.5 s after touchdown): not secured
+        t_td = t_call + T_TD
+        rec = make_record(roll=lambda t: np.clip(6.0 - 12.0 * np.abs(t - t_td - 1.0), 0.0, 6.0))
     elif outcome == "attitude_exceeded":
         rec = make_record(roll=6.0)  # 6 deg > 5 at touchdown
         t_td = t_call + T_TD
@@ -455,11 +462,14 @@ def test_each_landing_outcome_from_a_constructed_record(outcome):
     env.reset(seed=0, options={"record": 0, "start_time": START})
     steps = run(env, land_at_first_hover)
     info = steps[-1][4]
-    expected = "secured" if outcome == "secured_late_roll" else outcome
+    expected = {"secured_late_roll": "secured", "hard_and_rolled": "hard_landing",
+                "roll_pulse": "not_secured"}.get(outcome, outcome)
     assert info["outcome"] == expected and steps[-1][2]
     td = info["touchdown"]
     assert td["time_s"] == pytest.approx(t_td, abs=1e-6)
-    if outcome == "hard_landing":
+    if outcome == "roll_pulse":
+        assert abs(td["roll"]) < 5.0 and td["secure_roll"] == pytest.approx(6.0, abs=0.6)
+    if outcome in ("hard_landing", "hard_and_rolled"):
         assert td["sink_rate"] == pytest.approx(3.4, abs=1e-6)
         assert info["elapsed_s"] == pytest.approx(math.ceil((t_td - START) / 0.5) * 0.5)
     if outcome == "attitude_exceeded":
