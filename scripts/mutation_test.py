@@ -365,6 +365,12 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("fly-wave-off-touch-ignored", FL, "    if bool(td.contact[0]):\n",
        "    if False:\n", FLIGHT_TESTS,
        "wave_off: a hook that met the deck during the manoeuvre reported as a clean wave-off"),
+    _m("src-plain-params-dropped", SRC,
+       '            "params": describe(params),\n',
+       '            "params": describe({k: v for k, v in params.items()\n'
+       '                                if not isinstance(v, (int, float))}),\n', CACHE_TESTS,
+       "forecast source identity: plain numeric hyperparameters left out of the cache key (two "
+       "orders of one predictor share a file)"),
     # deck_env/rotorcraft/physics.py: the recovery's outcome -----------------------------------
     _m("rc-securing-window-ignored", RCP,
        "    secure_roll = np.maximum.reduce([np.abs(roll_td), roll_end,\n"

@@ -411,3 +411,19 @@ def test_a_condition_naming_a_path_writes_nothing_outside_the_cache(tmp_path, co
     # separator or a parent reference
     assert written and all(p.parent == cache_dir for p in written), written
     assert all("\\" not in p.name and not p.name.startswith(".") for p in written), written
+
+
+def test_two_plain_parameter_values_of_one_predictor_get_their_own_cache_files(tmp_path):
+    from predictor import ARPredictor
+
+    def obs(order):
+        env = gym.make("DeckLanding-v0", records=[sine_record(duration=200.0)],
+                       predictor=ARPredictor(order=order, history_s=60.0, memory_s=20.0),
+                       cache_dir=str(tmp_path), progress=False)
+        return env.reset(seed=3, options={"record": 0})[0]
+
+    o4, o8 = obs(4), obs(8)
+    assert len(list(tmp_path.glob("*.npz"))) == 2  # one file per parameter value
+    assert not np.array_equal(o4, o8)  # and each its own forecasts
+    np.testing.assert_array_equal(obs(4), o4)  # read back, not recomputed differently
+    assert len(list(tmp_path.glob("*.npz"))) == 2
