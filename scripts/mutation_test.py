@@ -371,6 +371,11 @@ MUTATIONS: tuple[Mutation, ...] = (
        '                                if not isinstance(v, (int, float))}),\n', CACHE_TESTS,
        "forecast source identity: plain numeric hyperparameters left out of the cache key (two "
        "orders of one predictor share a file)"),
+    _m("io-header-any-number", "deck_env/motion/_text_table.py",
+       "    numeric = all(_is_number(f) for f in _split(first[1], d0))",
+       "    numeric = any(_is_number(f) for f in _split(first[1], d0))",
+       ("tests/deck_env/motion/test_io.py",),
+       "text loader, header='auto': a header line with one numeric name taken for data"),
     # deck_env/rotorcraft/physics.py: the recovery's outcome -----------------------------------
     _m("rc-securing-window-ignored", RCP,
        "    secure_roll = np.maximum.reduce([np.abs(roll_td), roll_end,\n"

@@ -206,6 +206,13 @@ def test_auto_detected_headers(tmp_path):
     w.write_text("# a comment\nt heave pitch\n0 1 2\n1 2 3\n")
     r = load_motion(w)
     assert r.dofs == ("heave", "pitch")
+    # a header with one numeric name (a sensor channel "2") is still a header: only a line of
+    # numbers is data
+    n = tmp_path / "num.csv"
+    n.write_text("time,heave,2\n0,1,7\n1,2,8\n2,3,9\n")
+    r = load_motion(n, columns={"time": "time", "heave": "heave"})
+    np.testing.assert_array_equal(r.time, [0.0, 1.0, 2.0])
+    np.testing.assert_array_equal(r.displacement("heave"), [1.0, 2.0, 3.0])
 
 
 def test_resample_irregular(tmp_path):
