@@ -371,6 +371,10 @@ MUTATIONS: tuple[Mutation, ...] = (
        '                                if not isinstance(v, (int, float))}),\n', CACHE_TESTS,
        "forecast source identity: plain numeric hyperparameters left out of the cache key (two "
        "orders of one predictor share a file)"),
+    _m("records-identity-abspath", "deck_env/records.py",
+       'return ("path", os.path.realpath(os.fspath(r)))',
+       'return ("path", os.path.abspath(os.fspath(r)))', ("tests/deck_env/test_records.py",),
+       "the splits' record identity without realpath (a symlinked file in train and test)"),
     _m("io-header-any-number", "deck_env/motion/_text_table.py",
        "    numeric = all(_is_number(f) for f in _split(first[1], d0))",
        "    numeric = any(_is_number(f) for f in _split(first[1], d0))",

@@ -158,6 +158,11 @@ def test_a_record_may_not_be_in_two_splits(tmp_path, pools):
     p = save_motion(r, tmp_path / "r.csv")
     with pytest.raises(ValueError, match="belongs to one split only"):
         check_records({"train": [p], "validation": [str(tmp_path / "." / "r.csv")]}, "train")
+    link = tmp_path / "elsewhere" / "link.csv"  # the same file under another name
+    link.parent.mkdir()
+    link.symlink_to(p)
+    with pytest.raises(ValueError, match="belongs to one split only"):
+        check_records({"train": [p], "test": [link]}, "train")
     # repeating a record inside one split is the user's choice
     check_records({"train": [r, r]}, "train")
 
