@@ -371,6 +371,12 @@ MUTATIONS: tuple[Mutation, ...] = (
        '                                if not isinstance(v, (int, float))}),\n', CACHE_TESTS,
        "forecast source identity: plain numeric hyperparameters left out of the cache key (two "
        "orders of one predictor share a file)"),
+    _m("rc-code-roots-without-physics", "deck_env/rotorcraft/tables.py",
+       'code_roots: ClassVar[tuple[str, ...]] = ("deck_env.forecasts", '
+       '"deck_env.rotorcraft.tables")',
+       'code_roots: ClassVar[tuple[str, ...]] = ("deck_env.forecasts",)', CACHE_TESTS,
+       "the rotorcraft tables' cache key: the code version without the rotorcraft's physics "
+       "(an edited recovery model reuses stale tables)"),
     _m("records-identity-abspath", "deck_env/records.py",
        'return ("path", os.path.realpath(os.fspath(r)))',
        'return ("path", os.path.abspath(os.fspath(r)))', ("tests/deck_env/test_records.py",),

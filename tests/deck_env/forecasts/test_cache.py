@@ -427,3 +427,19 @@ def test_two_plain_parameter_values_of_one_predictor_get_their_own_cache_files(t
     assert not np.array_equal(o4, o8)  # and each its own forecasts
     np.testing.assert_array_equal(obs(4), o4)  # read back, not recomputed differently
     assert len(list(tmp_path.glob("*.npz"))) == 2
+
+
+def test_each_envs_code_version_covers_its_physics():
+    from deck_env.grid import ForecastSpec
+    from deck_env.rotorcraft.tables import RotorcraftSpec
+
+    def files(spec):
+        root = cache_module._ROOT
+        return {p.relative_to(root).as_posix() for p in cache_module.source_closure(
+            spec.code_roots)}
+
+    fixed, rotor = files(ForecastSpec), files(RotorcraftSpec)
+    assert {"deck_env/touchdown.py", "deck_env/approach.py"} <= fixed
+    assert {"deck_env/rotorcraft/physics.py", "deck_env/rotorcraft/tables.py",
+            "deck_env/touchdown.py"} <= rotor
+    assert not any(f.startswith("deck_env/rotorcraft/") for f in fixed)
