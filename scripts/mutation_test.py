@@ -371,6 +371,12 @@ MUTATIONS: tuple[Mutation, ...] = (
        '                                if not isinstance(v, (int, float))}),\n', CACHE_TESTS,
        "forecast source identity: plain numeric hyperparameters left out of the cache key (two "
        "orders of one predictor share a file)"),
+    _m("sb3-untyped-serialized-unseen", "agents/sb3_zip.py",
+       'isinstance(v, dict) and ":serialized:" in v}',
+       'isinstance(v, dict) and ":serialized:" in v\n'
+       '                  and ":type:" in v}', ("tests/agents/test_sb3_zip.py",),
+       "safe SB3 loader: a serialized entry without a ':type:' marker not seen (a crafted zip "
+       "would then run code in PPO.load)"),
     _m("rc-code-roots-without-physics", "deck_env/rotorcraft/tables.py",
        'code_roots: ClassVar[tuple[str, ...]] = ("deck_env.forecasts", '
        '"deck_env.rotorcraft.tables")',

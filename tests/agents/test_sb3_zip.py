@@ -131,6 +131,27 @@ def test_unknown_serialized_entry_is_refused_and_not_run(models, tmp_path) -> No
     assert marker.exists()
 
 
+@pytest.mark.parametrize("entry", [
+    lambda payload: {":serialized:": payload},  # no ":type:" marker at all
+    lambda payload: {":serialized:": payload, ":type:": None},
+    lambda payload: {"x": 1, ":serialized:": payload},
+])
+def test_a_serialized_entry_without_its_type_marker_is_still_seen(models, tmp_path,
+                                                                  entry) -> None:
+    from stable_baselines3 import PPO
+
+    _, src = models["ppo"]
+    marker = tmp_path / "pwned"
+    data = _data(src)
+    data["evil"] = entry(_payload(marker))
+    bad = _rewrite(src, tmp_path / "untyped.zip", data=data)
+    with pytest.raises(ValueError, match=r"untyped\.zip.*serialized.*\['evil'\]"):
+        load(bad)
+    assert not marker.exists()
+    PPO.load(bad, device="cpu")  # control: SB3's own loader runs an untyped payload too
+    assert marker.exists()
+
+
 @pytest.mark.parametrize("algo", ["ppo", "dqn"])
 def test_payload_in_any_known_entry_is_never_run(models, algo, tmp_path) -> None:
     """The payload replaces each serialized entry in turn (recorded type kept, so the file looks
