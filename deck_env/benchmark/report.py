@@ -52,8 +52,10 @@ def header_lines(res: dict[str, Any]) -> list[str]:
         "Regenerate, never edit by hand.",
         "",
         "Records: the synthesised SCONE-like set (`deck_env.motion.scone_like_set`), 30-minute "
-        "records at 20 Hz, hull `ddg51` unless stated, geometry `carrier` (the ddg51 records "
-        "stand in for a carrier's deck motion: a labelled proxy). Splits (`deck_env.records."
+        "records at 20 Hz, hull `ddg51` unless stated (the seed paper's DDG-51 motion: the "
+        "speed, forecast and interval sections), geometry `carrier`; the calibration's `cvn` "
+        "rows are the fixed-wing default (the carrier hull in its own long-period seas), its "
+        "`ddg51` rows the labelled stress test. Splits (`deck_env.records."
         "SPLITS`): train realizations 0-2 (the shrinkage weights), test 3-4 (every figure "
         "here). Conditions: " + ", ".join(res["conditions"])
         + (". Quick run: one 10-minute test record per condition, short timings." if res["quick"]
@@ -241,15 +243,28 @@ def calibration_lines(res: dict[str, Any]) -> list[str]:
           "forecast horizon that pays is therefore that time to go and more, which is why the "
           "decision benchmark (`docs/benchmarks/decisions.md`) measures the decision window.",
           "",
-          "Defaults (`deck_env.DeckLandingConfig`, sources in its docstring): glideslope 3.5 deg, "
-          "130 kn approach, 25 kn wind over deck, 18 s groove, wave-off allowed until the hook "
-          "passes the ramp, max sink rate 7.3 m/s, roll 5 deg, pitch 3 deg, ramp clearance > 0 m, "
-          "carrier geometry (`deck_env.approach.GEOMETRY_PRESETS`: target 70 m past the ramp, "
-          "between wires 2 and 3 of 4, landing zone from the first to the last wire), aircraft "
-          "glidepath dispersion 0.5 m standard "
-          "deviation, 8 s period (assumed). The cvn rows use records synthesised for the carrier "
-          "hull. A bolter counts as safe (a go-around, not an accident).", ""]
+          defaults_line(), ""]
     return L
+
+
+def defaults_line() -> str:
+    """The fixed-wing defaults the calibration ran with, read from the config."""
+    from deck_env.config import DeckLandingConfig
+
+    c = DeckLandingConfig()
+    return ("Defaults (`deck_env.DeckLandingConfig`, sources in its docstring): glideslope "
+            f"{c.glideslope_deg:g} deg, {c.approach_speed_kn:g} kn approach, "
+            f"{c.wind_over_deck_kn:g} kn wind over deck, {c.groove_time_s:g} s groove, wave-off "
+            "allowed until the hook passes the ramp and clear only "
+            f"{c.wave_off_margin_m:g} m above deck and wires (else a touch-and-go), max sink rate "
+            f"{c.max_sink_rate:g} m/s, relative roll {c.max_roll:g} deg, deck pitch "
+            f"{c.max_pitch:g} deg, minimum hook-to-ramp clearance {c.min_ramp_clearance:g} m "
+            "(the 10 ft rule; below 0 a ramp strike), "
+            f"hull `{c.hull}` on the `{c.geometry}` geometry (`deck_env.approach."
+            "GEOMETRY_PRESETS`: target 70 m past the ramp, between wires 2 and 3 of 4, landing "
+            f"zone from the first to the last wire), aircraft glidepath dispersion "
+            f"{c.glidepath_sd_m:g} m standard deviation, {c.glidepath_period_s:g} s period "
+            "(assumed). A bolter counts as safe (a go-around, not an accident).")
 
 
 def render(res: dict[str, Any], reliability_plot: str = "env/intervals_reliability.png") -> str:
