@@ -17,10 +17,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import numpy as np
-
 from agents.benchmark.decisions import BenchmarkResult, run_benchmark
-from agents.benchmark.report_parts import setting
+from agents.benchmark.report_parts import cost, setting
 from agents.benchmark.sweep import DEFAULT_MARGINS, ROTORCRAFT_PREDICTORS
 from agents.benchmark.verdicts import compare_costs
 from agents.evaluation import Costs, rotorcraft_costs
@@ -114,10 +112,10 @@ def separation_lines(bench: BenchmarkResult) -> list[str]:
     cost, each against its neighbour (paired 95 % interval, :func:`compare_costs`), whether
     every neighbour is separated, and whether the AR threshold agent beats the Energy Index
     agent (the issue's targets, from the numbers)."""
-    eps = {label: (bench.oracle.episodes if key is None else
-                   bench.predictors[key].test_selected.episodes)
-           for label, key in LADDER if key is None or key in bench.predictors}
-    mean = {k: float(np.mean([e.cost(bench.costs) for e in v])) for k, v in eps.items()}
+    points = {label: bench.oracle if key is None else bench.predictors[key].test_selected
+              for label, key in LADDER if key is None or key in bench.predictors}
+    eps = {k: p.episodes for k, p in points.items()}
+    mean = {k: cost(p).value for k, p in points.items()}
     order = sorted(mean, key=lambda k: (-mean[k], k))
     lines = ["Separation of the agents by foresight (selected settings, ordered by mean test "
              "cost; each against the next cheaper one, paired on the same episodes):", ""]

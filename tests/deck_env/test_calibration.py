@@ -9,7 +9,6 @@ bands. The DDG-51 proxy on the same geometry is the labelled stress test: its ra
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 import pytest
 
 import deck_env
@@ -25,8 +24,14 @@ def envs():
 
 
 @pytest.fixture(scope="module")
-def default_stats(envs):
-    return always_land(envs["moderate"].unwrapped)
+def stats(envs):
+    """``always_land`` of each condition, computed once for the module."""
+    return {c: always_land(e.unwrapped) for c, e in envs.items()}
+
+
+@pytest.fixture(scope="module")
+def default_stats(stats):
+    return stats["moderate"]
 
 
 def test_the_default_is_the_carrier_hull_in_its_moderate_sea():
@@ -54,22 +59,19 @@ def test_default_ramp_motion_is_fleet_like_and_the_ddg_proxy_moves_more(default_
     assert always_land(ddg.unwrapped)["ramp_rms_m"] > default_stats["ramp_rms_m"]
 
 
-def test_unsafe_rates_rise_with_the_condition(envs):
-    rates = {c: always_land(e.unwrapped)["unsafe"] for c, e in envs.items()}
+def test_unsafe_rates_rise_with_the_condition(stats):
+    rates = {c: s["unsafe"] for c, s in stats.items()}
     assert rates["low"] < rates["moderate"] < rates["high"] < 0.6, rates
 
 
-def test_every_deck_contact_class_occurs_in_some_condition(envs):
-    rates = {c: always_land(e.unwrapped)["rates"] for c, e in envs.items()}
+def test_every_deck_contact_class_occurs_in_some_condition(stats):
+    rates = {c: s["rates"] for c, s in stats.items()}
     for outcome in ("trap", "bolter", "ramp_strike", "low_ramp_clearance"):
         assert max(r[outcome] for r in rates.values()) >= 0.005, (outcome, rates)
 
 
-def test_median_realised_ramp_clearance_in_low_seas_is_the_nominal_4_3_m(envs):
-    u = envs["low"].unwrapped
-    clearance = np.concatenate([u.scenario(i).truth.ramp_clearance
-                                for i in range(len(u.records))])
-    assert 3.9 <= np.median(clearance) <= 4.6
+def test_median_realised_ramp_clearance_in_low_seas_is_the_nominal_4_3_m(stats):
+    assert 3.9 <= stats["low"]["median_ramp_clearance_m"] <= 4.6
 
 
 def test_oracle_is_unsafe_on_at_most_1_percent_of_its_landings(envs):
