@@ -326,9 +326,9 @@ class DeckLandingConfig(ReplayConfig):
             (:mod:`deck_env.records`; ``deck_env.records.records_for_split`` gives another split
             of the same setting).
         split: the split replayed (``deck_env.records.SPLITS``): ``"train"`` (realizations 0-2:
-            fitting), ``"validation"`` (5-6: calibration and every selection step), ``"test"``
-            (3-4: reports only) or ``"all"`` (0-6). Train/test follow the facts file
-            ("Evaluating decision policies"); the validation realizations are ours (*assumed*).
+            fitting), ``"validation"`` (5, 6, 11-14: calibration and every selection step),
+            ``"test"`` (3, 4, 7-10: reports only) or ``"all"`` (0-14). Train and test 3-4 follow
+            the facts file ("Evaluating decision policies"); the others are ours (*assumed*).
         conditions: sea conditions of the synthesised set, from ``("low", "moderate", "high")``:
             on the ``cvn`` hull Bales sea states 5, 6, 7 with 12-16 s peak periods, head to bow
             seas (:data:`deck_env.motion.CARRIER_CONDITIONS`); on the ``ddg51`` sea states 4, 5,

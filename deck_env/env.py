@@ -52,6 +52,28 @@ def check_action(action: Any) -> int:
     return a
 
 
+def approach_rng(stream: int, number: int) -> np.random.Generator:
+    """The generator of approach ``number`` (1-based) of an episode whose stream is ``stream``
+    (drawn once from the env's ``np_random`` at ``reset``): the approach's aircraft dispersion
+    and the pattern time before it come from it alone, so approach ``number`` of a seed meets
+    the same deck window with the same tracking error whatever was decided before (common
+    random numbers across agents)."""
+    return np.random.default_rng([int(stream), int(number)])
+
+
+def next_approach_start(k_start: int, groove_steps: int, pattern_steps: int, first_start: int,
+                        last_start: int) -> tuple[int, bool]:
+    """``(k_next, wrapped)``: the grid index of the next approach's start, a pattern after the
+    previous approach's *nominal touchdown* (``k_start + groove_steps + pattern_steps``),
+    taken cyclically over the record's approach starts ``first_start ... last_start`` when it
+    would run past them (``wrapped`` True): an episode never ends for lack of record."""
+    k = int(k_start) + int(groove_steps) + int(pattern_steps)
+    if k <= last_start:
+        return k, False
+    span = int(last_start) - int(first_start) + 1
+    return int(first_start) + (k - int(first_start)) % span, True
+
+
 def make_deck_landing(render_mode: str | None = None, **kwargs: Any) -> DeckLandingEnv:
     """The registered entry point of ``DeckLanding-v0``: :class:`DeckLandingEnv`.
 
@@ -65,17 +87,20 @@ def make_deck_landing(render_mode: str | None = None, **kwargs: Any) -> DeckLand
 @dataclasses.dataclass
 class _Approach:
     """Where the current episode is: the record, the approach's start on its decision grid and
-    its flight, the decision step within the approach, a wave-off in progress, and the
-    episode's counters."""
+    its flight, the episode's stream of approach draws, the decision step within the approach,
+    a wave-off in progress, and the episode's counters."""
 
     scenario: Scenario
     k_start: int
     flight: ApproachFlight
     view: ApproachView
+    #: the episode's stream of approach draws (:func:`approach_rng`)
+    stream: int = 0
     j: int = 0
     number: int = 1  # 1-based index of the current approach
     used: int = 0  # approaches ended (wave-offs, bolters)
-    t_start: float = 0.0  # record time of the episode's start
+    #: decision steps from the episode's start to the current approach's start (unwrapped)
+    k_elapsed: int = 0
     done: bool = False
     wave_off: WaveOffResult | None = None  # a wave-off in progress that meets the deck
     last_outcome: str | None = None
@@ -225,15 +250,29 @@ class DeckLandingEnv(ReplayEnv):
     A record drawn uniformly from the env's records and an approach start drawn uniformly from
     the record's decision grid (from `np_random`), with the env's history (`history_s`) before it
     and room for the approach after it; the aircraft is at the start of the groove, 18 s before
-    the nominal touchdown, with a glidepath-tracking error drawn from `np_random` (its stationary
-    distribution). `reset(options={"record": i, "start_time": t})` fixes record and start.
+    the nominal touchdown, with a glidepath-tracking error drawn from its stationary
+    distribution. `reset(options={"record": i, "start_time": t})` fixes record and start.
+
+    Common random numbers: `reset` also draws the episode's stream (one integer from
+    `np_random`); approach `n` of the episode takes its pattern time and its aircraft
+    dispersion from the generator of `(stream, n)` alone (`deck_env.env.approach_rng`), and it
+    starts a pattern time (`pattern_time_s`, 60-90 s) after the previous approach's *nominal
+    touchdown* (`deck_env.env.next_approach_start`), not after the step the previous approach
+    ended at. So approach `n` of a seed meets the same deck window with the same tracking error
+    whatever an agent decided before: two agents on the same seeds are paired approach by
+    approach. (*Assumed*: the time round the pattern does not depend on when the wave-off was
+    called; an earlier call flies a longer downwind leg. The 18 s groove is shorter than the
+    pattern's spread.)
 
     ## Episode End
 
     1. Termination: a trap, an unsafe outcome, or the approach budget (5) spent on wave-offs,
        bolters and touch-and-goes.
-    2. Truncation: the record runs out before the next approach (after the pattern time, 60-90 s
-       after a wave-off or bolter) could be flown.
+    2. Truncation: never. When the next approach would start past the record's last approach
+       start, the starts are taken cyclically (the approach starts that many steps after the
+       record's first start: another stretch of the same sea, with its own history before it),
+       so no episode ends for lack of record and no outcome goes uncounted. `info["elapsed_s"]`
+       counts the time flown, not the record time.
 
     ## Arguments
 
@@ -243,7 +282,7 @@ class DeckLandingEnv(ReplayEnv):
     | Parameter | Default | Description |
     |---|---|---|
     | `records` | `None` | `MotionRecord`s/paths, or `{split: [...]}`; `None`: SCONE-like set |
-    | `split`, `conditions` | `"train"`, `("moderate",)` | train 0-2, validation 5-6, test 3-4 |
+    | `split`, `conditions` | `"train"`, `("moderate",)` | split (`deck_env.records.SPLITS`), seas |
     | `hull` | `"cvn"` | hull of the synthesised records (`"ddg51"`: the stress test) |
     | `sea` | `"short-crested"` | sea model of the synthesised records (or `"long-crested"`) |
     | `sensor_noise` | `"mru"` | MRU error of what is seen (`"none"`/0: off; a mapping) |
@@ -425,15 +464,15 @@ class DeckLandingEnv(ReplayEnv):
     ) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
         scenario, k_start = self._choose_start(dict(options or {}))
+        stream = int(self.np_random.integers(2**63))
         self._observer.start(scenario)
-        flight = self._fly(scenario, k_start)
-        self._ep = _Approach(scenario, k_start, flight, self._observer.view(flight),
-                             t_start=float(scenario.grid.time(k_start)))
+        flight = self._fly(scenario, k_start, approach_rng(stream, 1))
+        self._ep = _Approach(scenario, k_start, flight, self._observer.view(flight), stream)
         return self._observe(), self._info(None, {}, 0.0, False)
 
-    def _fly(self, scenario: Scenario, k_start: int) -> ApproachFlight:
-        """The aircraft's path and true touchdown for an approach (dispersion from np_random)."""
-        return fly_approach(scenario, k_start, self.aircraft, self.np_random)
+    def _fly(self, scenario: Scenario, k_start: int, rng: np.random.Generator) -> ApproachFlight:
+        """The aircraft's path and true touchdown for an approach (dispersion from ``rng``)."""
+        return fly_approach(scenario, k_start, self.aircraft, rng)
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         ep = self._ep
@@ -512,7 +551,7 @@ class DeckLandingEnv(ReplayEnv):
         if code != WAVE_OFF:
             td = ep.flight.touchdown if ep.wave_off is None else ep.wave_off.touchdown
             touchdown = td.as_dict(0, ep.flight.t_nominal)
-        terminated = truncated = False
+        terminated = False
         cost = 0.0
         if code == TRAP:
             reward, terminated = rw.trap, True
@@ -526,27 +565,32 @@ class DeckLandingEnv(ReplayEnv):
                 reward += rw.budget_exhausted
                 terminated = True
             else:
-                truncated = not self._next_approach()
+                self._next_approach()
         ep.last_outcome = OUTCOMES[code]
-        ep.done = terminated or truncated
+        ep.done = terminated
         obs = self._observe()
         info = self._info(ep.last_outcome, touchdown, cost, ignored, approach=ended,
                           touched=touched)
-        return obs, float(reward), bool(terminated), bool(truncated), info
+        return obs, float(reward), bool(terminated), False, info
 
-    def _next_approach(self) -> bool:
-        """Fly the pattern and start the next approach; False if the record runs out first."""
+    def _next_approach(self) -> None:
+        """Fly the pattern and start the next approach: a pattern time after the current
+        approach's nominal touchdown, on the record's approach starts taken cyclically
+        (:func:`next_approach_start`), with the pattern time and the dispersion drawn from the
+        new approach's own generator (:func:`approach_rng`)."""
         ep = self._ep
+        g = ep.scenario.grid
+        rng = approach_rng(ep.stream, ep.number + 1)
         lo, hi = self.config.pattern_range
-        p = float(self.np_random.uniform(lo, hi)) if hi > lo else lo
-        k_next = ep.k_start + ep.j + max(1, int(round(p / ep.scenario.grid.dt)))
-        if k_next > ep.scenario.grid.last_start:
-            return False
-        ep.flight = self._fly(ep.scenario, k_next)
+        p = float(rng.uniform(lo, hi)) if hi > lo else lo
+        groove = int(round(self.config.groove_time_s / g.dt))
+        pattern = max(1, int(round(p / g.dt)))
+        k_next, _ = next_approach_start(ep.k_start, groove, pattern, g.first_start, g.last_start)
+        ep.flight = self._fly(ep.scenario, k_next, rng)
         ep.view = self._observer.view(ep.flight)
+        ep.k_elapsed += groove + pattern
         ep.k_start, ep.j, ep.wave_off = k_next, 0, None
         ep.number += 1
-        return True
 
     def _observe(self) -> np.ndarray | dict[str, np.ndarray]:
         ep = self._ep
@@ -562,6 +606,7 @@ class DeckLandingEnv(ReplayEnv):
     ) -> dict[str, Any]:
         ep = self._ep
         t = float(ep.scenario.grid.time(ep.k_start + ep.j))
+        elapsed = (ep.k_elapsed + ep.j) * float(ep.scenario.grid.dt)
         return {
             "outcome": outcome,
             "approach": int(ep.number if approach is None else approach),
@@ -572,7 +617,7 @@ class DeckLandingEnv(ReplayEnv):
             "wave_off_in_progress": ep.wave_off is not None and outcome is None,
             "wave_off_touched_deck": bool(touched),
             "time_s": t,
-            "elapsed_s": t - ep.t_start,
+            "elapsed_s": elapsed,
             "time_to_go": float(self._ttg[ep.j]),
             "record_index": int(ep.scenario.index),
             "condition": ep.scenario.condition,

@@ -38,22 +38,25 @@ from deck_env.motion.synthesis import CONDITION_NAMES
 #:
 #: - ``"train"`` = realizations 0-2: fitting (predictor-side learned values such as shrink
 #:   weights, RL training).
-#: - ``"validation"`` = realizations 5-6: conformal calibration and every selection step
-#:   (thresholds, decision windows, models, hyperparameters, early stopping).
-#: - ``"test"`` = realizations 3-4: reports only; nothing is fitted or selected on it.
-#: - ``"all"`` = realizations 0-6: every record (statistics of the whole set, not for fitting).
+#: - ``"validation"`` = realizations 5, 6 and 11-14: conformal calibration and every selection
+#:   step (thresholds, decision windows, models, hyperparameters, early stopping).
+#: - ``"test"`` = realizations 3, 4 and 7-10: reports only; nothing is fitted or selected on it.
+#: - ``"all"`` = realizations 0-14: every record (statistics of the whole set, not for fitting).
 #:
-#: Train and test follow the facts file's example ("Evaluating decision policies": realizations
-#: 0-2 for training, 3-4 for testing; the seed paper's SCONE data have five realizations, 0-4).
-#: The validation realizations 5-6 are this project's addition beyond SCONE's five (*assumed*:
-#: two realizations, like the test split). Episode seeds have the matching published lists
-#: ``agents.evaluation.TRAIN_SEEDS``, ``VALIDATION_SEEDS`` and ``TEST_SEEDS``.
+#: Train and the first two test realizations follow the facts file's example ("Evaluating
+#: decision policies": realizations 0-2 for training, 3-4 for testing; the seed paper's SCONE
+#: data have five realizations, 0-4). The validation realizations and the test realizations
+#: beyond 3-4 are this project's addition (*assumed*: six realizations of 30 minutes each per
+#: split and condition, so that an interval over records, the record-level bootstrap of the
+#: decision benchmark, rests on more than two records of a sea; 3 hours of motion per split).
+#: Episode seeds have the matching published lists ``agents.evaluation.TRAIN_SEEDS``,
+#: ``VALIDATION_SEEDS`` and ``TEST_SEEDS``.
 SPLITS: Mapping[str, tuple[int, ...]] = MappingProxyType(
     {
         "train": (0, 1, 2),
-        "validation": (5, 6),
-        "test": (3, 4),
-        "all": (0, 1, 2, 3, 4, 5, 6),
+        "validation": (5, 6, 11, 12, 13, 14),
+        "test": (3, 4, 7, 8, 9, 10),
+        "all": tuple(range(15)),
     }
 )
 #: The splits a ``records`` mapping may name (every split but ``"all"``), in order.

@@ -64,7 +64,8 @@ def register(subparsers) -> None:
                    help="sea condition")
     p.add_argument("--realization", type=_realization, default=0, metavar="N",
                    help=f"wave realization {real[0]}-{real[-1]} (phases and line spectrum; "
-                   "splits: 0-2 train, 5-6 validation, 3-4 test, deck_env.records.SPLITS)")
+                   "splits: 0-2 train, 5, 6, 11-14 validation, 3, 4, 7-10 test, "
+                   "deck_env.records.SPLITS)")
     p.add_argument("--duration", type=float, default=1800.0, help="seconds")
     p.add_argument("--fs", type=float, default=20.0, help="sample rate, Hz")
     p.add_argument("--hull", default="ddg51", choices=sorted(HULLS), help="hull preset")

@@ -230,8 +230,9 @@ def interval_lines(res: dict[str, Any], plot: str) -> list[str]:
     L = ["## Deck-height intervals in the env (issue 14)", "",
          "`forecast_intervals=True`: the env's deck-height forecast at the target (`fc_z_lead`, "
          "per DOF combined) calibrated by split conformal prediction on the validation records "
-         "of the condition (realizations 5-6; scaled by the deck height's standard deviation "
-         "over the predictor's window), scored here on the test records at every decision time. "
+         "of the condition (realizations 5, 6 and 11-14; scaled by the deck height's standard "
+         "deviation over the predictor's window), scored here on the test records at every "
+         "decision time. "
          "Coverage: the share of truths inside the symmetric interval `fc +- halfwidth`, with a "
          "Wilson 95 % interval on the effective number of independent origins (in brackets: "
          "origins 0.5 s apart miss in runs). Interval score (Gneiting & Raftery 2007) of the "

@@ -56,8 +56,8 @@ def header_lines(res: dict[str, Any]) -> list[str]:
         "speed, forecast and interval sections), geometry `carrier`; the calibration's `cvn` "
         "rows are the fixed-wing default (the carrier hull in its own long-period seas), its "
         "`ddg51` rows the labelled stress test. Splits (`deck_env.records."
-        "SPLITS`): train realizations 0-2 (the shrinkage weights), test 3-4 (every figure "
-        "here). Conditions: " + ", ".join(res["conditions"])
+        "SPLITS`): train realizations 0-2 (the shrinkage weights), test 3, 4 and 7-10 (every "
+        "figure here). Conditions: " + ", ".join(res["conditions"])
         + (". Quick run: one 10-minute test record per condition, short timings." if res["quick"]
            else "."),
         "",

@@ -710,7 +710,7 @@ def synthesize(
     The record holds ``floor(duration * fs) + 1`` samples at ``t = i / fs`` (both ends included:
     36001 for the defaults). ``seed`` (a non-negative int) replaces the seed derived from
     ``(condition, realization)``; ``realization`` is then only a label in the metadata. Any
-    non-negative ``realization`` is accepted (the env's splits use 0-6,
+    non-negative ``realization`` is accepted (the env's splits use 0-14,
     :data:`deck_env.records.SPLITS`).
     """
     if _check_sea(sea) == "long-crested":
@@ -754,7 +754,8 @@ def scone_like_set(
     """Records for every ``(condition, realization)``, condition-major; memoised in memory.
 
     The environment's default record set, one split per group of realizations
-    (``deck_env.records.SPLITS``: "train" = 0-2, "validation" = 5-6, "test" = 3-4, "all" = 0-6);
+    (``deck_env.records.SPLITS``: "train" = 0-2, "validation" = 5, 6, 11-14, "test" = 3, 4,
+    7-10, "all" = 0-14);
     the default ``realizations`` are SCONE's five, 0-4. ``kw`` are passed to :func:`synthesize`
     (not ``return_elevation``; ``sea="long-crested"`` gives the first model's set). A tqdm
     progress bar shows when ``progress`` is True, or when None

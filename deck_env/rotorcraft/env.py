@@ -234,7 +234,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
 
     ## Calibration
 
-    Measured on the test split (realizations 3-4, two 30-minute records per condition,
+    Measured on realizations 3-4 (the first two of the test split, 30 minutes each, per condition;
     `predictor="none"`), 300 episodes on `agents.evaluation.TEST_SEEDS[:300]`, Wilson 95 %
     intervals; `tests/deck_env/rotorcraft/test_calibration.py` checks the bands. The parameters
     are the facts' illustrative ones (hover 4.5 m, descent 0.9 m/s, 120 s budget, no cost of
@@ -263,8 +263,8 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
     With the defaults (`high`, short-crested, MRU noise, the hover set by the sea, 1.2 m/s,
     60 s, -0.01 per second; the default condition is a stress condition at the edge of
     operations, chosen because there foresight decides: in `moderate` most call times land
-    safely and every agent does about as well), measured on the validation split
-    (realizations 5-6, `predictor="none"`, 300 episodes on
+    safely and every agent does about as well), measured on realizations 5-6 (the first two
+    of the validation split, `predictor="none"`, 300 episodes on
     `agents.evaluation.VALIDATION_SEEDS[:300]`, Wilson 95 % intervals): the hovers set by the
     sea are 5.4 and 6.2 m (sigma_z 1.7 and 2.1 m; 5.5-5.8 m on the train records, 6.3-7.3 m on
     the test ones); a land-now call is secured at 72.1 % of the 4737 decision times (hard

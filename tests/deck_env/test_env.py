@@ -561,18 +561,21 @@ def test_pattern_after_wave_off_and_bolter():
     obs, r, term, trunc, info = env.step(1)  # wave off at once
     assert info["outcome"] == "wave_off" and info["approach"] == 1
     assert info["approaches_used"] == 1
-    assert info["time_s"] == pytest.approx(START + 60.0)  # next approach starts a pattern later
+    # the next approach starts a pattern after the nominal touchdown (18 s after the start),
+    # whenever the wave-off was called
+    assert info["time_s"] == pytest.approx(START + 18.0 + 60.0)
+    assert info["elapsed_s"] == pytest.approx(18.0 + 60.0)
     assert info["time_to_go"] == 18.0
     assert env.unwrapped.layout.decode(obs)["approaches_used"] == pytest.approx(1.0)
-    # the second approach bolters; the next starts a pattern after the bolter
+    # the second approach bolters (0.45 s after its nominal touchdown); the next starts a
+    # pattern after that approach's nominal touchdown
     while True:
         obs, r, term, trunc, info = env.step(0)
         if info["outcome"]:
             break
     assert info["outcome"] == "bolter" and info["approach"] == 2
     assert info["approaches_used"] == 2
-    t_bolter_step = START + 60.0 + 37 * 0.5  # touchdown 0.45 s after nominal -> step 37
-    assert info["time_s"] == pytest.approx(t_bolter_step + 60.0)
+    assert info["time_s"] == pytest.approx(START + 2 * (18.0 + 60.0))
     obs, r, term, trunc, info = env.step(0)
     assert info["approach"] == 3
 
@@ -581,17 +584,42 @@ def test_pattern_time_drawn_from_range_on_the_grid():
     env = make_env(make_record(duration=1200.0), pattern_time_s=(60.0, 90.0), approach_budget=50)
     env.reset(seed=3, options={"record": 0, "start_time": START})
     times = []
-    t = START
+    elapsed = 0.0
     while True:
         obs, r, term, trunc, info = env.step(1)
         if term or trunc:
             break
-        times.append(info["time_s"] - t)
-        t = info["time_s"]
+        times.append(info["elapsed_s"] - elapsed - 18.0)
+        elapsed = info["elapsed_s"]
     assert len(times) > 5
     assert all(60.0 - 1e-9 <= p <= 90.0 + 1e-9 for p in times)
     assert all(abs(p / 0.5 - round(p / 0.5)) < 1e-9 for p in times)
     assert len(set(times)) > 1
+
+
+def test_approach_n_is_the_same_whatever_was_decided_before():
+    """Common random numbers: approach 2 of a seed starts at the same record time with the same
+    tracking error whether approach 1 was waved off at once or late."""
+    kw = dict(pattern_time_s=(60.0, 90.0), glidepath_sd_m=0.5)
+    seen = []
+    for late in (0, 20):
+        env = make_env(make_record(duration=1200.0), **kw)
+        env.reset(seed=11)
+        info = {}
+        for _ in range(late):
+            obs, _, _, _, info = env.step(0)
+            assert info["outcome"] is None
+        obs, _, term, trunc, info = env.step(1)
+        assert info["outcome"] == "wave_off" and not (term or trunc)
+        d = env.unwrapped.layout.decode(obs)
+        seen.append((info["time_s"], info["elapsed_s"], d["glidepath_dev"], d["deck_z"]))
+    assert seen[0] == seen[1]
+    # and another seed gives another approach 2
+    env = make_env(make_record(duration=1200.0), **kw)
+    env.reset(seed=12)
+    obs, _, _, _, info = env.step(1)
+    assert info["time_s"] != seen[0][0] or env.unwrapped.layout.decode(obs)["glidepath_dev"] \
+        != seen[0][2]
 
 
 def test_budget_exhausted_terminates():
@@ -608,13 +636,36 @@ def test_budget_exhausted_terminates():
         env.unwrapped.step(0)
 
 
-def test_truncated_when_record_runs_out():
-    env = make_env(make_record(duration=200.0))
+def test_record_wraps_instead_of_truncating():
+    """An episode never ends for lack of record: the next approach start is taken cyclically
+    over the record's starts, and the elapsed time keeps counting the time flown."""
+    env = make_env(make_record(duration=200.0), approach_budget=5)
+    g = env.unwrapped.scenario(0).grid
     env.reset(seed=0, options={"record": 0, "start_time": START})
-    _, _, term, trunc, info = env.step(1)  # next approach at 120 s fits
-    assert not term and not trunc
-    _, _, term, trunc, info = env.step(1)  # at 180 s it would not
-    assert trunc and not term and info["outcome"] == "wave_off"
+    elapsed, starts = [], []
+    while True:
+        _, _, term, trunc, info = env.step(1)
+        assert not trunc
+        elapsed.append(info["elapsed_s"])
+        if term:
+            break
+        starts.append(info["time_s"])
+    assert len(elapsed) == 5 and info["outcome"] == "wave_off"
+    assert elapsed == pytest.approx([78.0, 156.0, 234.0, 312.0, 312.0])  # the 5th ends it
+    lo, hi = float(g.time(g.first_start)), float(g.time(g.last_start))
+    assert all(lo - 1e-9 <= t <= hi + 1e-9 for t in starts)
+    assert any(b < a for a, b in zip([START, *starts], starts, strict=False))  # it wrapped
+    span = g.n_starts * g.dt
+    assert starts[0] == pytest.approx(START + 78.0 if START + 78.0 <= hi else START + 78.0 - span)
+
+
+def test_next_approach_start_wraps_over_the_starts():
+    from deck_env.env import next_approach_start
+
+    assert next_approach_start(10, 36, 120, 5, 500) == (166, False)
+    assert next_approach_start(400, 36, 120, 5, 500) == (5 + (556 - 5) % 496, True)
+    k, wrapped = next_approach_start(500, 36, 120, 5, 500)
+    assert wrapped and 5 <= k <= 500
 
 
 def test_reset_options_are_checked():

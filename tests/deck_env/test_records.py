@@ -46,9 +46,9 @@ def _realizations(recs):
 
 def test_splits_definition():
     assert SPLITS["train"] == (0, 1, 2)
-    assert SPLITS["validation"] == (5, 6)
-    assert SPLITS["test"] == (3, 4)
-    assert SPLITS["all"] == tuple(range(7))
+    assert SPLITS["validation"] == (5, 6, 11, 12, 13, 14)
+    assert SPLITS["test"] == (3, 4, 7, 8, 9, 10)
+    assert SPLITS["all"] == tuple(range(15))
     named = [set(SPLITS[s]) for s in RECORD_SPLITS]
     assert RECORD_SPLITS == ("train", "validation", "test")
     assert sum(len(s) for s in named) == len(set.union(*named)) == len(SPLITS["all"])
@@ -57,25 +57,26 @@ def test_splits_definition():
         SPLITS["train"] = (0,)  # read-only: one definition
 
 
-def test_synthetic_validation_split_is_realizations_5_and_6():
+def test_synthetic_validation_and_test_splits_are_six_realizations_each():
     recs = records_for_split(None, "validation", ("low", "high"), duration_s=30.0)
-    assert _realizations(recs) == [("low", 5), ("low", 6), ("high", 5), ("high", 6)]
+    val = [5, 6, 11, 12, 13, 14]
+    assert _realizations(recs) == [("low", k) for k in val] + [("high", k) for k in val]
     assert all(r.duration == pytest.approx(30.0) for r in recs)
     assert _realizations(records_for_split(None, "test", ("moderate",), duration_s=30.0)) == [
-        ("moderate", 3), ("moderate", 4)]
+        ("moderate", k) for k in (3, 4, 7, 8, 9, 10)]
     # the env's default stays the train split
     assert _realizations(resolve_records(None, conditions=("moderate",), duration_s=30.0)) == [
         ("moderate", 0), ("moderate", 1), ("moderate", 2)]
-    # validation records are new records, not copies of train or test ones
+    # validation and test records are new records, not copies of each other or of train ones
     every = records_for_split(None, "all", ("moderate",), duration_s=30.0)
-    assert [r.metadata.realization for r in every] == list(range(7))
-    assert len({r.fingerprint() for r in every}) == 7
+    assert [r.metadata.realization for r in every] == list(range(15))
+    assert len({r.fingerprint() for r in every}) == 15
 
 
 def test_env_replays_the_validation_split():
     env = gym.make("DeckLanding-v0", split="validation", predictor="oracle", use_cache=False,
                    record_duration_s=300.0)
-    assert _realizations(env.unwrapped.records) == [("moderate", 5), ("moderate", 6)]
+    assert _realizations(env.unwrapped.records) == [("moderate", k) for k in (5, 6, 11, 12, 13, 14)]
     env.close()
     assert DeckLandingConfig().split == "train"
 
