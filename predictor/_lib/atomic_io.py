@@ -164,10 +164,19 @@ def _png_with_text(data: bytes, text: Mapping[str, str]) -> bytes:
 def read_run_id(path: str | os.PathLike[str]) -> str | None:
     """The run id a file of a :class:`ReportSet` carries (``None`` if it carries none): the
     JSON field ``run.id``, the PNG text chunk :data:`RUN_ID_KEY`, the markdown footer's
-    ``run <id>``, or a CSV's ``run_id`` column."""
+    ``run <id>``, or a CSV's ``run_id`` column (also in a gzipped ``.csv.gz``)."""
     p = Path(path)
     data = p.read_bytes()
     suffix = p.suffix.lower()
+    if suffix == ".gz" and p.name.lower().endswith(".csv.gz"):  # a gzipped CSV: its head
+        import gzip
+        import zlib
+
+        try:
+            data = zlib.decompressobj(16 + zlib.MAX_WBITS).decompress(data, 1 << 16)
+        except (zlib.error, gzip.BadGzipFile):
+            return None
+        suffix = ".csv"
     if suffix == ".png":
         return _png_text(data).get(RUN_ID_KEY) if data.startswith(_PNG_SIGNATURE) else None
     text = data.decode("utf-8", "replace")
@@ -251,9 +260,15 @@ class ReportSet:
         rev = p.get("git_revision") or "unknown"
         if p.get("git_dirty"):
             rev += " (with uncommitted changes)"
+        blas = ""
+        if isinstance(p.get("blas"), dict):
+            from predictor._lib.blas import blas_line
+
+            blas = f", BLAS {blas_line(p['blas'])}"
+        cpu = f", CPU {p['cpu']}" if p.get("cpu") else ""
         return (f"\n---\n\nRun `{self.run_id}`, {self.created_utc}; deck-landing "
                 f"{p.get('deck_landing') or 'unknown'}, git revision {rev}, Python "
-                f"{p.get('python')}.\n\n<!-- {RUN_ID_KEY}: {self.run_id} -->\n")
+                f"{p.get('python')}{blas}{cpu}.\n\n<!-- {RUN_ID_KEY}: {self.run_id} -->\n")
 
     # -- members
     def path(self, rel: str | os.PathLike[str]) -> Path:

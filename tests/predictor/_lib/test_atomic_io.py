@@ -131,3 +131,15 @@ def test_report_set_checks_its_root_first(tmp_path):
     blocker.write_text("")
     with pytest.raises(ValueError, match="not a directory"):
         ReportSet(blocker).__enter__()
+
+
+def test_a_gzipped_csv_member_carries_its_run_id(tmp_path):
+    import gzip
+
+    out = tmp_path / "r"
+    with ReportSet(out) as rs:
+        with gzip.open(rs.path("sub/episodes.csv.gz"), "wt") as f:
+            f.write(f"run_id,seed\n{rs.run_id},1\n")
+    assert read_run_id(out / "sub" / "episodes.csv.gz") == rs.run_id
+    (out / "bad.csv.gz").write_bytes(b"not gzip")
+    assert read_run_id(out / "bad.csv.gz") is None
