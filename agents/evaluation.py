@@ -158,6 +158,13 @@ class EpisodeRecord:
     truncated: bool
     total_reward: float
     n_steps: int
+    #: the replayed record's index in the env (``info["record_index"]``): the cluster of the
+    #: record-level bootstrap (-1: unknown, e.g. an episode saved before it was recorded)
+    record_index: int = -1
+    #: what always landing would give each approach flown, in order (``oracle_outcome()`` at
+    #: the approach's first decision; fixed-wing only, empty for the rotorcraft): the stratum
+    #: of the approach-level estimator (common random numbers make it the same for every agent)
+    always_land: tuple[str, ...] = ()
 
     @property
     def n_approaches(self) -> int:
@@ -357,6 +364,7 @@ def run_episode(
     agent.reset(int(seed))
     if on_step is not None:
         on_step(env)
+    always = [] if rotorcraft else [base.oracle_outcome()]
     outcomes: list[str] = []
     oracle_at: list[str] = []
     total = 0.0
@@ -381,6 +389,8 @@ def run_episode(
             oracle = None
             if outcome in RECOVERY:
                 recovery_time = float(info["elapsed_s"])
+            if not (rotorcraft or terminated or truncated):  # the next approach has begun
+                always.append(base.oracle_outcome())
         if terminated or truncated:
             break
     return EpisodeRecord(
@@ -393,6 +403,8 @@ def run_episode(
         truncated=bool(truncated),
         total_reward=total,
         n_steps=steps,
+        record_index=int(info.get("record_index", -1)),
+        always_land=tuple(always),
     )
 
 

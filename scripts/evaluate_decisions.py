@@ -38,14 +38,19 @@ def main(argv: list[str] | None = None) -> int:
 def run(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-o", "--output", default=str(REPO / "docs" / "benchmarks"))
-    ap.add_argument("--episodes", type=int, default=400, help="test episodes per agent")
-    ap.add_argument("--jobs", type=int, default=1,
-                    help="worker processes (default 1: the cores are shared with other work)")
-    ap.add_argument("--predictors",
-                    default="sine,sine-raw,sine-paper,ar,persistence,none,oracle")
+    ap.add_argument("--episodes", type=int, default=None,
+                    help="test episodes per headline row (default "
+                    "agents.benchmark.decisions.HEADLINE_EPISODES)")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes")
+    ap.add_argument("--predictors", default="sine,sine-paper,ar,persistence,none,oracle")
     ap.add_argument("--margins", default="-0.2,-0.1,0,0.1,0.2,0.3,0.45")
     ap.add_argument("--validation-episodes", type=int, default=None,
-                    help="validation episodes per point (default: --episodes)")
+                    help="validation episodes per sweep point (default "
+                    "agents.benchmark.decisions.VALIDATION_EPISODES, capped at --episodes)")
+    ap.add_argument("--curve-episodes", type=int, default=None,
+                    help="test episodes per curve point (default CURVE_EPISODES)")
+    ap.add_argument("--confirm-episodes", type=int, default=None,
+                    help="validation episodes of each confirmation (default CONFIRM_EPISODES)")
     ap.add_argument("--risk-predictors", default="sine,ar",
                     help="predictors the risk-aware agent runs with ('' to skip it)")
     ap.add_argument("--alphas", default=None,
@@ -59,7 +64,7 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
     args = ap.parse_args(argv)
 
-    from agents.benchmark.decisions import add_agent, run_benchmark
+    from agents.benchmark.decisions import HEADLINE_EPISODES, add_agent, rerun_check, run_benchmark
     from agents.benchmark.reports import (
         REPORT_SUBDIR,
         best_deployable,
@@ -68,6 +73,7 @@ def run(argv: list[str] | None = None) -> int:
         write_report,
     )
     from predictor._lib.atomic_io import check_writable_dir
+    from predictor._lib.blas import blas_line
 
     check_writable_dir(args.output)  # before the work
     check_writable_dir(Path(args.output) / REPORT_SUBDIR)
@@ -82,9 +88,11 @@ def run(argv: list[str] | None = None) -> int:
     risk = [p.strip() for p in args.risk_predictors.split(",") if p.strip()]
     alphas = None if args.alphas is None else [float(a) for a in args.alphas.split(",")
                                                 if a.strip()]
-    bench = run_benchmark(predictors, margins, n_episodes=args.episodes,
-                          n_validation=args.validation_episodes, env_kwargs=env_kwargs,
+    bench = run_benchmark(predictors, margins, n_episodes=args.episodes or HEADLINE_EPISODES,
+                          n_validation=args.validation_episodes, n_curve=args.curve_episodes,
+                          n_confirm=args.confirm_episodes, env_kwargs=env_kwargs,
                           n_jobs=args.jobs, risk_predictors=risk, alphas=alphas)
+    rerun_check(bench, n=1000)  # determinism: the report's target
     if not args.no_policy:
         from agents.policy import POLICY_SETTINGS, train_policy
 
@@ -112,9 +120,12 @@ def run(argv: list[str] | None = None) -> int:
         "`oracle_wave_off_outcome()`; evaluation only). The `sine-paper` rows are the paper's "
         "procedure as written (eq. 8-9 literally, `SineSummationPredictor(mode=\"paper\")`), "
         "run in the env's real-time mode (fitted once, then warm-started BFGS updates every "
-        "0.5 s).\n\n"
+        "0.5 s). The sine rows depend on the machine's BLAS kernel: the fast engine's "
+        "warm-started updates carry rounding differences into other fits "
+        "([blas.md](blas.md), `python scripts/blas_stability.py`, measures how far).\n\n"
         f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}; whole run {total:.0f} s including the policy's "
+        f"{platform.python_version()}, BLAS {blas_line()}; whole run {total:.0f} s including "
+        "the policy's "
         "training. "
         "Timings (s): " + ", ".join(f"{k} {v:g}" for k, v in bench.timings_s.items())
         + " ('prepare' = forecast tables built or loaded from the disk cache: large when the "

@@ -99,7 +99,9 @@ ENV_OUTCOME_TESTS = tuple(f"tests/deck_env/test_env.py::{name}" for name in (
     "test_late_wave_off_in_a_rising_deck_is_unsafe_an_early_one_never",
     "test_configurable_wave_off_cutoff", "test_pattern_after_wave_off_and_bolter",
     "test_pattern_time_drawn_from_range_on_the_grid", "test_budget_exhausted_terminates",
-    "test_truncated_when_record_runs_out", "test_reset_options_are_checked",
+    "test_record_wraps_instead_of_truncating", "test_reset_options_are_checked",
+    "test_approach_n_is_the_same_whatever_was_decided_before",
+    "test_next_approach_start_wraps_over_the_starts",
     "test_calibration_outcome_table_api",
     "test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome",
     "test_sensor_noise_off_reproduces_the_noise_free_observations_exactly",
@@ -774,6 +776,48 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("agent-rmse-clearance", BL, "min_ramp_clearance=th.min_ramp_clearance + extra,",
        "min_ramp_clearance=th.min_ramp_clearance,", AGENT_TESTS,
        "threshold agent: rmse_gain no longer raises the ramp-clearance minimum"),
+    # the resolving benchmark (issue 22): common random numbers, no truncation, the statistics
+    _m("crn-next-approach-from-the-call", "deck_env/env.py",
+       "k_next, _ = next_approach_start(ep.k_start, groove, pattern, g.first_start, g.last_start)",
+       "k_next, _ = next_approach_start(ep.k_start + ep.j, 0, pattern, g.first_start, "
+       "g.last_start)", ("tests/deck_env/test_env.py",),
+       "env: the next approach scheduled from the step the previous one ended at (agents that "
+       "wave off at different times meet different deck windows)"),
+    _m("crn-approach-stream-reused", "deck_env/env.py",
+       "rng = approach_rng(ep.stream, ep.number + 1)", "rng = approach_rng(ep.stream, ep.number)",
+       ("tests/deck_env/test_env.py",),
+       "env: approach n + 1 draws from approach n's generator (every approach of an episode "
+       "repeats the first one's tracking error and pattern)"),
+    _m("wrap-off-by-one", "deck_env/env.py",
+       "span = int(last_start) - int(first_start) + 1",
+       "span = int(last_start) - int(first_start)", ("tests/deck_env/test_env.py",),
+       "env: the cyclic approach start skips the record's last start"),
+    _m("mdd-one-sided", "agents/comparison.py", "float(_st.norm.ppf(1 - alpha / 2))",
+       "float(_st.norm.ppf(1 - alpha))", ("tests/agents/test_comparison.py",),
+       "comparison: the minimum detectable difference (or the stratified interval) taken "
+       "one-sided"),
+    _m("strata-weights-ignored", "agents/comparison.py", "mean += w * float(xs.mean())",
+       "mean += float(xs.mean()) / len(weights)", ("tests/agents/test_comparison.py",
+                                                    "tests/agents/benchmark/test_resolution.py"),
+       "post-stratification: the strata averaged with equal weights instead of their "
+       "population shares"),
+    _m("cluster-bootstrap-units", "agents/comparison.py",
+       "    drawn = bootstrap_indices(n_clusters, n_boot, seed)  # (n_boot, C)",
+       "    drawn = bootstrap_indices(n_clusters, n_boot, seed)[:, :1]  # (n_boot, C)",
+       ("tests/agents/test_comparison.py",),
+       "cluster bootstrap: each replicate draws one cluster instead of as many as there are"),
+    _m("confirm-replaces-on-a-tie", "agents/benchmark/sweep.py",
+       "return self.difference is not None and self.difference.high < 0",
+       "return self.difference is not None and self.difference.value < 0",
+       ("tests/agents/benchmark/test_decisions.py",),
+       "selection: a sweep's pick replaces the default when merely cheaper on validation, not "
+       "significantly cheaper"),
+    _m("gap-anchored-wrong", "agents/benchmark/resolution.py",
+       "den_g = np.array([np.sum(c0[g] - ct[g]) for g in groups])",
+       "den_g = np.array([np.sum(c0[g]) for g in groups])",
+       ("tests/agents/benchmark/test_resolution.py",),
+       "value of the predictor: the gap taken to zero cost instead of to the true-future "
+       "threshold"),
 )
 
 

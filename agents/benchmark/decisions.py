@@ -5,13 +5,19 @@
 1. **Selection, on the validation split** (``split="validation"``,
    :data:`agents.evaluation.VALIDATION_SEEDS`): for every predictor the threshold agent's
    decision window is swept at the default margin, then its margin at the window found; the
-   setting with the lowest expected cost is the predictor's *selected* setting (a setting that
-   never lands in its episodes is flagged: its "cost" is that of waving off every approach).
+   cheapest setting is the sweep's pick, which is then re-run beside the default setting on
+   more validation episodes (paired) and replaces it only when significantly cheaper
+   (:func:`agents.benchmark.sweep.confirm_selections`); the outcome is the predictor's
+   *selected* setting (a setting that never lands in its episodes is flagged: its "cost" is
+   that of waving off every approach).
 2. **Report, on the test split** (``split="test"``, :data:`agents.evaluation.TEST_SEEDS`): per
-   predictor the threshold agent at the defaults and at its selected setting, the decision-window
-   curve at the selected margin, and the margin (trade-off) curve at the selected window; the
-   always-land and random baselines, the oracle agent (the true future of both choices) and any
-   extra agents (a trained policy), all on the same seeds.
+   predictor the threshold agent at the defaults and at its selected setting (one row when
+   they are the same setting), on :data:`HEADLINE_EPISODES` episodes; the decision-window curve
+   at the selected margin and the margin (trade-off) curve at the selected window on the first
+   :data:`CURVE_EPISODES` of those seeds; the always-land and random baselines, the oracle
+   agent (the true future of both choices) and any extra agents (a trained policy), on the
+   headline seeds. The env pairs agents approach by approach (common random numbers, see
+   ``DeckLanding-v0``'s "Starting State") and never truncates an episode.
 
 Computed beside them (:mod:`agents.benchmark.verdicts` decides every sentence of the report):
 
@@ -46,9 +52,11 @@ from agents.baselines import DEFAULT_DECISION_WINDOW_S, DEFAULT_MARGIN, AlwaysLa
 from agents.benchmark.sweep import (
     DEFAULT_MARGINS,
     PREDICTORS,
+    Confirmation,
     SweepPoint,
     SweepResult,
     cheapest,
+    confirm_selections,
     evaluate_grid,
     gap_closed,
 )
@@ -72,6 +80,39 @@ from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 #: Decision windows [s] swept (selection on validation, curve on test).
 DEFAULT_WINDOWS: tuple[float, ...] = (2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.5)
+#: Test episodes per headline row (defaults, selected settings, baselines, the oracle agent):
+#: enough to resolve cost differences of about 0.01 between paired agents (issue 22; the
+#: report's power block gives the minimum detectable difference of each comparison).
+HEADLINE_EPISODES = 10_000
+#: Test episodes per point of the decision-window and margin curves (plots; the first ones of
+#: the headline seeds).
+CURVE_EPISODES = 500
+#: Validation episodes per point of the selection sweeps.
+VALIDATION_EPISODES = 500
+#: Validation episodes of the confirmation of each selected setting against the default.
+CONFIRM_EPISODES = 5_000
+
+
+def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None = None,
+                 n_curve: int | None = None, n_confirm: int | None = None) -> dict[str, int]:
+    """The benchmark's sample sizes: ``n_episodes`` per headline row, and for the others their
+    module defaults capped at ``n_episodes`` (a small smoke run stays small) unless given."""
+    n = int(n_episodes)
+    if n < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+
+    def size(value: int | None, default: int, name: str) -> int:
+        v = min(default, n) if value is None else int(value)
+        if v < 1:
+            raise ValueError(f"{name} must be >= 1, got {value}")
+        return v
+
+    return {"n_episodes": n,
+            "n_validation": size(n_validation, VALIDATION_EPISODES, "n_validation"),
+            "n_curve": min(size(n_curve, CURVE_EPISODES, "n_curve"), n),
+            "n_confirm": size(n_confirm, CONFIRM_EPISODES, "n_confirm")}
+
+
 #: Leads [s] of the forecast error reported next to the decision cost.
 ERROR_LEADS_S: tuple[float, ...] = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0)
 
@@ -105,6 +146,8 @@ class PredictorResult:
     test_margins: list[SweepPoint]
     #: RMSE [m] of the forecast deck height at the target at each of ERROR_LEADS_S (test)
     forecast_rmse: dict[float, float] = field(default_factory=dict)
+    #: the sweep's pick checked against the default on more validation episodes
+    confirmation: Confirmation | None = None
 
     @property
     def never_lands(self) -> bool:
@@ -123,6 +166,10 @@ class BenchmarkResult:
     extra: dict[str, Any] = field(default_factory=dict)
     #: predictor -> agents.benchmark.risk.RiskAwareResult (empty without risk_predictors)
     risk_aware: dict[str, Any] = field(default_factory=dict)
+    #: the headline comparisons (:func:`headline_comparisons`), name -> Comparison
+    comparisons: dict[str, Any] = field(default_factory=dict)
+    #: per table row (``"agent | predictor"``): rates per 1,000 approaches, truncated share
+    row_metrics: dict[str, Any] = field(default_factory=dict)
 
     def row(self, agent: str, predictor: str = "-") -> Row:
         for r in self.rows:
@@ -180,8 +227,10 @@ def run_benchmark(
     margins: Sequence[float] = DEFAULT_MARGINS,
     *,
     windows: Sequence[float] = DEFAULT_WINDOWS,
-    n_episodes: int = 400,
+    n_episodes: int = HEADLINE_EPISODES,
     n_validation: int | None = None,
+    n_curve: int | None = None,
+    n_confirm: int | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
     n_jobs: int = 1,
     costs: Costs | None = None,
@@ -195,8 +244,15 @@ def run_benchmark(
 ) -> BenchmarkResult:
     """Select on validation, report on test (module docstring).
 
-    ``n_episodes`` test episodes (``TEST_SEEDS``) and ``n_validation`` validation episodes
-    (``VALIDATION_SEEDS``; default ``n_episodes``) per point. ``extra_agents`` maps a row name to
+    Sample sizes (:func:`sample_sizes`): ``n_episodes`` test episodes (``TEST_SEEDS``) per
+    headline row (the defaults, the selected settings, the baselines, the oracle agent);
+    ``n_curve`` test episodes per point of the curves (decision windows, margins; the first
+    ``n_curve`` of the same seeds); ``n_validation`` validation episodes (``VALIDATION_SEEDS``)
+    per point of the selection sweeps (the first ones) and ``n_confirm`` for the confirmation
+    of each selected setting against the default, on the next ``n_confirm`` validation seeds
+    (fresh episodes; :func:`agents.benchmark.sweep.confirm_selections`: the sweep's pick
+    replaces the default only when significantly cheaper). ``extra_agents`` maps a
+    row name to
     ``(agent, predictor)`` (evaluated on the test split with that predictor in the loop).
     ``windows`` must be empty for the rotorcraft env. ``risk_predictors``: the predictors the
     risk-aware agent runs with (``alphas``: its sweep, default
@@ -209,8 +265,17 @@ def run_benchmark(
         raise ValueError("the rotorcraft env has no decision window to sweep: give windows=()")
     costs = costs or default_costs(env_id)
     env_kwargs = {k: v for k, v in dict(env_kwargs or {}).items() if k != "split"}
-    test_seeds = resolve_seeds(n_episodes, TEST_SEEDS)
-    val_seeds = resolve_seeds(n_validation or n_episodes, VALIDATION_SEEDS)
+    sizes = sample_sizes(n_episodes, n_validation, n_curve, n_confirm)
+    test_seeds = resolve_seeds(sizes["n_episodes"], TEST_SEEDS)
+    curve_seeds = test_seeds[:sizes["n_curve"]]
+    val_seeds = resolve_seeds(sizes["n_validation"], VALIDATION_SEEDS)
+    # the confirmation on fresh validation episodes: the sweep's winner is not re-scored on
+    # the episodes that made it the winner
+    n_val = sizes["n_validation"]
+    if n_val + sizes["n_confirm"] > len(VALIDATION_SEEDS):
+        raise ValueError(f"n_validation + n_confirm = {n_val + sizes['n_confirm']} exceeds the "
+                         f"{len(VALIDATION_SEEDS)} published validation seeds")
+    confirm_seeds = list(VALIDATION_SEEDS[n_val:n_val + sizes["n_confirm"]])
     margins = sorted({float(m) for m in margins} | {DEFAULT_MARGIN})
     windows = [] if rotorcraft else sorted({float(w) for w in windows}
                                            | {DEFAULT_DECISION_WINDOW_S})
@@ -247,23 +312,38 @@ def run_benchmark(
         pts = grid(specs, "validation", val_seeds, "validation margins")
         val_margins = {p: [q for q in pts if q.predictor == p] for p in predictors}
         sel_point = {p: cheapest(val_windows[p] + val_margins[p]) for p in predictors}
-        selected = {p: {k: float(v) for k, v in q.params.items()
-                        if k in ("margin", "decision_window_s")}
-                    for p, q in sel_point.items()}
+        default_params = with_window({"margin": DEFAULT_MARGIN}, DEFAULT_DECISION_WINDOW_S)
+        picked = {p: {k: float(v) for k, v in q.params.items()
+                      if k in ("margin", "decision_window_s")}
+                  for p, q in sel_point.items()}
         timings["validation sweeps"] = round(time.perf_counter() - tv, 1)
+        tc = time.perf_counter()  # the pick replaces the default only if significantly cheaper
+        confirmed = confirm_selections(
+            {p: (default_params, picked[p]) for p in predictors},
+            lambda pred, params: threshold_agent(pred, env_id, **params), env_kwargs,
+            confirm_seeds, costs, n_jobs, progress, n_boot, "validation confirm", env_id, envs)
+        selected = {p: confirmed[p].selected for p in predictors}
+        for p in predictors:
+            c = confirmed[p]
+            if c.candidate_point is not None:
+                sel_point[p] = c.candidate_point if c.replaced else c.default_point
+        timings["validation confirm"] = round(time.perf_counter() - tc, 1)
 
-        # 2. report on test
+        # 2. report on test: the headline rows on every test seed, the curves on the first ones
         tt = time.perf_counter()
         specs = []
         for p in predictors:
-            specs.append((p, "default", math.nan,
-                          with_window({"margin": DEFAULT_MARGIN}, DEFAULT_DECISION_WINDOW_S)))
-            specs.append((p, "selected", math.nan, dict(selected[p])))
+            specs.append((p, "default", math.nan, dict(default_params)))
+            if selected[p] != default_params:
+                specs.append((p, "selected", math.nan, dict(selected[p])))
+        pts = grid(specs, "test", test_seeds, "test")
+        specs = []
+        for p in predictors:
             specs += [(p, "decision_window_s", w, {"margin": selected[p]["margin"],
                                                    "decision_window_s": w}) for w in windows]
             specs += [(p, "margin", m, with_window(
                 {"margin": m}, selected[p].get("decision_window_s", math.nan))) for m in margins]
-        pts = grid(specs, "test", test_seeds, "test")
+        pts += grid(specs, "test", curve_seeds, "test curves") if specs else []
         by_pred = {p: [q for q in pts if q.predictor == p] for p in predictors}
         test_kw = dict(env_kwargs, split="test")
         base_kw = dict(test_kw, predictor="none")
@@ -292,13 +372,15 @@ def run_benchmark(
         out: dict[str, PredictorResult] = {}
         for p in predictors:
             q = by_pred[p]
-            default, chosen = q[0], q[1]
+            default = q[0]
+            chosen = q[1] if q[1].param == "selected" else default
             out[p] = PredictorResult(
                 predictor=p, selected=selected[p], selected_validation=sel_point[p],
                 validation_windows=val_windows[p], validation_margins=val_margins[p],
                 test_default=default, test_selected=chosen,
-                test_windows=[x for x in q[2:] if x.param == "decision_window_s"],
-                test_margins=[x for x in q[2:] if x.param == "margin"],
+                test_windows=[x for x in q if x.param == "decision_window_s"],
+                test_margins=[x for x in q if x.param == "margin"],
+                confirmation=confirmed[p],
             )
             label = ("energy-index" if rotorcraft else "current-state") if p == "none" \
                 else "threshold"
@@ -308,6 +390,14 @@ def run_benchmark(
                             chosen.details, chosen.episodes))
         assert oracle is not None
         rows.append(rows.pop(names.index("oracle agent")))  # the bound last
+
+        # the first approaches' strata, from every start of the test records (the env of the
+        # baselines, built already)
+        shares = None
+        if not rotorcraft:
+            from agents.benchmark.resolution import always_land_shares
+
+            shares = always_land_shares(envs.get(base_kw, env_id))
 
         # 3. forecast error at the decision's leads (deterministic, over every decision time)
         te = time.perf_counter()
@@ -331,7 +421,8 @@ def run_benchmark(
 
             tr = time.perf_counter()
             risk = run_risk_aware(list(risk_predictors), windows=windows, val_seeds=val_seeds,
-                                  test_seeds=test_seeds, env_kwargs=env_kwargs,
+                                  test_seeds=test_seeds, curve_seeds=curve_seeds,
+                                  confirm_seeds=confirm_seeds, env_kwargs=env_kwargs,
                                   alphas=DEFAULT_ALPHAS if alphas is None else alphas, costs=costs,
                                   n_jobs=n_jobs, progress=progress, n_boot=n_boot, envs=envs)
             timings["risk-aware"] = round(time.perf_counter() - tr, 1)
@@ -339,15 +430,110 @@ def run_benchmark(
         "predictors": predictors, "margins": margins, "windows": windows,
         "risk_predictors": list(risk_predictors),
         "n_episodes": len(test_seeds), "n_validation": len(val_seeds),
+        "n_curve": len(curve_seeds), "n_confirm": len(confirm_seeds),
         "seeds": f"agents.evaluation.TEST_SEEDS[:{len(test_seeds)}]",
+        "curve_seeds": f"agents.evaluation.TEST_SEEDS[:{len(curve_seeds)}]",
         "validation_seeds": f"agents.evaluation.VALIDATION_SEEDS[:{len(val_seeds)}]",
+        "confirm_seeds": f"agents.evaluation.VALIDATION_SEEDS[{n_val}:"
+                         f"{n_val + len(confirm_seeds)}]",
         "env_kwargs": env_kwargs, "costs": costs, "n_jobs": n_jobs,
         "default_margin": DEFAULT_MARGIN, "default_window_s": DEFAULT_DECISION_WINDOW_S,
         "env_id": env_id,
     }
+    bench = BenchmarkResult(rows=rows, predictors=out, oracle=oracle, value_of_predictor=vop,
+                            settings=settings, timings_s=timings, risk_aware=risk)
+    score_resolution(bench, shares=shares)
     timings["total"] = round(time.perf_counter() - t0, 1)
-    return BenchmarkResult(rows=rows, predictors=out, oracle=oracle, value_of_predictor=vop,
-                           settings=settings, timings_s=timings, risk_aware=risk)
+    return bench
+
+
+def deployable(bench: BenchmarkResult) -> list[str]:
+    """Predictors a real system could run (not the true future)."""
+    return [p for p in bench.predictors if p != "oracle"]
+
+
+def best_deployable(bench: BenchmarkResult) -> str:
+    """The deployable predictor whose selected threshold is cheapest on *validation* (the test
+    split never chooses)."""
+    return min(deployable(bench),
+               key=lambda p: bench.predictors[p].selected_validation.summary["expected_cost"].value)
+
+
+#: The headline comparisons ``(a, b)`` of selected threshold agents by predictor (when both
+#: ran): the two deployable forecasts, each against the true future, the paper's method.
+PREDICTOR_PAIRS: tuple[tuple[str, str], ...] = (
+    ("ar", "sine"), ("ar", "oracle"), ("sine", "oracle"), ("sine", "sine-paper"),
+    ("ar", "sine-paper"),
+)
+
+
+def row_key(row: Row) -> str:
+    """The key of a table row in :attr:`BenchmarkResult.row_metrics`."""
+    return f"{row.agent} | {row.predictor}"
+
+
+def headline_comparisons(bench: BenchmarkResult, n_boot: int = 2000,
+                         shares: Mapping[str, float] | None = None) -> dict[str, Any]:
+    """The paired comparisons the report resolves (:mod:`agents.benchmark.resolution`): the
+    :data:`PREDICTOR_PAIRS` present, the best deployable predictor (on validation) against the
+    current state, and the true-future threshold against the oracle agent (what the aircraft's
+    own dispersion and the rule leave to a perfect deck forecast); with the strata ``shares``
+    also the post-stratified first-approach estimator of each."""
+    from agents.benchmark.resolution import compare
+
+    preds = bench.predictors
+    label = {p: f"threshold on {p}" for p in preds}
+    pairs = [(a, b) for a, b in PREDICTOR_PAIRS if a in preds and b in preds]
+    best = best_deployable(bench) if any(p not in ("none", "oracle") for p in preds) else None
+    if best not in (None, "none") and "none" in preds and (best, "none") not in pairs:
+        pairs.append((best, "none"))
+    out = {}
+    for a, b in pairs:
+        out[f"{a} - {b}"] = compare(label[a], preds[a].test_selected.episodes, label[b],
+                                    preds[b].test_selected.episodes, bench.costs,
+                                    n_boot=n_boot, shares=shares)
+    if "oracle" in preds:
+        out["oracle - oracle agent"] = compare(label["oracle"],
+                                               preds["oracle"].test_selected.episodes,
+                                               "oracle agent", bench.oracle.episodes,
+                                               bench.costs, n_boot=n_boot, shares=shares)
+    return out
+
+
+def score_resolution(bench: BenchmarkResult, n_boot: int = 2000,
+                     shares: Mapping[str, float] | None = None) -> BenchmarkResult:
+    """Fill :attr:`BenchmarkResult.comparisons` and :attr:`~BenchmarkResult.row_metrics`
+    (``shares``: the strata of the first-approach estimator, kept in
+    ``settings["always_land_shares"]``)."""
+    from agents.benchmark.resolution import row_metrics
+
+    if shares is not None:
+        bench.settings["always_land_shares"] = dict(shares)
+    bench.comparisons = headline_comparisons(bench, n_boot, shares)
+    bench.row_metrics = {row_key(r): row_metrics(r.episodes, n_boot) for r in bench.rows}
+    return bench
+
+
+def rerun_check(bench: BenchmarkResult, predictor: str | None = None, n: int = 1000,
+                n_jobs: int = 1, progress: bool = True) -> dict[str, Any]:
+    """Determinism: re-run the selected threshold agent of ``predictor`` (default: the best
+    deployable one) on the first ``n`` headline test seeds in fresh envs and compare every
+    episode with the benchmark's; the result (``identical``, ``detail``) is kept in
+    ``bench.extra["determinism"]`` for the report's targets."""
+    env_id = bench.settings.get("env_id", ENV_ID)
+    p = predictor or best_deployable(bench)
+    first = bench.predictors[p].test_selected.episodes[:n]
+    agent = threshold_agent(p, env_id, **bench.predictors[p].selected)
+    kw = dict(bench.settings["env_kwargs"], predictor=p, split="test")
+    again = run_many([(agent, kw, [e.seed for e in first])], n_jobs=n_jobs, progress=progress,
+                     desc="determinism re-run", env_id=env_id)[0]
+    same = sum(a == b for a, b in zip(first, again, strict=True))
+    out = {"identical": same == len(first), "predictor": p, "n_episodes": len(first),
+           "detail": f"the selected threshold agent on {p} re-run in fresh envs on the first "
+                     f"{len(first)} test seeds: {same} of {len(first)} episodes identical "
+                     "(every outcome, time, reward and step count)"}
+    bench.extra["determinism"] = out
+    return out
 
 
 def add_agent(bench: BenchmarkResult, name: str, agent: Any, predictor: str, *,
@@ -366,4 +552,7 @@ def add_agent(bench: BenchmarkResult, name: str, agent: Any, predictor: str, *,
     row = Row(name, predictor, {}, point.summary, point.details, point.episodes)
     at = next((i for i, r in enumerate(bench.rows) if r.agent == "oracle agent"), len(bench.rows))
     bench.rows.insert(at, row)
+    from agents.benchmark.resolution import row_metrics
+
+    bench.row_metrics[row_key(row)] = row_metrics(row.episodes)
     return row

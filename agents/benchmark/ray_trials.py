@@ -358,7 +358,8 @@ def run_job(agent: Any, env_kwargs: Mapping[str, Any], seeds: Sequence[int],
 
 def _record(data: Mapping[str, Any]) -> EpisodeRecord:
     return EpisodeRecord(**{**data, "outcomes": tuple(data["outcomes"]),
-                            "oracle_at_wave_offs": tuple(data["oracle_at_wave_offs"])})
+                            "oracle_at_wave_offs": tuple(data["oracle_at_wave_offs"]),
+                            "always_land": tuple(data.get("always_land", ()))})
 
 
 def _job_trial(config: dict[str, Any], jobs: Sequence[Job] = (), env_id: str = ENV_ID

@@ -1,7 +1,7 @@
 """Report writing: results tables (text and markdown), JSON, per-episode CSV and PNG plots.
 
 :func:`write_report` writes ``<dir>/decisions.md`` and ``<dir>/decisions/{results.json,
-episodes.csv, tradeoff.png, value_of_predictor.png}`` (the layout of ``docs/benchmarks/``);
+episodes.csv.gz, tradeoff.png, value_of_predictor.png}`` (the layout of ``docs/benchmarks/``);
 :func:`write_sweep` writes ``<dir>/{sweep.json, episodes.csv, tradeoff.png}``. Each set is
 written as a whole with one run id in every file (:class:`predictor._lib.atomic_io.ReportSet`: the
 markdown footer, the JSON field ``run``, which also holds the provenance, the CSV column
@@ -21,11 +21,16 @@ from typing import Any
 
 import numpy as np
 
-from agents.benchmark.decisions import BenchmarkResult, Row
+from agents.benchmark.decisions import BenchmarkResult, Row, best_deployable, deployable
 from agents.benchmark.report_parts import PREDICTOR_LABELS as PREDICTOR_LABELS
 from agents.benchmark.report_parts import cost as _cost
 from agents.benchmark.report_parts import label as _label
 from agents.benchmark.report_parts import save_figure, setting, subplots, tradeoff_figure, x_value
+from agents.benchmark.resolution_report import (
+    per_approach_lines,
+    resolution_json,
+    resolution_lines,
+)
 from agents.benchmark.risk_report import plot_risk_tradeoff, risk_json, risk_lines
 from agents.benchmark.sweep import SweepResult
 from agents.benchmark.verdicts import compare_costs, rank_with_ties, window_optimum
@@ -160,18 +165,6 @@ def baseline_label(rotorcraft: bool) -> str:
     """The row name of the ``"none"`` predictor's rule: the current-state threshold agent, or
     the Energy Index agent in the rotorcraft env."""
     return "energy-index" if rotorcraft else "current-state"
-
-
-def deployable(bench: BenchmarkResult) -> list[str]:
-    """Predictors a real system could run (not the true future)."""
-    return [p for p in bench.predictors if p != "oracle"]
-
-
-def best_deployable(bench: BenchmarkResult) -> str:
-    """The deployable predictor whose selected threshold is cheapest on *validation* (the test
-    split never chooses)."""
-    return min(deployable(bench),
-               key=lambda p: _cost(bench.predictors[p].selected_validation).value)
 
 
 def findings(bench: BenchmarkResult) -> list[str]:
@@ -367,6 +360,7 @@ def result_json(bench: BenchmarkResult) -> dict[str, Any]:
         "policy_vs_best_threshold": bench.extra.get("policy_vs_best_threshold"),
         "extra": {k: v for k, v in bench.extra.items() if k != "policy_vs_best_threshold"},
         "risk_aware": risk_json(bench),
+        **resolution_json(bench),
     })
 
 
@@ -389,11 +383,17 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
         "## Setup",
         "",
         f"- Selection on the validation split: {s['n_validation']} episodes per point "
-        f"({s['validation_seeds']}); {selection}; the cheapest setting "
-        "is the predictor's *selected* one. Nothing is chosen on the test split.",
-        f"- Report on the test split: {s['n_episodes']} episodes per agent ({s['seeds']}), the "
-        "same seeds for every agent and predictor. 'threshold' rows use the defaults "
-        f"({setting({}, not rotorcraft)}), 'selected' rows the validation-selected setting.",
+        f"({s['validation_seeds']}); {selection}; the cheapest setting is re-run beside the "
+        f"default on {s.get('n_confirm', s['n_validation'])} validation episodes "
+        f"({s.get('confirm_seeds', s['validation_seeds'])}) and becomes the predictor's "
+        "*selected* setting only when significantly cheaper (else the default is kept). "
+        "Nothing is chosen on the test split.",
+        f"- Report on the test split: {s['n_episodes']} episodes per table row ({s['seeds']}), "
+        "the same seeds for every agent and predictor, paired approach by approach (common "
+        "random numbers; no episode is truncated); the curves (decision window, trade-off) on "
+        f"the first {s.get('n_curve', s['n_episodes'])} of them. 'threshold' rows use the "
+        f"defaults ({setting({}, not rotorcraft)}), 'selected' rows the validation-selected "
+        "setting (the same run when it is the default).",
         f"- Env kwargs: `{s['env_kwargs'] or '{}'}` (defaults of "
         f"`{'RotorcraftConfig' if rotorcraft else 'DeckLandingConfig'}` otherwise).",
         f"- Costs: c_unsafe={costs.c_unsafe:g}, c_waveoff={costs.c_waveoff:g}, "
@@ -401,8 +401,10 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
         "(assumed; mirror the env's default rewards).",
         f"- Evaluation wall time: {bench.timings_s.get('total', float('nan')):g} s "
         f"({s['n_jobs']} process(es)).",
-        "- Intervals: Wilson 95 % for rates, bootstrap 95 % (1000 resamples, seed 0) for "
-        "ratios, means and costs; differences between rows are paired (same seeds).",
+        "- Intervals: in the results table Wilson 95 % for rates and bootstrap 95 % over "
+        "episodes (1000 resamples, seed 0) for ratios, means and costs; the per-approach "
+        "rates and the comparisons below add a bootstrap over the test records (2000 "
+        "resamples); differences between rows are paired (same seeds).",
         "",
         "## Results (test split)",
         "",
@@ -413,6 +415,8 @@ def markdown_report(bench: BenchmarkResult, title: str = "Landing-decision bench
     ]
     lines += [f"- {f}" for f in findings(bench)]
     lines += [""]
+    lines += per_approach_lines(bench)
+    lines += resolution_lines(bench)
     lines += window_lines(bench, plots_dir)
     lines += ranking_lines(bench)
     lines += foresight_lines(bench)
@@ -478,6 +482,16 @@ def episodes_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
     return buf.getvalue()
 
 
+def write_gzip_text(path: str | os.PathLike, text: str) -> None:
+    """``text`` as UTF-8 in a gzip file whose bytes depend on the text only (no file name, time
+    stamp 0), so a re-run with the same numbers writes the same file."""
+    import gzip
+
+    with open(path, "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", filename="",
+                                                 mtime=0) as gz:
+        gz.write(text.encode("utf-8"))
+
+
 def _sweep_groups(sweep: SweepResult) -> list[tuple[str, str, str, dict, tuple]]:
     base = baseline_label(sweep.env_id == ROTORCRAFT_ENV_ID)
     out = [("sweep", base if p.predictor == "none" else "threshold", p.predictor,
@@ -502,10 +516,11 @@ def learning_curve(bench: BenchmarkResult) -> dict[str, Any] | None:
 def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
                  title: str = "Landing-decision benchmark", preamble: str = "",
                  appendix: str = "") -> dict[str, Path]:
-    """Write ``decisions.md`` and ``decisions/{results.json,episodes.csv,*.png}`` under
+    """Write ``decisions.md`` and ``decisions/{results.json,episodes.csv.gz,*.png}`` under
     ``out_dir`` as one :class:`~predictor._lib.atomic_io.ReportSet` (nothing is replaced until every
     file is complete; one run id in all of them; the value-of-predictor plot of an earlier run
-    is removed when this run has none). ``episodes.csv`` holds every episode of the table's
+    is removed when this run has none). ``episodes.csv.gz`` (gzip, reproducible: no time stamp)
+    holds every episode of the table's
     rows (group ``table``) and of the sweep points (group ``sweep``)."""
     sub = REPORT_SUBDIR
     costs = bench.settings["costs"]
@@ -538,8 +553,9 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
         else:
             rs.remove(f"{sub}/risk_tradeoff.png")
         rs.path(f"{sub}/results.json").write_text(
-            json.dumps(dict(result_json(bench), run=rs.stamp()), indent=1) + "\n",
-            encoding="utf-8")
+            json.dumps(dict(result_json(bench), run=rs.stamp(),
+                            provenance=to_jsonable(dict(rs.stamp()["provenance"]))),
+                       indent=1) + "\n", encoding="utf-8")
         table = [("table", r.agent, r.predictor, r.params, r.episodes) for r in bench.rows]
         base = baseline_label(is_rotorcraft(bench))
         curves = [(f"{split} {q.param}", base if q.predictor == "none"
@@ -553,8 +569,9 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
                    for split, pts in (("validation", r.validation_windows + r.validation_alphas),
                                       ("test", [r.test_selected] + r.test_alphas))
                    for q in pts]
-        rs.path(f"{sub}/episodes.csv").write_text(
-            episodes_csv(table + curves, costs, rs.run_id), encoding="utf-8")
+        write_gzip_text(rs.path(f"{sub}/episodes.csv.gz"),
+                        episodes_csv(table + curves, costs, rs.run_id))
+        rs.remove(f"{sub}/episodes.csv")  # an earlier run's plain CSV
         md = markdown_report(bench, title=title, preamble=preamble, plots_dir=sub)
         if appendix:
             md += "\n" + appendix.strip() + "\n"
@@ -563,7 +580,7 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
            "value_of_predictor": f"{sub}/value_of_predictor.png",
            "risk_tradeoff": f"{sub}/risk_tradeoff.png",
            "learning_curve": f"{sub}/learning_curve.png",
-           "json": f"{sub}/results.json", "episodes": f"{sub}/episodes.csv",
+           "json": f"{sub}/results.json", "episodes": f"{sub}/episodes.csv.gz",
            "markdown": "decisions.md"}
     return {k: rs.target(rel[k]) for k in names}
 

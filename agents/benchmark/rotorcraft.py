@@ -33,6 +33,8 @@ def run(
     *,
     n_episodes: int = 200,
     n_validation: int | None = None,
+    n_curve: int | None = None,
+    n_confirm: int | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
     n_jobs: int = 1,
     costs: Costs | None = None,
@@ -42,13 +44,15 @@ def run(
 ) -> BenchmarkResult:
     """Agents x predictors in the rotorcraft env (module docstring); ``predictors`` must hold
     ``"none"`` for the value of the predictors against the Energy Index. Margins are selected
-    on ``n_validation`` validation episodes, reported on ``n_episodes`` test episodes. The
+    on ``n_validation`` validation episodes (confirmed against the default on ``n_confirm``),
+    reported on ``n_episodes`` test episodes (the margin curves on ``n_curve``). The
     result's rows: ``always-land-now``, ``random``, per predictor ``threshold`` (margin 0.1)
     and ``selected threshold`` (``energy-index`` and ``selected energy-index`` for ``"none"``),
     ``oracle agent``; ``value_of_predictor`` per predictor. ``costs``: ``None`` is
     :func:`agents.evaluation.rotorcraft_costs` (the time the env charges, ``c_time`` 0.01/s)."""
     return run_benchmark(predictors, margins, windows=(), n_episodes=n_episodes,
-                         n_validation=n_validation, env_kwargs=env_kwargs, n_jobs=n_jobs,
+                         n_validation=n_validation, n_curve=n_curve, n_confirm=n_confirm,
+                         env_kwargs=env_kwargs, n_jobs=n_jobs,
                          costs=costs or rotorcraft_costs(), extra_agents=extra_agents,
                          progress=progress, n_boot=n_boot, env_id=ROTORCRAFT_ENV_ID)
 

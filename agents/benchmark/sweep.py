@@ -244,6 +244,73 @@ def cheapest(points: Sequence[SweepPoint]) -> SweepPoint:
     return min(points, key=lambda p: p.summary["expected_cost"].value)
 
 
+@dataclass(frozen=True)
+class Confirmation:
+    """The validation check of a setting chosen by a sweep against the default setting.
+
+    A sweep's cheapest point is the cheapest of many noisy estimates, so on its own it is biased
+    towards luck (the winner's curse). The candidate is re-run beside the default on more
+    validation episodes (the same seeds for both: paired) and replaces the default only when the
+    paired 95 % interval of ``candidate - default`` lies below 0 (significantly cheaper);
+    otherwise the default is kept (:attr:`replaced` False) and the report says so.
+    """
+
+    predictor: str
+    default: dict[str, Any]
+    candidate: dict[str, Any]
+    #: ``candidate - default`` in expected cost per episode (None: the candidate is the default)
+    difference: Estimate | None
+    #: the confirmation's validation points of the default and the candidate (same seeds)
+    default_point: SweepPoint | None
+    candidate_point: SweepPoint | None
+    n_episodes: int
+
+    @property
+    def replaced(self) -> bool:
+        """The candidate replaced the default (significantly cheaper on validation)."""
+        return self.difference is not None and self.difference.high < 0
+
+    @property
+    def selected(self) -> dict[str, Any]:
+        return dict(self.candidate if self.replaced else self.default)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"predictor": self.predictor, "default": self.default,
+                "candidate": self.candidate, "replaced": self.replaced,
+                "selected": self.selected, "n_episodes": self.n_episodes,
+                "difference": None if self.difference is None else self.difference.to_dict()}
+
+
+def confirm_selections(candidates: Mapping[str, tuple[dict[str, Any], dict[str, Any]]],
+                       make_agent: Callable[[str, dict[str, Any]], Any],
+                       env_kwargs: Mapping[str, Any], seeds: Sequence[int], costs: Costs,
+                       n_jobs: int = 1, progress: bool = True, n_boot: int = 1000,
+                       desc: str = "validation confirm", env_id: str = ENV_ID,
+                       envs: EnvCache | None = None) -> dict[str, Confirmation]:
+    """:class:`Confirmation` per predictor of ``candidates`` (``{predictor: (default params,
+    candidate params)}``): both settings on the validation ``seeds`` in one pool (a candidate
+    equal to its default is not re-run)."""
+    from agents.evaluation import paired_cost_difference
+
+    seeds = [int(s) for s in seeds]
+    specs = []
+    for pred, (default, cand) in candidates.items():
+        if dict(default) != dict(cand):
+            specs += [(pred, "default", math.nan, dict(default)),
+                      (pred, "candidate", math.nan, dict(cand))]
+    pts = evaluate_grid(specs, make_agent, env_kwargs, "validation", seeds, costs, n_jobs,
+                        progress, n_boot, desc, env_id, envs) if specs else []
+    by = {(q.predictor, q.param): q for q in pts}
+    out = {}
+    for pred, (default, cand) in candidates.items():
+        d_pt, c_pt = by.get((pred, "default")), by.get((pred, "candidate"))
+        diff = None if d_pt is None else paired_cost_difference(
+            c_pt.episodes, d_pt.episodes, costs=costs, n_boot=n_boot)
+        out[pred] = Confirmation(pred, dict(default), dict(cand), diff, d_pt, c_pt,
+                                 len(seeds))
+    return out
+
+
 def _engine(engine: Any, n_jobs: int) -> Any:
     """The runner of an ``engine`` argument (None for the local engine), checked before any
     work: ``"ray"`` needs Ray installed (:func:`agents.benchmark.ray_engine.require_ray`)."""

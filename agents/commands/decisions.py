@@ -18,25 +18,36 @@ from typing import Any
 #: workers (each re-imports the packages and rebuilds its envs) did not pay on this 2-core machine:
 #: ``evaluate --quick`` took 11.8 s serial against 17.4 s on 2 processes.
 DEFAULT_JOBS: int = 1
-#: ``deck-landing evaluate`` defaults (a few minutes on 2 cores) and ``--quick`` (under a minute).
+#: ``deck-landing evaluate`` defaults, ``--quick`` (a smoke run) and ``--full`` (the committed
+#: report's design: ``agents.benchmark.decisions``' sample sizes and the paper-mode sine, whose
+#: forecasts take the longest to compute). ``episodes`` is per headline row; the curves, the
+#: validation sweeps and the confirmation take ``curve``, ``validation`` and ``confirm`` (None:
+#: the benchmark's defaults, capped at ``episodes``). Measured times: the README.
 EVALUATE_DEFAULTS: dict[str, Any] = {
-    "episodes": 300,
-    "predictors": "sine,sine-paper,ar,persistence,none,oracle",
+    "episodes": 2000, "validation": 500, "curve": 500, "confirm": 2000,
+    "predictors": "sine,ar,persistence,none,oracle",
     "margins": "-0.2,-0.1,0,0.1,0.2,0.3,0.45",
     "windows": "2,3,4,5,6,8,10,12.5",
 }
 EVALUATE_QUICK: dict[str, Any] = {
-    "episodes": 40,
+    "episodes": 40, "validation": None, "curve": None, "confirm": None,
     "predictors": "sine,persistence,none,oracle",
     "margins": "-0.1,0.1,0.3",
     "windows": "3,5,8",
 }
+EVALUATE_FULL: dict[str, Any] = {
+    **EVALUATE_DEFAULTS, "episodes": 10_000, "validation": None, "curve": None,
+    "confirm": None, "predictors": "sine,sine-paper,ar,persistence,none,oracle",
+}
 #: The rotorcraft's ``evaluate`` defaults (no decision window; the paper-mode sine left out of
-#: the default list for its precompute time, available with --predictors).
+#: the defaults as well).
 ROTORCRAFT_EVALUATE_DEFAULTS: dict[str, Any] = {
     **EVALUATE_DEFAULTS, "predictors": "sine,ar,persistence,none,oracle", "windows": "none",
 }
 ROTORCRAFT_EVALUATE_QUICK: dict[str, Any] = {**EVALUATE_QUICK, "windows": "none"}
+ROTORCRAFT_EVALUATE_FULL: dict[str, Any] = {
+    **EVALUATE_FULL, "predictors": "sine,ar,persistence,none,oracle", "windows": "none",
+}
 #: ``--env`` names -> env ids.
 ENVS: dict[str, str] = {"fixed-wing": "DeckLanding-v0", "rotorcraft": "DeckLandingRotorcraft-v0"}
 
@@ -227,9 +238,10 @@ def register(subparsers: Any) -> None:
         description="Evaluate always-land, random, threshold (per predictor, margin and "
         "decision-window sweeps), current-state threshold and oracle agents on the test split's "
         "published seeds; print a table and write decisions.md, decisions/results.json, "
-        "decisions/episodes.csv (every episode) and PNG plots to -o DIR, one run id in every "
-        "file. A few minutes with a warm forecast cache; the first run also computes each "
-        "predictor's forecasts of the test records (several minutes for sine-paper).",
+        "decisions/episodes.csv.gz (every episode) and PNG plots to -o DIR, one run id in "
+        "every file. The comparisons are paired (common random numbers) with their minimum "
+        "detectable difference; --full runs the committed report's design. The first run also "
+        "computes each predictor's forecasts of the validation and test records.",
         epilog=examples("deck-landing evaluate -o results",
                         "deck-landing evaluate --quick -o /tmp/quick --predictors sine,none,oracle",
                         "deck-landing evaluate -o results --conditions low,high "
@@ -237,11 +249,22 @@ def register(subparsers: Any) -> None:
                         "deck-landing evaluate --env rotorcraft --quick -o /tmp/rotorcraft"),
     )
     p.add_argument("-o", "--output", default="decisions-report", help="output folder")
-    p.add_argument("--quick", action="store_true",
-                   help="fewer episodes, predictors and margins (under a minute): "
-                   + ", ".join(f"{k} {v}" for k, v in EVALUATE_QUICK.items()))
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true",
+                      help="a smoke run, fewer episodes, predictors and margins: "
+                      + ", ".join(f"{k} {v}" for k, v in EVALUATE_QUICK.items()
+                                  if v is not None))
+    size.add_argument("--full", action="store_true",
+                      help="the committed report's design (an hour or more on 2 cores): "
+                      f"{EVALUATE_FULL['episodes']} test episodes per headline row, the "
+                      "benchmark's curve, validation and confirmation sizes, predictors "
+                      f"{EVALUATE_FULL['predictors']}")
     p.add_argument("--episodes", type=int, default=None,
-                   help=f"episodes per agent (default {EVALUATE_DEFAULTS['episodes']})")
+                   help=f"test episodes per headline row (default "
+                   f"{EVALUATE_DEFAULTS['episodes']}; the curves, the validation sweeps and "
+                   f"the confirmation use {EVALUATE_DEFAULTS['curve']}, "
+                   f"{EVALUATE_DEFAULTS['validation']} and {EVALUATE_DEFAULTS['confirm']}, "
+                   "capped at it)")
     p.add_argument("--predictors", default=None,
                    help=f"comma-separated predictor names from {names} "
                    f"(default {EVALUATE_DEFAULTS['predictors']}; with --env rotorcraft "
@@ -359,10 +382,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     env_id = env_id_of(args)
     rotorcraft = env_id == ENVS["rotorcraft"]
     if rotorcraft:
-        defaults = ROTORCRAFT_EVALUATE_QUICK if args.quick else ROTORCRAFT_EVALUATE_DEFAULTS
+        defaults = (ROTORCRAFT_EVALUATE_QUICK if args.quick else ROTORCRAFT_EVALUATE_FULL
+                    if args.full else ROTORCRAFT_EVALUATE_DEFAULTS)
     else:
-        defaults = EVALUATE_QUICK if args.quick else EVALUATE_DEFAULTS
+        defaults = (EVALUATE_QUICK if args.quick else EVALUATE_FULL if args.full
+                    else EVALUATE_DEFAULTS)
     episodes = _at_least(args.episodes, "--episodes") or defaults["episodes"]
+    sizes = {k: (None if defaults[k] is None else min(defaults[k], episodes))
+             for k in ("validation", "curve", "confirm")}
     predictors = _predictors(args.predictors or defaults["predictors"])
     margins = _numbers(args.margins or defaults["margins"], "--margins")
     windows_text = args.windows or defaults["windows"]
@@ -383,12 +410,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     check_writable_dir(args.output)  # before the work
     check_writable_dir(f"{args.output}/{REPORT_SUBDIR}")
     bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
+                          n_validation=sizes["validation"], n_curve=sizes["curve"],
+                          n_confirm=sizes["confirm"],
                           env_kwargs=kw, n_jobs=args.jobs, progress=not args.no_progress,
                           env_id=env_id, risk_predictors=risk, alphas=alphas)
     print(text_table(bench.rows))
     title = "Rotorcraft recovery benchmark" if rotorcraft else "Landing-decision benchmark"
     paths = write_report(bench, args.output, title=title)
-    print(f"\n{len(bench.rows)} rows, {episodes} episodes each, {bench.timings_s['total']:g} s; "
+    print(f"\n{len(bench.rows)} rows, {episodes} test episodes each, "
+          f"{bench.timings_s['total']:g} s; "
           f"wrote {paths['markdown']} and {paths['markdown'].parent / REPORT_SUBDIR}/")
     return 0
 

@@ -135,7 +135,7 @@ def evaluated(tmp_path_factory):
 def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
     out, _ = evaluated
     files = [out / "decisions.md", out / "decisions" / "results.json",
-             out / "decisions" / "tradeoff.png", out / "decisions" / "episodes.csv"]
+             out / "decisions" / "tradeoff.png", out / "decisions" / "episodes.csv.gz"]
     ids = {read_run_id(f) for f in files}
     assert len(ids) == 1 and None not in ids
     # the earlier run's plot (this run has no value-of-predictor plot) is gone, not mixed in
@@ -172,9 +172,12 @@ def test_version_flag(capsys):
 # ------------------------------------------------------------------ item 17: exports
 def test_evaluate_exports_every_episode(evaluated):
     out, _ = evaluated
+    import gzip
+
     from agents.evaluation import TEST_SEEDS
 
-    with open(out / "decisions" / "episodes.csv", newline="") as f:
+    assert not (out / "decisions" / "episodes.csv").exists()
+    with gzip.open(out / "decisions" / "episodes.csv.gz", "rt", newline="") as f:
         rows = list(csv.DictReader(f))
     always = [r for r in rows if r["agent"] == "always-land" and r["group"] == "table"]
     assert [int(r["seed"]) for r in always] == list(TEST_SEEDS[:N_EPISODES])
@@ -230,8 +233,13 @@ def test_train_saves_its_evaluation_and_logs_evaluations(tmp_path, capsys):
 # ------------------------------------------------------------------ item 18: progress logs
 def test_first_precompute_logs_a_line_per_record(evaluated):
     _, err = evaluated
-    # the two validation and the two test records, once each
-    assert err.count("computing persistence forecasts of record") == 4
+    # every validation and test record, once each
+    from deck_env.records import SPLITS
+
+    n = len(SPLITS["validation"]) + len(SPLITS["test"])
+    assert err.count("computing persistence forecasts of record") == n == 12
+    for k in (*SPLITS["validation"], *SPLITS["test"]):
+        assert err.count(f"computing persistence forecasts of record moderate-{k} ") == 1
 
 
 @pytest.mark.hardening
@@ -475,3 +483,35 @@ def test_env_kwargs_are_validated_before_the_work(tmp_path, capsys, argv, messag
     assert main(argv + ["-o", str(tmp_path / "o"), "--cache-dir", str(tmp_path / "c")]) == 2
     assert time.perf_counter() - t0 < 5
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flags, expect", [
+    ([], {"n_episodes": 2000, "n_validation": 500, "n_curve": 500, "n_confirm": 2000}),
+    (["--full"], {"n_episodes": 10_000, "n_validation": None, "n_curve": None,
+                  "n_confirm": None}),
+    (["--episodes", "300"], {"n_episodes": 300, "n_validation": 300, "n_curve": 300,
+                             "n_confirm": 300}),
+])
+def test_evaluate_passes_the_design_sizes(monkeypatch, tmp_path, flags, expect):
+    import agents.benchmark.decisions as decisions
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake(predictors, margins, **kw):
+        seen.update(kw, predictors=predictors)
+        raise Stop
+
+    monkeypatch.setattr(decisions, "run_benchmark", fake)
+    with pytest.raises(Stop):
+        main(["evaluate", "-o", str(tmp_path / "out"), *flags])
+    assert {k: seen[k] for k in expect} == expect
+    assert ("sine-paper" in seen["predictors"]) == ("--full" in flags)
+
+
+def test_evaluate_quick_and_full_exclude_each_other(capsys):
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--quick", "--full", "-o", "x"])
+    assert "not allowed with" in capsys.readouterr().err

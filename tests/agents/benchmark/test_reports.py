@@ -47,3 +47,15 @@ def test_no_foresight_lines_without_both_predictors_or_in_the_rotorcraft_env():
     bench = _bench(eps, eps)
     del bench.predictors["oracle"]
     assert foresight_lines(bench) == []
+
+
+def test_gzip_text_is_reproducible_and_readable(tmp_path):
+    import gzip
+
+    from agents.benchmark.reports import write_gzip_text
+
+    a, b = tmp_path / "a.csv.gz", tmp_path / "b.csv.gz"
+    write_gzip_text(a, "run_id,x\nr1,1\n")
+    write_gzip_text(b, "run_id,x\nr1,1\n")
+    assert a.read_bytes() == b.read_bytes()  # no time stamp, no file name
+    assert gzip.open(a, "rt").read() == "run_id,x\nr1,1\n"
