@@ -18,6 +18,22 @@ def _point(text: str) -> tuple[float, float]:
     return x, y
 
 
+def _runs(values: tuple[int, ...]) -> str:
+    """``(5, 6, 11, 12, 13, 14)`` as ``"5-6, 11-14"``."""
+    out: list[str] = []
+    start = prev = None
+    for v in sorted(values):
+        if prev is not None and v == prev + 1:
+            prev = v
+            continue
+        if start is not None:
+            out.append(f"{start}" if start == prev else f"{start}-{prev}")
+        start = prev = v
+    if start is not None:
+        out.append(f"{start}" if start == prev else f"{start}-{prev}")
+    return ", ".join(out)
+
+
 def _realization(text: str) -> int:
     from deck_env.records import SPLITS
 
@@ -29,7 +45,7 @@ def _realization(text: str) -> int:
     if r not in known:
         raise argparse.ArgumentTypeError(
             f"--realization must be an integer {known[0]}-{known[-1]} (the realizations of the "
-            f"splits: {', '.join(f'{k} {v[0]}-{v[-1]}' for k, v in SPLITS.items() if k != 'all')}"
+            f"splits: {'; '.join(f'{k} {_runs(v)}' for k, v in SPLITS.items() if k != 'all')}"
             f"), got {text!r}; for other sequences use --seed"
         )
     return r

@@ -77,12 +77,14 @@ def test_synth_realizations_of_every_split(tmp_path, capsys):
     assert rec.metadata.realization == 6
     assert rec.fingerprint() == synthesize("moderate", 6, duration=30.0).fingerprint()
     capsys.readouterr()
-    for bad in ("7", "-1", "two"):
+    assert main(["synth", "--realization", "14", "--duration", "30", "-o", str(p)]) == 0
+    capsys.readouterr()
+    for bad in ("15", "-1", "two"):
         with pytest.raises(SystemExit):
             main(["synth", "--realization", bad, "-o", str(tmp_path / "x.csv")])
         err = capsys.readouterr().err
-        assert "--realization" in err and "0-6" in err and repr(bad) in err
-        assert "validation 5-6" in err
+        assert "--realization" in err and "0-14" in err and repr(bad) in err
+        assert "train 0-2; validation 5-6, 11-14; test 3-4, 7-10" in err
     assert not (tmp_path / "x.csv").exists()
     # the library keeps accepting any non-negative realization
     assert synthesize("moderate", 12, duration=10.0).metadata.realization == 12
@@ -92,4 +94,4 @@ def test_synth_help_names_the_realizations(capsys):
     with pytest.raises(SystemExit):
         main(["synth", "--help"])
     out = " ".join(capsys.readouterr().out.split())
-    assert "wave realization 0-6" in out and "5-6 validation" in out
+    assert "wave realization 0-14" in out and "5, 6, 11-14 validation" in out
