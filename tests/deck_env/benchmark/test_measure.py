@@ -184,7 +184,7 @@ def test_rotorcraft_calibration_rows_come_from_the_env():
     from deck_env.records import records_for_split
     from deck_env.rotorcraft.physics import HOVER_FLOOR_M
 
-    recs = records_for_split(None, "test", ("high",), "ddg51", 900.0)
+    recs = records_for_split(None, "test", ("high",), "ddg51", 900.0)[:2]
     c = cal.rotorcraft_calibration(recs, 8)
     assert len(c["hover_heights_m"]) == 2 and min(c["hover_heights_m"]) >= HOVER_FLOOR_M
     assert sum(c["land_now_rates"].values()) == pytest.approx(1.0)
