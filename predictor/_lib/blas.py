@@ -27,7 +27,15 @@ CORETYPE_VARIABLE = "OPENBLAS_CORETYPE"
 
 @contextlib.contextmanager
 def single_threaded_blas() -> Iterator[None]:
-    """Limit every BLAS/OpenMP thread pool to one thread inside the ``with`` block."""
+    """Limit every BLAS/OpenMP thread pool to one thread inside the ``with`` block.
+
+    threadpoolctl limits only the libraries loaded when the block is entered, so numpy and
+    scipy's linear algebra (each may bring its own OpenBLAS) are imported first: a block entered
+    before them (a script's ``main``) would otherwise leave their pools at the core count, and
+    the BLAS thread count changes the last bits of matrix products (the synthesised records',
+    hence the forecast cache's keys)."""
+    import numpy  # noqa: F401  (loads numpy's BLAS so that the limit reaches it)
+    import scipy.linalg  # noqa: F401  (and scipy's)
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1):

@@ -147,3 +147,19 @@ def test_blas_line_names_vendor_kernel_threads_and_override():
     assert blas_line(info) == ("openblas 0.3.31, Haswell kernel, 2 threads "
                                "(OPENBLAS_CORETYPE=Nehalem)")
     assert blas_line({"vendor": None}) == "no BLAS found"
+
+
+def test_single_threaded_blas_reaches_numpy_loaded_after_the_import():
+    """Entered before numpy is imported (a script's main), the limit still reaches numpy's and
+    scipy's BLAS pools."""
+    import subprocess
+    import sys
+
+    code = ("from predictor._lib.blas import single_threaded_blas, blas_info\n"
+            "with single_threaded_blas():\n"
+            "    print([p['threads'] for p in blas_info()['pools']])\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**__import__("os").environ,
+                                          "OPENBLAS_NUM_THREADS": "2"}).stdout
+    threads = [int(t) for t in out.strip().strip("[]").split(",") if t.strip()]
+    assert threads and all(t == 1 for t in threads), out
