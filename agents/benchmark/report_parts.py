@@ -1,6 +1,7 @@
 """What every report section shares (:mod:`agents.benchmark.reports`,
-:mod:`agents.benchmark.risk_report`): the predictors' labels, a threshold setting in words, a
-point's figures and the saving of a plot."""
+:mod:`agents.benchmark.risk_report`, :mod:`agents.benchmark.resolution_report`): which env a
+benchmark ran, the predictors' labels, a threshold setting in words, a point's figures and the
+saving of a plot."""
 
 from __future__ import annotations
 
@@ -20,6 +21,13 @@ PREDICTOR_LABELS: dict[str, str] = {
     "none": "none (current state)",
     "oracle": "oracle (true future)",
 }
+
+
+def is_rotorcraft(bench: Any) -> bool:
+    """The benchmark ran on the rotorcraft env (no decision window; Energy Index baseline)."""
+    from deck_env import ROTORCRAFT_ENV_ID
+
+    return bench.settings.get("env_id") == ROTORCRAFT_ENV_ID
 
 
 def label(pred: str) -> str:

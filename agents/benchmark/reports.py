@@ -24,6 +24,7 @@ import numpy as np
 from agents.benchmark.decisions import BenchmarkResult, Row, best_deployable, deployable
 from agents.benchmark.report_parts import PREDICTOR_LABELS as PREDICTOR_LABELS
 from agents.benchmark.report_parts import cost as _cost
+from agents.benchmark.report_parts import is_rotorcraft as is_rotorcraft
 from agents.benchmark.report_parts import label as _label
 from agents.benchmark.report_parts import save_figure, setting, subplots, tradeoff_figure, x_value
 from agents.benchmark.resolution_report import (
@@ -154,11 +155,6 @@ def plot_value_of_predictor(vop: dict[str, Estimate], path: str | os.PathLike,
 
 
 # -- JSON / markdown -------------------------------------------------------------------------
-
-
-def is_rotorcraft(bench: BenchmarkResult) -> bool:
-    """The benchmark ran on the rotorcraft env (no decision window; Energy Index baseline)."""
-    return bench.settings.get("env_id") == ROTORCRAFT_ENV_ID
 
 
 def baseline_label(rotorcraft: bool) -> str:

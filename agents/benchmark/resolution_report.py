@@ -11,8 +11,8 @@ import math
 from typing import Any
 
 from agents.benchmark.decisions import HEADLINE_EPISODES, BenchmarkResult, row_key
+from agents.benchmark.report_parts import is_rotorcraft, setting
 from agents.benchmark.report_parts import label as _label
-from agents.benchmark.report_parts import setting
 from agents.benchmark.resolution import RESOLVE_COST, attainable_gap
 from predictor._lib.jsonable import to_jsonable
 
@@ -21,12 +21,6 @@ __all__ = ["matched_safety", "per_approach_lines", "resolution_json", "resolutio
 
 #: The comparisons whose cost-ratio curves are tabulated (when present).
 RATIO_TABLE = ("ar - sine", "ar - oracle", "sine - oracle")
-
-
-def _rot(bench: BenchmarkResult) -> bool:
-    from deck_env import ROTORCRAFT_ENV_ID
-
-    return bench.settings.get("env_id") == ROTORCRAFT_ENV_ID
 
 
 def _est(e: Any, digits: int = 1) -> str:
@@ -45,7 +39,7 @@ def per_approach_lines(bench: BenchmarkResult) -> list[str]:
     """Each row's outcomes per 1,000 approaches flown (record-cluster bootstrap intervals)."""
     if not bench.row_metrics:
         return []
-    rc = _rot(bench)
+    rc = is_rotorcraft(bench)
     what = "attempts (landings and aborts)" if rc else "approaches"
     lines = [
         f"## Per 1,000 {what} (test split)", "",
@@ -75,7 +69,7 @@ def per_approach_lines(bench: BenchmarkResult) -> list[str]:
 
 
 def _confirmation_lines(bench: BenchmarkResult) -> list[str]:
-    w = not _rot(bench)
+    w = not is_rotorcraft(bench)
     out = []
     for p, r in bench.predictors.items():
         c = r.confirmation
