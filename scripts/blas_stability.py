@@ -345,11 +345,16 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
     lines += [
         "",
         f"The test records themselves (synthesised in each process: `deck_env.motion.synthesis` "
-        f"sums the wave components with a matrix product): {same} of {len(fa)} fingerprints "
-        f"equal; heave, roll and pitch differ by at most {mot[0]:.2g} (largest value "
-        f"{mot[1]:.3g}), on {100 * mot[2]:.0f} % of the samples. So the predictor's input differs "
-        f"by rounding too, and the forecast cache's keys (they hold the records' fingerprints) "
-        f"differ: tables computed under one kernel are not reused under the other.",
+        f"sums the wave components in numpy's own einsum loop, not BLAS): {same} of {len(fa)} "
+        f"fingerprints equal; heave, roll and pitch differ by at most {mot[0]:.2g} (largest "
+        f"value {mot[1]:.3g}), on {100 * mot[2]:.0f} % of the samples. "
+        + ("So the predictor's input is the same bits under both kernels, and so are the "
+           "forecast cache's keys (they hold the records' fingerprints): every difference "
+           "below comes from the fit's own arithmetic."
+           if fa and same == len(fa) else
+           "So the predictor's input differs by rounding too, and the forecast cache's keys "
+           "(they hold the records' fingerprints) differ: tables computed under one kernel are "
+           "not reused under the other."),
         "",
         "Where the deck-height forecast (`fc_lead`) starts to differ (decision times from the "
         "record's first): " + "; ".join(first_divergence(a["tables"], b["tables"],
@@ -383,9 +388,11 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
         "weights are fitted by the same tracker). So it is rounding amplified by an "
         "unstable warm-start chain, then branches (other local optima and discrete choices), "
         "not one optimiser stopping elsewhere.",
-        "- The records: `deck_env/motion/synthesis.py` sums the wave components with a matrix "
-        "product, so the synthesised records differ by rounding too (above); the tracker "
-        "amplifies that perturbation exactly as it does the fit's own.",
+        "- The records: `deck_env/motion/synthesis.py` sums the wave components in numpy's own "
+        "einsum loop (a BLAS product changed their last bits with the kernel and the thread "
+        "count, and the tracker amplified that perturbation exactly as it does the fit's own); "
+        "numpy's `sin`/`cos` still follow the CPU's SIMD features, so another CPU family may "
+        "round them differently.",
         "- Not fixed here (the predictor's code and settings decide every cached table). "
         "Measured on a synthetic 250 s series at 20 Hz, 50 s window, an update every 0.5 s "
         "(500 updates, the env's pattern), forecasts' max |difference| between the kernels: "
@@ -398,7 +405,7 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
         "becomes ~45 s, once, then cached), or at least every few seconds (3x, rare splits "
         "left). Making the arithmetic itself kernel-independent (fixed-order numpy reductions "
         "for the 31 products, 3-8x slower each at the fit's sizes, a Cholesky written in numpy "
-        "instead of `dposv`, the same for the synthesis' product) would also have to pin "
+        "instead of `dposv`, as the synthesis now does for its sums) would also have to pin "
         "numpy's AVX-512 `sin`/`cos`/`exp` (SVML, `NPY_DISABLE_CPU_FEATURES`) to hold between "
         "machines; it removes the seed of the divergence but not the amplification, so any "
         "other perturbation (another numpy build) still splits the chains.",

@@ -337,12 +337,25 @@ def _time_vector(duration: float, fs: float) -> np.ndarray:
     return np.arange(n, dtype=np.float64) / fs
 
 
+def _fixed_order_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` summed in an order that depends on neither the BLAS library, its kernel nor its
+    thread count (numpy's own einsum loop, not BLAS), so a record's samples, and with them its
+    fingerprint and every cache key built on it, are the same bits in every process.
+
+    An OpenBLAS product changes its last bits with the thread count (measured: the fingerprint of
+    a synthesised record differed between 1 and 2 threads), which made one machine's cache miss
+    its own tables and carried rounding into the sine engine's warm-started fits
+    (docs/benchmarks/blas.md). About 4x slower than BLAS here: 0.6 s more per 30-min record.
+    """
+    return np.einsum("ij,kj->ik", a, np.ascontiguousarray(b.T), optimize=False)
+
+
 def _sum_components(t: np.ndarray, omega_e: np.ndarray, coef: np.ndarray) -> np.ndarray:
     """``Re{sum_i coef[i, j] exp(i omega_e[i] t)}`` for every column ``j``, chunked over time.
 
     The cos/sin matrix of one chunk's local times is computed once; each chunk's start phase is
     folded into the coefficients, so the whole record costs one ``(chunk, 2N) @ (2N, m)`` matrix
-    product per chunk.
+    product per chunk (:func:`_fixed_order_product`).
     """
     n = t.shape[0]
     dt = (t[-1] - t[0]) / (n - 1)
@@ -356,7 +369,7 @@ def _sum_components(t: np.ndarray, omega_e: np.ndarray, coef: np.ndarray) -> np.
         start = np.exp(1j * omega_e * t[i0])[:, None] * coef  # (N, m_out)
         # Re{c e^{i w tau}} = Re(c) cos(w tau) - Im(c) sin(w tau)
         stacked = np.concatenate([start.real, -start.imag], axis=0)
-        out[i0:i1] = basis[: i1 - i0] @ stacked
+        out[i0:i1] = _fixed_order_product(basis[: i1 - i0], stacked)
     return out
 
 
@@ -584,7 +597,7 @@ def _sum_wandering(t, fs, sea: _Sea, keep, speed0, heading_w, speed_w, hull, zet
         np.negative(b3[:, :, N:], out=b3[:, :, N:])
         frac = (np.arange(span, dtype=np.float64) / fs / length)[:, None]
         np.multiply(buf[:span, :2 * N], frac, out=buf[:span, 2 * N:])
-        out[i0:i0 + span] = buf[:span] @ coef
+        out[i0:i0 + span] = _fixed_order_product(buf[:span], coef)
     return out
 
 

@@ -115,6 +115,19 @@ def test_deterministic_bit_identical():
     assert not np.array_equal(c.displacement("heave"), a.displacement("heave"))
 
 
+
+@pytest.mark.parametrize("sea", ["long-crested", "short-crested"])
+def test_same_bits_under_any_blas_thread_count(sea):
+    # the sums are numpy's own loop, not BLAS: one and two BLAS threads give the same record
+    # (a BLAS product changed the fingerprint, so a process's cache missed another's tables)
+    from threadpoolctl import threadpool_limits
+    fingerprints = set()
+    for threads in (1, 2):
+        with threadpool_limits(threads):
+            fingerprints.add(_synthesize("moderate", 3, duration=120.0, sea=sea).fingerprint())
+    assert len(fingerprints) == 1
+
+
 # -- per-realization line spectra: a model fitted on train must not know the test frequencies --
 
 _LONG = dict(duration=3 * 3600.0, fs=2.0, heading_deg=180.0, speed_kn=0.0)  # omega_e = omega
