@@ -47,14 +47,15 @@ from typing import Any
 import numpy as np
 from scipy import stats as _st
 
-from agents.stats import Estimate
+from agents.stats import Estimate, check_count
 from predictor._lib.intervals import bootstrap_indices
 from predictor.base import check_in_range, check_nonneg, check_positive
 
 __all__ = ["DEFAULT_COST_RATIOS", "McNemar", "PairedDifference", "break_even_ratio",
            "cluster_bootstrap_mean", "cost_ratio_curve", "matched_safety_waveoffs", "mcnemar",
            "min_detectable_difference", "n_for_difference", "paired_difference",
-           "paired_ratio_difference", "ratio_per", "stratified_difference", "stratified_mean"]
+           "paired_ratio_difference", "ratio_of_sums", "ratio_per", "stratified_difference",
+           "stratified_mean"]
 
 #: Unsafe-to-wave-off cost ratios ``c_unsafe / c_waveoff`` swept by :func:`cost_ratio_curve`.
 DEFAULT_COST_RATIOS: tuple[int, ...] = (20, 50, 100, 200, 500, 1000, 2000, 5000)
@@ -85,7 +86,7 @@ def min_detectable_difference(sd: float, n: int, alpha: float = 0.05, power: flo
     2.8016
     """
     sd = check_nonneg("sd", sd)
-    n = _check_count("n", n, minimum=1)
+    n = check_count("n", n, minimum=1)
     return _z_sum(alpha, power) * sd / math.sqrt(n)
 
 
@@ -109,14 +110,6 @@ def n_for_difference(sd: float, delta: float, alpha: float = 0.05, power: float 
 
 
 # --------------------------------------------------------------------------- checks
-
-
-def _check_count(name: str, value, minimum: int = 0) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _as_vector(name: str, x, n: int | None = None, nonneg: bool = False) -> np.ndarray:
@@ -153,8 +146,8 @@ def _cluster_codes(clusters, n: int) -> np.ndarray | None:
 
 
 def _check_boot(n_boot: int, seed: int) -> None:
-    _check_count("n_boot", n_boot, minimum=1)
-    _check_count("seed", seed, minimum=0)
+    check_count("n_boot", n_boot, minimum=1)
+    check_count("seed", seed, minimum=0)
 
 
 # --------------------------------------------------------------------------- the bootstrap
@@ -245,6 +238,12 @@ class PairedDifference:
     n: int
     n_clusters: int
     mdd: float
+
+    @property
+    def value(self) -> float:
+        """The point estimate (``mean``) under :class:`agents.stats.Estimate`'s name, so the
+        verdicts (:mod:`agents.benchmark.verdicts`) read either."""
+        return self.mean
 
     @property
     def resolved(self) -> bool:
@@ -395,8 +394,20 @@ def ratio_per(num: np.ndarray, den: np.ndarray, clusters: np.ndarray | None = No
     """One agent's ``scale * sum(num) / sum(den)`` (e.g. per 1,000 approaches) as an
     :class:`agents.stats.Estimate` with the bootstrap interval of :func:`cluster_bootstrap_mean`
     (``n`` = episodes). NaN when the denominators sum to 0 or there are no episodes."""
+    _as_vector("den", den, nonneg=True)
+    return ratio_of_sums(num, den, clusters, scale, n_boot, seed)
+
+
+def ratio_of_sums(num: np.ndarray, den: np.ndarray, clusters: np.ndarray | None = None,
+                  scale: float = 1.0, n_boot: int = 2000, seed: int = 0) -> Estimate:
+    """``scale * sum(num) / sum(den)`` for per-unit terms of any sign (e.g. paired cost
+    differences: the fraction of a gap closed, :func:`agents.benchmark.resolution.attainable_gap`)
+    as an :class:`agents.stats.Estimate`, its percentile 95 % interval from the bootstrap of
+    :func:`cluster_bootstrap_mean` resampling numerator and denominator together (over clusters
+    when given); resamples whose denominator sum is not positive are dropped. NaN when the
+    denominators do not sum to a positive value or there are no units."""
     x = _as_vector("num", num)
-    d = _as_vector("den", den, n=x.size, nonneg=True)
+    d = _as_vector("den", den, n=x.size)
     scale = check_positive("scale", scale)
     _check_boot(n_boot, seed)
     codes = _cluster_codes(clusters, x.size)

@@ -39,7 +39,7 @@ Seeds: three fixed, published, disjoint lists, one per data split (``deck_env.re
 :data:`TRAIN_SEEDS` (``range(0, 10_000)``) for episodes on the train split (fitting, RL
 training), :data:`VALIDATION_SEEDS` (``range(2_000_000, 2_010_000)``) for the validation split
 (calibration and every selection step: thresholds, windows, models, hyperparameters) and
-:data:`TEST_SEEDS` (``range(1_000_000, 1_010_000)``) for the test split (reports only; the
+:data:`TEST_SEEDS` (``range(1_000_000, 1_100_000)``) for the test split (reports only; the
 default here). Episodes are independent given their seed (``env.reset(seed=s)``,
 ``agent.reset(s)``), so running them on ``n_jobs`` processes and merging in seed order gives
 results identical to a serial run, and a run may share one env per distinct setting between its
@@ -62,15 +62,16 @@ from typing import Any
 import numpy as np
 
 from agents.base import WAVE_OFF, Agent, env_kind, unwrapped
-from agents.stats import Estimate, Rate, UnsafeLandingRate, estimate, rate
+from agents.stats import Estimate, Rate, UnsafeLandingRate, check_count, estimate, rate
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 from deck_env.rotorcraft.physics import TIME_COST_PER_S as ROTORCRAFT_TIME_COST_PER_S
 from deck_env.rotorcraft.physics import UNSAFE_OUTCOMES as ROTORCRAFT_UNSAFE
 from deck_env.touchdown import BOLTER_OUTCOMES, SAFE_LANDING_OUTCOMES, UNSAFE_OUTCOMES
 from predictor._lib.jsonable import to_jsonable
 
-#: Published evaluation seeds (test split, reports only): episode ``i`` uses ``TEST_SEEDS[i]``.
-TEST_SEEDS: tuple[int, ...] = tuple(range(1_000_000, 1_010_000))
+#: Published evaluation seeds (test split, reports only): episode ``i`` uses ``TEST_SEEDS[i]``
+#: (100,000: the benchmark's first-approach sample takes 50,000).
+TEST_SEEDS: tuple[int, ...] = tuple(range(1_000_000, 1_100_000))
 #: Seeds for episodes on the train split (fitting, RL training); disjoint from the others.
 TRAIN_SEEDS: tuple[int, ...] = tuple(range(0, 10_000))
 #: Seeds for episodes on the validation split (calibration, selection of thresholds, windows,
@@ -165,6 +166,10 @@ class EpisodeRecord:
     #: the approach's first decision; fixed-wing only, empty for the rotorcraft): the stratum
     #: of the approach-level estimator (common random numbers make it the same for every agent)
     always_land: tuple[str, ...] = ()
+    #: the harness stopped the episode after this many approaches (``run_episode``'s
+    #: ``max_approaches``: a first-approach sample) before it ended; ``None``: it ran to its end.
+    #: A stopped record has no episode cost (:meth:`cost` refuses it)
+    stopped_after: int | None = None
 
     @property
     def n_approaches(self) -> int:
@@ -216,6 +221,12 @@ class EpisodeRecord:
                                         or self.outcomes[0] == "aborted")
 
     def cost(self, costs: Costs) -> float:
+        """The episode's cost; ``ValueError`` for a record the harness stopped early
+        (:attr:`stopped_after`): its later approaches and budget are unknown."""
+        if self.stopped_after is not None:
+            raise ValueError(f"episode of seed {self.seed} was stopped after "
+                             f"{self.stopped_after} approach(es) (max_approaches): it has no "
+                             "episode cost; score its approaches instead")
         return (
             costs.c_unsafe * self.unsafe
             + costs.c_waveoff * self.n_wave_offs
@@ -350,14 +361,20 @@ def make_env(env_kwargs: Mapping[str, Any] | None = None, split: str = "test",
 
 
 def run_episode(
-    env: Any, agent: Agent, seed: int, on_step: Callable[[Any], None] | None = None
+    env: Any, agent: Agent, seed: int, on_step: Callable[[Any], None] | None = None,
+    max_approaches: int | None = None,
 ) -> EpisodeRecord:
     """Run one episode of ``agent`` in ``env`` (already bound) from ``env.reset(seed=seed)``.
 
     ``on_step(env)`` is called after the reset and after every step (e.g. to render frames).
     The oracle outcome before a wave-off (a rotorcraft's accepted abort) is kept until the
-    outcome it precedes: an abort resolves some steps after its call.
+    outcome it precedes: an abort resolves some steps after its call. ``max_approaches``: stop
+    once that many approaches have ended (the record's ``stopped_after``; common random
+    numbers make its approaches those of the whole episode), e.g. 1 for a first-approach
+    sample at the cost of one approach.
     """
+    if max_approaches is not None:
+        max_approaches = check_count("max_approaches", max_approaches, minimum=1)
     base = unwrapped(env)
     rotorcraft = env_kind(env) == "rotorcraft"
     obs, info = env.reset(seed=int(seed))
@@ -372,6 +389,7 @@ def run_episode(
     recovery_time = None
     terminated = truncated = False
     oracle = None
+    stopped = None
     while True:
         action = int(agent.act(obs))
         if action == WAVE_OFF and (not rotorcraft or base.abort_allowed()):
@@ -389,6 +407,11 @@ def run_episode(
             oracle = None
             if outcome in RECOVERY:
                 recovery_time = float(info["elapsed_s"])
+            flown = len(outcomes) - outcomes.count("timeout")
+            if (max_approaches is not None and flown >= max_approaches
+                    and not (terminated or truncated)):
+                stopped = flown
+                break
             if not (rotorcraft or terminated or truncated):  # the next approach has begun
                 always.append(base.oracle_outcome())
         if terminated or truncated:
@@ -405,6 +428,7 @@ def run_episode(
         n_steps=steps,
         record_index=int(info.get("record_index", -1)),
         always_land=tuple(always),
+        stopped_after=stopped,
     )
 
 
@@ -468,13 +492,14 @@ def one_thread() -> Iterator[None]:
 
 
 def run_job(agent: Agent, env_kwargs: Mapping[str, Any], seeds: Sequence[int],
-            env_id: str = ENV_ID, envs: EnvCache | None = None) -> list[EpisodeRecord]:
+            env_id: str = ENV_ID, envs: EnvCache | None = None,
+            max_approaches: int | None = None) -> list[EpisodeRecord]:
     """One job in a worker process, as the serial engine runs it: the agent bound to the env of
     ``envs`` (default: this process's), one episode per seed in order, one thread."""
     with one_thread():
         env = (_WORKER_ENVS if envs is None else envs).get(env_kwargs, env_id)
         agent.bind(env)
-        return [run_episode(env, agent, int(s)) for s in seeds]
+        return [run_episode(env, agent, int(s), max_approaches=max_approaches) for s in seeds]
 
 
 def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[int]:
@@ -507,9 +532,11 @@ def run_many(
     desc: str = "evaluate",
     env_id: str = ENV_ID,
     envs: EnvCache | None = None,
+    max_approaches: int | None = None,
 ) -> list[list[EpisodeRecord]]:
     """Run several (agent, env_kwargs, seeds) jobs in ``env_id``'s env; one list of records per
-    job, in seed order.
+    job, in seed order (``max_approaches``: each episode stopped after that many approaches,
+    :func:`run_episode`).
 
     Serially the jobs take their envs from ``envs`` (an :class:`EnvCache` the caller keeps for
     the run; default: one for this call). With ``n_jobs > 1`` all jobs share one pool of
@@ -519,6 +546,8 @@ def run_many(
     from predictor._lib.progress import Progress
 
     env_id = check_env_id(env_id)
+    if max_approaches is not None:  # checked before any work (not in a worker)
+        max_approaches = check_count("max_approaches", max_approaches, minimum=1)
     jobs = [(agent, dict(kw or {}), [int(s) for s in seeds]) for agent, kw, seeds in jobs]
     n_jobs = resolve_jobs(n_jobs)
     total = sum(len(s) for _, _, s in jobs)
@@ -532,7 +561,7 @@ def run_many(
                     agent.bind(env)
                     records = []
                     for s in seeds:
-                        records.append(run_episode(env, agent, s))
+                        records.append(run_episode(env, agent, s, max_approaches=max_approaches))
                         bar.update(1)
                     out.append(records)
             return out
@@ -548,7 +577,8 @@ def run_many(
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
             futures = {
-                pool.submit(run_job, agent, kw, seeds, env_id): (j, c, len(seeds))
+                pool.submit(run_job, agent, kw, seeds, env_id, None, max_approaches):
+                    (j, c, len(seeds))
                 for j, c, agent, kw, seeds in tasks
             }
             for fut in as_completed(futures):
@@ -563,13 +593,52 @@ def run_many(
         bar.close()
 
 
+def _prepare_group(kwargs_list: Sequence[Mapping[str, Any]], env_id: str) -> None:
+    """In a worker process: build each env of one group in turn and compute its forecast
+    tables into the disk cache (one thread; the envs are closed after)."""
+    with one_thread():
+        for kw in kwargs_list:
+            env = make_env(kw, env_id=env_id)
+            try:
+                prepare = getattr(unwrapped(env), "prepare", None)
+                if callable(prepare):
+                    prepare(progress=False)
+            finally:
+                env.close()
+
+
 def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = False,
-                 env_id: str = ENV_ID, envs: EnvCache | None = None) -> None:
+                 env_id: str = ENV_ID, envs: EnvCache | None = None, n_jobs: int = 1) -> None:
     """Build each distinct env once and precompute its forecast tables (``env.prepare()``), so
     worker processes load them from the disk cache instead of all computing them at once
     (``progress``: a bar on a terminal, log lines elsewhere). ``envs``: keep the envs there for
-    the run (default: each closed once prepared)."""
-    for kw in {_env_key(kw, env_id): kw for kw in env_kwargs_list}.values():
+    the run (default: each closed once prepared). ``n_jobs > 1``: the tables are computed on
+    that many spawned processes first, one group per predictor (the settings but the split:
+    its splits share the shrinkage weights, so they are computed in one process, in order),
+    then loaded here from the disk cache; the tables are the same as serially (each depends
+    only on its record, predictor and settings)."""
+    distinct = list({_env_key(kw, env_id): dict(kw) for kw in env_kwargs_list}.values())
+    n_jobs = resolve_jobs(n_jobs)
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for kw in distinct:
+        groups.setdefault(_env_key({k: v for k, v in kw.items() if k != "split"}, env_id),
+                          []).append(kw)
+    # (an env without the disk cache would compute its tables twice: here and in a worker)
+    if n_jobs > 1 and len(groups) > 1 and all(kw.get("use_cache", True) for kw in distinct):
+        from predictor._lib.progress import Progress
+
+        bar = Progress(len(groups), "forecast tables", enabled=progress, unit="predictors")
+        ctx = multiprocessing.get_context("spawn")
+        try:
+            with ProcessPoolExecutor(max_workers=min(n_jobs, len(groups)), mp_context=ctx) as pool:
+                futures = [pool.submit(_prepare_group, g, env_id) for g in groups.values()]
+                for fut in as_completed(futures):
+                    fut.result()
+                    bar.update(1)
+        finally:
+            bar.close()
+        progress = False  # the tables are on disk now: loading them needs no bar
+    for kw in distinct:
         env = make_env(kw, env_id=env_id) if envs is None else envs.get(kw, env_id)
         try:
             prepare = getattr(unwrapped(env), "prepare", None)
@@ -589,10 +658,13 @@ def run_episodes(
     desc: str | None = None,
     env_id: str = ENV_ID,
     envs: EnvCache | None = None,
+    max_approaches: int | None = None,
 ) -> list[EpisodeRecord]:
-    """Run one episode per seed, serially or on ``n_jobs`` processes, results in seed order."""
+    """Run one episode per seed, serially or on ``n_jobs`` processes, results in seed order
+    (``max_approaches``: :func:`run_episode`)."""
     return run_many([(agent, env_kwargs or {}, seeds)], n_jobs=n_jobs, progress=progress,
-                    desc=desc or getattr(agent, "name", "evaluate"), env_id=env_id, envs=envs)[0]
+                    desc=desc or getattr(agent, "name", "evaluate"), env_id=env_id, envs=envs,
+                    max_approaches=max_approaches)[0]
 
 
 def resolve_jobs(n_jobs: int | None) -> int:

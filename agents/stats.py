@@ -17,8 +17,18 @@ import numpy as np
 
 from predictor._lib.intervals import Z_95, bootstrap_interval, wilson_interval
 
-__all__ = ["Z_95", "Estimate", "Rate", "UnsafeLandingRate", "bootstrap_interval", "estimate",
-           "format_interval", "rate", "wilson_interval"]
+__all__ = ["Z_95", "Estimate", "Rate", "UnsafeLandingRate", "bootstrap_interval", "check_count",
+           "estimate", "format_interval", "rate", "wilson_interval"]
+
+
+def check_count(name: str, value, minimum: int = 0) -> int:
+    """Return ``value`` as an ``int`` >= ``minimum`` (a count: episodes, approaches, draws), or
+    raise ``ValueError`` naming ``name``; bools and non-integers are refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
 
 @dataclass(frozen=True)
 class Rate:

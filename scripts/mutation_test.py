@@ -157,6 +157,12 @@ SY, SEAS, RESP = ("deck_env/motion/synthesis.py", "deck_env/motion/seas.py",
 
 MUTATIONS: tuple[Mutation, ...] = (
     # deck_env/motion: the short-crested sea ------------------------------------------------
+    _m("synth-blas-sums", SY,
+       '    return np.einsum("ij,kj->ik", a, np.ascontiguousarray(b.T), optimize=False)',
+       "    return a @ b", ("tests/deck_env/motion/test_synthesis.py::"
+                            "test_same_bits_under_any_blas_thread_count",),
+       "synthesis: the wave components summed by BLAS (the record's bits follow its thread "
+       "count)", "killed only where numpy's BLAS can run 2 threads"),
     _m("sea-track-sign", SY, "- np.multiply.outer(bx, k * np.cos(beta))",
        "+ np.multiply.outer(bx, k * np.cos(beta))", SEA_TESTS,
        "short-crested synthesis: the ship's track enters the encounter phase with the wrong "
@@ -650,6 +656,14 @@ MUTATIONS: tuple[Mutation, ...] = (
        "expected cost: the sum over episodes instead of the mean"),
     _m("eval-mean-time-nan", EV, "        t = t[np.isfinite(t)]\n", "", EVALUATION_TESTS,
        "summary: unrecovered episodes (NaN times) kept in the mean time to recovery"),
+    _m("eval-max-approaches-late", EV, "and flown >= max_approaches", "and flown > max_approaches",
+       ("tests/agents/test_evaluation.py::"
+        "test_max_approaches_stops_an_episode_after_its_first_approaches",),
+       "run_episode: a first-approach sample flies one approach too many"),
+    _m("eval-stopped-costed", EV, "        if self.stopped_after is not None:\n",
+       "        if False:\n", ("tests/agents/test_evaluation.py::"
+                              "test_max_approaches_stops_an_episode_after_its_first_approaches",),
+       "EpisodeRecord.cost: an episode stopped after its first approach gets an episode cost"),
     # the forecast cache key (deck_env/forecasts/cache.py, sources.py, grid.py, shrinkage.py) --
     _m("cache-key-no-params", SRC, "            \"params\": describe(params),\n", "",
        CACHE_TESTS, "cache key: the predictor's hyperparameters left out (same class, other "

@@ -17,7 +17,10 @@
    :data:`CURVE_EPISODES` of those seeds; the always-land and random baselines, the oracle
    agent (the true future of both choices) and any extra agents (a trained policy), on the
    headline seeds. The env pairs agents approach by approach (common random numbers, see
-   ``DeckLanding-v0``'s "Starting State") and never truncates an episode.
+   ``DeckLanding-v0``'s "Starting State") and never truncates an episode. For the
+   approach-level comparisons each selected threshold agent and the oracle agent also fly the
+   first approach of :data:`FIRST_APPROACHES` test seeds in all (the headline episodes', then
+   episodes stopped after their first approach).
 
 Computed beside them (:mod:`agents.benchmark.verdicts` decides every sentence of the report):
 
@@ -91,12 +94,22 @@ CURVE_EPISODES = 500
 VALIDATION_EPISODES = 500
 #: Validation episodes of the confirmation of each selected setting against the default.
 CONFIRM_EPISODES = 5_000
+#: Test first approaches per selected threshold agent and the oracle agent for the
+#: approach-level comparisons (the headline episodes' first approaches, then episodes stopped
+#: after their first approach on the next test seeds, :func:`agents.evaluation.run_episode`'s
+#: ``max_approaches``): an approach costs a third of an episode's variance and of its time, so
+#: 50,000 resolve about 0.01 in cost per approach (issue 22).
+FIRST_APPROACHES = 50_000
 
 
 def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None = None,
-                 n_curve: int | None = None, n_confirm: int | None = None) -> dict[str, int]:
+                 n_curve: int | None = None, n_confirm: int | None = None,
+                 n_first: int | None = None) -> dict[str, int]:
     """The benchmark's sample sizes: ``n_episodes`` per headline row, and for the others their
-    module defaults capped at ``n_episodes`` (a small smoke run stays small) unless given."""
+    module defaults capped at ``n_episodes`` (a small smoke run stays small) unless given;
+    ``n_first`` (first approaches, :data:`FIRST_APPROACHES`) defaults to five per headline
+    episode within that cap and is at least ``n_episodes`` (it starts with their first
+    approaches)."""
     n = int(n_episodes)
     if n < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
@@ -107,10 +120,20 @@ def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None =
             raise ValueError(f"{name} must be >= 1, got {value}")
         return v
 
+    if n_first is None:
+        first = max(n, min(FIRST_APPROACHES, 5 * n))
+    else:
+        first = size(n_first, FIRST_APPROACHES, "n_first")
+        if first < n:
+            raise ValueError(f"n_first ({first}) must be at least n_episodes ({n}): the first "
+                             "approaches start with the headline episodes'")
+    if first > len(TEST_SEEDS):
+        raise ValueError(f"n_first = {first} exceeds the {len(TEST_SEEDS)} published test seeds")
     return {"n_episodes": n,
             "n_validation": size(n_validation, VALIDATION_EPISODES, "n_validation"),
             "n_curve": min(size(n_curve, CURVE_EPISODES, "n_curve"), n),
-            "n_confirm": size(n_confirm, CONFIRM_EPISODES, "n_confirm")}
+            "n_confirm": size(n_confirm, CONFIRM_EPISODES, "n_confirm"),
+            "n_first": first}
 
 
 #: Leads [s] of the forecast error reported next to the decision cost.
@@ -170,6 +193,10 @@ class BenchmarkResult:
     comparisons: dict[str, Any] = field(default_factory=dict)
     #: per table row (``"agent | predictor"``): rates per 1,000 approaches, truncated share
     row_metrics: dict[str, Any] = field(default_factory=dict)
+    #: the first-approach sample of each compared agent (``"threshold on <predictor>"``, its
+    #: selected setting; ``"oracle agent"``): the headline episodes, then episodes stopped
+    #: after their first approach (``settings["n_first"]`` in all, the same seeds for each)
+    first_approaches: dict[str, tuple[EpisodeRecord, ...]] = field(default_factory=dict)
 
     def row(self, agent: str, predictor: str = "-") -> Row:
         for r in self.rows:
@@ -231,6 +258,7 @@ def run_benchmark(
     n_validation: int | None = None,
     n_curve: int | None = None,
     n_confirm: int | None = None,
+    n_first: int | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
     n_jobs: int = 1,
     costs: Costs | None = None,
@@ -251,8 +279,10 @@ def run_benchmark(
     per point of the selection sweeps (the first ones) and ``n_confirm`` for the confirmation
     of each selected setting against the default, on the next ``n_confirm`` validation seeds
     (fresh episodes; :func:`agents.benchmark.sweep.confirm_selections`: the sweep's pick
-    replaces the default only when significantly cheaper). ``extra_agents`` maps a
-    row name to
+    replaces the default only when significantly cheaper); ``n_first`` first approaches
+    (``TEST_SEEDS``, the headline episodes' then stopped ones) per selected threshold agent and
+    the oracle agent for the approach-level comparisons (fixed-wing only;
+    :attr:`BenchmarkResult.first_approaches`). ``extra_agents`` maps a row name to
     ``(agent, predictor)`` (evaluated on the test split with that predictor in the loop).
     ``windows`` must be empty for the rotorcraft env. ``risk_predictors``: the predictors the
     risk-aware agent runs with (``alphas``: its sweep, default
@@ -265,8 +295,9 @@ def run_benchmark(
         raise ValueError("the rotorcraft env has no decision window to sweep: give windows=()")
     costs = costs or default_costs(env_id)
     env_kwargs = {k: v for k, v in dict(env_kwargs or {}).items() if k != "split"}
-    sizes = sample_sizes(n_episodes, n_validation, n_curve, n_confirm)
+    sizes = sample_sizes(n_episodes, n_validation, n_curve, n_confirm, n_first)
     test_seeds = resolve_seeds(sizes["n_episodes"], TEST_SEEDS)
+    first_seeds = [] if rotorcraft else list(TEST_SEEDS[len(test_seeds):sizes["n_first"]])
     curve_seeds = test_seeds[:sizes["n_curve"]]
     val_seeds = resolve_seeds(sizes["n_validation"], VALIDATION_SEEDS)
     # the confirmation on fresh validation episodes: the sweep's winner is not re-scored on
@@ -292,12 +323,22 @@ def run_benchmark(
     with EnvCache.scope(envs) as envs:  # each distinct env built once for the run
         t0 = time.perf_counter()
         timings: dict[str, float] = {}
-        for pred in predictors:  # forecast tables first (from the disk cache when warm)
-            tp = time.perf_counter()
-            prepare_envs([dict(env_kwargs, predictor=pred, split=s)
+        # forecast tables first (from the disk cache when warm): on n_jobs processes, one
+        # predictor each, or serially with a time per predictor
+        tp = time.perf_counter()
+        if n_jobs > 1 and len(predictors) > 1:
+            prepare_envs([dict(env_kwargs, predictor=pred, split=s) for pred in predictors
                           for s in ("validation", "test")], progress=progress, env_id=env_id,
-                         envs=envs)
-            timings[f"prepare {pred}"] = round(time.perf_counter() - tp, 1)
+                         envs=envs, n_jobs=n_jobs)
+            timings[f"prepare (every predictor, {n_jobs} processes)"] = round(
+                time.perf_counter() - tp, 1)
+        else:
+            for pred in predictors:
+                tp = time.perf_counter()
+                prepare_envs([dict(env_kwargs, predictor=pred, split=s)
+                              for s in ("validation", "test")], progress=progress,
+                             env_id=env_id, envs=envs)
+                timings[f"prepare {pred}"] = round(time.perf_counter() - tp, 1)
 
         # 1. selection on validation: the window at the default margin, then the margin there
         tv = time.perf_counter()
@@ -392,12 +433,26 @@ def run_benchmark(
         rows.append(rows.pop(names.index("oracle agent")))  # the bound last
 
         # the first approaches' strata, from every start of the test records (the env of the
-        # baselines, built already)
+        # baselines, built already), and the first-approach samples
         shares = None
+        first: dict[str, tuple[EpisodeRecord, ...]] = {}
         if not rotorcraft:
             from agents.benchmark.resolution import always_land_shares
 
             shares = always_land_shares(envs.get(base_kw, env_id))
+            tf = time.perf_counter()
+            labelled = [(f"threshold on {p}", threshold_agent(p, env_id, **selected[p]),
+                         dict(test_kw, predictor=p), out[p].test_selected.episodes)
+                        for p in predictors]
+            labelled.append(("oracle agent", baseline_agents["oracle agent"], base_kw,
+                             oracle.episodes))
+            more = run_many([(a, kw, first_seeds) for _, a, kw, _ in labelled],
+                            n_jobs=n_jobs, progress=progress, desc="first approaches",
+                            env_id=env_id, envs=envs, max_approaches=1) if first_seeds else \
+                [[] for _ in labelled]
+            first = {name: tuple(eps) + tuple(extra)
+                     for (name, _, _, eps), extra in zip(labelled, more, strict=True)}
+            timings["first approaches"] = round(time.perf_counter() - tf, 1)
 
         # 3. forecast error at the decision's leads (deterministic, over every decision time)
         te = time.perf_counter()
@@ -431,6 +486,8 @@ def run_benchmark(
         "risk_predictors": list(risk_predictors),
         "n_episodes": len(test_seeds), "n_validation": len(val_seeds),
         "n_curve": len(curve_seeds), "n_confirm": len(confirm_seeds),
+        "n_first": len(test_seeds) + len(first_seeds) if not rotorcraft else 0,
+        "first_seeds": f"agents.evaluation.TEST_SEEDS[:{len(test_seeds) + len(first_seeds)}]",
         "seeds": f"agents.evaluation.TEST_SEEDS[:{len(test_seeds)}]",
         "curve_seeds": f"agents.evaluation.TEST_SEEDS[:{len(curve_seeds)}]",
         "validation_seeds": f"agents.evaluation.VALIDATION_SEEDS[:{len(val_seeds)}]",
@@ -441,7 +498,8 @@ def run_benchmark(
         "env_id": env_id,
     }
     bench = BenchmarkResult(rows=rows, predictors=out, oracle=oracle, value_of_predictor=vop,
-                            settings=settings, timings_s=timings, risk_aware=risk)
+                            settings=settings, timings_s=timings, risk_aware=risk,
+                            first_approaches=first)
     score_resolution(bench, shares=shares)
     timings["total"] = round(time.perf_counter() - t0, 1)
     return bench
@@ -478,11 +536,17 @@ def headline_comparisons(bench: BenchmarkResult, n_boot: int = 2000,
     :data:`PREDICTOR_PAIRS` present, the best deployable predictor (on validation) against the
     current state, and the true-future threshold against the oracle agent (what the aircraft's
     own dispersion and the rule leave to a perfect deck forecast); with the strata ``shares``
-    also the post-stratified first-approach estimator of each."""
+    also the first-approach estimator of each, on :attr:`BenchmarkResult.first_approaches`
+    when the run made them (else the headline episodes' first approaches)."""
     from agents.benchmark.resolution import compare
 
     preds = bench.predictors
     label = {p: f"threshold on {p}" for p in preds}
+    fa = bench.first_approaches
+
+    def first(a: str, b: str) -> tuple[Sequence[EpisodeRecord], Sequence[EpisodeRecord]] | None:
+        return (fa[a], fa[b]) if a in fa and b in fa else None
+
     pairs = [(a, b) for a, b in PREDICTOR_PAIRS if a in preds and b in preds]
     best = best_deployable(bench) if any(p not in ("none", "oracle") for p in preds) else None
     if best not in (None, "none") and "none" in preds and (best, "none") not in pairs:
@@ -491,12 +555,14 @@ def headline_comparisons(bench: BenchmarkResult, n_boot: int = 2000,
     for a, b in pairs:
         out[f"{a} - {b}"] = compare(label[a], preds[a].test_selected.episodes, label[b],
                                     preds[b].test_selected.episodes, bench.costs,
-                                    n_boot=n_boot, shares=shares)
+                                    n_boot=n_boot, shares=shares,
+                                    first=first(label[a], label[b]))
     if "oracle" in preds:
         out["oracle - oracle agent"] = compare(label["oracle"],
                                                preds["oracle"].test_selected.episodes,
                                                "oracle agent", bench.oracle.episodes,
-                                               bench.costs, n_boot=n_boot, shares=shares)
+                                               bench.costs, n_boot=n_boot, shares=shares,
+                                               first=first(label["oracle"], "oracle agent"))
     return out
 
 

@@ -292,21 +292,32 @@ UNSAFE_PER_1000 = Costs(c_unsafe=1000.0, c_waveoff=0.0, c_bolter=0.0, c_time=0.0
 def foresight_lines(bench: BenchmarkResult, a: str = "ar", b: str = "oracle") -> list[str]:
     """The fixed-wing target of the carrier recovery issue, from the numbers: the selected
     threshold agents on ``a`` (AR) and ``b`` (the true future) separated in expected cost or in
-    unsafe landings per 1,000 episodes (paired 95 % intervals on the same test episodes)."""
+    unsafe landings per 1,000 approaches, read from the resolving comparison
+    (``bench.comparisons["a - b"]``: intervals from a bootstrap over the test records, with
+    the minimum detectable difference); without it, paired episode bootstraps (unsafe landings
+    per 1,000 episodes)."""
     if is_rotorcraft(bench) or a not in bench.predictors or b not in bench.predictors:
         return []
-    ea, eb = (bench.predictors[k].test_selected.episodes for k in (a, b))
     la, lb = (f"the threshold agent on {_label(k)}" for k in (a, b))
-    cost = compare_costs(la, lb, bench.difference(ea, eb))
-    d = paired_cost_difference(ea, eb, costs=UNSAFE_PER_1000)
+    c = bench.comparisons.get(f"{a} - {b}")
+    if c is not None:
+        cost, d, unit = compare_costs(la, lb, c.cost), c.unsafe_per_1000, "approaches"
+        how = (f"paired on {c.n_episodes} test episodes, 95 % intervals from a bootstrap over "
+               f"the {c.cost.n_clusters} test records; the cost's minimum detectable difference "
+               f"{c.cost.mdd:.3f}")
+    else:
+        ea, eb = (bench.predictors[k].test_selected.episodes for k in (a, b))
+        cost = compare_costs(la, lb, bench.difference(ea, eb))
+        d, unit = paired_cost_difference(ea, eb, costs=UNSAFE_PER_1000), "episodes"
+        how = "paired episode bootstrap on the same test episodes"
     apart = d.low > 0 or d.high < 0
     met = cost.outcome in ("cheaper", "costlier") or apart
     return ["## Does foresight separate the agents?", "",
             f"Target (carrier recovery issue): {la} and {lb}, each with its selected setting, "
-            "separated in expected cost or in unsafe landings per 1,000 episodes (paired 95 % "
-            f"interval excludes 0): **{'met' if met else 'not met'}**.", "",
+            f"separated in expected cost or in unsafe landings per 1,000 {unit} (paired 95 % "
+            f"interval excludes 0; {how}): **{'met' if met else 'not met'}**.", "",
             f"- Cost: {cost.sentence}.",
-            f"- Unsafe landings per 1,000 episodes, {la} minus {lb}: {d.value:+.1f}, 95 % "
+            f"- Unsafe landings per 1,000 {unit}, {la} minus {lb}: {d.value:+.1f}, 95 % "
             f"[{d.low:+.1f}, {d.high:+.1f}]: "
             + ("separated." if apart else "a tie (the interval includes 0)."), ""]
 

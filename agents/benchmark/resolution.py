@@ -43,6 +43,7 @@ from agents.comparison import (
     n_for_difference,
     paired_difference,
     paired_ratio_difference,
+    ratio_of_sums,
     ratio_per,
     stratified_difference,
 )
@@ -144,13 +145,18 @@ class Comparison:
 
 def compare(a_name: str, a: Sequence[EpisodeRecord], b_name: str, b: Sequence[EpisodeRecord],
             costs: Costs, ratios: Sequence[float] = DEFAULT_COST_RATIOS,
-            n_boot: int = 2000, shares: Mapping[str, float] | None = None) -> Comparison:
+            n_boot: int = 2000, shares: Mapping[str, float] | None = None,
+            first: tuple[Sequence[EpisodeRecord], Sequence[EpisodeRecord]] | None = None,
+            ) -> Comparison:
     """:class:`Comparison` of ``a - b`` (the same seeds in the same order, else
     ``ValueError``); with the strata ``shares`` (:func:`always_land_shares`) also the
-    first-approach estimator (:func:`approach_level`)."""
+    first-approach estimator (:func:`approach_level`) on ``first`` (``(a's, b's)`` records
+    whose first approaches are scored, e.g. more seeds than the episodes' and stopped after
+    their first approach; default ``a``, ``b``)."""
     if [e.seed for e in a] != [e.seed for e in b]:
         raise ValueError(f"paired comparison {a_name} - {b_name} needs the same seeds in the "
                          "same order")
+    fa, fb = (a, b) if first is None else first
     cl = _clusters(a)
     cost_a = np.array([e.cost(costs) for e in a])
     cost_b = np.array([e.cost(costs) for e in b])
@@ -176,8 +182,8 @@ def compare(a_name: str, a: Sequence[EpisodeRecord], b_name: str, b: Sequence[Ep
         cost_ratios=tuple(cost_ratio_curve(unsafe_a, wo_a, unsafe_b, wo_b, ratios, cl,
                                            n_boot=n_boot)),
         break_even_ratio=break_even_ratio(unsafe_a, wo_a, unsafe_b, wo_b),
-        approach=(None if shares is None or not all(e.always_land for e in a)
-                  else approach_level(a, b, shares, costs)),
+        approach=(None if shares is None or not all(e.always_land for e in fa)
+                  else approach_level(fa, fb, shares, costs)),
     )
 
 
@@ -194,27 +200,13 @@ def attainable_gap(current: Sequence[EpisodeRecord], true_future: Sequence[Episo
     c0 = np.array([e.cost(costs) for e in current])
     ct = np.array([e.cost(costs) for e in true_future])
     n = c0.size
-    rng = np.random.default_rng(seed)
-    if cl is None:
-        groups = [np.array([i]) for i in range(n)]
-    else:
-        groups = [np.flatnonzero(cl == u) for u in np.unique(cl)]
-    draws = rng.integers(0, len(groups), size=(n_boot, len(groups)))
     out = {}
     for name, eps in candidates.items():
         cc = np.array([e.cost(costs) for e in eps])
         if cc.size != n:
             raise ValueError(f"{name}: {cc.size} episodes, the current state has {n}")
-        # per group sums of (current - candidate) and (current - true future)
-        num_g = np.array([np.sum(c0[g] - cc[g]) for g in groups])
-        den_g = np.array([np.sum(c0[g] - ct[g]) for g in groups])
-        value = float(num_g.sum() / den_g.sum()) if den_g.sum() > 1e-12 else math.nan
-        nb, db = num_g[draws].sum(axis=1), den_g[draws].sum(axis=1)
-        ok = db > 1e-12
-        boots = nb[ok] / db[ok]
-        low, high = (np.quantile(boots, [0.025, 0.975]) if boots.size and math.isfinite(value)
-                     else (math.nan, math.nan))
-        out[name] = {"value": value, "low": float(low), "high": float(high), "n": n}
+        r = ratio_of_sums(c0 - cc, c0 - ct, cl, n_boot=n_boot, seed=seed)
+        out[name] = {"value": r.value, "low": r.low, "high": r.high, "n": n}
     return out
 
 
@@ -239,18 +231,16 @@ def always_land_shares(env: Any, n_draws: int = 4, seed: int = 0) -> dict[str, f
     known."""
     from deck_env.touchdown import OUTCOMES
 
+    names = ("trap", "bolter", "unsafe")
+    # outcome code -> stratum index, once; then each record's codes are counted with bincount
+    to_stratum = np.array([names.index(stratum(o)) for o in OUTCOMES])
     base = env.unwrapped
     per_record = []
     for i in range(len(base.records)):
-        counts: dict[str, int] = {"trap": 0, "bolter": 0, "unsafe": 0}
-        n = 0
-        for k in range(n_draws):
-            _, codes = base.approach_outcomes(i, seed=int(seed) * 1000 + k)
-            for c in codes:
-                counts[stratum(OUTCOMES[int(c)])] += 1
-            n += codes.size
-        per_record.append({h: v / n for h, v in counts.items()})
-    return {h: float(np.mean([r[h] for r in per_record])) for h in ("trap", "bolter", "unsafe")}
+        codes = np.concatenate([base.approach_outcomes(i, seed=int(seed) * 1000 + k)[1]
+                                for k in range(n_draws)]).astype(np.int64)
+        per_record.append(np.bincount(to_stratum[codes], minlength=3) / codes.size)
+    return {h: float(np.mean([r[j] for r in per_record])) for j, h in enumerate(names)}
 
 
 def _first_cost(e: EpisodeRecord, costs: Costs) -> float:

@@ -101,9 +101,17 @@ def _first_approach_lines(bench: BenchmarkResult) -> list[str]:
     if not comps:
         return []
     sh = bench.settings.get("always_land_shares") or {}
+    n_first = next(iter(comps.values())).approach["cost_plain"].n
+    n_ep = bench.settings.get("n_episodes")
+    sample = (f"{n_first} first approaches per agent: the {n_ep} headline episodes' and "
+              f"{n_first - n_ep} more episodes on the next test seeds stopped after their first "
+              f"approach (`{bench.settings.get('first_seeds', '')}`)"
+              if bench.first_approaches and n_ep is not None and n_first > n_ep else
+              f"the first approaches of the {n_first} headline episodes")
     lines = ["### The first approach, post-stratified", "",
-             "The first approach of every episode (a fresh aircraft, budget full: the same "
-             "estimand for every agent, whatever its memory), a - b: its cost (c_unsafe, "
+             f"On {sample}. The first approach of an episode (a fresh aircraft, budget full: "
+             "the same estimand for every agent, whatever its memory; common random numbers "
+             "make it the same approach for both agents of a pair), a - b: its cost (c_unsafe, "
              "c_waveoff or c_bolter by its outcome, 0 for a trap) and unsafe outcomes per 1,000 "
              "first approaches, post-stratified on what always landing would give the approach "
              "(population shares from every start of the test records, 4 tracking-error draws "
@@ -282,10 +290,17 @@ def targets(bench: BenchmarkResult) -> dict[str, Any]:
                       f"{_pd(c.unsafe_per_1000, 1)} (record bootstrap)"}
     c = comps.get("ar - oracle")
     if c is not None:
-        out["mdd_ar_vs_true_future"] = {
-            "met": bool(c.cost.mdd <= RESOLVE_COST),
-            "detail": f"MDD of AR - true future: {c.cost.mdd:.4f} (target <= {RESOLVE_COST:g}; "
-                      f"per-episode SD {c.cost.sd:.3f}, {c.n_episodes} episodes)"}
+        # the issue allows the approach-level equivalent: the plain paired mean over the first
+        # approaches (the estimator whose variance does not depend on a choice of strata)
+        ap = c.approach["cost_plain"] if c.approach is not None else None
+        mdd = c.cost.mdd if ap is None else ap.mdd
+        detail = (f"MDD of AR - true future per episode: {c.cost.mdd:.4f} (per-episode SD "
+                  f"{c.cost.sd:.3f}, {c.n_episodes} episodes)")
+        if ap is not None:
+            detail += (f"; per first approach: {ap.mdd:.4f} (SD {ap.sd:.3f}, {ap.n} first "
+                       "approaches, the approach-level equivalent)")
+        out["mdd_ar_vs_true_future"] = {"met": bool(mdd <= RESOLVE_COST),
+                                        "detail": detail + f"; target <= {RESOLVE_COST:g}"}
     det = bench.extra.get("determinism")
     if det is not None:
         out["determinism"] = {"met": bool(det["identical"]), "detail": det["detail"]}

@@ -416,3 +416,19 @@ def test_stratified_mean_refuses_what_would_bias_it():
         stratified_mean(x, ["a", "a", "b"], {"a": 0.5, "b": 0.6})
     with pytest.raises(ValueError, match="labels"):
         stratified_mean(x, ["a"], {"a": 1.0})
+
+
+def test_ratio_of_sums_takes_signed_terms_and_resamples_them_together():
+    from agents.comparison import ratio_of_sums
+
+    rng = np.random.default_rng(3)
+    den = rng.normal(1.0, 2.0, 300)  # signed per-unit terms, a positive sum
+    num = 0.4 * den + rng.normal(0.0, 0.1, 300)
+    r = ratio_of_sums(num, den, n_boot=400)
+    assert r.value == pytest.approx(num.sum() / den.sum()) and r.n == 300
+    assert r.low < r.value < r.high and abs(r.value - 0.4) < 0.05
+    clusters = np.repeat(np.arange(6), 50)
+    assert ratio_of_sums(num, den, clusters, n_boot=400).value == r.value
+    assert math.isnan(ratio_of_sums(num, -np.abs(den)).value)  # no positive denominator
+    with pytest.raises(ValueError, match="den"):
+        ratio_per(num, den)  # counts per unit: a negative denominator is refused

@@ -65,8 +65,9 @@ def test_published_seed_lists_are_disjoint() -> None:
     from agents.evaluation import TRAIN_SEEDS, VALIDATION_SEEDS
 
     lists = {"train": TRAIN_SEEDS, "validation": VALIDATION_SEEDS, "test": TEST_SEEDS}
+    sizes = {"train": 10_000, "validation": 10_000, "test": 100_000}
     for name, seeds in lists.items():
-        assert len(seeds) == len(set(seeds)) == 10_000, name
+        assert len(seeds) == len(set(seeds)) == sizes[name], name
         assert all(isinstance(s, int) and s >= 0 for s in seeds), name
     assert not set(TRAIN_SEEDS) & set(VALIDATION_SEEDS)
     assert not set(TRAIN_SEEDS) & set(TEST_SEEDS)
@@ -98,6 +99,53 @@ def test_evaluate_summary_and_records(env_kwargs) -> None:
     total = s["safe_recovery_rate"].value + s["unsafe_landing_rate"].value \
         + s["budget_exhausted_rate"].value + res.details["truncated_rate"].value
     assert total == pytest.approx(1.0)
+
+
+def test_max_approaches_stops_an_episode_after_its_first_approaches(env_kwargs) -> None:
+    from agents.evaluation import run_episodes
+
+    kw = dict(env_kwargs, predictor="oracle")
+    agent = ThresholdAgent(margin=0.3)
+    seeds = list(TEST_SEEDS[:12])
+    full = run_episodes(agent, kw, seeds, progress=False)
+    first = run_episodes(agent, kw, seeds, progress=False, max_approaches=1)
+    assert any(e.n_approaches > 1 for e in full)  # some episodes fly on after a wave-off
+    for f, e in zip(full, first, strict=True):
+        # common random numbers: the first approach is the whole episode's first approach
+        assert f.outcomes[:1] == e.outcomes and f.always_land[:1] == e.always_land
+        assert e.stopped_after == (1 if len(f.outcomes) > 1 else None)
+        assert e.terminated == (len(f.outcomes) == 1)
+        if e.stopped_after is None:
+            assert e == f and e.cost(Costs()) == f.cost(Costs())
+        else:
+            with pytest.raises(ValueError, match="stopped after 1 approach"):
+                e.cost(Costs())
+    two = run_episodes(agent, kw, seeds, progress=False, max_approaches=2, n_jobs=2)
+    assert [e.outcomes for e in two] == [f.outcomes[:2] for f in full]  # in workers too
+    for bad in (0, 1.0, True):
+        with pytest.raises(ValueError, match="max_approaches"):
+            run_episodes(agent, kw, seeds, progress=False, max_approaches=bad, n_jobs=2)
+
+
+def test_parallel_prepare_writes_the_tables_a_serial_prepare_writes(tmp_path) -> None:
+    # one group per predictor on 2 processes; the same files, bit for bit, as serially
+    from deck_env.motion import synthesize
+
+    recs = {"train": [synthesize("moderate", 0, duration=300.0)],
+            "validation": [synthesize("moderate", 5, duration=300.0)],
+            "test": [synthesize("moderate", 3, duration=300.0)]}
+
+    def kws(cache):
+        return [{"cache_dir": str(cache), "records": recs, "predictor": p, "split": s}
+                for p in ("persistence", "none") for s in ("validation", "test")]
+
+    prepare_envs(kws(tmp_path / "par"), n_jobs=2)
+    prepare_envs(kws(tmp_path / "ser"))
+    par = sorted(p.name for p in (tmp_path / "par").iterdir())
+    ser = sorted(p.name for p in (tmp_path / "ser").iterdir())
+    assert par == ser and any(n.endswith(".npz") for n in par)
+    for name in par:
+        assert (tmp_path / "par" / name).read_bytes() == (tmp_path / "ser" / name).read_bytes()
 
 
 def test_oracle_beats_every_agent_on_the_same_seeds(env_kwargs) -> None:

@@ -200,3 +200,15 @@ def test_format_interval():
     assert format_interval(math.nan, 0.0, 1.0) == "n/a"
     assert str(rate(1, 4)) == "25.0 % [{:.1f}, {:.1f}]".format(
         *(100 * v for v in wilson_interval(1, 4)))
+
+
+def test_check_count_takes_integers_at_or_above_the_minimum_and_names_the_setting():
+    from agents.stats import check_count
+
+    assert check_count("n", 3) == 3 and type(check_count("n", np.int64(3))) is int
+    assert check_count("n", 0) == 0
+    for bad in (True, 2.0, "2", None, -1):
+        with pytest.raises(ValueError, match="n_boot must be an integer >= 0"):
+            check_count("n_boot", bad)
+    with pytest.raises(ValueError, match="max_approaches must be an integer >= 1, got 0"):
+        check_count("max_approaches", 0, minimum=1)

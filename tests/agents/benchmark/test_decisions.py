@@ -11,22 +11,33 @@ import pytest
 from agents.benchmark.decisions import (
     CONFIRM_EPISODES,
     CURVE_EPISODES,
+    FIRST_APPROACHES,
     HEADLINE_EPISODES,
     VALIDATION_EPISODES,
     run_benchmark,
     sample_sizes,
 )
 from agents.benchmark.sweep import Confirmation
+from agents.evaluation import TEST_SEEDS
 from agents.stats import Estimate
 
 
 def test_sample_sizes_default_and_capped():
     s = sample_sizes()
     assert s == {"n_episodes": HEADLINE_EPISODES, "n_validation": VALIDATION_EPISODES,
-                 "n_curve": CURVE_EPISODES, "n_confirm": CONFIRM_EPISODES}
+                 "n_curve": CURVE_EPISODES, "n_confirm": CONFIRM_EPISODES,
+                 "n_first": FIRST_APPROACHES}
     assert HEADLINE_EPISODES >= 10_000
     small = sample_sizes(50)
-    assert small == {"n_episodes": 50, "n_validation": 50, "n_curve": 50, "n_confirm": 50}
+    assert small == {"n_episodes": 50, "n_validation": 50, "n_curve": 50, "n_confirm": 50,
+                     "n_first": 250}
+    assert sample_sizes(20_000)["n_first"] == FIRST_APPROACHES
+    assert sample_sizes(60_000)["n_first"] == 60_000  # never fewer than the episodes
+    assert sample_sizes(50, n_first=80)["n_first"] == 80
+    with pytest.raises(ValueError, match="n_first .* at least n_episodes"):
+        sample_sizes(50, n_first=20)
+    with pytest.raises(ValueError, match="published test seeds"):
+        sample_sizes(50, n_first=10**6)
     assert sample_sizes(50, n_validation=200, n_curve=400)["n_curve"] == 50  # curves on test
     assert sample_sizes(50, n_validation=200)["n_validation"] == 200
     with pytest.raises(ValueError, match="n_confirm"):
@@ -69,6 +80,7 @@ def bench_run(small_records):
         def run():
             return run_benchmark(["none", "oracle"], [0.3], windows=[3.0],
                                  n_episodes=16, n_validation=8, n_curve=6, n_confirm=12,
+                                 n_first=40,
                                  env_kwargs={"records": small_records, "use_cache": False},
                                  progress=False, n_boot=50, envs=envs)
         yield run
@@ -93,6 +105,18 @@ def test_small_benchmark_end_to_end(bench_run):
     assert "oracle - oracle agent" in b.comparisons
     cmp = b.comparisons["oracle - oracle agent"]
     assert cmp.n_episodes == 16 and math.isfinite(cmp.cost.mdd)
+    # the first approaches: the 16 headline episodes', then 24 stopped after one approach
+    assert set(b.first_approaches) == {"threshold on none", "threshold on oracle",
+                                       "oracle agent"}
+    test_seeds = [e.seed for e in b.oracle.episodes]
+    for name, eps in b.first_approaches.items():
+        assert [e.seed for e in eps] == list(TEST_SEEDS[:40]), name
+        assert eps[:16] == tuple(b.oracle.episodes if name == "oracle agent" else
+                                 b.predictors[name.split()[-1]].test_selected.episodes)
+        assert all(e.seed not in test_seeds and e.n_approaches == 1 for e in eps[16:])
+        assert any(e.stopped_after == 1 for e in eps[16:])  # wave-offs did not fly on
+    assert cmp.approach["cost_plain"].n == 40
+    assert b.settings["n_first"] == 40
     keys = {f"{r.agent} | {r.predictor}" for r in b.rows}
     assert set(b.row_metrics) == keys
     assert all(m["truncated_share"] == 0.0 and m["n_episodes"] == 16
@@ -131,4 +155,14 @@ def test_the_report_carries_power_targets_and_provenance(bench_run, tmp_path):
                     "### Targets (issue 22, computed)"):
         assert heading in md
     assert "`truncated_share`: **met**" in md and "`n_episodes`: **not met**" in md
+    assert "On 40 first approaches per agent: the 16 headline episodes' and 24 more" in md
+    # the MDD target reads the approach-level comparison when there is one
+    import copy
+    c = b.comparisons["oracle - oracle agent"]
+    b2 = copy.copy(b)
+    b2.comparisons = {"ar - oracle": c}
+    mdd = targets(b2)["mdd_ar_vs_true_future"]
+    assert mdd["met"] == (c.approach["cost_plain"].mdd <= 0.01)
+    assert f"per first approach: {c.approach['cost_plain'].mdd:.4f}" in mdd["detail"]
+    assert "40 first approaches" in mdd["detail"]
     assert "BLAS openblas" in md or "BLAS " in md

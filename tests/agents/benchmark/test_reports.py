@@ -41,6 +41,30 @@ def test_foresight_target_is_a_tie_when_nothing_separates():
     assert "**not met**" in lines[2] and "tie" in lines[4] and lines[5].endswith("0).")
 
 
+def test_foresight_reads_the_resolving_comparison_per_1000_approaches():
+    from agents.benchmark.resolution import compare
+
+    # AR: every 10th episode waves off then traps (2 approaches), every 5th lands unsafely
+    # (in each of the 4 records, the clusters of the comparison's bootstrap the lines quote)
+    def eps(outcomes_of):
+        return tuple(EpisodeRecord(seed=i, outcomes=tuple(outcomes_of(i)),
+                                   oracle_at_wave_offs=(), elapsed_s=20.0, recovery_time_s=None,
+                                   terminated=True, truncated=False, total_reward=0.0,
+                                   n_steps=40, record_index=i % 4) for i in range(400))
+    ar = eps(lambda i: ["hard_landing"] if i % 5 == 0 else
+             ["wave_off", "trap"] if i % 10 == 3 else ["trap"])
+    perfect = eps(lambda i: ["trap"])
+    bench = _bench(ar, perfect)
+    c = compare("AR", ar, "true future", perfect, Costs(), n_boot=200)
+    bench.comparisons = {"ar - oracle": c}
+    lines = foresight_lines(bench)
+    assert "**met**" in lines[2] and "per 1,000 approaches" in lines[2]
+    assert "bootstrap over the 4 test records" in lines[2] and f"{c.cost.mdd:.3f}" in lines[2]
+    # 80 unsafe in 440 approaches against 0 in 400: +181.8 per 1,000 approaches
+    assert f": {c.unsafe_per_1000.mean:+.1f}, 95 % [" in lines[5]
+    assert abs(c.unsafe_per_1000.mean - 1000 * 80 / 440) < 0.1 and lines[5].endswith("separated.")
+
+
 def test_no_foresight_lines_without_both_predictors_or_in_the_rotorcraft_env():
     eps = _episodes(lambda i: ["trap"])
     assert foresight_lines(_bench(eps, eps, env_id=ROTORCRAFT_ENV_ID)) == []

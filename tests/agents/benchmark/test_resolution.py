@@ -86,7 +86,8 @@ def test_attainable_gap_is_the_fraction_of_the_current_to_true_future_gap():
     assert g["half"]["value"] == pytest.approx((1.0 - 0.5) / (1.0 - 0.005))
     assert g["none"]["value"] == pytest.approx(0.0)
     assert g["perfect"]["value"] == pytest.approx(1.0)
-    assert g["half"]["low"] <= g["half"]["value"] <= g["half"]["high"]
+    # (each record's episodes close the same share, so the resamples agree to rounding)
+    assert g["half"]["low"] - 1e-12 <= g["half"]["value"] <= g["half"]["high"] + 1e-12
     # no gap to close: NaN
     flat = attainable_gap(perfect, perfect, {"x": perfect}, Costs(), n_boot=50)
     assert math.isnan(flat["x"]["value"])
