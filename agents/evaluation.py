@@ -502,12 +502,23 @@ def run_job(agent: Agent, env_kwargs: Mapping[str, Any], seeds: Sequence[int],
         return [run_episode(env, agent, int(s), max_approaches=max_approaches) for s in seeds]
 
 
-def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None) -> list[int]:
-    """The seed list: ``seeds[:n_episodes]``, defaulting to :data:`TEST_SEEDS`."""
+def split_seeds(split: str = "test") -> tuple[int, ...]:
+    """The published seeds of a split: :data:`TRAIN_SEEDS`, :data:`VALIDATION_SEEDS` or
+    :data:`TEST_SEEDS` (``ValueError`` for another name)."""
+    from deck_env.records import check_split
+
+    return {"train": TRAIN_SEEDS, "validation": VALIDATION_SEEDS,
+            "test": TEST_SEEDS}[check_split(split)]
+
+
+def resolve_seeds(n_episodes: int | None, seeds: Sequence[int] | None,
+                  split: str = "test") -> list[int]:
+    """The seed list: ``seeds[:n_episodes]``, defaulting to the published seeds of ``split``
+    (:func:`split_seeds`: validation seeds on the validation split)."""
     if seeds is None:
         if n_episodes is None:
             raise ValueError("give n_episodes or seeds")
-        seeds = TEST_SEEDS
+        seeds = split_seeds(split)
     seeds = [int(s) for s in seeds]
     if n_episodes is not None:
         n_episodes = int(n_episodes)
@@ -690,7 +701,8 @@ def evaluate(
     n_boot: int = 1000,
     envs: EnvCache | None = None,
 ) -> EvaluationResult:
-    """Evaluate ``agent`` on ``n_episodes`` episodes with the given seeds (default TEST_SEEDS).
+    """Evaluate ``agent`` on ``n_episodes`` episodes with the given seeds (default: the
+    published seeds of the env's split, :func:`split_seeds`; the split defaults to test).
 
     ``env_id``: ``"DeckLanding-v0"`` (default) or ``"DeckLandingRotorcraft-v0"``;
     ``env_kwargs`` are its ``gymnasium.make`` kwargs; the split defaults to ``"test"``.
@@ -702,7 +714,7 @@ def evaluate(
     """
     if not hasattr(agent, "act"):
         raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")
-    seed_list = resolve_seeds(n_episodes, seeds)
+    seed_list = resolve_seeds(n_episodes, seeds, dict(env_kwargs or {}).get("split", "test"))
     env_id = check_env_id(env_id)
     episodes = run_episodes(agent, env_kwargs, seed_list, n_jobs=n_jobs, progress=progress,
                             env_id=env_id, envs=envs)

@@ -9,6 +9,27 @@ oldest and re-fits cheaply (the paper's real-time mode).
 
 Time convention: ``fit`` puts the origin of time at the first sample of the window it is given, so
 ``cutoff_ = (n - 1) / fs`` after ``fit`` and each ``update`` advances it by ``len(y_new) / fs``.
+
+The predictor contract (what ``DeckLanding-v0`` and ``DeckLandingRotorcraft-v0`` need of a user's
+predictor object, checked by :func:`check_predictor` when the env is made):
+
+* ``fit(y, fs)``: learn from a 1-D window ``y`` sampled at ``fs`` Hz; return ``self``.
+* ``predict(lead_times_s, derivative=0)``: the forecast at each lead [s] after the window's last
+  sample, as an array of the leads' shape; ``derivative=1`` its time derivative (the env asks for
+  the deck's rate).
+* ``update(y_new)``: append the new samples, drop as many of the oldest and re-fit (real time);
+  :class:`BasePredictor` provides one that re-fits on the shifted window.
+* optional ``fit_rmse_``: the in-sample RMSE of the last fit (the observation's ``fit_rmse``
+  field; 0 when the predictor has none).
+* optional ``history_s``: the window length [s] the predictor wants (else the env's
+  ``history_s``).
+* the cache key: ``get_params()`` when it has one, else its public attributes; for a class from
+  outside this project also every instance attribute but learned ones (``name_``) and its
+  source (its package's files, its module file, or a notebook cell's text); a class with no
+  source at all (``python -c``) runs uncached, with one log line saying so.
+
+Subclass :class:`BasePredictor` and implement ``_fit``/``_predict`` to get the validation, the
+parameters and ``update`` for free (``predictor/naive.py`` is the smallest example).
 """
 
 from __future__ import annotations
@@ -91,11 +112,28 @@ def check_fs(fs: Any) -> float:
     return check_positive("fs", fs, "sample rate in Hz")
 
 
-def check_predictor(predictor: Any, name: str = "base") -> None:
-    """Raise ``ValueError`` naming ``name`` unless ``predictor`` has ``fit``, ``predict`` and
-    ``update``."""
-    if not all(callable(getattr(predictor, m, None)) for m in ("fit", "predict", "update")):
-        raise ValueError(f"{name} must be a predictor (fit, predict, update), got {predictor!r}")
+#: The methods of the predictor contract (module docstring).
+PREDICTOR_METHODS: tuple[str, ...] = ("fit", "predict", "update")
+
+
+def check_predictor(predictor: Any, name: str = "predictor") -> Any:
+    """Return ``predictor`` if it meets the predictor contract (module docstring): callable
+    ``fit``, ``predict`` and ``update``, and a ``predict`` that takes ``derivative`` (by name or
+    ``**kwargs``); else ``ValueError`` naming ``name``, its class and what is missing."""
+    what = f"{name} ({type(predictor).__name__})"
+    missing = [m for m in PREDICTOR_METHODS if not callable(getattr(predictor, m, None))]
+    if missing:
+        raise ValueError(f"{what} lacks the predictor method(s) {', '.join(missing)}: a "
+                         "predictor needs fit(y, fs), predict(lead_times_s, derivative=0) and "
+                         "update(y_new) (predictor.base's contract)")
+    try:
+        params = inspect.signature(predictor.predict).parameters
+    except (TypeError, ValueError):  # no signature to read (a builtin): trust it
+        return predictor
+    if "derivative" not in params and not any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        raise ValueError(f"{what}.predict must take derivative=0|1 (the env asks for the deck "
+                         "rate with derivative=1): predict(lead_times_s, derivative=0)")
+    return predictor
 
 
 def check_lead_times(lead_times_s: Any) -> np.ndarray:

@@ -90,7 +90,7 @@ class ShrunkPredictor(WrappedPredictor):
         return getattr(self.base, "history_s", None)
 
     def _validate_params(self) -> None:
-        check_predictor(self.base)
+        check_predictor(self.base, "base")
         for name in ("lead_times_s", "weights"):
             v = getattr(self, name)
             if not isinstance(v, tuple) or not v:

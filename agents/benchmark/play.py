@@ -1,8 +1,9 @@
 """Render one episode of an agent to an animated GIF, an MP4 video or numbered PNG frames.
 
 Uses the env's ``render_mode="rgb_array"`` (deck motion history, forecast, glideslope, aircraft)
-and matplotlib: ``PillowWriter`` for GIFs, ``FFMpegWriter`` for MP4 (needs ``ffmpeg`` on the
-``PATH``; :func:`check_output` says so before any work), ``imsave`` for PNG frames. A frame set
+and matplotlib: ``PillowWriter`` for GIFs, ``FFMpegWriter`` for MP4 (an ``ffmpeg`` binary: the
+one ``imageio-ffmpeg`` ships when it is installed, the ``plots`` extra's, else one on the ``PATH``;
+:func:`check_output` says so before any work), ``imsave`` for PNG frames. A frame set
 is written as a whole (:class:`predictor._lib.atomic_io.ReportSet`): the earlier run's frames in the
 folder are replaced, not mixed with the new ones, and every frame carries the run id.
 """
@@ -26,18 +27,37 @@ VIDEO_SUFFIXES: tuple[str, ...] = (".gif", ".mp4")
 FRAME_PATTERN = "frame_*.png"
 
 
+def use_bundled_ffmpeg() -> str | None:
+    """Point matplotlib at ``imageio-ffmpeg``'s ``ffmpeg`` binary when that package is installed
+    and matplotlib finds no ``ffmpeg`` of its own; the path used, or ``None``."""
+    import matplotlib
+    from matplotlib import animation
+
+    if animation.writers.is_available("ffmpeg"):
+        return str(matplotlib.rcParams["animation.ffmpeg_path"])
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # the package without a binary for this platform
+        return None
+    matplotlib.rcParams["animation.ffmpeg_path"] = exe
+    return exe if animation.writers.is_available("ffmpeg") else None
+
+
 def check_output(output: str | os.PathLike) -> Path:
     """Check ``play``'s output before any work: a ``.gif`` or ``.mp4`` file that can be written
-    (for MP4, that matplotlib finds ``ffmpeg``), else a folder for PNG frames."""
+    (for MP4, an ``ffmpeg``: :func:`use_bundled_ffmpeg`, else the ``PATH``'s), else a folder for
+    PNG frames."""
     out = Path(output)
     suffix = out.suffix.lower()
-    if suffix == ".mp4":
-        from matplotlib import animation
-
-        if not animation.writers.is_available("ffmpeg"):
-            raise ValueError(f"writing {out} needs ffmpeg, which was not found on the PATH: "
-                             "install it (e.g. apt-get install ffmpeg) or write a GIF with "
-                             "-o episode.gif (or PNG frames with -o FOLDER)")
+    if suffix == ".mp4" and use_bundled_ffmpeg() is None:
+        raise ValueError(f"writing {out} needs ffmpeg, which was not found: install the plots "
+                         "extra (pip install 'deck-landing[plots]', which brings imageio-ffmpeg) "
+                         "or a system ffmpeg (e.g. apt-get install ffmpeg), or write a GIF with "
+                         "-o episode.gif (or PNG frames with -o FOLDER)")
     if suffix in VIDEO_SUFFIXES:
         return check_writable_file(out, "output file")
     return check_writable_dir(out)

@@ -132,7 +132,8 @@ def plot_tradeoff(sweep: SweepResult, path: str | os.PathLike,
                             fontsize=7, color=line[0].get_color())
 
     return tradeoff_figure(draw, sweep.oracle, f"Threshold sweep over {sweep.param} "
-                           f"({len(sweep.seeds)} test episodes per point; numbers: first and "
+                           f"({len(sweep.seeds)} {sweep.split} episodes per point; numbers: "
+                           "first and "
                            "last value)", path, metadata)
 
 

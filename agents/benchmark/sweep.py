@@ -118,6 +118,11 @@ class SweepResult:
     def predictors(self) -> list[str]:
         return list(dict.fromkeys(p.predictor for p in self.points))
 
+    @property
+    def split(self) -> str:
+        """The split the sweep's episodes ran on (the env's default: test)."""
+        return str(self.env_kwargs.get("split", "test"))
+
     def curve(self, predictor: str, param: str | None = None) -> list[SweepPoint]:
         """The points of one predictor sweeping ``param`` (default: the sweep's own), in order."""
         param = param or self.param
@@ -172,7 +177,9 @@ def threshold_sweep(
     in ``env_id``'s env (``"DeckLanding-v0"`` or ``"DeckLandingRotorcraft-v0"``).
 
     ``base_params`` are the other :class:`ThresholdAgent` parameters; ``env_kwargs`` the env's
-    (``predictor`` is set per curve; the split defaults to test). Every point uses the same seeds.
+    (``predictor`` is set per curve; the split defaults to test). Every point uses the same seeds
+    (default: the first ``n_episodes`` published seeds of the split,
+    :func:`agents.evaluation.split_seeds`).
     A non-zero ``rmse_gain`` needs a forecast: with ``"none"`` among the predictors it raises a
     ``ValueError`` (from :class:`CurrentStateThresholdAgent`) before any episode runs.
 
@@ -194,9 +201,9 @@ def threshold_sweep(
     values = [float(v) for v in values]
     if not values:
         raise ValueError("give at least one value to sweep")
-    seed_list = resolve_seeds(n_episodes, seeds)
-    costs = costs or default_costs(env_id)
     env_kwargs = dict(env_kwargs or {})
+    seed_list = resolve_seeds(n_episodes, seeds, env_kwargs.get("split", "test"))
+    costs = costs or default_costs(env_id)
     jobs = []
     keys = []
     for pred in predictors:

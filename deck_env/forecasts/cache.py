@@ -91,6 +91,22 @@ _PROJECT_PACKAGES = ("deck_env", "predictor")
 _ROOT = Path(__file__).resolve().parents[2]
 
 
+_logged_identity: set[str] = set()
+
+
+def _log_identity(source: ForecastSource) -> None:
+    """One log line per user predictor class: what its cached tables are keyed on."""
+    how = foreign_code_identity(source)
+    cls = getattr(source, "code_class", None)
+    if how is None or how == "the project's code" or cls is None:
+        return
+    name = f"{cls.__module__}.{cls.__qualname__}"
+    if name not in _logged_identity:
+        _logged_identity.add(name)
+        log.info("forecast tables of predictor %r (class %s) are cached under its attributes "
+                 "and %s: an edit of that code recomputes them", source.name, name, how)
+
+
 def default_cache_dir() -> Path:
     """``$DECK_LANDING_CACHE``, else ``$XDG_CACHE_HOME/deck-landing`` (if absolute), else
     ``~/.cache/deck-landing``."""
@@ -164,7 +180,8 @@ def source_closure(roots: tuple[str, ...]) -> tuple[Path, ...]:
 
 
 def _foreign_files(predictor: Any) -> list[Path]:
-    """Source files of a predictor class from outside this project (its whole package)."""
+    """Source files of a predictor class from outside this project (its whole package; none
+    for a class defined in a notebook or ``python -c``)."""
     top = type(predictor).__module__.split(".")[0]
     if top in _PROJECT_PACKAGES:
         return []
@@ -174,9 +191,35 @@ def _foreign_files(predictor: Any) -> list[Path]:
         return sorted(f for d in paths for f in Path(d).rglob("*.py"))
     try:
         src = inspect.getsourcefile(type(predictor))
-    except TypeError:
+    except (TypeError, OSError):  # a built-in, or a class with no source file (``python -c``)
         src = None
-    return [Path(src)] if src else []
+    return [Path(src)] if src and Path(src).is_file() else []
+
+
+def _class_source_text(cls: type) -> str | None:
+    """The source text of a class with no source file when Python still has it (a Jupyter
+    cell's, through ``linecache``), else ``None``."""
+    try:
+        return inspect.getsource(cls)
+    except (TypeError, OSError):
+        return None
+
+
+def foreign_code_identity(source: ForecastSource) -> str | None:
+    """How a predictor class from outside the project enters the code version, in words for
+    the log: ``"its package's files"``, ``"its source file <path>"``, ``"its source text"``
+    (a notebook cell), or ``None`` when there is nothing to hash (no file, no text: its
+    tables are then not cached, :meth:`ForecastCache.uncacheable`). Project classes give
+    ``"the project's code"``."""
+    cls = getattr(source, "code_class", None)
+    if cls is None or cls.__module__.split(".")[0] in _PROJECT_PACKAGES:
+        return "the project's code"
+    files = _foreign_files(source.predictor)
+    if len(files) > 1 or (files and files[0].name == "__init__.py"):
+        return "its package's files"
+    if files:
+        return f"its source file {files[0]}"
+    return "its source text" if _class_source_text(cls) is not None else None
 
 
 def code_version(source: ForecastSource | None = None,
@@ -195,6 +238,9 @@ def code_version(source: ForecastSource | None = None,
         h.update(f.read_bytes())
     if cls is not None and not extra and cls.__module__.split(".")[0] not in _PROJECT_PACKAGES:
         h.update(repr(cls).encode())
+        text = _class_source_text(cls)  # a notebook cell's class: its text is its code
+        if text is not None:
+            h.update(text.encode())
     return f"{FORMAT_VERSION}-{h.hexdigest()[:16]}"
 
 
@@ -291,14 +337,23 @@ class ForecastCache:
         return gone
 
     def uncacheable(self, source: ForecastSource) -> str | None:
-        """Why ``source``'s tables cannot be cached (``None`` if they can): an identity that
-        holds a memory address would differ in every process."""
+        """Why ``source``'s tables cannot be cached (``None`` if they can), as advice for the
+        log: an identity that holds a memory address would differ in every process; a class
+        with neither a source file nor source text (``python -c``) could change without the
+        key seeing it."""
         ident = json.dumps(source.identity(), sort_keys=True)
         m = _ADDRESS.search(ident)
-        if m is None:
-            return None
-        i = m.start()
-        return f"its identity holds a memory address ({ident[max(0, i - 40): i + 16]}...)"
+        if m is not None:
+            i = m.start()
+            return (f"its identity holds a memory address ({ident[max(0, i - 40): i + 16]}...), "
+                    "so its key would differ in every process; give its parameters "
+                    "get_params() or a repr without an address")
+        if foreign_code_identity(source) is None:
+            cls = source.code_class
+            return (f"its class {cls.__module__}.{cls.__qualname__} has no source file or text "
+                    "(defined in python -c?), so an edit of its code could not be seen; define "
+                    "it in a module to have its forecasts cached")
+        return None
 
     def path(self, label: str, what: dict[str, Any], source: ForecastSource | None,
              roots: tuple[str, ...], suffix: str = ".npz") -> tuple[Path, str]:
@@ -400,10 +455,10 @@ class ForecastCache:
         if why is not None:
             if why not in _warned_uncacheable:
                 _warned_uncacheable.add(why)
-                log.warning("forecast tables of predictor %r are not cached: %s, so its key "
-                            "would differ in every process; give its parameters get_params() "
-                            "or a repr without an address", source.name, why)
+                log.warning("forecast tables of predictor %r are not cached: %s",
+                            source.name, why)
             return compute_tables(record, source, spec, grid, progress)
+        _log_identity(source)
         path, key_json = self.key(record, source, spec, grid)
         tables = self.load(path, key_json, spec, grid)
         if tables is not None:

@@ -26,6 +26,7 @@ from typing import Any
 
 from deck_env.motion.record import MotionRecord
 from predictor._lib.jsonable import to_jsonable
+from predictor._lib.progress import log_steps
 from predictor.shrinkage import fit_shrinkage
 
 log = logging.getLogger(__name__)
@@ -87,9 +88,14 @@ class Shrinkage:
             log.info("fitting shrinkage weights of %s on %d train record(s) of %s",
                      base_identity.get("name"), len(train), condition or "every condition")
             per_record = [series_of(r) for r in train]
+            channels = list(per_record[0])
+            # one line per channel off a terminal (a bar on one): minutes of work, never silent
+            steps = log_steps(((c, c) for c in channels),
+                              f"shrinkage weights of {base_identity.get('name')} "
+                              f"({len(train)} train records)", len(channels), True)
             found = {c: fit_shrinkage(source.predictor, [s[c] for s in per_record], fs,
                                       self.leads_s, window_s=window_s, step_s=step_s)
-                     for c in per_record[0]}
+                     for c, _ in steps}
             if path is not None:
                 self.cache.save_json(path, key_json, "weights", found)
         self._memo[memo] = found

@@ -27,6 +27,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import functools
+import hashlib
 import inspect
 import logging
 import os
@@ -44,7 +45,7 @@ from deck_env.forecasts.tables import (
 )
 from predictor._lib.jsonable import to_jsonable
 from predictor.ar import ARPredictor
-from predictor.base import clone
+from predictor.base import check_predictor, clone
 from predictor.naive import PersistencePredictor, WindowMeanPredictor
 from predictor.shrinkage import ShrunkPredictor
 from predictor.sine_summation import SineSummationPredictor
@@ -80,7 +81,6 @@ _NAMED_PREDICTORS: dict[str, tuple[type, dict[str, Any]]] = {
 #: ``"sine-paper"`` stays the paper's method as written.
 SHRUNK_NAMES: frozenset[str] = frozenset({"sine", "ar"})
 PREDICTOR_NAMES: tuple[str, ...] = (*_NAMED_PREDICTORS, "oracle", "none")
-_INTERFACE = ("fit", "predict", "update")
 
 
 class ForecastSource:
@@ -173,7 +173,10 @@ class PredictorForecasts(ForecastSource):
         return PredictorForecasts(self.predictor, self.name, True, shrinkage)
 
     def base_identity(self) -> dict[str, Any]:
-        """Name, class and hyperparameters of the (unshrunk) predictor."""
+        """Name, class and hyperparameters of the (unshrunk) predictor; for a class from
+        outside the project also every instance attribute but learned ones (``name_``),
+        private ones included (``self._level``), so two instances that differ only there
+        never share tables."""
         p = self.predictor
         cls = type(p)
         if callable(getattr(p, "get_params", None)):
@@ -181,11 +184,16 @@ class PredictorForecasts(ForecastSource):
         else:
             params = {k: v for k, v in vars(p).items()
                       if not k.endswith("_") and not k.startswith("_")}
-        return {
+        out = {
             "name": self.name,
             "class": f"{cls.__module__}.{cls.__qualname__}",
             "params": describe(params),
         }
+        if cls.__module__.split(".")[0] not in ("deck_env", "predictor"):
+            out["attributes"] = describe({k: _array_digest(v) for k, v in
+                                          sorted(getattr(p, "__dict__", {}).items())
+                                          if k.startswith("_") or not k.endswith("_")})
+        return out
 
     def channel_weights(self, record: Any, spec: Any) -> dict[str, tuple[float, ...]] | None:
         if self.shrinkage is None:
@@ -270,6 +278,16 @@ def builtin_history_s(window_s: float) -> float:
     return max([float(window_s)] + [float(h) for h in own if h])
 
 
+def _array_digest(value: Any) -> Any:
+    """A large array as its shape, dtype and sha256 (an identity, not its values); anything
+    else as it is."""
+    if isinstance(value, np.ndarray) and value.size > 64:
+        data = np.ascontiguousarray(value)
+        return {"array": list(data.shape), "dtype": str(data.dtype),
+                "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
+    return value
+
+
 def describe(value: Any, depth: int = 0) -> Any:
     """A JSON-safe description of a hyperparameter value that is the same in every process
     where possible: plain data as :func:`predictor._lib.jsonable.to_jsonable` converts it; objects
@@ -296,17 +314,6 @@ def describe(value: Any, depth: int = 0) -> Any:
         attrs = {k: v for k, v in vars(value).items() if not k.startswith("_")}
         return {"class": name, "attributes": describe(attrs, depth + 1)}
     return to_jsonable(value)
-
-
-def check_predictor(predictor: Any) -> Any:
-    """``predictor`` itself if it has the predictor interface, else ``ValueError``."""
-    missing = [m for m in _INTERFACE if not callable(getattr(predictor, m, None))]
-    if missing:
-        raise ValueError(
-            f"predictor object {type(predictor).__name__} lacks the predictor interface "
-            f"method(s) {missing} (needs fit(y, fs), predict(lead_times_s, derivative), update(y))"
-        )
-    return predictor
 
 
 def clone_predictor(p: Any) -> Any:

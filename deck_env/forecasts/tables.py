@@ -45,7 +45,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-import sys
 from typing import Any, ClassVar
 
 import numpy as np
@@ -392,9 +391,13 @@ def realtime_forecasts(record: MotionRecord, source: _Source, spec: _Spec,
     leads = spec.lead_grid
     deck = np.empty((grid.n_k, 5, len(leads)))
     rmse = np.empty(grid.n_k)
-    enabled = sys.stderr.isatty() if progress is None else bool(progress)
-    with Progress(grid.n_k, f"forecasts ({source.name})", enabled,
-                  unit="steps") as bar:
+    # None: a bar on a terminal, a line every 10 s elsewhere (a notebook, a log), so a first
+    # reset that computes forecasts is never silent
+    enabled = True if progress is None else bool(progress)
+    m = record.metadata
+    label = f"{m.condition or m.source}-{m.realization}"
+    with Progress(grid.n_k, f"forecasts ({source.name}, record {label})", enabled,
+                  unit="steps", announce=True) as bar:
         for i in range(grid.n_k):
             offset = tracker.advance(grid.k_first + i)
             deck[i] = tracker.deck(leads + offset)

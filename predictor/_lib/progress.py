@@ -45,11 +45,13 @@ def log_steps(items: Iterable[tuple[str, Any]], desc: str, total: int,
 class Progress:
     """A counter of ``total`` units of work: a tqdm bar on a terminal, else stderr lines
     ``"<desc>: <n>/<total> <unit> (<elapsed> s)"`` at most every ``every_s`` seconds and a last
-    one on :meth:`close` when the work took at least ``every_s``. Disabled (``enabled=False``)
-    it shows nothing. Use as a context manager or call :meth:`close`."""
+    one on :meth:`close` when the work took at least ``every_s``; ``announce``: also a line
+    ``"<desc>: started (<total> <unit>)"`` at the start (for work a user did not ask for by
+    name, e.g. forecasts a first ``reset`` computes). Disabled (``enabled=False``) it shows
+    nothing. Use as a context manager or call :meth:`close`."""
 
     def __init__(self, total: int, desc: str | None, enabled: bool = True, unit: str = "it",
-                 every_s: float = 10.0) -> None:
+                 every_s: float = 10.0, announce: bool = False) -> None:
         if every_s <= 0:
             raise ValueError(f"every_s must be > 0, got {every_s!r}")
         self.total, self.desc, self.unit, self.every_s = int(total), desc or "progress", unit, \
@@ -62,6 +64,9 @@ class Progress:
 
             self._bar = tqdm(total=self.total, desc=desc, unit=unit, leave=False)
         self._t0 = self._last = time.perf_counter()
+        if self._lines and announce:
+            print(f"{self.desc}: started ({self.total} {self.unit})", file=sys.stderr,
+                  flush=True)
 
     def update(self, n: int = 1) -> None:
         """Count ``n`` more units done."""

@@ -164,7 +164,7 @@ class ConformalPredictor(WrappedPredictor):
 
     # ----------------------------------------------------------------------------- checks
     def _validate_params(self) -> None:
-        check_predictor(self.base)
+        check_predictor(self.base, "base")
         if self.window_s is not None:
             check_positive("window_s", self.window_s, "number of seconds")
         if self.scale not in SCALES:

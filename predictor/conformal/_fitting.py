@@ -118,7 +118,7 @@ def collect_residuals(
     or one per series. ``progress`` shows a tqdm bar over the origins (tqdm imported only then).
     """
     lt = _check_leads_for_calibration(lead_times_s)
-    check_predictor(base)
+    check_predictor(base, "base")
     items, rates, starts, win_s, step_s = check_stepped_runs(
         "collect_residuals", series, fs,
         preferred_window_s(base) if window_s is None else window_s, step_s, start_s)

@@ -400,13 +400,29 @@ def test_play_mp4_without_ffmpeg_is_a_clear_error_up_front(tmp_path, capsys, mon
     assert "ffmpeg" in err and ".gif" in err
 
 
+def _ffmpeg() -> str | None:
+    """A system ffmpeg, else imageio-ffmpeg's (the plots extra's), else None."""
+    exe = shutil.which("ffmpeg")
+    if exe:
+        return exe
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return None
+
+
 @pytest.mark.hardening
-@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg not installed")
-def test_play_mp4_with_ffmpeg(tmp_path):
+@pytest.mark.skipif(_ffmpeg() is None, reason="neither ffmpeg nor imageio-ffmpeg installed")
+def test_play_mp4_with_ffmpeg(tmp_path, monkeypatch):
+    # without a system ffmpeg on the PATH the bundled one is used (the plots extra brings it)
+    if shutil.which("ffmpeg") is None:
+        monkeypatch.setenv("PATH", str(tmp_path / "empty"))
     out = tmp_path / "ep.mp4"
     assert main(["play", "--agent", "always-land", "--predictor", "none", "--max-frames", "3",
                  "-o", str(out), "--cache-dir", str(tmp_path / "c")]) == 0
-    probe = subprocess.run(["ffmpeg", "-v", "error", "-i", str(out), "-f", "null", "-"],
+    probe = subprocess.run([_ffmpeg(), "-v", "error", "-i", str(out), "-f", "null", "-"],
                            capture_output=True, text=True)
     assert out.stat().st_size > 100 and probe.returncode == 0
 

@@ -101,6 +101,24 @@ def test_evaluate_summary_and_records(env_kwargs) -> None:
     assert total == pytest.approx(1.0)
 
 
+def test_default_seeds_follow_the_split(env_kwargs) -> None:
+    from agents.evaluation import TRAIN_SEEDS, VALIDATION_SEEDS, split_seeds
+
+    assert split_seeds("validation") is VALIDATION_SEEDS and split_seeds() is TEST_SEEDS
+    assert split_seeds("train") is TRAIN_SEEDS
+    with pytest.raises(ValueError, match="split"):
+        split_seeds("tset")
+    kw = dict(env_kwargs, predictor="none", split="validation")
+    res = evaluate(AlwaysLand(), kw, n_episodes=2, progress=False)
+    assert [e.seed for e in res.episodes] == list(VALIDATION_SEEDS[:2])
+    sw = threshold_sweep(["none"], [0.1], env_kwargs=kw, n_episodes=2, progress=False,
+                         include_oracle=False)
+    assert sw.seeds == VALIDATION_SEEDS[:2] and sw.split == "validation"
+    # explicit seeds win
+    res = evaluate(AlwaysLand(), kw, n_episodes=None, seeds=[7, 8], progress=False)
+    assert [e.seed for e in res.episodes] == [7, 8]
+
+
 def test_max_approaches_stops_an_episode_after_its_first_approaches(env_kwargs) -> None:
     from agents.evaluation import run_episodes
 

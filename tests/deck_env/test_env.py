@@ -260,7 +260,7 @@ def test_live_mode_runs_and_matches_the_truth_for_a_stateless_predictor(records)
 
 BAD = [
     (dict(predictor="crystal-ball"), "unknown predictor"),
-    (dict(predictor=object()), "predictor interface"),
+    (dict(predictor=object()), "lacks the predictor method"),
     (dict(records=None, conditions=("stormy",)), "unknown condition"),
     (dict(records=None, split="holdout"), "unknown split"),
     (dict(split="validation"), "does not apply to a plain list"),

@@ -174,3 +174,36 @@ def test_forecasts_always_finite(y):
     dev = np.max(np.abs(y - y.mean()))
     assert np.sum(sine.amplitudes_) <= EXPLOSION_RATIO * dev + 1e-12
     assert np.all(np.abs(sine.predict(leads) - sine.offset_) <= np.sum(sine.amplitudes_) + 1e-9)
+
+
+def test_check_predictor_names_what_the_contract_misses():
+    from predictor.base import check_predictor
+
+    class NoUpdate:
+        def fit(self, y, fs):
+            return self
+
+        def predict(self, lead_times_s, derivative=0):
+            return np.zeros(np.shape(lead_times_s))
+
+    class NoDerivative(NoUpdate):
+        def update(self, y_new):
+            return self
+
+        def predict(self, lead_times_s):
+            return np.zeros(np.shape(lead_times_s))
+
+    class Kwargs(NoDerivative):
+        def predict(self, lead_times_s, **kw):
+            return np.zeros(np.shape(lead_times_s))
+
+    with pytest.raises(ValueError, match=r"predictor \(NoUpdate\) lacks the predictor "
+                                         r"method\(s\) update"):
+        check_predictor(NoUpdate())
+    with pytest.raises(ValueError, match=r"predictor \(NoDerivative\)\.predict must take "
+                                         r"derivative=0\|1"):
+        check_predictor(NoDerivative())
+    k = Kwargs()
+    assert check_predictor(k) is k  # **kwargs can take derivative
+    with pytest.raises(ValueError, match="base .* lacks the predictor method"):
+        check_predictor(object(), "base")

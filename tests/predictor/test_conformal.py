@@ -372,7 +372,7 @@ def test_bad_use_and_settings(calibrated):
         ConformalPredictor(WindowMeanPredictor(), spread_floor=0).fit(y[:40], FS)
     with pytest.raises(ValueError, match="window_s must be a finite number of seconds > 0"):
         ConformalPredictor(WindowMeanPredictor(), window_s=-1).fit(y[:40], FS)
-    with pytest.raises(ValueError, match="base must be a predictor"):
+    with pytest.raises(ValueError, match="base .* lacks the predictor method"):
         ConformalPredictor("ar").fit(y[:40], FS)
     with pytest.raises(ValueError, match="a list of 1-D series"):
         ConformalPredictor(WindowMeanPredictor(), window_s=10.0).calibrate(y, FS)

@@ -119,7 +119,7 @@ def test_bad_parameters_raise_at_fit():
                       ({"lead_times_s": "soon", "weights": (1.0,)}, "lead_times_s")):
         with pytest.raises(ValueError, match=match):
             ShrunkPredictor(WindowMeanPredictor(), **kw).fit(y, FS)
-    with pytest.raises(ValueError, match="base must be a predictor"):
+    with pytest.raises(ValueError, match="base .* lacks the predictor method"):
         ShrunkPredictor(object()).fit(y, FS)
 
 

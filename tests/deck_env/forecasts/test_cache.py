@@ -443,3 +443,64 @@ def test_each_envs_code_version_covers_its_physics():
     assert {"deck_env/rotorcraft/physics.py", "deck_env/rotorcraft/tables.py",
             "deck_env/touchdown.py"} <= rotor
     assert not any(f.startswith("deck_env/rotorcraft/") for f in fixed)
+
+
+class PrivateLevel:
+    """A user predictor without get_params() whose setting is a private attribute."""
+
+    def __init__(self, level: float) -> None:
+        self._level = level
+
+    def fit(self, y, fs):
+        return self
+
+    def update(self, y_new):
+        return self
+
+    def predict(self, lead_times_s, derivative=0):
+        lead = np.asarray(lead_times_s, dtype=float)
+        return np.full(lead.shape, self._level if derivative == 0 else 0.0)
+
+
+def test_two_instances_differing_in_a_private_attribute_get_their_own_tables(tmp_path, caplog):
+    with caplog.at_level(logging.INFO, logger="deck_env.forecasts"):
+        lo, hi = first_obs(tmp_path, PrivateLevel(0.1)), first_obs(tmp_path, PrivateLevel(0.9))
+    assert len(list(tmp_path.glob("*.npz"))) == 2 and not np.array_equal(lo, hi)
+    np.testing.assert_array_equal(first_obs(tmp_path, PrivateLevel(0.1)), lo)  # found again
+    assert len(list(tmp_path.glob("*.npz"))) == 2
+    # one log line says what a user class's tables are keyed on
+    assert caplog.text.count("PrivateLevel) are cached under its attributes and its ") == 1
+
+
+def test_a_predictor_defined_in_python_c_runs_uncached_and_says_so(tmp_path):
+    import subprocess
+    import textwrap
+
+    code = textwrap.dedent(f"""
+        import logging, numpy as np, gymnasium as gym
+        import deck_env
+        from deck_env.motion import synthesize
+        logging.basicConfig(level=logging.INFO, format="%(message)s")
+
+        class Level:
+            def get_params(self, deep=True):
+                return {{}}
+            def fit(self, y, fs):
+                self.y = float(np.mean(y)); return self
+            def update(self, y):
+                return self
+            def predict(self, lead_times_s, derivative=0):
+                return np.full(np.shape(lead_times_s), self.y if derivative == 0 else 0.0)
+
+        rec = synthesize("moderate", 3, duration=200.0)
+        env = gym.make("DeckLanding-v0", records=[rec], predictor=Level(),
+                       cache_dir={str(tmp_path)!r}, progress=False)
+        obs, _ = env.reset(seed=1)
+        print("obs", obs.shape)
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "obs (" in out.stdout
+    assert "not cached: its class __main__.Level has no source file or text" in out.stderr
+    assert list(tmp_path.glob("*.npz")) == []

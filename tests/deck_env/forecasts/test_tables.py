@@ -471,3 +471,20 @@ def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_pa
     plain = gym.make("DeckLanding-v0", records=test, predictor="ar", cache_dir=str(tmp_path))
     assert plain.unwrapped.forecast_source.channel_weights(
         test[0], plain.unwrapped.forecast_spec) is None
+
+
+def test_a_first_reset_that_computes_says_what_off_a_terminal(tmp_path, capfd):
+    # the Python API with progress unset (None): a line names the predictor and the record
+    import gymnasium as gym
+
+    from deck_env.motion import synthesize
+
+    recs = {"train": [synthesize("moderate", 0, duration=200.0)],
+            "test": [synthesize("moderate", 3, duration=200.0)]}
+    env = gym.make("DeckLanding-v0", records=recs, predictor="ar", cache_dir=str(tmp_path))
+    env.reset(seed=0)
+    err = capfd.readouterr().err
+    assert "shrinkage weights of ar (1 train records): heave done (1/" in err
+    assert "forecasts (ar, record moderate-0): started (" in err  # the default split: train
+    env.reset(seed=1)  # the tables are cached: nothing more to say
+    assert "started" not in capfd.readouterr().err

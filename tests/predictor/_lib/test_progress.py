@@ -56,3 +56,11 @@ def test_close_twice_writes_one_last_line(clock, capsys):
 def test_rejects_a_non_positive_interval():
     with pytest.raises(ValueError, match="every_s"):
         Progress(1, "x", every_s=0)
+
+
+def test_announce_writes_a_start_line_off_a_terminal(clock, capsys):
+    with Progress(4, "forecasts (ar, record moderate-3)", unit="steps", announce=True) as p:
+        p.update(4)
+    with Progress(4, "quiet", enabled=False, announce=True):
+        pass
+    assert capsys.readouterr().err == "forecasts (ar, record moderate-3): started (4 steps)\n"
