@@ -305,6 +305,20 @@ def make_training_env(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int, s
     return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=dict(env_kwargs), **wrapper)
 
 
+def _saved(key: str, value: Any) -> bool:
+    """An env setting the model's config keeps: plain data that names no file or code
+    (:func:`agents.sb3_zip.check_config_settings` refuses the others when loading)."""
+    from agents.sb3_zip import check_config_settings
+
+    if not is_plain(value):
+        return False
+    try:
+        check_config_settings({key: value}, "config")
+    except ValueError:
+        return False
+    return True
+
+
 def training_config(algo: str, env_id: str, env_kwargs: Mapping[str, Any], *, total: int,
                     n_envs: int, seed: int, policy: str, params: Mapping[str, Any],
                     torch_threads: int, wall: float, env: Mapping[str, Any] | None = None,
@@ -316,8 +330,8 @@ def training_config(algo: str, env_id: str, env_kwargs: Mapping[str, Any], *, to
     return to_jsonable({
         "algo": algo,
         "env_id": env_id,
-        "env_kwargs": {k: v for k, v in env_kwargs.items() if is_plain(v)},
-        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not is_plain(v)},
+        "env_kwargs": {k: v for k, v in env_kwargs.items() if _saved(k, v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not _saved(k, v)},
         **dict(env or {}),
         "total_timesteps": total,
         "n_envs": n_envs,

@@ -254,7 +254,46 @@ def read_config(path: Path) -> dict[str, Any] | None:
         if name in config and not _is_a(config[name], types):
             raise ValueError(f"model config {path}: field {name!r} must be {kind}, "
                              f"got {config[name]!r}")
+    check_config_settings(config.get("env_kwargs") or {}, f"model config {path}")
     return config
+
+
+#: Env settings that name files or directories: a model's config never holds them.
+FILE_SETTINGS: frozenset[str] = frozenset({"records", "cache_dir"})
+
+
+def is_path_like(value: Any) -> bool:
+    """A string that reads as a file path (a separator, ``~`` or a drive), e.g. ``/etc/passwd``."""
+    return isinstance(value, str) and (any(c in value for c in "/\\") or value.startswith("~")
+                                       or (len(value) > 1 and value[1] == ":"
+                                           and value[0].isalpha()))
+
+
+def check_config_settings(env_kwargs: Mapping[str, Any], where: str) -> None:
+    """A model config's ``env_kwargs`` name settings, never files or code: ``ValueError``
+    naming the setting for :data:`FILE_SETTINGS`, any path-like string (at any depth) and a
+    predictor that is not built in (a plug-in name imports a module; pass it on the command
+    line instead). The values are not quoted beyond the setting's name."""
+    from deck_env.forecasts.sources import is_builtin_predictor
+
+    for key, value in env_kwargs.items():
+        if key in FILE_SETTINGS:
+            raise ValueError(f"{where}: field 'env_kwargs.{key}' names files; a model's config "
+                             f"names settings only (give {key} when loading, e.g. --env-kwargs)")
+        if key == "predictor" and not is_builtin_predictor(value):
+            raise ValueError(f"{where}: field 'env_kwargs.predictor' is not a built-in "
+                             "predictor; a plug-in imports code, so give it on the command line "
+                             "(--predictor), not in a model file")
+        stack = [value]
+        while stack:
+            v = stack.pop()
+            if isinstance(v, Mapping):
+                stack.extend(v.values())
+            elif isinstance(v, (list, tuple)):
+                stack.extend(v)
+            elif is_path_like(v):
+                raise ValueError(f"{where}: field 'env_kwargs.{key}' holds a file path; a "
+                                 "model's config names settings only")
 
 
 class _Config:

@@ -827,8 +827,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        "selection: a sweep's pick replaces the default when merely cheaper on validation, not "
        "significantly cheaper"),
     _m("gap-anchored-wrong", "agents/benchmark/resolution.py",
-       "den_g = np.array([np.sum(c0[g] - ct[g]) for g in groups])",
-       "den_g = np.array([np.sum(c0[g]) for g in groups])",
+       "r = ratio_of_sums(c0 - cc, c0 - ct, cl, n_boot=n_boot, seed=seed)",
+       "r = ratio_of_sums(c0 - cc, c0, cl, n_boot=n_boot, seed=seed)",
        ("tests/agents/benchmark/test_resolution.py",),
        "value of the predictor: the gap taken to zero cost instead of to the true-future "
        "threshold"),

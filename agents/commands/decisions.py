@@ -80,15 +80,24 @@ def _numbers(text: str, what: str, kind: type = float) -> list[Any]:
 
 
 def _predictors(text: str) -> list[str]:
-    from deck_env.forecasts import PREDICTOR_NAMES
-
+    """Comma-separated predictor names: built-ins, and plug-ins (``package.module:Class`` or an
+    installed ``deck_landing.predictors`` entry point), each checked before any work."""
     names = [x.strip() for x in str(text).split(",") if x.strip()]
     if not names:
         raise ValueError("give at least one predictor")
-    unknown = [n for n in names if n not in PREDICTOR_NAMES]
-    if unknown:
-        raise ValueError(f"unknown predictor(s) {unknown}; choose from {list(PREDICTOR_NAMES)}")
+    for n in names:
+        _predictor(n)
     return names
+
+
+def _predictor(name: str) -> str:
+    """One predictor name, checked: a built-in, or a plug-in that imports and meets the
+    predictor contract (``ValueError`` naming it otherwise)."""
+    from deck_env.forecasts.sources import is_builtin_predictor, plugin_predictor
+
+    if not is_builtin_predictor(name):
+        plugin_predictor(name)
+    return name
 
 
 def _at_least(value: int | None, what: str, least: int = 1) -> int | None:
@@ -223,6 +232,16 @@ def _add_common(p: argparse.ArgumentParser, predictors_flag: bool = True) -> Non
         p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
+def _predictor_arg(text: str) -> str:
+    """argparse type of ``--predictor``: :func:`_predictor`, its error as argparse's."""
+    import argparse
+
+    try:
+        return _predictor(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+
+
 def register(subparsers: Any) -> None:
     from agents.benchmark.sweep import SWEEP_PARAMS
     from agents.commands import examples
@@ -266,7 +285,8 @@ def register(subparsers: Any) -> None:
                    f"{EVALUATE_DEFAULTS['validation']} and {EVALUATE_DEFAULTS['confirm']}, "
                    "capped at it)")
     p.add_argument("--predictors", default=None,
-                   help=f"comma-separated predictor names from {names} "
+                   help=f"comma-separated predictor names from {names} or plug-ins "
+                   "'package.module:Class' "
                    f"(default {EVALUATE_DEFAULTS['predictors']}; with --env rotorcraft "
                    f"{ROTORCRAFT_EVALUATE_DEFAULTS['predictors']})")
     p.add_argument("--margins", default=None, help="comma-separated threshold margins "
@@ -301,7 +321,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--param", default="margin", choices=SWEEP_PARAMS, help="parameter to sweep")
     p.add_argument("--values", default="-0.2,0,0.2,0.4,0.6", help="comma-separated values")
     p.add_argument("--predictors", default="sine,persistence,none,oracle",
-                   help=f"comma-separated predictor names from {names}")
+                   help=f"comma-separated predictor names from {names} or plug-ins "
+                   "'package.module:Class'")
     p.add_argument("--episodes", type=int, default=200, help="episodes per point")
     _add_common(p)
     _add_engine(p, "each (predictor, value) point")
@@ -333,8 +354,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--seeds", default=None,
                    help="several seeds, comma-separated: one model each, saved as "
                    "<stem>_seed<N>.zip beside -o (with --engine ray, one Ray Tune trial each)")
-    p.add_argument("--predictor", default="sine", choices=PREDICTOR_NAMES,
-                   help="predictor in the loop")
+    p.add_argument("--predictor", default="sine", type=_predictor_arg,
+                   help=f"predictor in the loop: {names}, or a plug-in 'package.module:Class' "
+                   "(or a deck_landing.predictors entry point)")
     p.add_argument("-o", "--output", default=None,
                    help="model path (.zip; default models/<algo>.zip)")
     p.add_argument("--eval-freq", type=int, default=None,
@@ -357,8 +379,9 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--agent", default="threshold",
                    help=f"{', '.join(AGENT_NAMES)}, or a model .zip saved by train")
-    p.add_argument("--predictor", default="sine", choices=PREDICTOR_NAMES,
-                   help="predictor in the loop")
+    p.add_argument("--predictor", default="sine", type=_predictor_arg,
+                   help=f"predictor in the loop: {names}, or a plug-in 'package.module:Class' "
+                   "(or a deck_landing.predictors entry point)")
     p.add_argument("--margin", type=float, default=0.1, help="threshold agents' margin")
     p.add_argument("--seed", type=int, default=None,
                    help="episode seed, >= 0 (default agents.evaluation.TEST_SEEDS[0])")

@@ -1,11 +1,16 @@
 """``deck-landing synth`` and ``deck-landing info``: make and inspect motion records.
 
 Logic lives in :mod:`deck_env.motion`; this module only parses arguments and calls it.
+:func:`add_loader_flags` and :func:`loader_options` are the motion-file flags (``--columns``,
+``--units``, ``--fs``, ``--frame``, ``--decimal``) for any command that loads a user's file.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
+from typing import Any
 
 
 def _point(text: str) -> tuple[float, float]:
@@ -51,14 +56,107 @@ def _realization(text: str) -> int:
     return r
 
 
-def _columns(text: str) -> dict[str, str]:
-    out = {}
+_LOADER_FLAGS = ("columns", "units", "fs", "frame", "decimal")
+
+
+def add_loader_flags(parser: argparse.ArgumentParser) -> None:
+    """Add the motion-file flags to ``parser``: ``--columns``, ``--units``, ``--fs``,
+    ``--frame`` and ``--decimal``, read back by :func:`loader_options`."""
+    from deck_env.motion.io import DECIMALS, FRAMES
+
+    parser.add_argument(
+        "--columns", default=None, metavar="KEY=COLUMN,...",
+        help="column map for other people's files: KEY is time, a DOF or dof.quantity, COLUMN a "
+        "header name or a 0-based index (all digits), e.g. time=t,heave=z,roll=3 or "
+        "roll=Rolling,roll.velocity=RollRate (default: recognise the header's names)")
+    parser.add_argument(
+        "--units", default=None, metavar="UNIT|KEY=UNIT,...",
+        help="units of the file's columns: one for everything (--units rad) or per column or "
+        "kind, e.g. heave=ft,roll=rad or length=ft,angle=rad (m/ft, deg/rad, s/ms; default: "
+        "the header's units, else m, deg, s)")
+    parser.add_argument("--fs", type=float, default=None,
+                        help="sample rate [Hz] of a file without a time column (HAKUSAN: 1)")
+    parser.add_argument(
+        "--frame", default=None, metavar="NAME|DOF=SIGN,...",
+        help="the file's axis convention: project (default: x forward, y port, z up; positive "
+        "roll port up, pitch bow down, yaw bow to port), ned (alias frd: x forward, y "
+        "starboard, z down; sway, heave, pitch and yaw change sign), or per-DOF signs like "
+        f"heave=-1,sway=-1 (named conventions: {', '.join(sorted(FRAMES))})")
+    parser.add_argument("--decimal", default=None, choices=DECIMALS, metavar="auto|.|,",
+                        help="decimal separator of the file's numbers (default auto: a decimal "
+                        "comma is recognised in ';', tab or space delimited files)")
+
+
+def _items(flag: str, text: str, what: str) -> dict[str, str]:
+    """``KEY=VALUE,...`` as a dict; a ``ValueError`` names ``flag`` and the bad item."""
+    out: dict[str, str] = {}
+    seen: set[str] = set()
     for part in text.split(","):
         key, sep, value = part.partition("=")
         if not sep or not key.strip() or not value.strip():
-            raise argparse.ArgumentTypeError(f"expected KEY=VALUE[,KEY=VALUE...], got {text!r}")
+            raise ValueError(f"{flag}: item {part!r} of {text!r} is not {what}")
+        if key.strip().lower() in seen:
+            raise ValueError(f"{flag}: {key.strip()!r} is given twice in {text!r}")
+        seen.add(key.strip().lower())
         out[key.strip()] = value.strip()
     return out
+
+
+def _checked(flag: str, item: str, **option: Any) -> None:
+    from deck_env.motion.io import check_loader_options
+
+    try:
+        check_loader_options(**option)
+    except ValueError as exc:
+        raise ValueError(f"{flag}: item {item!r}: {exc}") from None
+
+
+def loader_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The :func:`deck_env.motion.load_motion` keyword arguments the flags of
+    :func:`add_loader_flags` give (flags a parser lacks take the loader's defaults).
+
+    ``--columns time=t,heave=z,roll=3`` -> ``{"time": "t", "heave": "z", "roll": 3}`` (all
+    digits: a 0-based index); ``--units rad`` -> ``"rad"``, ``--units heave=ft,angle=rad`` -> a
+    mapping; ``--frame ned`` -> ``"ned"``, ``--frame heave=-1`` -> ``{"heave": -1}``. A bad item
+    is a ``ValueError`` naming the flag and the item.
+    """
+    get = {f: getattr(args, f, None) for f in _LOADER_FLAGS}
+    columns = units = None
+    frame: Any = "project"
+    if get["columns"] is not None:
+        columns = {}
+        for key, col in _items("--columns", get["columns"], "KEY=COLUMN (e.g. heave=z or "
+                               "roll=3)").items():
+            columns[key] = int(col) if col.isdigit() else col
+            _checked("--columns", f"{key}={col}", columns={key: columns[key]})
+        _checked("--columns", get["columns"], columns=columns)  # keys repeated in other spellings
+    if get["units"] is not None:
+        text = get["units"].strip()
+        if "=" not in text:
+            _checked("--units", text, units=text)
+            units = text
+        else:
+            units = _items("--units", text, "KEY=UNIT (e.g. heave=ft or angle=rad; one unit "
+                           "alone for everything: --units rad)")
+            for key, u in units.items():
+                _checked("--units", f"{key}={u}", units={key: u})
+            _checked("--units", text, units=units)
+    if get["frame"] is not None:
+        text = get["frame"].strip()
+        if "=" not in text:
+            _checked("--frame", text, frame=text)
+            frame = text
+        else:
+            frame = {}
+            for key, sign in _items("--frame", text, "DOF=SIGN (e.g. heave=-1)").items():
+                if sign not in ("1", "+1", "-1"):
+                    raise ValueError(f"--frame: item '{key}={sign}': the sign must be +1 or -1")
+                frame[key] = int(sign)
+                _checked("--frame", f"{key}={sign}", frame={key: frame[key]})
+    decimal = get["decimal"] if get["decimal"] is not None else "auto"
+    _checked("--decimal", str(decimal), decimal=decimal)
+    return {"columns": columns, "units": units, "fs": get["fs"], "frame": frame,
+            "decimal": decimal}
 
 
 def register(subparsers) -> None:
@@ -100,9 +198,11 @@ def register(subparsers) -> None:
         help="print statistics of a motion record file",
         description="Per-DOF RMS, significant amplitude, dominant period and deck-point figures.",
         epilog=examples("deck-landing info rec.csv",
-                        "deck-landing info hakusan.csv --fs 1 --units angle=deg",
-                        "deck-landing info other.csv --columns roll=Rolling,pitch=Pitching "
-                        "--point=-60,0"),
+                        "deck-landing info hakusan.csv --fs 1 --units angle=deg "
+                        "--columns roll=Rolling,pitch=Pitching",
+                        "deck-landing info other.csv --columns time=t,heave=z,roll=3 "
+                        "--units heave=ft,roll=rad --point=-60,0",
+                        "deck-landing info ned.csv --frame ned --decimal ,"),
     )
     q.add_argument("path", help="a .csv or .npz motion record")
     q.add_argument("--point", type=_point, default=None,
@@ -110,13 +210,7 @@ def register(subparsers) -> None:
                    "negative); default: the hull's touchdown point")
     q.add_argument("--hull", default=None, choices=sorted(HULLS),
                    help="hull whose touchdown point to use")
-    q.add_argument("--columns", type=_columns, default=None,
-                   help="column map for other people's files, e.g. roll=Rolling,pitch=Pitching "
-                   "or time=t_s,heave=Heave,roll.velocity=RollRate")
-    q.add_argument("--units", type=_columns, default=None,
-                   help="units, e.g. length=ft,angle=rad or roll=rad (default m, deg, s)")
-    q.add_argument("--fs", type=float, default=None,
-                   help="sample rate [Hz] of a file without a time column (HAKUSAN: 1)")
+    add_loader_flags(q)
     q.set_defaults(func=_info)
 
 
@@ -145,9 +239,18 @@ def _synth(args: argparse.Namespace) -> int:
 
 
 def _info(args: argparse.Namespace) -> int:
-    from deck_env.motion import load_motion
+    from deck_env.motion import MotionFileWarning, load_motion
     from deck_env.motion.summary import format_summary, summarize
 
-    rec = load_motion(args.path, columns=args.columns, units=args.units, fs=args.fs)
+    options = loader_options(args)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MotionFileWarning)
+        rec = load_motion(args.path, **options)
+    for w in caught:
+        if issubclass(w.category, MotionFileWarning):
+            print(f"deck-landing {getattr(args, 'command', 'info')}: warning: {w.message}",
+                  file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     print(format_summary(summarize(rec, point=args.point, hull=args.hull)))
     return 0

@@ -60,7 +60,10 @@ __all__ = [
     "OracleForecasts",
     "PredictorForecasts",
     "builtin_history_s",
+    "ENTRY_POINT_GROUP",
     "check_predictor",
+    "is_builtin_predictor",
+    "plugin_predictor",
     "clone_predictor",
     "describe",
     "forecast_source",
@@ -326,14 +329,65 @@ def clone_predictor(p: Any) -> Any:
     return copy.deepcopy(p)
 
 
+#: The entry-point group of installed predictor plug-ins: ``name = "package.module:Class"``.
+ENTRY_POINT_GROUP = "deck_landing.predictors"
+
+
+def is_builtin_predictor(name: Any) -> bool:
+    """``name`` is one of :data:`PREDICTOR_NAMES` (a built-in, not a plug-in)."""
+    return isinstance(name, str) and name in PREDICTOR_NAMES
+
+
+def plugin_predictor(name: str) -> Any:
+    """The predictor a plug-in name stands for: ``"package.module:Class"`` (or a factory
+    function there: called with no arguments), or the name of an entry point of the
+    :data:`ENTRY_POINT_GROUP` group (an installed package's). The object must meet the predictor
+    contract (:func:`predictor.base.check_predictor`); ``ValueError`` naming the setting and the
+    problem otherwise. Importing the module runs its code: a name the user gives, never one
+    read from a data or model file (their loaders refuse plug-in names)."""
+    import importlib
+    from importlib.metadata import entry_points
+
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        if not module or not attr:
+            raise ValueError(f"predictor {name!r}: write a plug-in as 'package.module:Class'")
+        try:
+            obj = importlib.import_module(module)
+        except ImportError as exc:
+            raise ValueError(f"predictor {name!r}: cannot import module {module!r} ({exc})") \
+                from exc
+        for part in attr.split("."):
+            if not hasattr(obj, part):
+                raise ValueError(f"predictor {name!r}: module {module!r} has no {attr!r}")
+            obj = getattr(obj, part)
+    else:
+        found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
+        if not found:
+            raise ValueError(f"unknown predictor {name!r}; known: {PREDICTOR_NAMES}, a plug-in "
+                             f"'package.module:Class' or an installed {ENTRY_POINT_GROUP!r} "
+                             "entry point")
+        obj = found[0].load()
+    if callable(obj) and (inspect.isclass(obj) or inspect.isfunction(obj)):
+        try:
+            obj = obj()
+        except TypeError as exc:
+            raise ValueError(f"predictor {name!r}: {getattr(obj, '__name__', obj)}() needs "
+                             f"arguments ({exc}); give it defaults or a factory function") \
+                from exc
+    return check_predictor(obj, f"predictor {name!r}")
+
+
 def forecast_source(predictor: Any) -> ForecastSource:
-    """The source for an env's ``predictor`` setting: a built-in name, a predictor object, or a
-    :class:`ForecastSource` (returned as is). Raises ``ValueError`` for anything else."""
+    """The source for an env's ``predictor`` setting: a built-in name, a plug-in name
+    (:func:`plugin_predictor`: ``"package.module:Class"`` or an entry point's name, labelled by
+    that name), a predictor object, or a :class:`ForecastSource` (returned as is). Raises
+    ``ValueError`` for anything else."""
     if isinstance(predictor, ForecastSource):
         return predictor
     if isinstance(predictor, str):
         if predictor not in PREDICTOR_NAMES:
-            raise ValueError(f"unknown predictor {predictor!r}; known: {PREDICTOR_NAMES}")
+            return PredictorForecasts(plugin_predictor(predictor), name=predictor)
         if predictor not in _NAMED_PREDICTORS:
             return {"oracle": OracleForecasts, "none": NoForecasts}[predictor]()
         cls, kwargs = _NAMED_PREDICTORS[predictor]

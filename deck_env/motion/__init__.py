@@ -10,7 +10,10 @@ and write files (:func:`load_motion_segments` splits a file at gaps and time res
 from deck_env.motion.benchmark_input import benchmark_series
 from deck_env.motion.hulls import HULLS, Hull, get_hull
 from deck_env.motion.io import (
+    FRAMES,
     HAKUSAN_COLUMNS,
+    MotionFileWarning,
+    check_loader_options,
     default_hakusan_path,
     load_hakusan,
     load_motion,
@@ -50,6 +53,7 @@ __all__ = [
     "DECK_Z",
     "DOFS",
     "DOF_UNITS",
+    "FRAMES",
     "HAKUSAN_COLUMNS",
     "HULLS",
     "Hull",
@@ -57,11 +61,13 @@ __all__ = [
     "QUANTITIES",
     "SEA_STATES",
     "SERIES_CHANNELS",
+    "MotionFileWarning",
     "MotionMetadata",
     "MotionRecord",
     "PointMotion",
     "SeaState",
     "benchmark_series",
+    "check_loader_options",
     "conditions_for",
     "default_hakusan_path",
     "format_summary",

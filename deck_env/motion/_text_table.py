@@ -1,7 +1,8 @@
 """Delimited text files as tables of numbers (:mod:`deck_env.motion.io`): refusing what is not
-UTF-8 text, sniffing the delimiter, telling a header line from data, spotting the project's own
-CSV header, and recognising project-style and bare-DOF column names; every error names the file
-and its 1-based line."""
+UTF-8 text, sniffing the delimiter and the decimal separator, telling a header line from data,
+spotting the project's own CSV header, and recognising column names (``heave``, ``Roll rate``,
+``pitch_displacement[deg]``) with the unit they carry (``Heave [m]``, ``Time (s)``,
+``roll_rad``); every error names the file and its 1-based line."""
 
 from __future__ import annotations
 
@@ -15,10 +16,26 @@ from typing import Any
 import numpy as np
 
 from deck_env.motion._project_format import _CSV_MAGIC, _parse_header_json
-from deck_env.motion.record import DOFS, QUANTITIES
+from deck_env.motion._units import _parse_unit
+from deck_env.motion.record import DOFS
 
-_OWN_HEADER = re.compile(r"^\s*([A-Za-z]+)_([A-Za-z]+)\s*\[([^\]]*)\]\s*$")
-_TIME_NAMES = ("time", "t", "time_s", "t_s", "time[s]")
+#: A header's unit in brackets or parentheses at its end: ``Heave [m]``, ``pitch rate (deg/s)``.
+_UNIT_BRACKET = re.compile(r"^(?P<name>.*?)\s*(?:\[(?P<b>[^\[\]]*)\]|\((?P<p>[^()]*)\))$")
+_UNIT_WORD = (r"(?:m|metres?|meters?|ft|feet|foot|deg|degs|degrees?|rad|rads|radians?|s|sec|"
+              r"ms)")
+#: A unit after the last underscores of a (normalised) name: ``heave_m``, ``roll_rate_deg_s``.
+_UNIT_SUFFIX = re.compile(rf"^(?P<name>.+?)_(?P<unit>{_UNIT_WORD}(?:(?:/|_per_|_)s(?:\^?2)?)?)$")
+#: The quantity words after a DOF name: ``heave``, ``heave_velocity``, ``roll rate``.
+_QUANTITY_WORDS = {"": "displacement", "displacement": "displacement", "disp": "displacement",
+                   "velocity": "velocity", "vel": "velocity", "rate": "velocity",
+                   "acceleration": "acceleration", "accel": "acceleration",
+                   "acc": "acceleration"}
+_TIME_WORDS = ("time", "t")
+_RADIAN_WORDS = frozenset({"rad", "rads", "radian", "radians"})
+#: A number written with a decimal comma: ``1,25``, ``-0,5e-3``.
+_DEC_COMMA = re.compile(r"^[-+]?\d+,\d+(?:[eE][-+]?\d+)?$")
+_OTHER_DELIMITERS = (";", "\t", "|")
+_DELIMITER_WORDS = {",": "','", ";": "';'", "\t": "tab", "|": "'|'", None: "whitespace"}
 
 
 def _sniff_delimiter(line: str) -> str | None:
@@ -26,6 +43,110 @@ def _sniff_delimiter(line: str) -> str | None:
         if d in line:
             return d
     return None  # whitespace
+
+
+def _unquote(s: str) -> str:
+    return s.strip().strip('"').strip("'")
+
+
+def _is_value(s: str, mark: str) -> bool:
+    """Whether field ``s`` is a number with decimal separator ``mark``."""
+    s = _unquote(s)
+    if mark == ",":
+        if "." in s:
+            return False
+        s = s.replace(",", ".")
+    try:
+        float(s)
+    except ValueError:
+        return False
+    return True
+
+
+def _comma_fields(fields: list[str]) -> bool:
+    """Whether ``fields`` are numbers with a decimal comma, at least one of them with a comma."""
+    return (any(_DEC_COMMA.match(_unquote(f)) for f in fields)
+            and all(_is_value(f, ",") for f in fields))
+
+
+def _sniff(line: str, delimiter: str | None, decimal: str) -> tuple[str | None, str | None]:
+    """``(delimiter, decimal mark)`` of data line ``line``, given the caller's options.
+
+    The mark is ``"."``, ``","``, ``None`` (``decimal="auto"``, a delimiter other than ``,`` and
+    no ``,`` or ``.`` on this line: the first data line that has one decides) or ``"?"``
+    (ambiguous: the line is ``digits,digits``, two numbers or one with a decimal comma).
+    """
+    if decimal == ".":
+        return (delimiter if delimiter is not None else _sniff_delimiter(line)), "."
+    if decimal == ",":
+        if delimiter is None:
+            delimiter = next((d for d in _OTHER_DELIMITERS if d in line), None)
+        return delimiter, ","
+    if delimiter == ",":
+        return ",", "."
+    if delimiter is not None:
+        fields = _split(line, delimiter)
+        return delimiter, "," if _comma_fields(fields) else ("." if "." in line or "," in line
+                                                            else None)
+    if "," not in line:
+        d = _sniff_delimiter(line)
+        return d, "." if "." in line else None
+    other = next((d for d in _OTHER_DELIMITERS if d in line), None)
+    comma_delimited = all(_is_value(f, ".") for f in _split(line, ","))
+    if other is not None:
+        if _comma_fields(_split(line, other)):
+            return other, ","
+        return (",", ".") if comma_delimited else (other, None)
+    if not _comma_fields(line.split()):
+        return ",", "."
+    return (",", "?") if comma_delimited else (None, ",")
+
+
+class _Decimal:
+    """The decimal separator of a file's data lines, checked line by line.
+
+    ``mark`` is ``"."``, ``","`` or ``None`` (not decided yet: the first data line with a ``,``
+    or a ``.`` decides). With ``,`` as the delimiter there is nothing to check. A line using the
+    other separator than the file's is an error naming both lines.
+    """
+
+    def __init__(self, path: Path, mark: str | None, delimiter: str | None, origin: str):
+        self.path = path
+        self.mark = mark
+        self.delimiter = delimiter
+        self.origin = origin  # where the mark was decided ("line 3", "decimal=','")
+
+    def copy(self) -> _Decimal:
+        return _Decimal(self.path, self.mark, self.delimiter, self.origin)
+
+    def convert(self, line: str, lineno: int) -> str:
+        """``line`` with decimal commas turned into points; ``ValueError`` if it mixes them."""
+        if self.delimiter == ",":
+            return line
+        comma, dot = "," in line, "." in line
+        if self.mark is None:
+            if comma and dot:
+                raise ValueError(
+                    f"{self.path}: line {lineno} has both ',' and '.' in its numbers; pass "
+                    "decimal=',' or decimal='.' to say which is the decimal separator"
+                )
+            if comma or dot:
+                self.mark, self.origin = ("," if comma else "."), f"line {lineno}"
+        if self.mark == ",":
+            if dot:
+                raise ValueError(
+                    f"{self.path}: line {lineno} has a '.' but the file's numbers use a decimal "
+                    f"comma ({self.origin}); pass decimal='.' if '.' is the decimal separator "
+                    "(thousands separators are not read)"
+                )
+            return line.replace(",", ".")
+        if comma:
+            raise ValueError(
+                f"{self.path}: line {lineno} has a ',' but the file's numbers use a decimal point "
+                f"({self.origin}) and {_DELIMITER_WORDS[self.delimiter]} delimits its fields; "
+                "pass decimal=',' if ',' is the decimal separator"
+            )
+        return line
 
 
 def _split(line: str, delimiter: str | None) -> list[str]:
@@ -36,11 +157,8 @@ def _split(line: str, delimiter: str | None) -> list[str]:
 
 
 def _is_number(s: str) -> bool:
-    try:
-        float(s.strip().strip('"').strip("'"))
-    except ValueError:
-        return False
-    return True
+    """Whether field ``s`` is a number (decimal point, or a decimal comma like ``1,25``)."""
+    return _is_value(s, ".") or bool(_DEC_COMMA.match(_unquote(s)))
 
 
 def _encoding_error(path: Path) -> ValueError:
@@ -83,12 +201,13 @@ def _check_text_bytes(path: Path) -> None:
 class _Table:
     """A parsed delimited text file: column labels, the numbers, each row's file line."""
 
-    def __init__(self, names, header_line, data, lines, own):
+    def __init__(self, names, header_line, data, lines, own, decimal="."):
         self.names: list[str] | None = names  # column names (header or names=), or None
         self.header_line: int | None = header_line
         self.data: np.ndarray = data  # (rows, columns) float64
         self.lines: np.ndarray = lines  # (rows,) 1-based file line of each row
         self.own: dict | None = own
+        self.decimal: str = decimal  # the decimal separator the numbers were read with
         ncols = data.shape[1]
         self.labels = list(names) if names is not None else [f"column {c}" for c in range(ncols)]
 
@@ -100,7 +219,7 @@ def _mismatch(path: Path, lineno: int, got: int, want: int, ref: str) -> ValueEr
 
 
 def _slow_parse(path: Path, start: int, delimiter: str | None, ncols: int, labels: list[str],
-                ref: str) -> tuple[np.ndarray, np.ndarray]:
+                ref: str, dec: _Decimal) -> tuple[np.ndarray, np.ndarray]:
     """Line-by-line parse from line ``start``: the first bad line raises, naming its file line.
 
     Only used when the one-pass numpy parse fails (to locate the problem) or rejects a number
@@ -116,7 +235,7 @@ def _slow_parse(path: Path, start: int, delimiter: str | None, ncols: int, label
                 s = line.strip()
                 if not s or s.startswith("#"):
                     continue
-                fields = _split(line, delimiter)
+                fields = _split(dec.convert(line, lineno), delimiter)
                 if len(fields) != ncols:
                     raise _mismatch(path, lineno, len(fields), ncols, ref)
                 vals = []
@@ -124,9 +243,14 @@ def _slow_parse(path: Path, start: int, delimiter: str | None, ncols: int, label
                     try:
                         vals.append(float(v))
                     except ValueError:
+                        raw = _split(line, delimiter)[c]
+                        hint = ""
+                        if delimiter == "," and _DEC_COMMA.match(_unquote(raw)):
+                            hint = ("; a quoted decimal comma in a comma-delimited file is not "
+                                    "read: re-save the file with ';' between the fields")
                         raise ValueError(
                             f"{path}: column {labels[c]!r} has a non-numeric or missing value "
-                            f"{v!r} at line {lineno}"
+                            f"{raw!r} at line {lineno}{hint}"
                         ) from None
                 rows.append(vals)
                 lines.append(lineno)
@@ -188,8 +312,12 @@ def _clean_names(fields: list[str]) -> list[str]:
 
 
 def _read_table(path: Path, delimiter: str | None, header: Any, skip_rows: int,
-                names: list[str] | None) -> _Table:
-    """Parse ``path``: skip ``skip_rows`` lines, comments and blanks, a header, then the numbers."""
+                names: list[str] | None, decimal: str = "auto", min_cols: int = 0) -> _Table:
+    """Parse ``path``: skip ``skip_rows`` lines, comments and blanks, a header, then the numbers.
+
+    ``decimal`` is ``"auto"``, ``"."`` or ``","``; ``min_cols`` is how many columns the caller's
+    column map needs (it settles a first data line like ``0,5``: two numbers or one).
+    """
     _check_text_bytes(path)
     try:
         fh = open(path, encoding="utf-8-sig", newline=None)
@@ -197,18 +325,40 @@ def _read_table(path: Path, delimiter: str | None, header: Any, skip_rows: int,
         raise ValueError(f"{path}: cannot be read ({exc})") from None
     with fh:
         try:
-            return _parse_text(_Lines(fh, path), path, delimiter, header, skip_rows, names)
+            return _parse_text(_Lines(fh, path), path, delimiter, header, skip_rows, names,
+                               decimal, min_cols)
         except UnicodeDecodeError:
             raise _encoding_error(path) from None
 
 
+def _ambiguous(path: Path, line: tuple[int, str], head: tuple[int, str] | None,
+               names: list[str] | None, min_cols: int) -> tuple[str | None, str]:
+    """Settle a data line ``digits,digits``: ``(",", ".")`` (two columns) or ``(d, ",")``."""
+    if head is not None and names is None:
+        if "," in head[1]:
+            return ",", "."
+        return next((d for d in _OTHER_DELIMITERS if d in head[1]), None), ","
+    if names is not None:
+        return (",", ".") if len(names) > 1 else (None, ",")
+    if min_cols > 1:
+        return ",", "."
+    raise ValueError(
+        f"{path}: line {line[0]} ({line[1].strip()!r}) is ambiguous: two numbers with ',' "
+        "delimiting them, or one number with a decimal comma; pass decimal='.' (',' delimits "
+        "the fields) or decimal=',' (',' is the decimal separator)"
+    )
+
+
 def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, skip_rows: int,
-                names: list[str] | None) -> _Table:
+                names: list[str] | None, decimal: str = "auto", min_cols: int = 0) -> _Table:
     src.skip(skip_rows)
     first = src.next_content()
     if first is None:
         raise ValueError(f"{path}: no header row and no data (fewer than two samples)")
-    d0 = delimiter if delimiter is not None else _sniff_delimiter(first[1])
+    if src.own is not None and decimal == ",":
+        raise ValueError(f"{path}: is a deck-landing-motion file (comma-delimited, decimal "
+                         "point); do not pass decimal=','")
+    d0, mark0 = _sniff(first[1], delimiter, decimal)
     numeric = all(_is_number(f) for f in _split(first[1], d0))
     if header is True and numeric:
         raise ValueError(
@@ -222,9 +372,15 @@ def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, ski
         hnames = list(names) if names is not None else _clean_names(_split(head[1], d0))
         return _Table(hnames, head[0], np.empty((0, len(hnames))), np.empty(0, np.int64),
                       src.own)
-    if delimiter is None:
-        delimiter = _sniff_delimiter(data_first[1])
-    ncols = len(_split(data_first[1], delimiter))
+    if head is None:
+        delimiter, mark = d0, mark0
+    else:
+        delimiter, mark = _sniff(data_first[1], delimiter, decimal)
+    if mark == "?":
+        delimiter, mark = _ambiguous(path, data_first, head, names, min_cols)
+    origin = f"decimal={decimal!r}" if decimal != "auto" else f"line {data_first[0]}"
+    dec = _Decimal(path, mark, delimiter, origin)
+    ncols = len(_split(dec.copy().convert(data_first[1], data_first[0]), delimiter))
     hnames = None
     if head is not None:
         hnames = _clean_names(_split(head[1], delimiter))
@@ -254,8 +410,12 @@ def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, ski
     # after 214 MiB traced (the record's 19 float64 arrays are 145 MiB of it), 0.30 GB max RSS
     # (0.08 GB of it the interpreter and imports), 3.3 s.
     lines = array("q")
+    fast = dec.copy()
+    body = src.body(data_first, lines)
+    if delimiter != ",":
+        body = (fast.convert(line, lines[-1]) for line in body)
     try:
-        data = np.loadtxt(src.body(data_first, lines), delimiter=delimiter, comments=None,
+        data = np.loadtxt(body, delimiter=delimiter, comments=None,
                           quotechar='"' if delimiter is not None else None, dtype=np.float64,
                           ndmin=2)
         row_lines = np.frombuffer(lines, dtype=np.int64)
@@ -265,28 +425,103 @@ def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, ski
     except ValueError:
         ok = False
     if not ok:  # locate the bad line (or parse what float() accepts and numpy does not)
-        data, row_lines = _slow_parse(path, data_first[0], delimiter, ncols, labels, ref)
-    return _Table(hnames, head[0] if head is not None else None, data, row_lines, src.own)
+        fast = dec.copy()  # the slow parse settles the mark again, line by line
+        data, row_lines = _slow_parse(path, data_first[0], delimiter, ncols, labels, ref, fast)
+    return _Table(hnames, head[0] if head is not None else None, data, row_lines, src.own,
+                  decimal=fast.mark or ".")
 
 
-def _auto_columns(header: list[str]) -> tuple[dict[str, str], dict[str, str]]:
-    """Recognise project-style and bare-DOF headers: ``(column map, header units)``."""
+def _norm_name(name: str) -> str:
+    """``" Pitch  Rate "`` -> ``"pitch_rate"``: lower case, runs of spaces ``_ - .`` as ``_``."""
+    return re.sub(r"[\s_\-.]+", "_", name.strip().lower()).strip("_")
+
+
+def _name_key(name: str) -> str | None:
+    """The column-map key a column name means (``"Heave"`` -> ``"heave"``, ``"roll rate"`` ->
+    ``"roll.velocity"``, ``"t"`` -> ``"time"``), or ``None``."""
+    low = _norm_name(name)
+    if low in _TIME_WORDS:
+        return "time"
+    dof, _, q = low.partition("_")
+    if dof not in DOFS or q not in _QUANTITY_WORDS:
+        return None
+    q = _QUANTITY_WORDS[q]
+    return dof if q == "displacement" else f"{dof}.{q}"
+
+
+def _split_unit(name: str) -> tuple[str, str, bool] | None:
+    """``(name, unit, bracketed)`` of a header that ends in a unit, else ``None``.
+
+    ``Heave [m]`` and ``Time (s)`` (any text in the brackets; ``bracketed``), or a known unit word
+    after an underscore or space: ``heave_m``, ``roll rad``, ``roll_rate_deg_s`` (``deg/s``).
+    """
+    s = name.strip()
+    m = _UNIT_BRACKET.match(s)
+    if m and m["name"].strip():
+        unit = m["b"] if m["b"] is not None else m["p"]
+        return m["name"].strip(), unit.strip(), True
+    m = _UNIT_SUFFIX.match(_norm_name(s))
+    if m:
+        return m["name"], re.sub(r"(?:_per_|_)s", "/s", m["unit"]), False
+    return None
+
+
+def _unit_fits(unit: str, key: str) -> bool:
+    try:
+        _parse_unit(unit, key)
+    except ValueError:
+        return False
+    return True
+
+
+def _column_unit(name: str, key: str) -> tuple[str | None, str | None]:
+    """``(unit, unknown)`` the header ``name`` gives column-map ``key``.
+
+    ``unit`` is a unit the loader converts for ``key`` (or ``None``); ``unknown`` is bracketed
+    text that is not one (``Roll (port up)``: the caller must then give the unit).
+    """
+    parts = _split_unit(name)
+    if parts is None or not parts[1]:
+        return None, None
+    _, unit, bracketed = parts
+    if _unit_fits(unit, key):
+        return unit, None
+    return None, (unit if bracketed else None)
+
+
+def _says_radians(name: str) -> bool:
+    """Whether a column name has the word rad(ians) in it: ``RollRad``, ``phi_rad_filt``."""
+    words = re.findall(r"[A-Z]?[a-z]+|[A-Z]+(?![a-z])", name)
+    return any(w.lower() in _RADIAN_WORDS for w in words)
+
+
+def _auto_columns(header: list[str], path: Path | None = None
+                  ) -> tuple[dict[str, str], list[str]]:
+    """Recognise time and DOF columns by name: ``(column map, unrecognised column names)``.
+
+    A name is ``time``/``t``, a DOF (``heave``, ``Roll``), or a DOF and a quantity word
+    (``pitch_velocity``, ``roll rate``, ``heave acceleration``), optionally followed by its unit
+    (``Heave [m]``, ``Time (s)``, ``roll_rad``; see :func:`_split_unit`). Two columns meaning the
+    same key are an error.
+    """
     columns: dict[str, str] = {}
-    units: dict[str, str] = {}
+    ignored: list[str] = []
     for name in header:
-        low = name.strip().lower()
-        if low in _TIME_NAMES and "time" not in columns:
-            columns["time"] = name
+        key = None
+        parts = _split_unit(name)
+        if parts is not None:
+            k = _name_key(parts[0])
+            if k is not None and (parts[2] or _unit_fits(parts[1], k)):
+                key = k
+        if key is None:
+            key = _name_key(name)
+        if key is None:
+            ignored.append(name)
             continue
-        m = _OWN_HEADER.match(name)
-        if m and m.group(1).lower() in DOFS and m.group(2).lower() in QUANTITIES:
-            dof, q, u = m.group(1).lower(), m.group(2).lower(), m.group(3)
-            key = dof if q == "displacement" else f"{dof}.{q}"
-            columns[key] = name
-            units[key] = u
-        elif m and m.group(1).lower() == "time":
-            columns["time"] = name
-            units["time"] = m.group(3)
-        elif low in DOFS:
-            columns[low] = name
-    return columns, units
+        if key in columns:
+            raise ValueError(
+                f"{path}: columns {columns[key]!r} and {name!r} both look like {key!r}; pass a "
+                f"column map naming the one to load, e.g. columns={{{key!r}: {name!r}, ...}}"
+            )
+        columns[key] = name
+    return columns, ignored

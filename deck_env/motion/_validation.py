@@ -1,7 +1,8 @@
 """The checks every loaded motion sample passes (:mod:`deck_env.motion.io`): finite values,
 strictly increasing time and a uniform time grid (kept as written, snapped within
 :data:`TIME_JITTER_FRACTION`, or resampled), each error naming the file, the column and the
-line; and the record built from the checked series."""
+line; the warnings about units that look wrong (:func:`_unit_doubts`); and the record built
+from the checked series."""
 
 from __future__ import annotations
 
@@ -12,7 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from deck_env.motion.record import UNIFORM_RTOL, DerivedNotFiniteError, MotionRecord
+from deck_env.motion.record import (
+    ANGULAR_DOFS,
+    DOFS,
+    UNIFORM_RTOL,
+    DerivedNotFiniteError,
+    MotionRecord,
+)
 
 #: Timestamps that deviate from a uniform grid by at most this fraction of the nominal step load
 #: without ``resample``: they are snapped to the grid (values untouched) and the inferred rate is
@@ -32,6 +39,29 @@ RATE_MATCH_RTOL = 1e-3
 #: :func:`load_motion_segments`). Three steps (*assumed*): one or two lost samples are bridged, a
 #: dropout is not.
 MAX_GAP_PERIODS = 3
+
+#: Angle columns read as degrees only because nothing said otherwise (no unit in ``units=`` or
+#: in the header) whose whole-record peak ``|value|`` is below this, in a record at least
+#: :data:`RADIAN_CHECK_MIN_S` long, get a warning that they could be radians. 0.35 rad is 20 deg:
+#: a ship at sea rarely rolls further, so a record in radians stays below it; a record in
+#: degrees stays below 0.35 deg only in calm water (a large ship in harbour or sea state 0-2 can),
+#: so the warning says "could" and goes away when the unit is given (``units="deg"``). No rule on
+#: amplitudes, rates or spectra tells radians from calm degrees (their ratios are unit-free), so
+#: this one cannot be silent on every calm record in degrees whose unit is left unsaid.
+RADIAN_LIKE_PEAK = 0.35
+
+#: The shortest record [s] the :data:`RADIAN_LIKE_PEAK` rule looks at: several roll periods
+#: (up to 20 s), so a peak below it is the record's, not one quiet stretch's.
+RADIAN_CHECK_MIN_S = 60.0
+
+#: A rate column this close (relative) to 180/pi (or 1/0.3048, feet) times, or that many times
+#: smaller than, the time derivative of its displacement column, with correlation above
+#: :data:`_RATIO_MIN_CORR`, is a unit mix-up (radians and degrees, feet and metres). 25 % leaves
+#: room for central differences of a coarsely sampled record (10 % low at 8 samples a period).
+_RATIO_RTOL = 0.25
+_RATIO_MIN_CORR = 0.9
+_MIXUPS = {"angle": (180.0 / math.pi, "radians and degrees"),
+           "length": (1.0 / 0.3048, "feet and metres")}
 
 #: The loader's log (the time grid it inferred), named after its public module.
 _log = logging.getLogger("deck_env.motion.io")
@@ -227,3 +257,75 @@ def _time_grid(t: np.ndarray, path: Path, lines, resample: bool, max_gap_s: floa
         f"timestamps may deviate from a uniform grid by at most {TIME_JITTER_FRACTION:.0%} of "
         f"it (TIME_JITTER_FRACTION); {fix}"
     )
+
+
+def _unit_doubts(t: np.ndarray, series: Mapping[str, np.ndarray], labels: Mapping[str, str],
+                 sources: Mapping[str, str], radian_names: set[str]) -> list[str]:
+    """Messages about units that look wrong in loaded ``series`` (record units, key -> values).
+
+    ``sources`` says where each key's unit came from (``"units"``, ``"header"``, ``"assumed"``);
+    ``radian_names`` are the keys whose column name has the word rad(ians). Three rules:
+
+    - an angle column read as degrees by assumption whose name says radians (peak
+      ``|value|`` at most 2 pi);
+    - every angle displacement column read as degrees by assumption (and not constant) has a
+      peak ``|value|`` below :data:`RADIAN_LIKE_PEAK` and the record spans at least
+      :data:`RADIAN_CHECK_MIN_S` (could be radians: see there for why it can fire on calm water);
+    - a velocity (acceleration) column that is about 180/pi (1/0.3048) times, or that many times
+      smaller than, the time derivative of the same DOF's displacement (velocity) column, whatever
+      their units' sources (one is in radians or feet, the other in degrees or metres). Skipped
+      where time is not strictly increasing.
+    """
+    out: list[str] = []
+    angles = [k for k in series if k.split(".")[0] in ANGULAR_DOFS]
+    for k in angles:
+        if sources.get(k) == "assumed" and k in radian_names:
+            peak = float(np.max(np.abs(series[k])))
+            if peak <= 2 * math.pi:
+                out.append(
+                    f"column {labels[k]!r} ({k}) is read as degrees (no unit given in units= or "
+                    f"its header) but its name says radians (peak |value| {peak:.3g}); pass "
+                    f"units={{{k!r}: 'rad'}} if it is in radians, units={{{k!r}: 'deg'}} if not"
+                )
+    quiet = [k for k in angles if "." not in k and sources.get(k) == "assumed"
+             and k not in radian_names and np.ptp(series[k]) > 0]
+    span = float(t[-1] - t[0]) if t.size else 0.0
+    if quiet and span >= RADIAN_CHECK_MIN_S:
+        peaks = {k: float(np.max(np.abs(series[k]))) for k in quiet}
+        if max(peaks.values()) < RADIAN_LIKE_PEAK:
+            cols = ", ".join(f"{labels[k]!r} ({k}) {v:.3g}" for k, v in peaks.items())
+            out.append(
+                f"angle columns read as degrees (no unit given in units= or the header) could be "
+                f"radians: their peak |values| over {span:.0f} s are all below "
+                f"{RADIAN_LIKE_PEAK} ({cols}). In radians that is a ship at sea (0.35 rad = "
+                "20 deg); in degrees, calm water. Pass units={'angle': 'rad'} if they are "
+                "radians, or units={'angle': 'deg'} to say they are degrees"
+            )
+    dt = np.diff(t)
+    if t.size < 3 or not np.all(dt > 0):
+        return out
+    for dof in DOFS:
+        kind = "angle" if dof in ANGULAR_DOFS else "length"
+        factor, pair = _MIXUPS[kind]
+        for lo, hi in ((dof, f"{dof}.velocity"), (f"{dof}.velocity", f"{dof}.acceleration")):
+            if lo not in series or hi not in series:
+                continue
+            d = np.gradient(series[lo], t, edge_order=2)
+            y = series[hi]
+            d0, y0 = d - d.mean(), y - y.mean()
+            dd, yy = float(np.dot(d0, d0)), float(np.dot(y0, y0))
+            if dd == 0.0 or yy == 0.0:
+                continue
+            gain = float(np.dot(d0, y0)) / dd
+            corr = float(np.dot(d0, y0)) / math.sqrt(dd * yy)
+            if corr < _RATIO_MIN_CORR or gain <= 0:
+                continue
+            if min(abs(math.log(gain / factor)), abs(math.log(gain * factor))) < math.log1p(
+                    _RATIO_RTOL):
+                out.append(
+                    f"column {labels[hi]!r} ({hi}) is {gain:.3g} times the time derivative of "
+                    f"column {labels[lo]!r} ({lo}) (correlation {corr:.2f}), where one unit for "
+                    f"both would give 1: their units look mixed up ({pair}, a factor "
+                    f"{factor:.4g}); check each column's unit (units= or its header)"
+                )
+    return out

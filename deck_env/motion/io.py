@@ -1,5 +1,12 @@
 """Reading and writing motion records: the project's CSV and NPZ formats, and other people's files.
 
+**Convention** (:mod:`deck_env.motion.record`, the seed paper's Section II): x forward (bow), y to
+port, z up, about the ship's centre of gravity; roll, pitch and yaw are positive by the
+right-hand rule about x, y and z, so positive roll raises the port side (starboard down),
+positive pitch puts the bow down and positive yaw turns the bow to port. Units in a record: m,
+m/s, m/s^2 for surge, sway and heave; deg, deg/s, deg/s^2 for roll, pitch and yaw; time in s. A
+file in another axis convention loads with ``frame=`` (below).
+
 Project formats (written by :func:`save_motion`, read back by :func:`load_motion` with no other
 arguments):
 
@@ -23,20 +30,62 @@ Other people's delimited text files (UTF-8 or ASCII):
   "pitch.velocity": "PitchRate"}`` or ``{"time": 0, "heave": 2}`` (a bare DOF name means its
   displacement; one file column feeds one key). Without ``columns``, headers named like the
   project's (``heave_displacement[ft]``) or bare DOF names (``heave``, ``Roll``) and
-  ``time``/``t`` are recognised. The HAKUSAN file needs :data:`HAKUSAN_COLUMNS` with ``fs=1.0``
-  (or just :func:`load_hakusan`).
+  ``time``/``t`` are recognised, as are a DOF and a quantity word (``roll_velocity``, ``Pitch
+  rate``, ``heave acceleration``; ``rate`` means velocity), case and spaces as they come. A header
+  may end in its unit: ``Heave [m]``, ``Time (s)``, ``pitch rate (deg/s)``, ``heave_m``,
+  ``roll_rad``, ``roll_rate_deg_s``; the values are converted from it (with or without a column
+  map). A bracketed text that is no unit the loader knows for the column is an error unless
+  ``units`` gives that column's unit. Two columns meaning the same key are an error. Without a
+  column map, the columns recognised as neither time nor a DOF are listed in one
+  :class:`MotionFileWarning` (and in ``metadata.extra["ignored_columns"]``, as are the columns a
+  column map leaves out). The HAKUSAN file needs :data:`HAKUSAN_COLUMNS` with ``fs=1.0`` (or just
+  :func:`load_hakusan`).
 - **Header**: ``skip_rows`` lines at the top are ignored whatever they hold; then blank lines and
   ``#`` comment lines are skipped; with ``header="auto"`` (default) the first remaining line is
   the column names unless every field of it is a number, in which case it is data. ``header=True``
   insists (a numeric line is then an error), ``header=None`` says there is no header.
   ``names=[...]`` names every column (replacing a header line if there is one). A header whose
   field count differs from the data's is an error suggesting ``skip_rows`` and ``header=None``.
-- **Delimiter**: sniffed from the first data line (``,`` ``;`` tab ``|``, else whitespace), or
-  ``delimiter=``.
+- **Delimiter and decimal separator**: sniffed from the first data line (``,`` ``;`` tab ``|``,
+  else whitespace), or ``delimiter=``. ``decimal="auto"`` (default) reads a decimal comma where
+  the fields are delimited by ``;``, tab, ``|`` or whitespace and numbers look like
+  ``-?digits,digits`` (``1,25;0,37``, ``1,25 0,37``); where the first data line has neither
+  ``,`` nor ``.``, the first data line that has one decides. A data line using the other
+  separator is then an error naming it (no ``.`` thousands separators either). A first data line
+  ``digits,digits`` (``0,5``) is two numbers if the header has a ``,`` or the column map or
+  ``names`` needs two columns, else an error asking for ``decimal="."`` (``,`` delimits) or
+  ``decimal=","``. ``decimal="."`` or ``","`` says it outright (``","`` never with
+  ``delimiter=","``). Recorded as ``metadata.extra["decimal"]`` when ``,``.
 - **Units**: ``units`` (``m``/``ft`` for lengths, ``deg``/``rad`` for angles, ``s``/``ms`` for
   time; one string for everything, or a mapping keyed by column-map key or by kind ``"length"`` /
   ``"angle"`` / ``"time"``; derivative units like ``ft/s`` are accepted where they match the
-  quantity), and ``fs`` [Hz] when the file has no time column.
+  quantity), and ``fs`` [Hz] when the file has no time column. A unit in a column's header and a
+  ``units`` entry (or string) covering that column must agree, else an error naming the column
+  and both units. ``metadata.extra["unit_sources"]`` says where each column's unit came from
+  (``"units"``, ``"header"``, ``"assumed"``: m, deg, s).
+- **Unit doubts** (:class:`MotionFileWarning`, also in ``metadata.extra["unit_warnings"]``): an
+  angle column read as degrees only by assumption whose name says radians (``RollRad``); all angle
+  columns read as degrees by assumption with whole-record peaks below :data:`RADIAN_LIKE_PEAK`
+  over at least :data:`RADIAN_CHECK_MIN_S` seconds. That one can fire on a real record in degrees
+  from calm water: nothing in the numbers tells radians from calm degrees, so it says "could be"
+  and stops once the unit is given (``units="deg"``). And a rate column about 57.3 (or 3.28)
+  times, or that many times smaller than, the derivative of its displacement (radians mixed with
+  degrees, feet with metres).
+- **Frame**: ``frame="project"`` (default) takes the file to be in the convention above.
+  ``frame="ned"`` (alias ``"frd"``) reads the marine body frame x forward, y starboard, z down
+  (SNAME, Fossen): sway, heave, pitch and yaw change sign, surge and roll do not. Derivation: that
+  frame is the project's turned 180 deg about x, ``C = diag(1, -1, -1)``, a proper rotation, so
+  positions map as ``p' = C p`` (y and z flip) and angular velocities too, ``w' = C w`` (rates
+  about y and z flip). For Euler angles (z-y-x: yaw, pitch, roll) ``R' = C R C^T`` and
+  ``C Rx(a) C^T = Rx(a)``, ``C Ry(a) C^T = Ry(-a)``, ``C Rz(a) C^T = Rz(-a)``: roll is kept,
+  pitch and yaw flip, exactly, at any angle. Check: positive pitch there is bow up, positive yaw
+  bow to starboard, positive roll starboard down. Any other convention: a mapping of per-DOF signs,
+  ``frame={"heave": -1}`` (heave positive down), DOFs left out keep their sign. For a
+  right-handed frame that is the project's turned 180 deg about one axis, the translations along
+  the other two axes and the rotations about them flip (``"ned"``: about x, so sway, heave, pitch
+  and yaw); a left-handed frame needs its own rotation signs. Velocities and accelerations (read
+  or derived) flip with their displacement. ``metadata.extra["frame"]`` records the name and the
+  six signs.
 - **Time**: times uniform to :data:`~deck_env.motion.record.UNIFORM_RTOL` are kept as written.
   Otherwise the nominal rate is inferred (the mean interval with gaps left out,
   rounded to a "nice" rate within :data:`RATE_MATCH_RTOL`); timestamps within
@@ -47,16 +96,20 @@ Other people's delimited text files (UTF-8 or ASCII):
   :func:`load_motion_segments` returns one record per stretch between gaps and time restarts.
 
 Every error is a ``ValueError`` naming the file, the problem and, for text files, its 1-based
-file line (comment, blank, skipped and header lines count).
+file line (comment, blank, skipped and header lines count). :func:`check_loader_options` checks
+``columns``, ``units``, ``frame`` and ``decimal`` without a file (the CLI's flags use it).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import itertools
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -74,10 +127,23 @@ from deck_env.motion._project_format import (
     _metadata_from_info,
 )
 from deck_env.motion._project_format import FORMAT_VERSION as FORMAT_VERSION
-from deck_env.motion._text_table import _auto_columns, _read_table
-from deck_env.motion._units import _column_name, _norm_key, _resolve_units
+from deck_env.motion._text_table import (
+    _auto_columns,
+    _column_unit,
+    _read_table,
+    _says_radians,
+)
+from deck_env.motion._units import (
+    _check_units_arg,
+    _column_name,
+    _norm_key,
+    _parse_unit,
+    _resolve_units,
+)
 from deck_env.motion._validation import (
     MAX_GAP_PERIODS,
+    RADIAN_CHECK_MIN_S,
+    RADIAN_LIKE_PEAK,
     RATE_MATCH_RTOL,
     TIME_JITTER_FRACTION,
     _check_finite,
@@ -86,19 +152,26 @@ from deck_env.motion._validation import (
     _rebuild,
     _repeated_time,
     _time_grid,
+    _unit_doubts,
     _where,
 )
-from deck_env.motion.record import QUANTITIES, MotionMetadata, MotionRecord
+from deck_env.motion.record import DOFS, QUANTITIES, MotionMetadata, MotionRecord
 from predictor.base import check_fs, check_positive
 
 __all__ = [
+    "DECIMALS",
     "FORMAT_NAME",
+    "FRAMES",
     "HAKUSAN_COLUMNS",
     "MAX_GAP_PERIODS",
     "MAX_METADATA_CHARS",
     "MAX_NPZ_ELEMENTS",
+    "RADIAN_CHECK_MIN_S",
+    "RADIAN_LIKE_PEAK",
     "RATE_MATCH_RTOL",
     "TIME_JITTER_FRACTION",
+    "MotionFileWarning",
+    "check_loader_options",
     "default_hakusan_path",
     "load_hakusan",
     "load_motion",
@@ -109,6 +182,100 @@ __all__ = [
 #: Column map for ``../shared/data/hakusan/hakusan.csv`` (1 Hz, no time column, degrees by their
 #: size per its README). ``YawRate`` is a rate without a yaw angle, so it is not loaded.
 HAKUSAN_COLUMNS: Mapping[str, str] = {"roll": "Rolling", "pitch": "Pitching"}
+
+#: Named axis conventions for ``frame=``: the sign each DOF of such a file is multiplied by to
+#: reach the project's convention (module docstring: ``"ned"`` is x forward, y starboard, z down,
+#: the project's frame turned 180 deg about x). ``"frd"`` is an alias of ``"ned"``.
+FRAMES: Mapping[str, Mapping[str, int]] = MappingProxyType({
+    "project": MappingProxyType({d: 1 for d in DOFS}),
+    "ned": MappingProxyType({"surge": 1, "sway": -1, "heave": -1, "roll": 1, "pitch": -1,
+                             "yaw": -1}),
+})
+_FRAME_ALIASES = {"frd": "ned"}
+
+#: Values of ``decimal=``: ``"auto"`` (sniffed from the data lines), ``"."`` or ``","``.
+DECIMALS: tuple[str, ...] = ("auto", ".", ",")
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+class MotionFileWarning(UserWarning):
+    """A motion file loaded, but something in it may be misread: columns left out, or units
+    that look wrong (the module docstring lists the rules)."""
+
+
+def _warn(message: str) -> None:
+    """Warn with the caller of the loader (the first frame outside this package) as the place."""
+    here = inspect.currentframe()
+    frame = None if here is None else here.f_back
+    level = 2
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(
+            _PACKAGE_DIR + os.sep):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, MotionFileWarning, stacklevel=level)
+
+
+def _frame_signs(frame: Any) -> tuple[str, dict[str, int]]:
+    """``(name, sign per DOF)`` of a ``frame`` argument (see :data:`FRAMES`)."""
+    if isinstance(frame, str):
+        name = _FRAME_ALIASES.get(frame.strip().lower(), frame.strip().lower())
+        if name not in FRAMES:
+            raise ValueError(
+                f"unknown frame {frame!r}: use {sorted(FRAMES)} ('frd' = 'ned') or a mapping "
+                "of DOF -> +1/-1, e.g. frame={'heave': -1}"
+            )
+        return name, dict(FRAMES[name])
+    if not isinstance(frame, Mapping):
+        raise ValueError(f"frame must be a name {sorted(FRAMES)} or a mapping of DOF -> +1/-1, "
+                         f"got {type(frame).__name__}")
+    signs = {d: 1 for d in DOFS}
+    seen: set[str] = set()
+    for key, sign in frame.items():
+        dof = key.strip().lower() if isinstance(key, str) else None
+        if dof not in DOFS:
+            raise ValueError(
+                f"frame: {key!r} is not a DOF {DOFS}; signs are per DOF (its velocity and "
+                "acceleration flip with it)"
+            )
+        if dof in seen:
+            raise ValueError(f"frame: the sign for {dof!r} is given twice")
+        seen.add(dof)
+        if (isinstance(sign, (bool, np.bool_)) or not isinstance(sign, (int, float, np.number))
+                or sign not in (1, -1)):
+            raise ValueError(f"frame: the sign for {key!r} must be +1 or -1, got {sign!r}")
+        signs[dof] = int(sign)
+    return "custom", signs
+
+
+def check_loader_options(*, columns: Any = None, units: Any = None, frame: Any = "project",
+                         decimal: Any = "auto") -> None:
+    """Check the ``columns``, ``units``, ``frame`` and ``decimal`` arguments of
+    :func:`load_motion` without a file; a ``ValueError`` names the bad entry.
+
+    ``columns`` keys must be ``"time"``, a DOF or ``"dof.quantity"`` (once each) and its values
+    column names or non-negative 0-based indices; ``units`` as :func:`load_motion` takes them;
+    ``frame`` a name in :data:`FRAMES` or a DOF -> +1/-1 mapping; ``decimal`` in
+    :data:`DECIMALS`.
+    """
+    if columns is not None:
+        if not isinstance(columns, Mapping):
+            raise ValueError(f"columns must be a mapping, got {type(columns).__name__}")
+        seen: set[str] = set()
+        for key, col in columns.items():
+            k = _norm_key(key)
+            if k in seen:
+                raise ValueError(f"column-map key {key!r} given twice")
+            seen.add(k)
+            if isinstance(col, (bool, np.bool_)) or not isinstance(col, (str, int, np.integer)):
+                raise ValueError(f"column for {key!r} must be a column name or a 0-based index, "
+                                 f"got {col!r}")
+            if not isinstance(col, str) and col < 0:
+                raise ValueError(f"column index for {key!r} must be 0 or more, got {col}")
+    _check_units_arg(units)
+    _frame_signs(frame)
+    if not isinstance(decimal, str) or decimal not in DECIMALS:
+        raise ValueError(f"decimal must be one of {DECIMALS}, got {decimal!r}")
 
 
 def save_motion(record: MotionRecord, path: str | os.PathLike, fmt: str | None = None) -> Path:
@@ -143,7 +310,14 @@ def save_motion(record: MotionRecord, path: str | os.PathLike, fmt: str | None =
 
 
 def _check_options(header: Any, skip_rows: Any, names: Any, max_gap_s: Any,
-                   resample: Any) -> list[str] | None:
+                   resample: Any, columns: Any, units: Any, frame: Any, decimal: Any,
+                   delimiter: Any) -> list[str] | None:
+    check_loader_options(columns=columns, units=units, frame=frame, decimal=decimal)
+    if delimiter is not None and (not isinstance(delimiter, str) or len(delimiter) != 1):
+        raise ValueError(f"delimiter must be one character or None (sniffed), got {delimiter!r}")
+    if delimiter == "," and decimal == ",":
+        raise ValueError("delimiter=',' and decimal=',' cannot both hold: a comma either "
+                         "delimits fields or separates decimals")
     if not (header is True or header is False or header is None
             or (isinstance(header, str) and header == "auto")):
         raise ValueError(f"header must be 'auto', True or None (no header line), got {header!r}")
@@ -173,13 +347,27 @@ class _Source:
         self.own: dict | None = own
 
 
+def _min_columns(columns: Any) -> int:
+    """How many columns a column map's 0-based indices need (0 for names only)."""
+    if not isinstance(columns, Mapping):
+        return 0
+    idx = [int(c) for c in columns.values()
+           if isinstance(c, (int, np.integer)) and not isinstance(c, (bool, np.bool_))]
+    return max(idx) + 1 if idx else 0
+
+
 def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
-                 names) -> _Source:
-    tab = _read_table(path, delimiter, header, int(skip_rows), names)
+                 names, decimal="auto", frame="project") -> _Source:
+    tab = _read_table(path, delimiter, header, int(skip_rows), names, decimal,
+                      _min_columns(columns))
     own = tab.own
     if own is not None and (names is not None or not (header is True or header == "auto")):
         raise ValueError(f"{path}: is a {FORMAT_NAME} file; load it without names or header")
-    header_units: dict[str, str] = {}
+    frame_name, signs = _frame_signs(frame)
+    if own is not None and any(v != 1 for v in signs.values()):
+        raise ValueError(f"{path}: is a {FORMAT_NAME} file, in the project's frame already; do "
+                         "not pass frame")
+    auto = columns is None
     if columns is None:
         if tab.names is None:
             first = f"line {int(tab.lines[0])}" if tab.lines.size else "the first line"
@@ -188,7 +376,10 @@ def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
                 "numeric data); pass a column map with 0-based column indices, e.g. "
                 "columns={'time': 0, 'heave': 1}, or names=[...] naming every column"
             )
-        columns, header_units = _auto_columns(tab.names)
+        columns, _ = _auto_columns(tab.names, path)
+        orphans = [k for k in columns if "." in k and k.split(".")[0] not in columns]
+        for k in orphans:  # a rate without its displacement: left out, named in the warning
+            del columns[k]
         if not any(k != "time" for k in columns):
             raise ValueError(
                 f"{path}: no motion columns recognised in header {tab.names}; pass a column "
@@ -234,9 +425,30 @@ def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
     if not any(k != "time" for k in cmap):
         raise ValueError("the column map names no DOF column")
     keys = list(cmap)
-    if own is not None:
-        header_units = _auto_columns(tab.names)[1]
-    factors = _resolve_units(keys, units, header_units)
+    labels = {k: tab.labels[c] for k, c in cmap.items()}
+    header_units: dict[str, str] = {}
+    unknown: dict[str, str] = {}
+    if tab.names is not None:
+        for k, c in cmap.items():
+            unit, bad = _column_unit(tab.names[c], k)
+            if unit is not None:
+                header_units[k] = unit
+            elif bad is not None:
+                unknown[k] = bad
+    try:
+        factors, sources = _resolve_units(keys, units, header_units, labels)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    for k, bad in unknown.items():
+        if sources[k] == "assumed":
+            try:
+                _parse_unit(bad, k)
+            except ValueError as exc:
+                raise ValueError(
+                    f"{path}: column {labels[k]!r} ({k}): its header ends in ({bad}), and {exc}; "
+                    f"if that is no unit, give the column's unit with units={{{k!r}: ...}}"
+                ) from None
+    unused = [tab.labels[c] for c in range(ncols) if c not in owner]
 
     lines = tab.lines
     series: dict[str, np.ndarray] = {}
@@ -248,6 +460,8 @@ def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
                 v = v * factors[k]
             _check_finite(v, label, path, lines,
                           stage=f"after unit conversion (factor {factors[k]:g})")
+        if k != "time" and signs[k.split(".")[0]] == -1:
+            v = -v
         series[k] = v
     n = tab.data.shape[0]
     if n < 2:
@@ -267,16 +481,45 @@ def _read_source(path: Path, columns, units, fs, delimiter, header, skip_rows,
         t = np.arange(n, dtype=np.float64) / fs
         extra["time_from_fs"] = fs
     if own is None:
+        radian_names = {k for k in series if _says_radians(labels[k])}
+        doubts = _unit_doubts(t, series, labels, sources, radian_names)
         extra.update({
             "path": str(path),
             "columns": {k: (tab.names[c] if tab.names is not None else c)
                         for k, c in cmap.items()},
             "unit_factors": factors,
+            "unit_sources": sources,
             "header_line": tab.header_line,
+            "frame": {"name": frame_name, "signs": signs},
         })
+        if header_units:
+            extra["header_units"] = header_units
+        if tab.decimal == ",":
+            extra["decimal"] = ","
+        if unused:
+            extra["ignored_columns"] = unused
+        if doubts:
+            extra["unit_warnings"] = doubts
         if skip_rows:
             extra["skip_rows"] = int(skip_rows)
-    labels = {k: tab.labels[c] for k, c in cmap.items()}
+        if auto and unused:
+            where = ("names=" if names is not None else f"the header (line {tab.header_line})")
+            rates = [tab.names[c] for c in range(ncols) if c not in owner
+                     and _auto_columns([tab.names[c]])[0]]
+            other = [u for u in unused if u not in rates]
+            what = []
+            if other:
+                what.append(f"recognised as neither time nor a motion DOF: {other}")
+            if rates:
+                what.append(f"rates or accelerations without their DOF's displacement column "
+                            f"(a record needs it): {rates}")
+            _warn(
+                f"{path}: {len(unused)} column(s) of {where} not loaded, {'; '.join(what)}; to "
+                "load one, pass a column map naming every column to load, e.g. "
+                f"columns={{'time': ..., 'roll': {unused[-1]!r}}}"
+            )
+        for message in doubts:
+            _warn(f"{path}: {message}")
     return _Source(path, t, series, lines, labels, extra, own)
 
 
@@ -329,9 +572,16 @@ def _open_path(path: str | os.PathLike) -> Path:
     return path
 
 
-def _npz_options(path: Path, columns, units, fs, header, skip_rows, names) -> None:
+def _npz_options(path: Path, columns, units, fs, header, skip_rows, names, decimal="auto",
+                 frame="project", delimiter=None) -> None:
     if columns is not None or units is not None or fs is not None:
         raise ValueError(f"{path}: NPZ files are the project's own format; no column map")
+    if any(v != 1 for v in _frame_signs(frame)[1].values()):
+        raise ValueError(f"{path}: NPZ files are the project's own format, in the project's "
+                         "frame already; do not pass frame")
+    if decimal != "auto" or delimiter is not None:
+        raise ValueError(f"{path}: NPZ files are the project's own format; decimal and "
+                         "delimiter are for text files")
     if names is not None or skip_rows or not (isinstance(header, str) and header == "auto"):
         raise ValueError(f"{path}: NPZ files are the project's own format; header, skip_rows "
                          "and names are for text files")
@@ -350,6 +600,8 @@ def load_motion(
     skip_rows: int = 0,
     names: list[str] | None = None,
     max_gap_s: float | None = None,
+    decimal: str = "auto",
+    frame: str | Mapping[str, int] = "project",
 ) -> MotionRecord:
     """Read a motion record from ``path`` (see the module docstring for the formats and rules).
 
@@ -363,17 +615,27 @@ def load_motion(
     Timestamps within :data:`TIME_JITTER_FRACTION` of a uniform grid are snapped to it;
     ``resample=True`` interpolates other irregular times onto a uniform grid at the nominal rate,
     refusing gaps longer than ``max_gap_s`` (default :data:`MAX_GAP_PERIODS` steps); both note
-    what they inferred in ``metadata.extra["time_grid"]``. ``metadata`` fields override what is
-    read. Raises ``FileNotFoundError``, or ``ValueError`` naming the file, the problem and its
-    1-based file line.
+    what they inferred in ``metadata.extra["time_grid"]``. ``decimal`` is ``"auto"`` (a decimal
+    comma is sniffed from the data lines), ``"."`` or ``","``. ``frame`` is the file's axis
+    convention: ``"project"`` (x forward, y port, z up; positive pitch bow down), ``"ned"`` (x
+    forward, y starboard, z down: sway, heave, pitch and yaw flip) or a mapping of per-DOF signs
+    like ``{"heave": -1}``; velocities and accelerations flip with their displacement, and
+    ``metadata.extra["frame"]`` records it. Header units (``Heave [m]``, ``roll_rad``) convert
+    the values; a ``units`` entry contradicting one is an error. Columns left out and units that
+    look wrong give a :class:`MotionFileWarning`. ``metadata`` fields override what is read.
+    Raises ``FileNotFoundError``, or ``ValueError`` naming the file, the problem and its 1-based
+    file line (or the bad argument).
     """
     path = _open_path(path)
-    names = _check_options(header, skip_rows, names, max_gap_s, resample)
+    names = _check_options(header, skip_rows, names, max_gap_s, resample, columns, units, frame,
+                           decimal, delimiter)
     if path.suffix.lower() == ".npz":
-        _npz_options(path, columns, units, fs, header, skip_rows, names)
+        _npz_options(path, columns, units, fs, header, skip_rows, names, decimal, frame,
+                     delimiter)
         rec = _load_npz(path)
         return rec if metadata is None else _with_meta(rec, metadata)
-    src = _read_source(path, columns, units, fs, delimiter, header, skip_rows, names)
+    src = _read_source(path, columns, units, fs, delimiter, header, skip_rows, names, decimal,
+                       frame)
     return _finish(src, 0, src.t.shape[0], bool(resample), max_gap_s, metadata)
 
 
@@ -390,6 +652,8 @@ def load_motion_segments(
     skip_rows: int = 0,
     names: list[str] | None = None,
     max_gap_s: float | None = None,
+    decimal: str = "auto",
+    frame: str | Mapping[str, int] = "project",
 ) -> list[MotionRecord]:
     """Like :func:`load_motion`, but one record per stretch of the file without a break.
 
@@ -399,14 +663,18 @@ def load_motion_segments(
     whole file (snapped, resampled with ``resample=True``, or refused if irregular) and notes
     ``metadata.extra["segment"]``: its ``index``, ``first_line`` / ``last_line`` in the file,
     ``reason`` and ``break_s`` (the interval before it). A repeated time, or a segment of a single
-    sample, is an error naming its line; nothing is dropped.
+    sample, is an error naming its line; nothing is dropped. ``decimal`` and ``frame`` as for
+    :func:`load_motion`; the unit warnings look at the whole file once.
     """
     path = _open_path(path)
-    names = _check_options(header, skip_rows, names, max_gap_s, resample)
+    names = _check_options(header, skip_rows, names, max_gap_s, resample, columns, units, frame,
+                           decimal, delimiter)
     if path.suffix.lower() == ".npz":
-        _npz_options(path, columns, units, fs, header, skip_rows, names)
+        _npz_options(path, columns, units, fs, header, skip_rows, names, decimal, frame,
+                     delimiter)
         return [load_motion(path, metadata=metadata)]
-    src = _read_source(path, columns, units, fs, delimiter, header, skip_rows, names)
+    src = _read_source(path, columns, units, fs, delimiter, header, skip_rows, names, decimal,
+                       frame)
     t, lines = src.t, src.lines
     n = t.shape[0]
     dt = np.diff(t)

@@ -531,3 +531,61 @@ def test_evaluate_quick_and_full_exclude_each_other(capsys):
     with pytest.raises(SystemExit):
         main(["evaluate", "--quick", "--full", "-o", "x"])
     assert "not allowed with" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ plug-in predictors
+_PLUGIN = '''
+import numpy as np
+
+
+class Level:
+    """The window mean as the forecast: a user's predictor."""
+
+    def get_params(self, deep=True):
+        return {}
+
+    def fit(self, y, fs):
+        self.y_ = float(np.mean(y))
+        return self
+
+    def update(self, y_new):
+        return self
+
+    def predict(self, lead_times_s, derivative=0):
+        return np.full(np.shape(lead_times_s), self.y_ if derivative == 0 else 0.0)
+'''
+_SMALL = ["--episodes", "6", "--margins", "0.1", "--windows", "5", "--env-kwargs",
+          "record_duration_s=600"]
+
+
+def _plugin_rows(out):
+    data = json.loads((out / "decisions" / "results.json").read_text())
+    return [r["predictor"] for r in data["rows"]], (out / "decisions.md").read_text()
+
+
+def test_a_module_class_predictor_runs_through_evaluate(tmp_path, monkeypatch, capsys):
+    (tmp_path / "plugmod_cli.py").write_text(_PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "out"
+    assert main(["evaluate", "--predictors", "plugmod_cli:Level,none", "-o", str(out),
+                 "--cache-dir", str(tmp_path / "c"), *_SMALL]) == 0
+    rows, md = _plugin_rows(out)
+    assert "plugmod_cli:Level" in rows and "| threshold | plugmod_cli:Level |" in md
+    assert list((tmp_path / "c").glob("*plugmod_cli*Level*.npz"))  # its tables are cached
+    # a bad plug-in name fails before any work, naming it
+    for bad, why in (("plugmod_cli:Nope", "has no 'Nope'"), ("no_such_mod:X", "cannot import"),
+                     ("plugmod_cli:np", "lacks the predictor method")):
+        assert main(["evaluate", "--predictors", bad, "-o", str(tmp_path / "x")]) == 2, bad
+        assert why in capsys.readouterr().err, bad
+
+
+def test_a_predictor_defined_in_python_c_runs_through_evaluate(tmp_path):
+    code = _PLUGIN + (f"\nfrom agents.cli import main\nraise SystemExit(main(['evaluate', "
+                      f"'--predictors', '__main__:Level,none', '-o', {str(tmp_path / 'out')!r}, "
+                      f"'--cache-dir', {str(tmp_path / 'c')!r}, *{_SMALL!r}]))\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows, md = _plugin_rows(tmp_path / "out")
+    assert "__main__:Level" in rows and "__main__:Level" in md
+    assert "has no source file or text" in run.stderr  # uncached, and said so

@@ -459,3 +459,34 @@ def test_cli_play_refuses_a_malicious_model(models, tmp_path, capsys) -> None:
     err = capsys.readouterr().err
     assert "evil.zip: its data holds serialized (pickled) entries ['evil']" in err
     assert not marker.exists() and not (tmp_path / "e.gif").exists()
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("env_kwargs, field", [
+    ({"records": ["/etc/passwd"]}, "env_kwargs.records"),
+    ({"cache_dir": "/tmp/elsewhere"}, "env_kwargs.cache_dir"),
+    ({"conditions": ["moderate", "../../etc/passwd"]}, "env_kwargs.conditions"),
+    ({"hull": "C:\\\\Windows\\\\x"}, "env_kwargs.hull"),
+    ({"predictor": "os:system"}, "env_kwargs.predictor"),
+])
+def test_a_model_config_naming_files_or_code_is_refused(tmp_path, env_kwargs, field) -> None:
+    from agents.sb3_zip import read_config
+
+    cfg = tmp_path / "m.json"
+    cfg.write_text(json.dumps({"algo": "ppo", "env_id": "DeckLanding-v0",
+                               "env_kwargs": env_kwargs}))
+    with pytest.raises(ValueError, match=f"field '{field}'") as err:
+        read_config(cfg)
+    assert "root:" not in str(err.value) and "passwd" not in str(err.value)  # nothing quoted
+
+
+def test_training_config_keeps_files_and_plugins_out_of_the_saved_settings() -> None:
+    from agents.sb3 import training_config
+
+    cfg = training_config("ppo", "DeckLanding-v0",
+                          {"records": ["a/b.csv"], "cache_dir": "/c", "predictor": "m:P",
+                           "split": "train", "decision_dt": 0.5},
+                          total=1, n_envs=1, seed=0, policy="MlpPolicy", params={},
+                          torch_threads=1, wall=1.0)
+    assert cfg["env_kwargs"] == {"split": "train", "decision_dt": 0.5}
+    assert set(cfg["env_kwargs_not_saved"]) == {"records", "cache_dir", "predictor"}

@@ -1,3 +1,5 @@
+import argparse
+
 import numpy as np
 import pytest
 
@@ -95,3 +97,88 @@ def test_synth_help_names_the_realizations(capsys):
         main(["synth", "--help"])
     out = " ".join(capsys.readouterr().out.split())
     assert "wave realization 0-14" in out and "5, 6, 11-14 validation" in out
+
+
+def _loader_parser():
+    from agents.commands.motion import add_loader_flags
+
+    parser = argparse.ArgumentParser()
+    add_loader_flags(parser)
+    return parser
+
+
+def test_loader_options_parse_the_flags():
+    from agents.commands.motion import loader_options
+
+    args = _loader_parser().parse_args(
+        ["--columns", "time=t, heave=Heave (m),roll=3", "--units", "heave=ft,angle=rad",
+         "--frame", "ned", "--decimal", ",", "--fs", "2"])
+    assert loader_options(args) == {
+        "columns": {"time": "t", "heave": "Heave (m)", "roll": 3},
+        "units": {"heave": "ft", "angle": "rad"}, "fs": 2.0, "frame": "ned", "decimal": ","}
+    args = _loader_parser().parse_args(["--units", "deg", "--frame", "heave=-1,sway=+1"])
+    assert loader_options(args) == {"columns": None, "units": "deg", "fs": None,
+                                    "frame": {"heave": -1, "sway": 1}, "decimal": "auto"}
+    # a parser without the flags gets the loader's defaults
+    assert loader_options(argparse.Namespace()) == {
+        "columns": None, "units": None, "fs": None, "frame": "project", "decimal": "auto"}
+
+
+@pytest.mark.parametrize(
+    "flag, value, words",
+    [("--columns", "heave", ["--columns", "'heave'", "KEY=COLUMN"]),
+     ("--columns", "time=t,heaves=z", ["--columns", "'heaves=z'", "unknown column-map key"]),
+     ("--columns", "roll=1,Roll=2", ["--columns", "'Roll'", "given twice"]),
+     ("--columns", "roll=1,roll.displacement=2", ["--columns", "'roll.displacement'",
+                                                  "given twice"]),
+     ("--units", "roll=rad,roll.displacement=deg", ["--units", "given twice"]),
+     ("--units", "heave=furlong", ["--units", "'heave=furlong'", "unknown unit 'furlong'"]),
+     ("--units", "deg,heave=m", ["--units", "'deg'", "KEY=UNIT"]),
+     ("--units", "parsec", ["--units", "'parsec'", "unknown unit"]),
+     ("--units", "rudder=deg", ["--units", "'rudder=deg'", "units given for 'rudder'"]),
+     ("--frame", "up", ["--frame", "'up'", "unknown frame"]),
+     ("--frame", "heave=2", ["--frame", "'heave=2'", "+1 or -1"]),
+     ("--frame", "heave.velocity=-1", ["--frame", "'heave.velocity=-1'", "per DOF"])],
+)
+def test_loader_options_errors_name_the_flag_and_item(flag, value, words):
+    from agents.commands.motion import loader_options
+
+    with pytest.raises(ValueError) as exc:
+        loader_options(_loader_parser().parse_args([flag, value]))
+    assert all(w in str(exc.value) for w in words), str(exc.value)
+
+
+def test_info_passes_loader_flags(tmp_path, capsys):
+    from deck_env.motion.summary import format_summary, summarize
+
+    p = tmp_path / "ship.csv"
+    rows = "".join(f"{i},5;{0.1 * i:.1f};{(-1) ** i * 0.5:.1f};9\n".replace(".", ",")
+                   for i in range(40))
+    p.write_text("t;z;phi;rudder\n" + rows)
+    argv = ["info", str(p), "--columns", "time=0,heave=z,roll=phi", "--units",
+            "heave=ft,roll=rad", "--frame", "ned", "--decimal", ","]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    rec = load_motion(p, columns={"time": 0, "heave": "z", "roll": "phi"},
+                      units={"heave": "ft", "roll": "rad"}, frame="ned", decimal=",")
+    np.testing.assert_allclose(rec.displacement("heave")[:3], [-0.0, -0.03048, -0.06096])
+    assert out.strip() == format_summary(summarize(rec)).strip()
+
+
+def test_info_prints_loader_warnings_and_errors(tmp_path, capsys):
+    p = tmp_path / "w.csv"
+    p.write_text("time,heave,Rudder\n0,1,5\n1,2,5\n2,1,5\n")
+    assert main(["info", str(p)]) == 0
+    err = capsys.readouterr().err
+    assert "deck-landing info: warning:" in err and "'Rudder'" in err and "w.csv" in err
+    assert main(["info", str(p), "--units", "heave=furlong"]) == 2
+    err = capsys.readouterr().err
+    assert "deck-landing info: error: --units: item 'heave=furlong'" in err
+    q = tmp_path / "h.csv"
+    q.write_text("t,Heave [ft]\n0,1\n1,2\n")
+    assert main(["info", str(q), "--units", "heave=m"]) == 2
+    err = capsys.readouterr().err
+    assert "'Heave [ft]'" in err and "'ft'" in err and "'m'" in err
+    with pytest.raises(SystemExit):
+        main(["info", str(q), "--decimal", ";"])
+    assert "--decimal" in capsys.readouterr().err

@@ -20,6 +20,7 @@ import logging
 import math
 import os
 import tracemalloc
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -458,7 +459,8 @@ def test_free_text_header_simulation_output(tmp_path):
     np.testing.assert_allclose(r.time, [0.0, 0.1, 0.2, 0.3])
     np.testing.assert_array_equal(r.displacement("heave"), [0.5, 0.51, 0.52, 0.53])
     np.testing.assert_array_equal(r.displacement("roll"), [-1.25, -1.2, -1.15, -1.1])
-    r2 = load_motion(p, skip_rows=1, names=["time", "surge", "heave", "roll", "x"])
+    with pytest.warns(mio.MotionFileWarning, match=r"names=.*\['x'\]"):  # "x" is not loaded
+        r2 = load_motion(p, skip_rows=1, names=["time", "surge", "heave", "roll", "x"])
     assert r2.dofs == ("surge", "heave", "roll")
     np.testing.assert_array_equal(r2.displacement("heave"), r.displacement("heave"))
     # without the arguments: an error that says what to pass
@@ -920,3 +922,406 @@ def test_fuzz_npz_mutations_raise_only_valueerror(tmp_path, npz_bytes, data):
     except ValueError:
         return
     assert r.n_samples >= 2
+
+
+# ------------------------------------------------------------------ users' files: header units,
+# decimal commas, ignored columns, unit doubts, frames (issue part 4)
+def _table(path: Path, header: str, cols, sep=",", comma=False) -> Path:
+    """Write ``cols`` (equal-length arrays) under ``header``; ``comma`` writes decimal commas."""
+    rows = []
+    for vals in zip(*cols, strict=True):
+        row = sep.join(repr(float(v)) for v in vals)
+        rows.append(row.replace(".", ",") if comma else row)
+    path.write_text(header + "\n" + "\n".join(rows) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    "header, sep",
+    [
+        ("Time (s), Heave [m], Roll (deg), Pitch rate (deg/s), Pitch [deg]", ","),
+        ("time_s;heave_m;roll_deg;pitch_rate_deg_s;pitch_deg", ";"),
+        ("TIME [s]\tHEAVE (M)\troll [Degrees]\tpitch velocity [deg/s]\tPitch", "\t"),
+        ("t_s heave_m Roll[deg] pitch_rate_deg/s pitch", " "),
+    ],
+)
+def test_header_units_in_every_form(tmp_path, header, sep):
+    t = np.arange(20) * 0.5
+    cols = [t, np.sin(t), 2 * np.cos(t), 0.3 * np.cos(0.3 * t), np.sin(0.3 * t)]
+    r = load_motion(_table(tmp_path / "h.txt", header, cols, sep))
+    assert r.dofs == ("heave", "roll", "pitch")
+    np.testing.assert_array_equal(r.time, t)
+    np.testing.assert_array_equal(r.displacement("heave"), cols[1])
+    np.testing.assert_array_equal(r.velocity("pitch"), cols[3])  # the file's rate, not derived
+    assert "pitch.velocity" not in r.derived
+    assert r.metadata.extra["unit_sources"]["heave"] == "header"
+
+
+@pytest.mark.parametrize(
+    "header, factor",
+    [("time,roll_rad,heave_ft", (180 / math.pi, 0.3048)),
+     ("Time (ms), Roll [rad], Heave (feet)", (180 / math.pi, 0.3048)),
+     ("t [s]; roll (radians); heave [m]", (180 / math.pi, 1.0)),
+     ("time_s\tROLL_DEG\theave", (1.0, 1.0))],
+)
+def test_header_units_convert_the_values(tmp_path, header, factor):
+    sep = ";" if ";" in header else ("\t" if "\t" in header else ",")
+    t = np.arange(10.0)
+    roll, heave = 0.1 * np.sin(t), np.cos(t)
+    r = load_motion(_table(tmp_path / "u.csv", header, [t, roll, heave], sep))
+    np.testing.assert_allclose(r.displacement("roll"), roll * factor[0], rtol=1e-15)
+    np.testing.assert_allclose(r.displacement("heave"), heave * factor[1], rtol=1e-15)
+    want_t = t * 1e-3 if "(ms)" in header else t
+    np.testing.assert_allclose(r.time, want_t, rtol=1e-15)
+
+
+def test_roll_rad_column_is_no_longer_ignored(tmp_path):
+    # before: only bare DOF names and dof_quantity[unit] were recognised, roll_rad was dropped
+    p = _table(tmp_path / "r.csv", "time,heave,roll_rad", [np.arange(5.0), np.ones(5),
+                                                           np.full(5, 0.5)])
+    r = load_motion(p)
+    assert r.dofs == ("heave", "roll")
+    np.testing.assert_allclose(r.displacement("roll"), np.degrees(0.5))
+    assert r.metadata.extra["header_units"] == {"roll": "rad"}
+
+
+def test_header_unit_applies_with_a_column_map(tmp_path):
+    t = np.arange(6.0)
+    p = _table(tmp_path / "m.csv", "secs,z [ft],phi_rad,Rolling", [t, t, t / 10, t])
+    r = load_motion(p, columns={"time": "secs", "heave": "z [ft]", "roll": 2})
+    np.testing.assert_allclose(r.displacement("heave"), t * 0.3048)
+    np.testing.assert_allclose(r.displacement("roll"), np.degrees(t / 10))
+    assert r.metadata.extra["unit_sources"] == {"time": "assumed", "heave": "header",
+                                                "roll": "header"}
+    # a header word that is no unit of the column is part of its name ("Heave_ms")
+    q = _table(tmp_path / "n.csv", "t,Heave_ms", [t, t])
+    np.testing.assert_array_equal(load_motion(q, columns={"time": "t", "heave": "Heave_ms"})
+                                  .displacement("heave"), t)
+
+
+@pytest.mark.parametrize(
+    "header, units, bad",
+    [("t,roll_rad", {"roll": "deg"}, ("'roll_rad'", "'rad'", "'deg'")),
+     ("t,Roll [deg]", "rad", ("'Roll [deg]'", "'deg'", "'rad'")),
+     ("t,Heave (ft)", {"length": "m"}, ("'Heave (ft)'", "'ft'", "'m'")),
+     ("Time [ms],heave", {"time": "s"}, ("'Time [ms]'", "'ms'", "'s'"))],
+)
+def test_header_unit_contradicting_units_is_an_error(tmp_path, header, units, bad):
+    p = _table(tmp_path / "c.csv", header, [np.arange(4.0), np.ones(4)])
+    with pytest.raises(ValueError, match="its header gives the unit") as exc:
+        load_motion(p, units=units)
+    msg = str(exc.value)
+    assert "c.csv" in msg and all(b in msg for b in bad), msg
+
+
+def test_header_unit_agreeing_with_units_is_fine(tmp_path):
+    p = _table(tmp_path / "a.csv", "t,Heave [ft],roll_deg", [np.arange(4.0), np.ones(4),
+                                                             np.ones(4)])
+    r = load_motion(p, units={"heave": "feet", "angle": "degrees"})
+    np.testing.assert_allclose(r.displacement("heave"), 0.3048)
+    assert r.metadata.extra["unit_sources"]["heave"] == "units"
+
+
+def test_bracketed_text_that_is_no_unit(tmp_path):
+    p = _table(tmp_path / "b.csv", "t,Heave [furlong]", [np.arange(4.0), np.ones(4)])
+    with pytest.raises(ValueError, match=r"b\.csv.*'Heave \[furlong\]'.*unknown unit 'furlong'"):
+        load_motion(p)
+    q = _table(tmp_path / "q.csv", "t,Rolling (port up)", [np.arange(4.0), np.ones(4)])
+    cols = {"time": "t", "roll": "Rolling (port up)"}
+    with pytest.raises(ValueError, match=r"'Rolling \(port up\)'.*units=\{'roll'"):
+        load_motion(q, columns=cols)
+    np.testing.assert_array_equal(load_motion(q, columns=cols, units={"roll": "deg"})
+                                  .displacement("roll"), np.ones(4))
+    w = _table(tmp_path / "w.csv", "t,Heave [m/s]", [np.arange(4.0), np.ones(4)])
+    with pytest.raises(ValueError, match="velocity unit"):
+        load_motion(w)
+
+
+def test_two_columns_meaning_one_key_is_an_error(tmp_path):
+    p = _table(tmp_path / "d.csv", "t,heave,Heave [ft]", [np.arange(4.0)] * 3)
+    with pytest.raises(ValueError, match=r"d\.csv.*'heave' and 'Heave \[ft\]' both look like"):
+        load_motion(p)
+
+
+@pytest.mark.parametrize("sep", [";", "\t", " ", "   ", "|"])
+def test_decimal_comma_files_load(tmp_path, sep):
+    t = np.arange(30) * 0.25
+    cols = [t, 1.25 * np.sin(t), -0.37 * np.cos(t)]
+    header = sep.join(["time", "heave", "roll"])
+    dot = load_motion(_table(tmp_path / "dot.txt", header, cols, sep))
+    r = load_motion(_table(tmp_path / "comma.txt", header, cols, sep, comma=True))
+    assert r.dofs == ("heave", "roll")
+    np.testing.assert_array_equal(r.time, dot.time)
+    np.testing.assert_array_equal(r.displacement("heave"), dot.displacement("heave"))
+    np.testing.assert_array_equal(r.displacement("roll"), cols[2])
+    assert r.metadata.extra["decimal"] == ","
+    assert "decimal" not in dot.metadata.extra
+
+
+def test_decimal_comma_issue_examples(tmp_path):
+    p = _write(tmp_path, "Time (s);Heave (m)\n0,0;1,25\n0,5;0,37\n1,0;-0,5e-1\n", "semi.csv")
+    r = load_motion(p)  # before: a "mismatched lengths ... skip_rows" error
+    np.testing.assert_array_equal(r.time, [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(r.displacement("heave"), [1.25, 0.37, -0.05])
+    q = _write(tmp_path, "0 1,25\n1 0,37\n2 3\n", "ws.txt")  # headerless, whitespace
+    r = load_motion(q, columns={"time": 0, "heave": 1})
+    np.testing.assert_array_equal(r.displacement("heave"), [1.25, 0.37, 3.0])
+
+
+def test_decimal_comma_decided_by_the_first_line_that_has_one(tmp_path):
+    p = _write(tmp_path, "t;z\n0;0\n1;0,5\n2;1,5\n", "late.csv")
+    r = load_motion(p, columns={"time": "t", "heave": "z"})
+    np.testing.assert_array_equal(r.displacement("heave"), [0.0, 0.5, 1.5])
+    assert r.metadata.extra["decimal"] == ","
+
+
+@pytest.mark.parametrize(
+    "text, msg",
+    [("t;z\n0;0\n1;0,5\n2;1.5\n", r"line 4 has a '\.' but .* decimal comma \(line 3\)"),
+     ("t;z\n0;0.5\n1;1,5\n", r"line 3 has a ',' but .* decimal point \(line 2\) and ';'"),
+     ("t z\n0 0.5\n1 1,5\n", r"line 3 has a ',' .* whitespace delimits"),
+     ("t;z\n0;1.250,5\n", r"line 2 has both ',' and '\.'"),
+     ("t;z\n0;1,2,3\n1;2\n", r"'1,2,3' at line 2")],
+)
+def test_mixed_decimal_separators_are_errors(tmp_path, text, msg):
+    with pytest.raises(ValueError, match=msg) as exc:
+        load_motion(_write(tmp_path, text, "mix.csv"), columns={"time": "t", "heave": "z"})
+    assert "mix.csv" in str(exc.value)
+
+
+def test_ambiguous_comma_is_an_error_that_says_how(tmp_path):
+    p = _write(tmp_path, "0,5\n1,5\n2,5\n", "amb.csv")
+    with pytest.raises(ValueError, match=r"amb\.csv: line 1 \('0,5'\) is ambiguous") as exc:
+        load_motion(p, columns={"heave": 0}, fs=1.0)
+    assert "decimal='.'" in str(exc.value) and "decimal=','" in str(exc.value)
+    r = load_motion(p, columns={"heave": 0}, fs=1.0, decimal=",")
+    np.testing.assert_array_equal(r.displacement("heave"), [0.5, 1.5, 2.5])
+    r = load_motion(p, columns={"heave": 0}, fs=1.0, decimal=".")
+    np.testing.assert_array_equal(r.displacement("heave"), [0.0, 1.0, 2.0])
+    # settled by the column map, names or the header
+    r = load_motion(p, columns={"time": 0, "heave": 1})
+    np.testing.assert_array_equal(r.displacement("heave"), [5.0, 5.0, 5.0])
+    r = load_motion(p, names=["time", "heave"])
+    np.testing.assert_array_equal(r.time, [0.0, 1.0, 2.0])
+    h = _write(tmp_path, "heave\n0,5\n1,5\n", "one.csv")
+    np.testing.assert_array_equal(load_motion(h, fs=1.0).displacement("heave"), [0.5, 1.5])
+    c = _write(tmp_path, "t,heave\n0,5\n1,5\n", "two.csv")
+    np.testing.assert_array_equal(load_motion(c).displacement("heave"), [5.0, 5.0])
+
+
+def test_decimal_option_is_checked(tmp_path, rec):
+    p = _write(tmp_path, "t;z\n0;1\n1;2\n", "o.csv")
+    with pytest.raises(ValueError, match="decimal must be one of"):
+        load_motion(p, decimal=";")
+    with pytest.raises(ValueError, match="cannot both"):
+        load_motion(p, delimiter=",", decimal=",")
+    own = save_motion(rec, tmp_path / "own.csv")
+    with pytest.raises(ValueError, match=r"own\.csv.*do not pass decimal"):
+        load_motion(own, decimal=",")
+    assert load_motion(own, decimal=".").fingerprint() == rec.fingerprint()
+    with pytest.raises(ValueError, match=r"\.npz.*decimal"):
+        load_motion(save_motion(rec, tmp_path / "own.npz"), decimal=",")
+
+
+def test_unrecognised_columns_are_one_warning(tmp_path):
+    t = np.arange(5.0)
+    p = _table(tmp_path / "w.csv", "time,heave,Rudder,YawRate,pitch_s", [t] * 5)
+    with pytest.warns(mio.MotionFileWarning) as got:
+        r = load_motion(p)
+    assert len(got) == 1
+    msg = str(got[0].message)
+    assert "w.csv" in msg and all(c in msg for c in ("'Rudder'", "'YawRate'", "'pitch_s'"))
+    assert got[0].filename == __file__  # points at the caller
+    assert r.metadata.extra["ignored_columns"] == ["Rudder", "YawRate", "pitch_s"]
+    # a rate without its DOF's displacement is left out and named, not an error
+    q = _table(tmp_path / "q.csv", "t,heave,Yaw rate", [t] * 3)
+    with pytest.warns(mio.MotionFileWarning, match=r"without their DOF's displacement.*Yaw rate"):
+        assert load_motion(q).dofs == ("heave",)
+
+
+def test_no_warning_when_every_column_is_used_or_mapped(tmp_path):
+    t = np.arange(5.0)
+    p = _table(tmp_path / "ok.csv", "time,heave,Rudder", [t] * 3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = load_motion(p, columns={"time": "time", "heave": "heave"})
+        load_motion(_table(tmp_path / "all.csv", "t,heave,roll", [t] * 3))
+    assert r.metadata.extra["ignored_columns"] == ["Rudder"]  # recorded, not warned
+
+
+def _calm(path: Path, header="time,roll,pitch", duration=600.0, scale=1.0, fs=2.0):
+    t = np.arange(int(duration * fs)) / fs
+    roll = scale * 0.2 * np.sin(2 * np.pi * t / 9.0)
+    pitch = scale * 0.05 * np.sin(2 * np.pi * t / 6.0 + 1.0)
+    return _table(path, header, [t, roll, pitch]), roll, pitch
+
+
+def test_radians_read_as_degrees_warns(tmp_path):
+    p, roll, _ = _calm(tmp_path / "rad.csv")  # 0.2 rad peaks in a 600 s record
+    with pytest.warns(mio.MotionFileWarning, match=r"rad\.csv: .*could be radians") as got:
+        r = load_motion(p)
+    assert "'roll'" in str(got[0].message) and "600 s" in str(got[0].message)
+    np.testing.assert_array_equal(r.displacement("roll"), roll)  # read as written
+    assert "could be radians" in r.metadata.extra["unit_warnings"][0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = load_motion(p, units="rad")  # saying the unit: converted, no warning
+        np.testing.assert_allclose(r.displacement("roll"), np.degrees(roll))
+        load_motion(p, units={"angle": "deg"})  # calm water in degrees, said so
+        load_motion(_calm(tmp_path / "short.csv", duration=50.0)[0])  # under 60 s
+        load_motion(_calm(tmp_path / "deg.csv", scale=57.3)[0])  # the same sea in degrees
+        load_motion(_calm(tmp_path / "hdr.csv", header="time,roll_rad,pitch [rad]")[0])
+
+
+def test_radians_name_hint_warns(tmp_path):
+    t = np.arange(40) * 0.5
+    p = _table(tmp_path / "n.csv", "t,RollRad,PitchDeg", [t, 0.3 * np.sin(t), 3 * np.sin(t)])
+    with pytest.warns(mio.MotionFileWarning, match=r"'RollRad' \(roll\) .*name says radians"):
+        load_motion(p, columns={"time": "t", "roll": "RollRad", "pitch": "PitchDeg"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_motion(p, columns={"time": "t", "roll": "RollRad"}, units={"roll": "rad"})
+
+
+def test_hakusan_trips_no_unit_warning(tmp_path, hakusan_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = load_motion(hakusan_path, columns=HAKUSAN_COLUMNS, fs=1.0)  # unit assumed
+        load_hakusan(hakusan_path)
+    assert r.metadata.extra["unit_sources"] == {"roll": "assumed", "pitch": "assumed"}
+    assert "unit_warnings" not in r.metadata.extra
+    assert r.metadata.extra["ignored_columns"] == ["YawRate", "Rudder"]
+    # the same numbers in radians do trip it
+    raw = np.genfromtxt(hakusan_path, delimiter=",", names=True)
+    p = _table(tmp_path / "hakusan_rad.csv", "roll,pitch",
+               [np.radians(raw["Rolling"]), np.radians(raw["Pitching"])])
+    with pytest.warns(mio.MotionFileWarning, match="could be radians"):
+        load_motion(p, fs=1.0)
+
+
+@pytest.mark.parametrize(
+    "header, disp, rate, mixed",
+    [("t,roll,roll_rate", 0.1, 0.1 * 0.6 * 180 / math.pi, True),   # rad with deg/s
+     ("t,roll,roll_rate", 5.0, 5.0 * 0.6 * math.pi / 180, True),   # deg with rad/s
+     ("t,roll,roll_rate", 5.0, 5.0 * 0.6, False),
+     ("t,heave,heave_velocity", 1.0, 0.6 / 0.3048, True),          # m with ft/s
+     ("t,heave,heave_velocity", 1.0, 0.6, False)],
+)
+def test_rate_and_displacement_in_mixed_units_warn(tmp_path, header, disp, rate, mixed):
+    t = np.arange(0, 100, 0.1)
+    p = _table(tmp_path / "r.csv", header, [t, disp * np.sin(0.6 * t), rate * np.cos(0.6 * t)])
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        load_motion(p, units={"angle": "deg"} if "roll" in header else None)
+    msgs = [str(w.message) for w in got if "times the time derivative" in str(w.message)]
+    assert bool(msgs) == mixed, msgs
+
+
+SIX = "t,surge,sway,heave,roll,pitch,yaw,sway_velocity,pitch_rate"
+
+
+def _six(tmp_path):
+    t = np.arange(50) * 0.2
+    cols = [t] + [(j + 1) * np.sin(0.5 * t + j) for j in range(6)]
+    cols += [0.5 * 2 * np.cos(0.5 * t + 1), 0.5 * 5 * np.cos(0.5 * t + 4)]
+    return _table(tmp_path / "six.csv", SIX, cols), cols
+
+
+def test_frame_ned_flips_sway_heave_pitch_yaw(tmp_path):
+    p, cols = _six(tmp_path)
+    base = load_motion(p)
+    for frame in ("ned", "NED", "frd"):
+        r = load_motion(p, frame=frame)
+        for dof, sign in zip(("surge", "sway", "heave", "roll", "pitch", "yaw"),
+                             (1, -1, -1, 1, -1, -1), strict=True):
+            np.testing.assert_array_equal(r.displacement(dof), sign * base.displacement(dof))
+            np.testing.assert_array_equal(r.velocity(dof), sign * base.velocity(dof))
+            np.testing.assert_array_equal(r.acceleration(dof), sign * base.acceleration(dof))
+        np.testing.assert_array_equal(r.velocity("sway"), -cols[7])  # read from the file
+        np.testing.assert_array_equal(r.velocity("pitch"), -cols[8])
+        assert r.metadata.extra["frame"] == {
+            "name": "ned", "signs": {"surge": 1, "sway": -1, "heave": -1, "roll": 1,
+                                     "pitch": -1, "yaw": -1}}
+    assert base.metadata.extra["frame"]["name"] == "project"
+    assert set(base.metadata.extra["frame"]["signs"].values()) == {1}
+
+
+def test_frame_mapping_and_segments(tmp_path):
+    p, cols = _six(tmp_path)
+    r = load_motion(p, frame={"Heave": -1, "roll": 1})
+    np.testing.assert_array_equal(r.displacement("heave"), -cols[3])
+    np.testing.assert_array_equal(r.displacement("roll"), cols[4])
+    np.testing.assert_array_equal(r.velocity("sway"), cols[7])
+    assert r.metadata.extra["frame"]["name"] == "custom"
+    assert r.metadata.extra["frame"]["signs"]["heave"] == -1
+    t = np.concatenate([np.arange(30) / 10.0, np.arange(30) / 10.0])
+    q = _table(tmp_path / "seg.csv", "t,heave,heave_velocity", [t, np.sin(t), np.cos(t)])
+    segs = load_motion_segments(q, frame="ned")
+    assert len(segs) == 2
+    for s in segs:
+        np.testing.assert_array_equal(s.displacement("heave"), -np.sin(s.time))
+        np.testing.assert_array_equal(s.velocity("heave"), -np.cos(s.time))
+        assert s.metadata.extra["frame"]["name"] == "ned"
+
+
+@pytest.mark.parametrize(
+    "frame, msg",
+    [("up", "unknown frame 'up'"), ({"heave": 2}, r"sign for 'heave' must be \+1 or -1"),
+     ({"heave": True}, "must be"), ({"heave.velocity": -1}, "signs are per DOF"),
+     ({"rudder": -1}, "not a DOF"), ({"heave": -1, "Heave": -1}, "given twice"),
+     (5, "frame must be")],
+)
+def test_bad_frame_is_an_error(tmp_path, frame, msg):
+    p, _ = _six(tmp_path)
+    with pytest.raises(ValueError, match=msg):
+        load_motion(p, frame=frame)
+    with pytest.raises(ValueError, match=msg):
+        mio.check_loader_options(frame=frame)
+
+
+def test_own_files_are_in_the_project_frame(tmp_path, rec):
+    for suffix in (".csv", ".npz"):
+        own = save_motion(rec, tmp_path / f"own{suffix}")
+        with pytest.raises(ValueError, match=r"own\.(csv|npz).*do not pass frame"):
+            load_motion(own, frame="ned")
+        assert load_motion(own, frame="project").fingerprint() == rec.fingerprint()
+        assert load_motion(own, frame={"heave": 1}).fingerprint() == rec.fingerprint()
+
+
+@pytest.mark.parametrize(
+    "kw, msg",
+    [({"columns": {"heaves": "z"}}, "unknown column-map key"),
+     ({"columns": {"roll": "a", "Roll": "b"}}, "given twice"),
+     ({"columns": {"roll": 1.5}}, "column name or a 0-based index"),
+     ({"columns": {"roll": -1}}, "0 or more"),
+     ({"units": {"rudder": "deg"}}, "units given for 'rudder'"),
+     ({"units": {"angle": "ft"}}, "unknown unit 'ft'"),
+     ({"units": {"roll": "rad", "roll.displacement": "deg"}}, "given twice"),
+     ({"decimal": "comma"}, "decimal must be")],
+)
+def test_check_loader_options(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        mio.check_loader_options(**kw)
+    mio.check_loader_options(columns={"time": 0, "roll.velocity": "RollRate"},
+                             units={"length": "ft", "roll": "rad"}, frame="ned", decimal=",")
+
+
+@pytest.mark.hardening
+@_fuzz
+@given(text=st.text(alphabet="0123456789.,;|-e \t\n#", max_size=120),
+       decimal=st.sampled_from(mio.DECIMALS), one_column=st.booleans(),
+       frame=st.sampled_from(["project", "ned", {"heave": -1}]))
+def test_fuzz_decimal_and_frame_raise_only_valueerror(tmp_path, text, decimal, one_column, frame):
+    p = tmp_path / "fuzzd.csv"
+    p.write_text(text)
+    kw = {"columns": {"heave": 0}, "fs": 1.0} if one_column else {"columns": {"time": 0,
+                                                                              "heave": 1}}
+    for loader in (load_motion, load_motion_segments):
+        try:
+            out = loader(p, decimal=decimal, frame=frame, header=None, **kw)
+        except ValueError:
+            continue
+        for r in out if isinstance(out, list) else [out]:
+            assert r.n_samples >= 2 and np.all(np.isfinite(r.acceleration("heave")))
+            assert r.metadata.extra["frame"]["signs"]["heave"] == (1 if frame == "project"
+                                                                   else -1)
