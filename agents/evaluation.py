@@ -713,7 +713,11 @@ def evaluate(
     env's :func:`default_costs`.
     """
     if not hasattr(agent, "act"):
-        raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}")
+        hint = (" (an SB3 model: wrap it as agents.sb3.SB3Agent(model), or load a saved one "
+                "with agents.sb3.load)" if callable(getattr(agent, "predict", None))
+                and hasattr(agent, "policy") else "")
+        raise ValueError(f"agent must have an act(obs) method, got {type(agent).__name__}"
+                         + hint)
     seed_list = resolve_seeds(n_episodes, seeds, dict(env_kwargs or {}).get("split", "test"))
     env_id = check_env_id(env_id)
     episodes = run_episodes(agent, env_kwargs, seed_list, n_jobs=n_jobs, progress=progress,

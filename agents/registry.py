@@ -1,5 +1,6 @@
-"""Agents by name, for the command line: ``make_agent("threshold", margin=0.2)``; the threshold
-agent of a predictor, ``threshold_agent("none")`` (:mod:`agents.thresholds`)."""
+"""Agents by name, for the command line: ``make_agent("threshold", margin=0.2)``, a model
+``.zip``, or a plug-in (``"package.module:Class"``, a ``deck_landing.agents`` entry point); the
+threshold agent of a predictor, ``threshold_agent("none")`` (:mod:`agents.thresholds`)."""
 
 from __future__ import annotations
 
@@ -59,7 +60,46 @@ def make_agent(name: str, *, margin: float = 0.1, seed: int = 0, p_wave_off: flo
         if is_policy_config(read_config(config_path(name))):
             return load_policy(name)  # a MaskablePPO policy of agents.policy.train_policy
         return load(name)
-    raise ValueError(
-        f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)} or a model .zip path"
-    )
+    return plugin_agent(str(name))
+
+
+#: The entry-point group of installed agent plug-ins: ``name = "package.module:Class"``.
+ENTRY_POINT_GROUP = "deck_landing.agents"
+
+
+def plugin_agent(name: str) -> Agent:
+    """An agent from a plug-in name: ``"package.module:Class"`` (or a factory there: called with
+    no arguments) or an entry point of :data:`ENTRY_POINT_GROUP`. It needs ``act(obs)``
+    (``reset(seed)`` and ``bind(env)`` are optional: :class:`agents.base.Agent` gives both).
+    ``ValueError`` naming it otherwise. Importing the module runs its code: a name the user
+    gives, never one read from a file."""
+    import importlib
+    import inspect
+    from importlib.metadata import entry_points
+
+    if ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            obj: Any = importlib.import_module(module)
+        except ImportError as exc:
+            raise ValueError(f"agent {name!r}: cannot import module {module!r} ({exc})") from exc
+        for part in attr.split("."):
+            if not hasattr(obj, part):
+                raise ValueError(f"agent {name!r}: module {module!r} has no {attr!r}")
+            obj = getattr(obj, part)
+    else:
+        found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
+        if not found:
+            raise ValueError(f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)}, "
+                             "a model .zip path, a plug-in 'package.module:Class' or an "
+                             f"installed {ENTRY_POINT_GROUP!r} entry point")
+        obj = found[0].load()
+    if inspect.isclass(obj) or inspect.isfunction(obj):
+        obj = obj()
+    if not callable(getattr(obj, "act", None)):
+        raise ValueError(f"agent {name!r} ({type(obj).__name__}) has no act(obs) method")
+    for method in ("reset", "bind"):  # what the harness calls: the Agent base's defaults
+        if not callable(getattr(obj, method, None)):
+            setattr(obj, method, getattr(Agent, method).__get__(obj))
+    return obj
 

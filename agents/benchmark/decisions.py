@@ -401,7 +401,10 @@ def run_benchmark(
 
         rows: list[Row] = []
         names = list(baseline_agents) + list(extra_agents)
-        preds = ["-"] * len(baseline_agents) + [pred for _, pred in extra_agents.values()]
+        # a row's predictor is a label: a name as given, an object's class name
+        preds = ["-"] * len(baseline_agents) + [
+            pred if isinstance(pred, str) else type(pred).__name__
+            for _, pred in extra_agents.values()]
         agents = list(baseline_agents.values()) + [a for a, _ in extra_agents.values()]
         oracle = None
         for name, pred, agent, eps in zip(names, preds, agents, results, strict=True):

@@ -302,6 +302,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("--alphas", default=None,
                    help="comma-separated risk levels in (0, 1) the risk-aware agent sweeps "
                    "(default agents.risk_aware.DEFAULT_ALPHAS)")
+    p.add_argument("--agent", action="append", default=[], metavar="AGENT",
+                   help="add your agent as a row on the same test episodes (repeatable): a "
+                   "model .zip, a plug-in 'package.module:Class' or a deck_landing.agents entry "
+                   f"point, or one of {', '.join(AGENT_NAMES)}; labelled by what you typed")
+    p.add_argument("--agent-predictor", default=None, type=_predictor_arg,
+                   help="predictor in the loop of the --agent rows (default: a model's own, "
+                   "else ar when it runs, else the first of --predictors)")
     _add_common(p)
     p.set_defaults(func=single_threaded(cmd_evaluate))
 
@@ -397,6 +404,24 @@ def _check_windows(windows: list[float]) -> None:
         raise ValueError(f"--windows must lie in [1, 18] s (within the groove): {windows}")
 
 
+def _extra_agents(specs: list[str], predictor: str | None,
+                  predictors: list[str]) -> dict[str, tuple[Any, str]]:
+    """``--agent`` rows: name -> (agent, predictor in its loop), each agent made (a model
+    loaded) before any work. The predictor: ``--agent-predictor``, else a model config's own
+    (a built-in), else ``ar`` when the run has it, else the first of ``--predictors``."""
+    from agents.registry import make_agent
+
+    out: dict[str, tuple[Any, str]] = {}
+    for spec in specs:
+        if spec in out:
+            raise ValueError(f"--agent {spec!r} is given twice")
+        agent = make_agent(spec)
+        own = ((getattr(agent, "config", None) or {}).get("env_kwargs") or {}).get("predictor")
+        pred = predictor or own or ("ar" if "ar" in predictors else predictors[0])
+        out[spec] = (agent, _predictor(str(pred)))
+    return out
+
+
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from agents.benchmark.decisions import run_benchmark
     from agents.benchmark.reports import REPORT_SUBDIR, text_table, write_report
@@ -430,13 +455,15 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if alphas is not None and not all(0.0 < a < 1.0 for a in alphas):
         raise ValueError(f"--alphas must lie strictly between 0 and 1, got {alphas}")
     kw = _env_kwargs(args, predictors + ["none"])
+    extra = _extra_agents(args.agent, args.agent_predictor, predictors)  # loaded before work
     check_writable_dir(args.output)  # before the work
     check_writable_dir(f"{args.output}/{REPORT_SUBDIR}")
     bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
                           n_validation=sizes["validation"], n_curve=sizes["curve"],
                           n_confirm=sizes["confirm"],
                           env_kwargs=kw, n_jobs=args.jobs, progress=not args.no_progress,
-                          env_id=env_id, risk_predictors=risk, alphas=alphas)
+                          env_id=env_id, risk_predictors=risk, alphas=alphas,
+                          extra_agents=extra)
     print(text_table(bench.rows))
     title = "Rotorcraft recovery benchmark" if rotorcraft else "Landing-decision benchmark"
     paths = write_report(bench, args.output, title=title)

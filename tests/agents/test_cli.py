@@ -589,3 +589,31 @@ def test_a_predictor_defined_in_python_c_runs_through_evaluate(tmp_path):
     rows, md = _plugin_rows(tmp_path / "out")
     assert "__main__:Level" in rows and "__main__:Level" in md
     assert "has no source file or text" in run.stderr  # uncached, and said so
+
+
+_AGENT_PLUGIN = '''
+from agents.base import WAVE_OFF
+
+
+class Cautious:
+    """Waves off every approach (a user's agent without reset or bind)."""
+
+    def act(self, obs):
+        return WAVE_OFF
+'''
+
+
+def test_a_plugin_agent_is_a_row_of_evaluate(tmp_path, monkeypatch, capsys):
+    (tmp_path / "agentmod_cli.py").write_text(_AGENT_PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "out"
+    assert main(["evaluate", "--predictors", "none", "--agent", "agentmod_cli:Cautious",
+                 "--agent-predictor", "persistence", "-o", str(out),
+                 "--cache-dir", str(tmp_path / "c"), *_SMALL]) == 0
+    data = json.loads((out / "decisions" / "results.json").read_text())
+    row = next(r for r in data["rows"] if r["agent"] == "agentmod_cli:Cautious")
+    assert row["predictor"] == "persistence"
+    assert "| agentmod_cli:Cautious | persistence |" in (out / "decisions.md").read_text()
+    assert main(["evaluate", "--predictors", "none", "--agent", "agentmod_cli:Missing",
+                 "-o", str(tmp_path / "x")]) == 2
+    assert "has no 'Missing'" in capsys.readouterr().err

@@ -241,6 +241,15 @@ def test_bad_input(env_kwargs) -> None:
         evaluate(AlwaysLand(), dict(env_kwargs, predictor="crystal-ball"), n_episodes=2)
     with pytest.raises(ValueError, match="act"):
         evaluate(object(), env_kwargs, n_episodes=2)
+
+    class ModelLike:  # what an SB3 model looks like to the harness
+        policy = None
+
+        def predict(self, obs):
+            return 0, None
+
+    with pytest.raises(ValueError, match=r"wrap it as agents\.sb3\.SB3Agent\(model\)"):
+        evaluate(ModelLike(), env_kwargs, n_episodes=2)
     with pytest.raises(ValueError, match="sweep parameter"):
         threshold_sweep(("none",), (0.1,), param="colour", env_kwargs=env_kwargs, n_episodes=2)
 
