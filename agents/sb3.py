@@ -499,23 +499,61 @@ def train(
     return agent
 
 
-def load(path: str | os.PathLike, deterministic: bool = True) -> SB3Agent:
-    """Load a model saved by :func:`train` (``.zip`` optional) as an :class:`SB3Agent`, without
-    unpickling anything from the files.
+def _vecnormalize_file(zip_path: Path) -> Path | None:
+    """The ``vecnormalize.pkl`` rl-zoo3 saves beside a run's models (``<run>/`` or
+    ``<run>/<env id>/``), if any: such a model expects normalised observations."""
+    folder = zip_path.parent
+    found = [folder / "vecnormalize.pkl", *sorted(folder.glob("*/vecnormalize.pkl"))]
+    return next((f for f in found if f.is_file()), None)
 
-    Needs the JSON config :func:`train` saves beside the model (:func:`config_path`): it gives
-    the algorithm, and the env (``env_id``, ``env_kwargs``) whose observation and action spaces
-    replace the pickled ones in the zip; the policy class comes from the algorithm's
-    ``policy_aliases[policy]`` and schedules from the saved hyperparameters (the full list:
-    :data:`agents.sb3_zip.SUPPLIED`). Torch weights load with ``weights_only=True``.
 
-    Only load models you trust anyway: this closes the pickle hole, but torch and SB3 remain
-    large attack surfaces.
+def load(path: str | os.PathLike, deterministic: bool = True, *, env_id: str | None = None,
+         env_kwargs: Mapping[str, Any] | None = None, algo: str | None = None) -> SB3Agent:
+    """Load a model (``.zip`` optional) as an :class:`SB3Agent`, without unpickling anything
+    from the files.
+
+    **With the project's config** (the JSON :func:`train` saves beside the model,
+    :func:`config_path`): the config gives the algorithm, and the env (``env_id``,
+    ``env_kwargs``) whose observation and action spaces replace the pickled ones in the zip; the
+    policy class comes from the algorithm's ``policy_aliases[policy]`` and schedules from the
+    saved hyperparameters (the full list: :data:`agents.sb3_zip.SUPPLIED`). ``env_id``,
+    ``env_kwargs`` and ``algo`` may be given then only if they agree with the config: the same
+    env id (``module:`` prefix ignored), ``env_kwargs`` a subset of the config's with equal
+    values, the same algorithm; anything else is a ``ValueError`` (the config decides, and a
+    differing value would be ignored otherwise).
+
+    **Without it** (a plain SB3 zip as ``model.save()`` writes it, or an rl-zoo3 zip; rl-zoo3's
+    ``config.yml``/``args.yml`` are not read): ``env_id`` is required and ``env_kwargs``
+    (default ``{}``) are the caller's choice; the spaces come from
+    ``gymnasium.make(env_id, **env_kwargs)`` and must match what the zip records in plain JSON
+    (type, shape, dtype, ``n``, a Box's bounds), else ``ValueError``. The algorithm is ``algo``
+    (``"ppo"`` or ``"dqn"``) or inferred from the policy class the zip records in plain JSON
+    next to its pickled payload (:func:`agents.sb3_zip.infer_algo`): a
+    ``stable_baselines3.dqn.policies`` class is DQN, an ``ActorCriticPolicy`` (or its CNN /
+    multi-input variants) of ``stable_baselines3.common.policies`` is PPO -- A2C saves the same
+    policy classes and would match too; it is not supported (:data:`ALGOS` has no ``"a2c"``),
+    and an A2C zip loaded as PPO is refused or, if SB3 accepts it, acts with the same policy
+    network -- and sb3-contrib's maskable policies are MaskablePPO, which this loader does not
+    support (the project's MaskablePPO policies load with :func:`agents.policy.load_policy` and
+    their config). Anything else asks for ``algo=``. Schedules (learning rate, clip ranges) do
+    not matter for evaluation: they become constants, the zip's plain value where it records
+    one, else SB3's default (:data:`agents.sb3_zip.SCHEDULE_DEFAULTS`; a linear schedule becomes
+    its start value), and DQN's ``train_freq`` SB3's default; the agent's ``config["supplied"]``
+    says what each entry was replaced with (:func:`agents.sb3_zip.supplies_from_env`). A zip
+    beside an rl-zoo3 ``vecnormalize.pkl`` is refused: its observation statistics are a pickle
+    this loader does not read, and without them the model would see unnormalised observations.
+    The agent's config records ``env_id``, the plain ``env_kwargs`` and, for this project's
+    envs, the resolved observation settings, so :meth:`SB3Agent.bind` refuses an env whose
+    observations differ from the ones given here.
+
+    Torch weights load with ``weights_only=True``. Only load models you trust anyway: this
+    closes the pickle hole, but torch and SB3 remain large attack surfaces.
 
     Raises ``FileNotFoundError`` if there is no such file; ``ValueError`` naming the file (and
-    the field or entry) if the config is missing, not valid JSON or has a field of the wrong
-    type, or the zip is not an SB3 PPO/DQN model, holds members SB3 does not write, holds a
-    serialized entry that cannot be replaced safely, or does not match its config.
+    the field or entry) if the config is missing and no ``env_id`` is given, the config is not
+    valid JSON or has a field of the wrong type, the zip is not an SB3 PPO/DQN model, holds
+    members SB3 does not write, holds a serialized entry that cannot be replaced safely, or does
+    not match its config or the given env.
     """
     zip_path = model_zip_path(path)
     if not zip_path.is_file():
@@ -528,11 +566,17 @@ def load(path: str | os.PathLike, deterministic: bool = True) -> SB3Agent:
     check_model_size(zip_path)
     zipped = read_model_zip(zip_path.read_bytes(), f"model {zip_path}")
     if config is None:
-        raise ValueError(
-            f"model {zip_path}: its config {cfg_file} is missing; it gives the algorithm and the "
-            "env (fields 'algo', 'env_id', 'env_kwargs', 'policy', 'hyperparams') from which the "
-            "observation/action spaces and schedules are rebuilt instead of unpickled"
-        )
+        if env_id is None:
+            raise ValueError(
+                f"model {zip_path}: its config {cfg_file} is missing; for a plain SB3 or rl-zoo3 "
+                "zip pass env_id= (and env_kwargs=, algo= if needed) to load it, e.g. "
+                "load(path, env_id='DeckLanding-v0'); the project's config gives the algorithm "
+                "and the env (fields 'algo', 'env_id', 'env_kwargs', 'policy', 'hyperparams') "
+                "from which the observation/action spaces and schedules are rebuilt instead of "
+                "unpickled"
+            )
+        return _load_plain(zip_path, zipped, deterministic, env_id, env_kwargs, algo)
+    _check_agrees(config, cfg_file, env_id, env_kwargs, algo)
     if "algo" not in config:
         raise ValueError(f"model config {cfg_file}: field 'algo' is missing (one of "
                          f"{', '.join(ALGOS)})")
@@ -543,3 +587,69 @@ def load(path: str | os.PathLike, deterministic: bool = True) -> SB3Agent:
     supplies = supplies_from_config(zipped, cls, config, cfg_file)
     model = build_model(zipped, cls, supplies)
     return SB3Agent(model, config=config, deterministic=deterministic, path=zip_path)
+
+
+def _check_agrees(config: Mapping[str, Any], cfg_file: Path, env_id: str | None,
+                  env_kwargs: Mapping[str, Any] | None, algo: str | None) -> None:
+    """``env_id``/``env_kwargs``/``algo`` given to :func:`load` with a config must agree with
+    it (:func:`load`); ``ValueError`` naming the config field otherwise."""
+    why = "the config beside the model decides; drop the argument or fix the config"
+    if env_id is not None and _canonical_id(env_id) != _canonical_id(config.get("env_id")):
+        raise ValueError(f"model config {cfg_file}: field 'env_id' is "
+                         f"{config.get('env_id')!r}, but env_id={env_id!r} was given ({why})")
+    if algo is not None and str(algo).lower() != str(config.get("algo", "")).lower():
+        raise ValueError(f"model config {cfg_file}: field 'algo' is {config.get('algo')!r}, "
+                         f"but algo={algo!r} was given ({why})")
+    saved = config.get("env_kwargs") or {}
+    for key, value in dict(env_kwargs or {}).items():
+        if key not in saved:
+            raise ValueError(f"model config {cfg_file}: field 'env_kwargs.{key}' is absent, but "
+                             f"env_kwargs gives {key}={value!r} ({why}; give evaluation "
+                             "settings to the evaluation env instead)")
+        if to_jsonable(value) != saved[key]:
+            raise ValueError(f"model config {cfg_file}: field 'env_kwargs.{key}' is "
+                             f"{saved[key]!r}, but env_kwargs gives {key}={value!r} ({why})")
+
+
+def _load_plain(zip_path: Path, zipped: Any, deterministic: bool, env_id: str,
+                env_kwargs: Mapping[str, Any] | None, algo: str | None) -> SB3Agent:
+    """:func:`load` of a zip without the project's config (see there)."""
+    from agents.sb3_zip import infer_algo, supplies_from_env
+
+    where = f"model {zip_path}"
+    if not isinstance(env_id, str) or not env_id:
+        raise ValueError(f"{where}: env_id must be a Gymnasium id (a string), got {env_id!r}")
+    if env_kwargs is not None and not isinstance(env_kwargs, Mapping):
+        raise ValueError(f"{where}: env_kwargs must be a mapping, got {env_kwargs!r}")
+    env_kwargs = dict(env_kwargs or {})
+    inferred = infer_algo(zipped) if algo is None else str(algo).lower()
+    if inferred not in ALGOS:
+        raise ValueError(
+            f"{where}: its algorithm is {inferred!r}{' (inferred)' if algo is None else ''}; "
+            f"this loader supports {', '.join(ALGOS)} (a MaskablePPO policy of this project "
+            "loads with agents.policy.load_policy and its config)")
+    stats = _vecnormalize_file(zip_path)
+    if stats is not None:
+        raise ValueError(
+            f"{where}: {stats} lies beside it: the model was trained on VecNormalize-d "
+            "observations whose statistics are a pickle, which this loader never reads; "
+            "retrain without normalize (or with the project's train_policy, which keeps them "
+            "as JSON)")
+    cls = _algo_class(inferred)
+    supplies, how = supplies_from_env(
+        zipped, cls, env_id, env_kwargs,
+        source=f"the env_id={env_id!r}/env_kwargs given for {where}")
+    model = build_model(zipped, cls, supplies)
+    settings = how["settings"]
+    config: dict[str, Any] = {
+        "algo": inferred,
+        "env_id": env_id,
+        "env_kwargs": {k: v for k, v in env_kwargs.items() if is_plain(v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not is_plain(v)},
+        "source": "plain SB3/rl-zoo3 zip (no project config): env given to load",
+        "supplied": how["supplied"],
+    }
+    if settings is not None and _canonical_id(env_id) == ENV_ID:
+        config["env_settings"] = env_settings(settings)
+    return SB3Agent(model, config=to_jsonable(config), deterministic=deterministic,
+                    path=zip_path)

@@ -33,6 +33,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 import zipfile
 from collections import deque
 from collections.abc import Callable, Mapping
@@ -48,11 +49,15 @@ __all__ = [
     "ModelZip",
     "build_model",
     "check_model_size",
+    "env_spaces",
+    "infer_algo",
+    "policy_class_name",
     "model_from_state",
     "model_to_state",
     "read_config",
     "read_model_zip",
     "supplies_from_config",
+    "supplies_from_env",
 ]
 
 #: Torch members SB3 2.9 writes for PPO and DQN (state dicts of ``policy`` and
@@ -332,37 +337,68 @@ def _spaces(cfg: _Config, zipped: ModelZip,
     """The observation and action spaces of the env the config names (made, read, closed);
     ``observation_space(env)``, when given, makes the model's observation space from the env
     (a policy that sees the observation through a view of its own)."""
-    import gymnasium
-
     why = "the observation and action spaces"
     env_id = cfg.get("env_id", "a string", (str,), why)
     env_kwargs = cfg.get("env_kwargs", "an object", (dict,), why)
+    not_saved = sorted(cfg.config.get("env_kwargs_not_saved") or {})
+    return env_spaces(env_id, env_kwargs, zipped, source=f"model config {cfg.path}",
+                      fields=("field 'env_id'", "fields 'env_id'/'env_kwargs'"),
+                      not_saved=not_saved, observation_space=observation_space)[0]
+
+
+def env_spaces(env_id: str, env_kwargs: Mapping[str, Any], zipped: ModelZip, *, source: str,
+               fields: tuple[str, str] = ("env_id", "env_id/env_kwargs"),
+               not_saved: list[str] | None = None,
+               observation_space: Callable[[Any], Any] | None = None,
+               check_bounds: bool = False) -> tuple[dict[str, Any], Any]:
+    """``(spaces, settings)``: the observation and action spaces of ``gymnasium.make(env_id,
+    **env_kwargs)`` (made, read, closed), each checked against what the zip records in plain
+    JSON (type, shape, dtype, ``n``; with ``check_bounds`` also a Box's bounds), and the env's
+    ``config`` (``None`` if it has none). ``source`` names where env id and kwargs come from in
+    errors, ``fields`` the id and the pair."""
+    import gymnasium
+
     if env_id in ("DeckLanding-v0", "DeckLandingRotorcraft-v0"):
         import deck_env  # noqa: F401  (registers the envs)
-    if ":" in env_id or env_id not in gymnasium.registry:
+    if not isinstance(env_id, str) or ":" in env_id or env_id not in gymnasium.registry:
         raise ValueError(
-            f"model config {cfg.path}: field 'env_id' is {env_id!r}, not a registered Gymnasium "
+            f"{source}: {fields[0]} is {env_id!r}, not a registered Gymnasium "
             "id (module-qualified ids are refused: making one imports a module the file names)"
         )
     try:
-        env = gymnasium.make(env_id, **env_kwargs)
+        env = gymnasium.make(env_id, **dict(env_kwargs))
     except Exception as exc:  # the env's own validation errors, of any type
-        raise ValueError(f"model config {cfg.path}: fields 'env_id'/'env_kwargs' do not make an "
+        raise ValueError(f"{source}: {fields[1]} do not make an "
                          f"environment: {type(exc).__name__}: {exc}") from exc
     try:
         spaces = {"observation_space": env.observation_space if observation_space is None
                   else observation_space(env), "action_space": env.action_space}
+        settings = getattr(env.unwrapped, "config", None)
     finally:
         env.close()
-    not_saved = sorted(cfg.config.get("env_kwargs_not_saved") or {})
     for key, space in spaces.items():
-        _check_space(key, space, zipped, cfg.path, not_saved)
-    return spaces
+        _check_space(key, space, zipped, source, list(not_saved or []), check_bounds)
+    return spaces, settings
 
 
-def _check_space(key: str, space: Any, zipped: ModelZip, cfg_path: Path,
-                 not_saved: list[str]) -> None:
+def _recorded_array(text: Any) -> Any:
+    """The numpy array a space's plain JSON records as its ``str`` (``'[-4.8 -inf 0.4]'``), or
+    None when it cannot be read back exactly enough (summarised with ``...``, not text)."""
+    import numpy as np
+
+    if not isinstance(text, str) or "..." in text:
+        return None
+    try:
+        return np.array([float(x) for x in text.replace("[", " ").replace("]", " ").split()])
+    except ValueError:
+        return None
+
+
+def _check_space(key: str, space: Any, zipped: ModelZip, source: Any,
+                 not_saved: list[str], check_bounds: bool = False) -> None:
     """The rebuilt ``space`` against what the zip records in plain JSON about it."""
+    import numpy as np
+
     entry = zipped.serialized[key]
     problems = []
     if entry.get(":type:") != str(type(space)):
@@ -374,10 +410,25 @@ def _check_space(key: str, space: Any, zipped: ModelZip, cfg_path: Path,
         problems.append(f"dtype {entry['dtype']} != {space.dtype}")
     if entry.get("n") is not None and str(getattr(space, "n", None)) != str(entry["n"]):
         problems.append(f"n {entry['n']} != {getattr(space, 'n', None)}")
+    if check_bounds and not problems:
+        for bound in ("low", "high"):
+            saved = _recorded_array(entry.get(bound))
+            current = getattr(space, bound, None)
+            if saved is None or current is None:
+                continue
+            current = np.asarray(current, dtype=float).reshape(-1)
+            if saved.shape != current.shape or not np.allclose(saved, current, rtol=1e-5,
+                                                               atol=1e-6, equal_nan=True):
+                differ = (np.flatnonzero(~np.isclose(saved, current, rtol=1e-5, atol=1e-6))
+                          if saved.shape == current.shape else [])
+                problems.append(f"{bound} differs (at indices {list(map(int, differ))[:10]})")
     if problems:
         hint = f" (the config lists env kwargs it could not save: {not_saved})" if not_saved else ""
+        where = str(source)
+        if not where.startswith(("model config", "the ")):
+            where = f"model config {where}"
         raise ValueError(
-            f"{zipped.where}: its {key} does not match the one of the env in {cfg_path}"
+            f"{zipped.where}: its {key} does not match the one of the env in {where}"
             f"{hint}: {'; '.join(problems)} (model saved / env rebuilt)"
         )
 
@@ -412,6 +463,29 @@ def _train_freq(cfg: _Config) -> Any:
     return TrainFreq(int(parts[0]), TrainFrequencyUnit(parts[1]))
 
 
+def _check_entries(zipped: ModelZip, expected_types: Mapping[str, tuple[str, ...]]) -> None:
+    """Every serialized entry has a replacement (:data:`SUPPLIED`) and the recorded ``":type:"``
+    ``expected_types`` lists; buffer classes come from SB3 / sb3-contrib. ``ValueError``
+    naming the entry otherwise."""
+    unknown = sorted(set(zipped.serialized) - set(SUPPLIED))
+    if unknown:
+        raise ValueError(
+            f"{zipped.where}: its data holds serialized (pickled) entries {unknown} that this "
+            "loader cannot replace without unpickling them; refusing to load it"
+        )
+    for key, entry in zipped.serialized.items():
+        expected = expected_types.get(key)
+        if expected is not None and entry.get(":type:") not in expected:
+            raise ValueError(f"{zipped.where}: its serialized entry {key!r} is recorded as "
+                             f"{entry.get(':type:')!r}, expected one of {list(expected)}; "
+                             "refusing to load it")
+    for key in ("rollout_buffer_class", "replay_buffer_class"):
+        module = zipped.serialized.get(key, {}).get("__module__", _BUFFER_MODULES[0])
+        if module not in _BUFFER_MODULES:
+            raise ValueError(f"{zipped.where}: its {key} comes from {module!r}, not one of "
+                             f"{list(_BUFFER_MODULES)}; refusing to load it")
+
+
 def supplies_from_config(zipped: ModelZip, algo_class: Any, config: Mapping[str, Any],
                          config_file: Path, *,
                          observation_space: Callable[[Any], Any] | None = None
@@ -428,24 +502,7 @@ def supplies_from_config(zipped: ModelZip, algo_class: Any, config: Mapping[str,
     """
     from stable_baselines3.common.utils import FloatSchedule, LinearSchedule
 
-    unknown = sorted(set(zipped.serialized) - set(SUPPLIED))
-    if unknown:
-        raise ValueError(
-            f"{zipped.where}: its data holds serialized (pickled) entries {unknown} that this "
-            "loader cannot replace without unpickling them; refusing to load it"
-        )
-    for key, entry in zipped.serialized.items():
-        expected = _EXPECTED_TYPES.get(key)
-        if expected is not None and entry.get(":type:") not in expected:
-            raise ValueError(f"{zipped.where}: its serialized entry {key!r} is recorded as "
-                             f"{entry.get(':type:')!r}, expected one of {list(expected)}; "
-                             "refusing to load it")
-    for key in ("rollout_buffer_class", "replay_buffer_class"):
-        module = zipped.serialized.get(key, {}).get("__module__", _BUFFER_MODULES[0])
-        if module not in _BUFFER_MODULES:
-            raise ValueError(f"{zipped.where}: its {key} comes from {module!r}, not one of "
-                             f"{list(_BUFFER_MODULES)}; refusing to load it")
-
+    _check_entries(zipped, _EXPECTED_TYPES)
     cfg = _Config(config, config_file)
     spaces: dict[str, Any] = {}
 
@@ -494,6 +551,199 @@ def supplies_from_config(zipped: ModelZip, algo_class: Any, config: Mapping[str,
     order = sorted(zipped.serialized, key=lambda k: (k not in ("observation_space",
                                                                 "action_space"), k))
     return {key: makers[key]() for key in order}
+
+
+# -- a plain SB3 / rl-zoo3 zip (no project config) ---------------------------------------
+
+#: Schedule types a plain SB3 or rl-zoo3 zip records (SB3 2.9's schedules, plain functions and
+#: rl-zoo3's ``linear_schedule``); each is replaced by a constant, never unpickled.
+_PLAIN_SCHEDULE_TYPES: tuple[str, ...] = (
+    _SCHEDULE_TYPE, "<class 'function'>",
+    "<class 'stable_baselines3.common.utils.ConstantSchedule'>",
+    "<class 'stable_baselines3.common.utils.LinearSchedule'>",
+    "<class 'rl_zoo3.utils.SimpleLinearSchedule'>",
+)
+_PLAIN_EXPECTED_TYPES: dict[str, tuple[str, ...]] = {
+    **_EXPECTED_TYPES,
+    **{k: _PLAIN_SCHEDULE_TYPES for k in ("learning_rate", "lr_schedule", "clip_range",
+                                           "clip_range_vf")},
+}
+
+#: Algorithms :func:`infer_algo` recognises by the policy class's module (the project's key
+#: for each: ``"ppo_mask"`` is sb3-contrib's MaskablePPO).
+POLICY_MODULES: dict[str, str] = {
+    "stable_baselines3.dqn.policies": "dqn",
+    "stable_baselines3.common.policies": "ppo",
+    "sb3_contrib.common.maskable.policies": "ppo_mask",
+}
+#: Policy classes of ``stable_baselines3.common.policies`` that are actor-critic (PPO's, and
+#: A2C's: the zip cannot tell the two apart).
+_ACTOR_CRITIC: tuple[str, ...] = ("ActorCriticPolicy", "ActorCriticCnnPolicy",
+                                  "MultiInputActorCriticPolicy")
+
+_FUNCTION_REPR = re.compile(r"<(?:function|staticmethod\(<function|classmethod\(<function) "
+                            r"([A-Za-z_]\w*)\.[A-Za-z_]\w* at 0x[0-9a-fA-F]+>")
+
+
+def policy_class_name(zipped: ModelZip) -> tuple[str | None, str | None]:
+    """``(module, qualname)`` of the zip's policy class from the plain JSON SB3 records next to
+    its pickled payload: ``__module__``, and ``__qualname__`` if recorded, else the class name
+    shared by the reprs of the methods it defines (``"<function ActorCriticPolicy.forward at
+    0x...>"``); None for what the zip does not say unambiguously."""
+    entry = zipped.serialized["policy_class"]
+    module = entry.get("__module__")
+    module = module if isinstance(module, str) else None
+    qualname = entry.get("__qualname__")
+    if isinstance(qualname, str):
+        return module, qualname
+    names = {m.group(1) for v in entry.values() if isinstance(v, str)
+             for m in [_FUNCTION_REPR.fullmatch(v)] if m}
+    return module, (names.pop() if len(names) == 1 else None)
+
+
+def infer_algo(zipped: ModelZip) -> str:
+    """The algorithm of a plain SB3 zip from its policy class (:func:`policy_class_name`):
+    ``stable_baselines3.dqn.policies`` -> ``"dqn"``; an actor-critic policy of
+    ``stable_baselines3.common.policies`` -> ``"ppo"`` (A2C saves the same policy classes: an
+    A2C zip is read as PPO, whose policy is the same network); sb3-contrib's maskable policies
+    -> ``"ppo_mask"``. ``ValueError`` asking for ``algo=`` when the zip does not say."""
+    module, name = policy_class_name(zipped)
+    algo = POLICY_MODULES.get(module or "")
+    if algo == "ppo" and name not in _ACTOR_CRITIC:
+        algo = None
+    if algo is None:
+        what = f"{module}.{name}" if module else "an unrecorded class"
+        raise ValueError(f"{zipped.where}: cannot tell its algorithm from its policy class "
+                         f"({what}); pass algo= (e.g. algo='ppo')")
+    return algo
+
+
+_CONSTANT_REPR = re.compile(r"\w+\((?:val|initial_value|start|value)=([^,)]+)[,)]")
+
+
+def _schedule_value(zipped: ModelZip, key: str) -> float | None:
+    """The number the zip records in plain JSON for the schedule ``key``: a plain number, a
+    ``ConstantSchedule``'s ``val``, a ``LinearSchedule``'s ``start``, rl-zoo3's
+    ``initial_value``, or the constant a ``FloatSchedule``'s ``value_schedule`` repr names;
+    None if it records none."""
+    value = zipped.data.get(key)
+    if _is_a(value, (int, float)) and math.isfinite(value):
+        return float(value)
+    entry = zipped.serialized.get(key)
+    if entry is None:
+        return None
+    for field in ("val", "initial_value", "start"):
+        v = entry.get(field)
+        if _is_a(v, (int, float)) and math.isfinite(v):
+            return float(v)
+        if isinstance(v, str):
+            try:
+                number = float(v)
+            except ValueError:
+                continue
+            if math.isfinite(number):
+                return number
+    text = entry.get("value_schedule")
+    match = _CONSTANT_REPR.match(text) if isinstance(text, str) else None
+    if match:
+        try:
+            number = float(match.group(1))
+        except ValueError:
+            return None
+        return number if math.isfinite(number) else None
+    return None
+
+
+#: Constants for a schedule a plain zip records only pickled (SB3 2.9's defaults; they do not
+#: change the actions: they only matter if training resumes).
+SCHEDULE_DEFAULTS: dict[str, float] = {"learning_rate": 3e-4, "clip_range": 0.2}
+
+
+def supplies_from_env(zipped: ModelZip, algo_class: Any, env_id: str,
+                      env_kwargs: Mapping[str, Any], *, source: str | None = None
+                      ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(supplies, how)``: a replacement for every serialized entry of a plain SB3 / rl-zoo3
+    zip (no project config), built from the env ``env_id``/``env_kwargs`` and the zip's own
+    plain JSON; ``how`` says, per entry, what was supplied (kept in the agent's config).
+
+    * Spaces: the env's, checked against the zip's plain record (type, shape, dtype, ``n`` and
+      a Box's bounds): ``ValueError`` when they differ.
+    * Policy class: the class of ``algo_class.policy_aliases`` whose module and name are the
+      ones the zip records (:func:`policy_class_name`); ``ValueError`` otherwise.
+    * Schedules (learning rate, clip ranges): constants, the value the zip records in plain
+      JSON (:func:`_schedule_value`) where it records one, else :data:`SCHEDULE_DEFAULTS` (a
+      linear schedule becomes its start value). They do not change the actions, only a resumed
+      training. DQN's exploration schedule from the data's plain numbers, as with a config;
+      ``train_freq`` (recorded only pickled) SB3's default ``TrainFreq(4, "step")``.
+    * Training state and buffers as with a config (:data:`SUPPLIED`).
+
+    Entries outside :data:`SUPPLIED` or recorded with an unexpected type are refused.
+    """
+    from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
+    from stable_baselines3.common.utils import FloatSchedule, LinearSchedule
+
+    _check_entries(zipped, _PLAIN_EXPECTED_TYPES)
+    source = source or f"the env_id/env_kwargs given for {zipped.where}"
+    spaces, settings = env_spaces(env_id, env_kwargs, zipped, source=source,
+                                  check_bounds=True)
+    how: dict[str, Any] = {k: "the env's space" for k in ("observation_space", "action_space")}
+
+    module, name = policy_class_name(zipped)
+    matches = [cls for cls in dict.fromkeys(algo_class.policy_aliases.values())
+               if cls.__module__ == module and cls.__qualname__ == name]
+    if "policy_class" in zipped.serialized and not matches:
+        raise ValueError(f"{zipped.where}: its policy class {module}.{name} is none of "
+                         f"{algo_class.__name__}'s policies "
+                         f"{sorted(algo_class.policy_aliases)}; pass the right algo=")
+
+    def constant(key: str, fallback: str | None = None) -> float:
+        value = _schedule_value(zipped, key)
+        if value is None and fallback is not None:
+            value = _schedule_value(zipped, fallback)
+        if value is None:
+            value = SCHEDULE_DEFAULTS[fallback or key]
+            how[key] = f"constant {value} (SB3's default: the zip records it only pickled)"
+        else:
+            how[key] = f"constant {value} (the zip's plain value)"
+        return value
+
+    def window() -> int:
+        value = zipped.data.get("_stats_window_size", 100)
+        if not _is_a(value, (int,)) or value < 1:
+            raise ValueError(f"{zipped.where}: its data field '_stats_window_size' must be a "
+                             f"positive integer, got {value!r}")
+        return int(value)
+
+    eps = "DQN's exploration schedule"
+    makers: dict[str, Callable[[], Any]] = {
+        "observation_space": lambda: spaces["observation_space"],
+        "action_space": lambda: spaces["action_space"],
+        "policy_class": lambda: matches[0],
+        "learning_rate": lambda: constant("learning_rate"),
+        "lr_schedule": lambda: FloatSchedule(constant("lr_schedule", "learning_rate")),
+        "clip_range": lambda: constant("clip_range"),
+        "clip_range_vf": lambda: constant("clip_range_vf", "clip_range"),
+        "exploration_schedule": lambda: LinearSchedule(
+            _data_number(zipped, "exploration_initial_eps", eps),
+            _data_number(zipped, "exploration_final_eps", eps),
+            _data_number(zipped, "exploration_fraction", eps)),
+        "train_freq": lambda: TrainFreq(4, TrainFrequencyUnit.STEP),
+        "rollout_buffer_class": lambda: None,
+        "replay_buffer_class": lambda: None,
+        "_last_obs": lambda: None,
+        "_last_original_obs": lambda: None,
+        "_last_episode_starts": lambda: None,
+        "ep_info_buffer": lambda: deque(maxlen=window()),
+        "ep_success_buffer": lambda: deque(maxlen=window()),
+    }
+    assert set(makers) == set(SUPPLIED)
+    supplies = {key: makers[key]() for key in sorted(zipped.serialized)}
+    how.setdefault("policy_class", f"{module}.{name}" if "policy_class" in supplies else None)
+    if "train_freq" in supplies:
+        how["train_freq"] = "TrainFreq(4, 'step') (SB3's default: recorded only pickled)"
+    for key in supplies:
+        how.setdefault(key, SUPPLIED[key])
+    return supplies, {"supplied": how, "settings": settings}
 
 
 # -- building the model ---------------------------------------------------------------------

@@ -1,8 +1,9 @@
 """Report writing: results tables (text and markdown), JSON, per-episode CSV and PNG plots.
 
 :func:`write_report` writes ``<dir>/decisions.md`` and ``<dir>/decisions/{results.json,
-episodes.csv.gz, tradeoff.png, value_of_predictor.png}`` (the layout of ``docs/benchmarks/``);
-:func:`write_sweep` writes ``<dir>/{sweep.json, episodes.csv, tradeoff.png}``. Each set is
+episodes.csv.gz, summary.csv, tradeoff.png, value_of_predictor.png}`` (the layout of
+``docs/benchmarks/``); :func:`write_sweep` writes ``<dir>/{sweep.json, episodes.csv, summary.csv,
+tradeoff.png}``. Each set is
 written as a whole with one run id in every file (:class:`predictor._lib.atomic_io.ReportSet`: the
 markdown footer, the JSON field ``run``, which also holds the provenance, the CSV column
 ``run_id``, the PNG text chunks).
@@ -35,7 +36,13 @@ from agents.benchmark.resolution_report import (
 from agents.benchmark.risk_report import plot_risk_tradeoff, risk_json, risk_lines
 from agents.benchmark.sweep import SweepResult
 from agents.benchmark.verdicts import compare_costs, rank_with_ties, window_optimum
-from agents.evaluation import VALIDATION_SEEDS, Costs, EpisodeRecord, paired_cost_difference
+from agents.evaluation import (
+    SUMMARY_KEYS,
+    VALIDATION_SEEDS,
+    Costs,
+    EpisodeRecord,
+    paired_cost_difference,
+)
 from agents.stats import Estimate, Rate
 from deck_env import ROTORCRAFT_ENV_ID
 from predictor._lib.atomic_io import ReportSet
@@ -490,6 +497,28 @@ def episodes_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
     return buf.getvalue()
 
 
+def summary_csv(groups: Iterable[tuple[str, str, str, Mapping[str, Any],
+                                       Mapping[str, Any]]], run_id: str) -> str:
+    """CSV text, one line per evaluated agent: ``groups`` yields ``(group, agent, predictor,
+    params, summary)`` with ``summary`` an evaluation summary (:data:`agents.evaluation.
+    SUMMARY_KEYS`); per metric its value and 95 % interval under the summary's own names and
+    units (rates as fractions, times in s, costs per episode), beside ``episodes.csv``."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["run_id", "group", "agent", "predictor", "params", "n_episodes",
+                *[f"{k}{s}" for k in SUMMARY_KEYS for s in ("", "_low", "_high")]])
+    for group, agent, predictor, params, summary in groups:
+        n = getattr(summary.get("expected_cost"), "n", "")
+        cells = []
+        for k in SUMMARY_KEYS:
+            v = summary.get(k)
+            cells += ["", "", ""] if v is None else [repr(float(v.value)), repr(float(v.low)),
+                                                     repr(float(v.high))]
+        w.writerow([run_id, group, agent, predictor,
+                    json.dumps(to_jsonable(dict(params)), sort_keys=True), n, *cells])
+    return buf.getvalue()
+
+
 def write_gzip_text(path: str | os.PathLike, text: str) -> None:
     """``text`` as UTF-8 in a gzip file whose bytes depend on the text only (no file name, time
     stamp 0), so a re-run with the same numbers writes the same file."""
@@ -524,7 +553,8 @@ def learning_curve(bench: BenchmarkResult) -> dict[str, Any] | None:
 def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
                  title: str = "Landing-decision benchmark", preamble: str = "",
                  appendix: str = "") -> dict[str, Path]:
-    """Write ``decisions.md`` and ``decisions/{results.json,episodes.csv.gz,*.png}`` under
+    """Write ``decisions.md`` and ``decisions/{results.json,episodes.csv.gz,summary.csv,*.png}``
+    under
     ``out_dir`` as one :class:`~predictor._lib.atomic_io.ReportSet` (nothing is replaced until every
     file is complete; one run id in all of them; the value-of-predictor plot of an earlier run
     is removed when this run has none). ``episodes.csv.gz`` (gzip, reproducible: no time stamp)
@@ -535,7 +565,7 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
     with ReportSet(out_dir) as rs:
         meta = rs.png_metadata
         plot_tradeoff(bench.sweep, rs.path(f"{sub}/tradeoff.png"), meta)
-        names = ["tradeoff", "json", "episodes", "markdown"]
+        names = ["tradeoff", "json", "episodes", "summary", "markdown"]
         if bench.settings["windows"]:
             plot_decision_window(bench, rs.path(f"{sub}/decision_window.png"), meta)
             names.insert(1, "decision_window")
@@ -579,6 +609,9 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
                    for q in pts]
         write_gzip_text(rs.path(f"{sub}/episodes.csv.gz"),
                         episodes_csv(table + curves, costs, rs.run_id))
+        rs.path(f"{sub}/summary.csv").write_text(summary_csv(
+            [("table", r.agent, r.predictor, r.params, r.summary) for r in bench.rows],
+            rs.run_id), encoding="utf-8")
         rs.remove(f"{sub}/episodes.csv")  # an earlier run's plain CSV
         md = markdown_report(bench, title=title, preamble=preamble, plots_dir=sub)
         if appendix:
@@ -589,12 +622,13 @@ def write_report(bench: BenchmarkResult, out_dir: str | os.PathLike, *,
            "risk_tradeoff": f"{sub}/risk_tradeoff.png",
            "learning_curve": f"{sub}/learning_curve.png",
            "json": f"{sub}/results.json", "episodes": f"{sub}/episodes.csv.gz",
-           "markdown": "decisions.md"}
+           "summary": f"{sub}/summary.csv", "markdown": "decisions.md"}
     return {k: rs.target(rel[k]) for k in names}
 
 
 def write_sweep(sweep: SweepResult, out_dir: str | os.PathLike) -> dict[str, Path]:
-    """Write ``sweep.json``, ``episodes.csv`` and ``tradeoff.png`` under ``out_dir`` as one
+    """Write ``sweep.json``, ``episodes.csv``, ``summary.csv`` and ``tradeoff.png`` under
+    ``out_dir`` as one
     :class:`~predictor._lib.atomic_io.ReportSet` (one run id and the provenance in every file)."""
     with ReportSet(out_dir) as rs:
         plot_tradeoff(sweep, rs.path("tradeoff.png"), rs.png_metadata)
@@ -606,8 +640,14 @@ def write_sweep(sweep: SweepResult, out_dir: str | os.PathLike) -> dict[str, Pat
             json.dumps(to_jsonable(data), indent=1) + "\n", encoding="utf-8")
         rs.path("episodes.csv").write_text(
             episodes_csv(_sweep_groups(sweep), sweep.costs, rs.run_id), encoding="utf-8")
+        base = baseline_label(sweep.env_id == ROTORCRAFT_ENV_ID)
+        groups = [("sweep", base if p.predictor == "none" else "threshold", p.predictor,
+                   dict(p.params), p.summary) for p in sweep.points]
+        if sweep.oracle is not None:
+            groups.append(("sweep", "oracle agent", "-", {}, sweep.oracle.summary))
+        rs.path("summary.csv").write_text(summary_csv(groups, rs.run_id), encoding="utf-8")
     return {"tradeoff": rs.target("tradeoff.png"), "json": rs.target("sweep.json"),
-            "episodes": rs.target("episodes.csv")}
+            "episodes": rs.target("episodes.csv"), "summary": rs.target("summary.csv")}
 
 
 #: The training budget of the report's policy [s] (issue 16: at most 10 minutes on this

@@ -135,9 +135,18 @@ def evaluated(tmp_path_factory):
 def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
     out, _ = evaluated
     files = [out / "decisions.md", out / "decisions" / "results.json",
-             out / "decisions" / "tradeoff.png", out / "decisions" / "episodes.csv.gz"]
+             out / "decisions" / "tradeoff.png", out / "decisions" / "episodes.csv.gz",
+             out / "decisions" / "summary.csv"]
     ids = {read_run_id(f) for f in files}
     assert len(ids) == 1 and None not in ids
+    # summary.csv: one line per table row, the summary's metrics under their own names
+    rows = list(csv.DictReader((out / "decisions" / "summary.csv").open()))
+    data = json.loads((out / "decisions" / "results.json").read_text())
+    assert [(r["agent"], r["predictor"]) for r in rows] == [
+        (r["agent"], r["predictor"]) for r in data["rows"]]
+    first = data["rows"][0]["summary"]["expected_cost"]
+    assert float(rows[0]["expected_cost"]) == first["value"]
+    assert float(rows[0]["expected_cost_low"]) == first["low"]
     # the earlier run's plot (this run has no value-of-predictor plot) is gone, not mixed in
     assert not (out / "decisions" / "value_of_predictor.png").exists()
     assert not [p for p in out.rglob(".*") if p.name.startswith(".report-set")]
