@@ -52,7 +52,7 @@ from agents.base import (
     unwrapped,
 )
 from deck_env.rotorcraft.physics import RotorcraftLimits
-from predictor.base import check_finite, check_in_range, check_positive
+from predictor.base import check_finite, check_in_range, check_nonneg, check_positive
 
 #: The rotorcraft's actions: 1 is "land now" in the hover and "abort" in the descent.
 LAND_NOW: int = 1
@@ -214,6 +214,12 @@ class ThresholdAgent(Agent):
         if not rmse_gain >= 0:
             raise ValueError(f"rmse_gain must be >= 0, got {rmse_gain}")
         check_finite("wave_off_clearance", wave_off_clearance)
+        for name, value in (("max_sink_rate", max_sink_rate), ("zone_x_max", zone_x_max),
+                            ("max_roll", max_roll), ("max_pitch", max_pitch)):
+            if value is not None:  # a limit override is a positive number
+                check_positive(name, value)
+        if min_ramp_clearance is not None:
+            check_nonneg("min_ramp_clearance", min_ramp_clearance)
         self.margin = margin
         self.overrides = {
             "max_sink_rate": max_sink_rate,

@@ -20,7 +20,9 @@ from agents.policy_agent import ALGO, PolicyAgent
 from agents.policy_input import ObsNormalizer, PolicyInput, PolicyObservation, base_agent
 from agents.sb3 import (
     ENV_ID,
+    check_log_dir,
     checked_model_path,
+    configure_logger,
     make_training_env,
     save_model,
     training_config,
@@ -193,6 +195,7 @@ def train_policy(
     progress: bool = True,
     torch_threads: int = 1,
     verbose: int = 0,
+    log_dir: str | os.PathLike | None = None,
 ) -> PolicyAgent:
     """Train ``MaskablePPO`` on the train split and return the validation-selected checkpoint.
 
@@ -211,6 +214,8 @@ def train_policy(
             ``initial_action_prob``, ``eval_freq``, ``n_eval_episodes``, ``select``).
         costs: the cost model the reward mirrors and the selection minimises.
         progress: one line per validation evaluation (stderr on a terminal, else logging).
+        log_dir: SB3's training log (``progress.csv``, TensorBoard files when tensorboard is
+            installed), as :func:`agents.sb3.train`'s; checked before training.
     """
     import torch
     from sb3_contrib import MaskablePPO
@@ -259,6 +264,7 @@ def train_policy(
         probe.close()
 
     zip_path = checked_model_path(path)
+    log_folder = check_log_dir(log_dir)
 
     torch.set_num_threads(int(torch_threads))
     venv = make_training_env(ENV_ID, dict(obs_kwargs, **reward_kw), n_envs, seed,
@@ -271,6 +277,7 @@ def train_policy(
                                    gamma=float(params.get("gamma", 0.99)))
     model = MaskablePPO(policy, venv, seed=seed, device="cpu", verbose=verbose, **params)
     _set_initial_action_prob(model, opts["initial_action_prob"])
+    configure_logger(model, log_folder)
 
     def agent_at() -> PolicyAgent:
         normalizer = None if norm is None else ObsNormalizer.from_vec_normalize(norm)

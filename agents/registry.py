@@ -4,6 +4,7 @@ threshold agent of a predictor, ``threshold_agent("none")`` (:mod:`agents.thresh
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -15,14 +16,24 @@ AGENT_NAMES: tuple[str, ...] = ("threshold", "current-state", "energy-index", "a
 
 
 def make_agent(name: str, *, margin: float = 0.1, seed: int = 0, p_wave_off: float = 0.02,
-               **threshold_params: Any) -> Agent:
+               env_id: str = "DeckLanding-v0", env_kwargs: Mapping[str, Any] | None = None,
+               algo: str | None = None, **threshold_params: Any) -> Agent:
     """An agent by name (:data:`AGENT_NAMES`), or an SB3 model from a ``.zip`` path (a policy of
     :func:`agents.policy.train_policy` by :func:`agents.policy.load_policy`, others by
     :func:`agents.sb3.load`).
 
+    ``env_id``, ``env_kwargs``, ``algo``: for a model zip without the project's config beside it
+    (a plain SB3 or rl-zoo3 zip), the env whose spaces replace the zip's pickled ones and the
+    algorithm (default: inferred), passed to ``agents.sb3.load(name, env_id=..., env_kwargs=...,
+    algo=...)``; ``env_id`` should be the env the caller runs (default ``"DeckLanding-v0"``).
+    They are used only for a zip without a config: a model with its config (or a policy of
+    :func:`agents.policy.train_policy`) loads from the config, which decides (the agent's
+    ``bind`` still refuses an env whose observations differ), and the other agents take none.
+
     Raises ``ValueError`` for an unknown name or a model that :func:`agents.sb3.load` refuses
-    (no config beside it, a malformed config, or a zip it cannot load without unpickling), and
-    ``FileNotFoundError`` for a missing model file. Only load models you trust.
+    (a malformed config, a zip it cannot load without unpickling, or a plain zip whose spaces
+    do not match the env), and ``FileNotFoundError`` for a missing model file. Only load models
+    you trust.
     """
     from agents.baselines import (
         AlwaysLand,
@@ -57,8 +68,11 @@ def make_agent(name: str, *, margin: float = 0.1, seed: int = 0, p_wave_off: flo
         from agents.sb3 import config_path, load
         from agents.sb3_zip import read_config
 
-        if is_policy_config(read_config(config_path(name))):
+        config = read_config(config_path(name))
+        if is_policy_config(config):
             return load_policy(name)  # a MaskablePPO policy of agents.policy.train_policy
+        if config is None:  # a plain SB3 / rl-zoo3 zip: the env the caller runs
+            return load(name, env_id=env_id, env_kwargs=env_kwargs, algo=algo)
         return load(name)
     return plugin_agent(str(name))
 

@@ -313,7 +313,7 @@ def _saved(key: str, value: Any) -> bool:
     if not is_plain(value):
         return False
     try:
-        check_config_settings({key: value}, "config")
+        check_config_settings({key: to_jsonable(value)}, "config")  # a Path as saved: a str
     except ValueError:
         return False
     return True
@@ -353,6 +353,34 @@ def save_model(model: Any, zip_path: Path, config: Mapping[str, Any]) -> None:
     model.save(buf)
     atomic_write_bytes(zip_path, buf.getvalue())
     atomic_write_text(config_path(zip_path), json.dumps(config, indent=2) + "\n")
+
+
+def log_formats() -> list[str]:
+    """SB3 logger formats :func:`configure_logger` writes: ``csv``, and ``tensorboard`` when the
+    ``tensorboard`` package is installed."""
+    import importlib.util
+
+    return ["csv"] + (["tensorboard"] if importlib.util.find_spec("tensorboard") else [])
+
+
+def check_log_dir(log_dir: str | os.PathLike | None) -> Path | None:
+    """``log_dir`` as a path after checking it can be written (before the long work); None for
+    None."""
+    if log_dir is None:
+        return None
+    folder = Path(log_dir)
+    check_writable_dir(folder, "log directory")
+    return folder
+
+
+def configure_logger(model: Any, log_dir: str | os.PathLike | None) -> None:
+    """Point ``model``'s SB3 logger at ``log_dir`` (``progress.csv``, plus TensorBoard event
+    files when tensorboard is installed, :func:`log_formats`); ``None``: SB3's default."""
+    if log_dir is None:
+        return
+    from stable_baselines3.common.logger import configure
+
+    model.set_logger(configure(str(log_dir), log_formats()))
 
 
 def _evaluation_logger(n_eval_episodes: int) -> Any:
@@ -398,6 +426,7 @@ def train(
     torch_threads: int = 1,
     env_id: str = ENV_ID,
     verbose: int = 0,
+    log_dir: str | os.PathLike | None = None,
 ) -> SB3Agent:
     """Train ``algo`` ("ppo" or "dqn") and return it as an :class:`SB3Agent`.
 
@@ -419,6 +448,9 @@ def train(
         torch_threads: ``torch.set_num_threads`` during training.
         env_id: ``"DeckLandingRotorcraft-v0"``, or another Gymnasium id (e.g. ``CartPole-v1``
             for smoke tests).
+        log_dir: SB3's training log: ``progress.csv`` (and TensorBoard event files when
+            tensorboard is installed) in this directory (:func:`configure_logger`), checked
+            before training. ``None``: SB3's default logger (stdout with ``verbose``).
     """
     import torch
     from stable_baselines3.common.callbacks import EvalCallback
@@ -449,6 +481,7 @@ def train(
         eval_folder = eval_dir(zip_path)
         if eval_freq > 0:
             check_writable_dir(eval_folder, "evaluation log directory")
+    log_folder = check_log_dir(log_dir)
 
     torch.set_num_threads(int(torch_threads))
     venv = make_training_env(env_id, train_kwargs, n_envs, seed)
@@ -474,6 +507,7 @@ def train(
         )
         callbacks.append(eval_cb)
     model = cls(policy, venv, seed=seed, device="cpu", verbose=verbose, **params)
+    configure_logger(model, log_folder)
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         if show_bar:  # SB3's bar is tqdm.rich, which warns it is experimental on every run
@@ -636,9 +670,7 @@ def _load_plain(zip_path: Path, zipped: Any, deterministic: bool, env_id: str,
             "retrain without normalize (or with the project's train_policy, which keeps them "
             "as JSON)")
     cls = _algo_class(inferred)
-    supplies, how = supplies_from_env(
-        zipped, cls, env_id, env_kwargs,
-        source=f"the env_id={env_id!r}/env_kwargs given for {where}")
+    supplies, how = supplies_from_env(zipped, cls, env_id, env_kwargs)
     model = build_model(zipped, cls, supplies)
     settings = how["settings"]
     config: dict[str, Any] = {

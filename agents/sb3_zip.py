@@ -361,14 +361,16 @@ def env_spaces(env_id: str, env_kwargs: Mapping[str, Any], zipped: ModelZip, *, 
     if env_id in ("DeckLanding-v0", "DeckLandingRotorcraft-v0"):
         import deck_env  # noqa: F401  (registers the envs)
     if not isinstance(env_id, str) or ":" in env_id or env_id not in gymnasium.registry:
+        prefix = "" if source.startswith(_GIVEN) else f"{source}: "
         raise ValueError(
-            f"{source}: {fields[0]} is {env_id!r}, not a registered Gymnasium "
+            f"{prefix}{fields[0]} is {env_id!r}, not a registered Gymnasium "
             "id (module-qualified ids are refused: making one imports a module the file names)"
         )
     try:
         env = gymnasium.make(env_id, **dict(env_kwargs))
     except Exception as exc:  # the env's own validation errors, of any type
-        raise ValueError(f"{source}: {fields[1]} do not make an "
+        prefix = "" if source.startswith(_GIVEN) else f"{source}: "
+        raise ValueError(f"{prefix}{fields[1]} do not make an "
                          f"environment: {type(exc).__name__}: {exc}") from exc
     try:
         spaces = {"observation_space": env.observation_space if observation_space is None
@@ -379,6 +381,10 @@ def env_spaces(env_id: str, env_kwargs: Mapping[str, Any], zipped: ModelZip, *, 
     for key, space in spaces.items():
         _check_space(key, space, zipped, source, list(not_saved or []), check_bounds)
     return spaces, settings
+
+
+#: How :func:`supplies_from_env` names its env in errors (``source`` starts with it).
+_GIVEN = "given to load: "
 
 
 def _recorded_array(text: Any) -> Any:
@@ -425,10 +431,13 @@ def _check_space(key: str, space: Any, zipped: ModelZip, source: Any,
     if problems:
         hint = f" (the config lists env kwargs it could not save: {not_saved})" if not_saved else ""
         where = str(source)
-        if not where.startswith(("model config", "the ")):
-            where = f"model config {where}"
+        if where.startswith(_GIVEN):
+            env = where.removeprefix(_GIVEN)
+            hint = " (pass the env_kwargs the model was trained with)"
+        else:
+            env = f"the env in {where.removeprefix('model config ')}"
         raise ValueError(
-            f"{zipped.where}: its {key} does not match the one of the env in {where}"
+            f"{zipped.where}: its {key} does not match the one of {env}"
             f"{hint}: {'; '.join(problems)} (model saved / env rebuilt)"
         )
 
@@ -660,8 +669,7 @@ SCHEDULE_DEFAULTS: dict[str, float] = {"learning_rate": 3e-4, "clip_range": 0.2}
 
 
 def supplies_from_env(zipped: ModelZip, algo_class: Any, env_id: str,
-                      env_kwargs: Mapping[str, Any], *, source: str | None = None
-                      ) -> tuple[dict[str, Any], dict[str, Any]]:
+                      env_kwargs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """``(supplies, how)``: a replacement for every serialized entry of a plain SB3 / rl-zoo3
     zip (no project config), built from the env ``env_id``/``env_kwargs`` and the zip's own
     plain JSON; ``how`` says, per entry, what was supplied (kept in the agent's config).
@@ -683,9 +691,10 @@ def supplies_from_env(zipped: ModelZip, algo_class: Any, env_id: str,
     from stable_baselines3.common.utils import FloatSchedule, LinearSchedule
 
     _check_entries(zipped, _PLAIN_EXPECTED_TYPES)
-    source = source or f"the env_id/env_kwargs given for {zipped.where}"
-    spaces, settings = env_spaces(env_id, env_kwargs, zipped, source=source,
-                                  check_bounds=True)
+    desc = f"the env made from env_id={env_id!r} and the env_kwargs given"
+    spaces, settings = env_spaces(env_id, env_kwargs, zipped, source=_GIVEN + desc,
+                                  fields=(f"{zipped.where}: env_id", f"{zipped.where}: env_id/"
+                                          "env_kwargs"), check_bounds=True)
     how: dict[str, Any] = {k: "the env's space" for k in ("observation_space", "action_space")}
 
     module, name = policy_class_name(zipped)

@@ -320,6 +320,13 @@ def run_benchmark(
                              env_kwargs, split, seeds, costs, n_jobs, progress, n_boot, desc,
                              env_id, envs)
 
+    # every agent setting checked before any work (a bad margin or window is refused now,
+    # not after minutes of forecast tables)
+    for p in predictors:
+        for m in margins:
+            for w in windows or [math.nan]:
+                threshold_agent(p, env_id, **with_window({"margin": m}, w))
+
     with EnvCache.scope(envs) as envs:  # each distinct env built once for the run
         t0 = time.perf_counter()
         timings: dict[str, float] = {}

@@ -201,6 +201,10 @@ def threshold_sweep(
     values = [float(v) for v in values]
     if not values:
         raise ValueError("give at least one value to sweep")
+    for what, given in (("predictors", predictors), ("values", values)):
+        twice = sorted({x for x in given if given.count(x) > 1}, key=str)
+        if twice:  # each point once: a repeat would only duplicate results
+            raise ValueError(f"sweep {what} given more than once: {twice}")
     env_kwargs = dict(env_kwargs or {})
     seed_list = resolve_seeds(n_episodes, seeds, env_kwargs.get("split", "test"))
     costs = costs or default_costs(env_id)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import functools
+import math
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -76,6 +77,9 @@ def _numbers(text: str, what: str, kind: type = float) -> list[Any]:
         raise ValueError(f"{what} must be comma-separated {name}, got {text!r}") from None
     if not values:
         raise ValueError(f"{what}: give at least one {name[:-1]}")
+    bad = [v for v in values if not math.isfinite(v)]
+    if bad:
+        raise ValueError(f"{what} must be finite {name}, got {bad}")
     return values
 
 

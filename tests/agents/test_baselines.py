@@ -397,3 +397,14 @@ def test_threshold_agent_rotorcraft_rule():
     assert strict.act(pred("hover", pred_sink_rate=2.0, fit_rmse=0.08)) == 0  # 2.7 - 0.8
     assert ThresholdAgent(max_sink_rate=1.5, limits=RotorcraftLimits()).act(pred("hover")) == 1
     assert ThresholdAgent(max_sink_rate=0.5, limits=RotorcraftLimits()).act(pred("hover")) == 0
+
+
+@pytest.mark.parametrize("kw, name", [({"max_sink_rate": -5.0}, "max_sink_rate"),
+                                      ({"max_roll": 0.0}, "max_roll"),
+                                      ({"zone_x_max": float("nan")}, "zone_x_max"),
+                                      ({"min_ramp_clearance": -1.0}, "min_ramp_clearance")])
+def test_a_limit_override_must_be_a_positive_number(kw, name):
+    from agents.baselines import ThresholdAgent
+
+    with pytest.raises(ValueError, match=name):
+        ThresholdAgent(**kw)

@@ -626,3 +626,20 @@ def test_a_plugin_agent_is_a_row_of_evaluate(tmp_path, monkeypatch, capsys):
     assert main(["evaluate", "--predictors", "none", "--agent", "agentmod_cli:Missing",
                  "-o", str(tmp_path / "x")]) == 2
     assert "has no 'Missing'" in capsys.readouterr().err
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("argv, message", [
+    (["evaluate", "--margins", "nan"], "--margins must be finite numbers"),
+    (["evaluate", "--margins", "5"], "margin must be"),
+    (["sweep", "--predictors", "none,none"], "sweep predictors given more than once"),
+    (["sweep", "--predictors", "none", "--values", "0,0"], "sweep values given more than once"),
+    (["sweep", "--param", "max_sink_rate", "--values=-5", "--predictors", "none"],
+     "max_sink_rate must be"),
+])
+def test_bad_settings_are_refused_before_any_work(tmp_path, capsys, argv, message):
+    t0 = time.perf_counter()
+    assert main([*argv, "-o", str(tmp_path / "out"), "--cache-dir", str(tmp_path / "c")]) == 2
+    assert time.perf_counter() - t0 < 20  # no forecast was computed
+    assert message in capsys.readouterr().err
+    assert not list((tmp_path / "c").glob("*.npz")) if (tmp_path / "c").exists() else True

@@ -252,6 +252,10 @@ def test_bad_input(env_kwargs) -> None:
         evaluate(ModelLike(), env_kwargs, n_episodes=2)
     with pytest.raises(ValueError, match="sweep parameter"):
         threshold_sweep(("none",), (0.1,), param="colour", env_kwargs=env_kwargs, n_episodes=2)
+    with pytest.raises(ValueError, match=r"sweep predictors given more than once: \['none'\]"):
+        threshold_sweep(("none", "none"), (0.1,), env_kwargs=env_kwargs, n_episodes=2)
+    with pytest.raises(ValueError, match=r"sweep values given more than once: \[0.0\]"):
+        threshold_sweep(("none",), (0.0, 0.0, 0.1), env_kwargs=env_kwargs, n_episodes=2)
 
 
 def test_long_evaluations_log_progress_lines_off_a_terminal(env_kwargs, monkeypatch,

@@ -404,8 +404,9 @@ def test_env_kwargs_that_are_not_data_are_listed_not_dropped(tmp_path) -> None:
                                                    "n": np.int64(3)},
                   total_timesteps=64, n_envs=1, path=path, eval_freq=0, progress=False)
     saved = json.loads(config_path(path).read_text())
-    assert saved["env_kwargs"] == {"where": str(tmp_path / "w"), "n": 3}
-    assert saved["env_kwargs_not_saved"] == {"thing": repr(thing)}
+    assert saved["env_kwargs"] == {"n": 3}
+    # a path is data, but a model's config names no files (check_config_settings refuses them)
+    assert saved["env_kwargs_not_saved"] == {"thing": repr(thing), "where": repr(tmp_path / "w")}
     assert load(path).act(OBS[0]) == agent.act(OBS[0])  # spaces rebuilt without "thing"
 
 
@@ -490,3 +491,194 @@ def test_training_config_keeps_files_and_plugins_out_of_the_saved_settings() -> 
                           torch_threads=1, wall=1.0)
     assert cfg["env_kwargs"] == {"split": "train", "decision_dt": 0.5}
     assert set(cfg["env_kwargs_not_saved"]) == {"records", "cache_dir", "predictor"}
+
+
+# -- a plain SB3 / rl-zoo3 zip: no project config, the env given to load ----------------------
+
+
+def _plain(src: pathlib.Path, dst: pathlib.Path, *, data=None) -> pathlib.Path:
+    """A copy of the model ``src`` without its config (as ``model.save()`` writes it), with a
+    new ``data`` if given."""
+    _rewrite(src, dst, data=data)
+    config_path(dst).unlink()
+    return dst
+
+
+@pytest.mark.parametrize("algo", ["ppo", "dqn"])
+def test_plain_zip_loads_with_env_id_and_acts_the_same(models, algo, tmp_path) -> None:
+    agent, src = models[algo]
+    plain = _plain(src, tmp_path / "plain.zip")
+    loaded = load(plain, env_id="CartPole-v1")  # algorithm inferred from the policy class
+    assert loaded.config["algo"] == algo and loaded.config["env_id"] == "CartPole-v1"
+    assert loaded.config["env_kwargs"] == {}
+    assert [loaded.act(o) for o in OBS] == [agent.act(o) for o in OBS]
+    assert type(loaded.model) is type(agent.model)
+    assert type(loaded.model.policy) is type(agent.model.policy)
+    assert loaded.model.lr_schedule(0.5) == agent.model.lr_schedule(0.5)  # the zip's value
+    assert "the zip's plain value" in loaded.config["supplied"]["lr_schedule"]
+    if algo == "ppo":
+        assert loaded.model.clip_range(0.3) == 0.2
+    else:
+        assert loaded.model.exploration_schedule(0.5) == agent.model.exploration_schedule(0.5)
+    copy = pickle.loads(pickle.dumps(loaded))  # to the harness's workers and back
+    assert [copy.act(o) for o in OBS[:50]] == [agent.act(o) for o in OBS[:50]]
+    assert load(plain, env_id="CartPole-v1", algo=algo.upper()).act(OBS[0]) == agent.act(OBS[0])
+
+
+def test_plain_zip_without_env_id_asks_for_it(models, tmp_path) -> None:
+    plain = _plain(models["ppo"][1], tmp_path / "plain.zip")
+    with pytest.raises(ValueError, match=r"plain\.zip: its config .*plain\.json is missing; "
+                                         r"for a plain SB3 or rl-zoo3 zip pass env_id="):
+        load(plain)
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("algo", ["ppo", "dqn"])
+def test_plain_zip_payload_in_any_entry_is_never_run(models, algo, tmp_path) -> None:
+    """A plain zip whose serialized entries (``observation_space`` first) each hold a payload
+    that creates a file when unpickled: replaced from the env, the file never created (SB3's
+    own loader creates it)."""
+    from stable_baselines3 import DQN, PPO
+
+    agent, src = models[algo]
+    genuine = _data(src)
+    serialized = sorted((k for k, v in genuine.items()
+                         if isinstance(v, dict) and ":serialized:" in v),
+                        key=lambda k: k != "observation_space")
+    assert serialized[0] == "observation_space"
+    for key in serialized:
+        marker = tmp_path / f"pwned-{key}"
+        data = json.loads(json.dumps(genuine))
+        data[key][":serialized:"] = _payload(marker)
+        bad = _plain(src, tmp_path / f"{key}.zip", data=data)
+        loaded = load(bad, env_id="CartPole-v1")
+        assert not marker.exists(), key
+        assert [loaded.act(o) for o in OBS[:50]] == [agent.act(o) for o in OBS[:50]], key
+        pickle.loads(pickle.dumps(loaded))
+        assert not marker.exists(), key
+        try:  # control: SB3's own loader runs it
+            {"ppo": PPO, "dqn": DQN}[algo].load(bad, device="cpu")
+        except Exception:
+            pass
+        assert marker.exists(), key
+
+
+@pytest.mark.hardening
+def test_plain_zip_with_an_unknown_or_mistyped_entry_is_refused(models, tmp_path) -> None:
+    _, src = models["ppo"]
+    marker = tmp_path / "pwned"
+    data = _data(src)
+    data["evil"] = {":type:": "<class 'builtins.object'>", ":serialized:": _payload(marker)}
+    with pytest.raises(ValueError, match=r"evil\.zip.*serialized.*\['evil'\]"):
+        load(_plain(src, tmp_path / "evil.zip", data=data), env_id="CartPole-v1")
+    data = _data(src)
+    data["lr_schedule"] = {":type:": "<class 'test_sb3_safe_load.Touch'>",
+                           ":serialized:": _payload(marker)}
+    with pytest.raises(ValueError, match=r"'lr_schedule' is recorded as .*Touch"):
+        load(_plain(src, tmp_path / "typed.zip", data=data), env_id="CartPole-v1")
+    assert not marker.exists()
+
+
+def test_plain_zip_schedules_are_the_zips_plain_values_or_constants(models, tmp_path) -> None:
+    """rl-zoo3 records the learning rate as a ``ConstantSchedule`` (plain ``val``) and a linear
+    schedule by its ``initial_value``; a schedule recorded only pickled becomes SB3's default."""
+    agent, src = models["ppo"]
+    marker = tmp_path / "pwned"
+    data = _data(src)
+    data["learning_rate"] = {":type:": "<class 'stable_baselines3.common.utils.ConstantSchedule'>",
+                             ":serialized:": _payload(marker), "val": 0.001}
+    data["lr_schedule"] = {":type:": "<class 'stable_baselines3.common.utils.FloatSchedule'>",
+                           ":serialized:": _payload(marker)}  # no plain value: the rate's
+    data["clip_range"] = {":type:": "<class 'rl_zoo3.utils.SimpleLinearSchedule'>",
+                          ":serialized:": _payload(marker), "initial_value": 0.3}
+    loaded = load(_plain(src, tmp_path / "zoo.zip", data=data), env_id="CartPole-v1")
+    assert not marker.exists()
+    assert loaded.model.learning_rate == 0.001 and loaded.model.lr_schedule(0.2) == 0.001
+    assert loaded.model.clip_range(0.2) == 0.3
+    assert [loaded.act(o) for o in OBS[:50]] == [agent.act(o) for o in OBS[:50]]
+    data = _data(src)
+    del data["learning_rate"]
+    data["lr_schedule"] = {":type:": "<class 'function'>", ":serialized:": _payload(marker)}
+    loaded = load(_plain(src, tmp_path / "f.zip", data=data), env_id="CartPole-v1")
+    assert loaded.model.lr_schedule(0.2) == 3e-4 and not marker.exists()
+    assert "SB3's default" in loaded.config["supplied"]["lr_schedule"]
+
+
+@pytest.mark.parametrize(("module", "message"), [
+    ("somewhere.else", r"cannot tell its algorithm .*somewhere\.else.*pass algo="),
+    ("sb3_contrib.common.maskable.policies", r"its algorithm is 'ppo_mask' \(inferred\); this "
+                                             "loader supports ppo, dqn"),
+])
+def test_plain_zip_of_an_unknown_algorithm_asks_for_algo(models, tmp_path, module,
+                                                         message) -> None:
+    _, src = models["ppo"]
+    data = _data(src)
+    data["policy_class"]["__module__"] = module
+    bad = _plain(src, tmp_path / "odd.zip", data=data)
+    with pytest.raises(ValueError, match=message):
+        load(bad, env_id="CartPole-v1")
+    with pytest.raises(ValueError, match=rf"policy class {module}\.ActorCriticPolicy is none of "
+                                         "PPO's policies"):
+        load(bad, env_id="CartPole-v1", algo="ppo")  # the zip's class must be the algorithm's
+    with pytest.raises(ValueError, match="its algorithm is 'a2c'; this loader supports ppo, dqn"):
+        load(_plain(src, tmp_path / "p.zip"), env_id="CartPole-v1", algo="a2c")
+
+
+def test_ppo_zip_given_as_dqn_is_refused(models, tmp_path) -> None:
+    plain = _plain(models["ppo"][1], tmp_path / "plain.zip")
+    with pytest.raises(ValueError, match=r"ActorCriticPolicy is none of DQN's policies"):
+        load(plain, env_id="CartPole-v1", algo="dqn")
+
+
+def test_plain_zip_of_another_env_is_refused(models, tmp_path) -> None:
+    plain = _plain(models["ppo"][1], tmp_path / "plain.zip")
+    with pytest.raises(ValueError, match=r"plain\.zip: its observation_space does not match the "
+                                         r"one of the env made from env_id='MountainCar-v0'.*"
+                                         r"shape \[4\] != \[2\]"):
+        load(plain, env_id="MountainCar-v0")
+    with pytest.raises(ValueError, match=r"plain\.zip: env_id is 'NoSuchEnv-v0', not a "
+                                         "registered Gymnasium id"):
+        load(plain, env_id="NoSuchEnv-v0")
+    with pytest.raises(ValueError, match=r"plain\.zip: env_id/env_kwargs do not make an env"):
+        load(plain, env_id="CartPole-v1", env_kwargs={"no_such_setting": 1})
+
+
+def test_plain_deck_landing_zip_with_other_layout_settings_is_refused(tmp_path) -> None:
+    """The bounds the zip records tell a layout setting apart (approach_budget changes no
+    shape); the agent then refuses an env with other observation settings (bind)."""
+    from agents import evaluate
+
+    kw = {"predictor": "none", "cache_dir": str(tmp_path / "cache")}
+    path = tmp_path / "ppo.zip"
+    train("ppo", env_kwargs=kw, total_timesteps=64, n_envs=1, path=path, eval_freq=0,
+          progress=False)
+    config_path(path).unlink()
+    with pytest.raises(ValueError, match=r"observation_space does not match .*pass the "
+                                         r"env_kwargs the model was trained with.*high differs"):
+        load(path, env_id="DeckLanding-v0", env_kwargs=dict(kw, approach_budget=3))
+    agent = load(path, env_id="DeckLanding-v0", env_kwargs=kw)
+    assert agent.config["env_settings"]["approach_budget"] == 5
+    with pytest.raises(ValueError, match="decision_dt: model 0.5, env 0.25"):
+        evaluate(agent, dict(kw, decision_dt=0.25), n_episodes=1, progress=False)
+
+
+def test_rl_zoo_vecnormalize_beside_the_zip_is_refused(models, tmp_path) -> None:
+    run = tmp_path / "ppo" / "CartPole-v1_1"
+    (run / "CartPole-v1").mkdir(parents=True)
+    plain = _plain(models["ppo"][1], run / "best_model.zip")
+    (run / "CartPole-v1" / "vecnormalize.pkl").write_bytes(pickle.dumps(Touch(tmp_path / "x")))
+    with pytest.raises(ValueError, match=r"vecnormalize\.pkl lies beside it"):
+        load(plain, env_id="CartPole-v1")
+    assert not (tmp_path / "x").exists()
+
+
+def test_with_a_config_env_id_env_kwargs_and_algo_must_agree(models) -> None:
+    agent, path = models["ppo"]
+    assert load(path, env_id="CartPole-v1", algo="ppo").act(OBS[0]) == agent.act(OBS[0])
+    with pytest.raises(ValueError, match=r"ppo\.json: field 'env_id' is 'CartPole-v1', but "
+                                         r"env_id='MountainCar-v0' was given"):
+        load(path, env_id="MountainCar-v0")
+    with pytest.raises(ValueError, match=r"field 'algo' is 'ppo', but algo='dqn'"):
+        load(path, algo="dqn")
+    with pytest.raises(ValueError, match=r"field 'env_kwargs.render_mode' is absent"):
+        load(path, env_kwargs={"render_mode": "rgb_array"})

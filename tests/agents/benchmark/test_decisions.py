@@ -166,3 +166,16 @@ def test_the_report_carries_power_targets_and_provenance(bench_run, tmp_path):
     assert f"per first approach: {c.approach['cost_plain'].mdd:.4f}" in mdd["detail"]
     assert "40 first approaches" in mdd["detail"]
     assert "BLAS openblas" in md or "BLAS " in md
+
+
+def test_a_bad_setting_is_refused_before_any_forecast_is_computed(monkeypatch):
+    import agents.benchmark.decisions as decisions
+
+    def no_work(*a, **k):
+        raise AssertionError("prepared envs before checking the settings")
+
+    monkeypatch.setattr(decisions, "prepare_envs", no_work)
+    with pytest.raises(ValueError, match="margin"):
+        run_benchmark(["none"], [5.0], windows=[3.0], n_episodes=4, progress=False)
+    with pytest.raises(ValueError, match="decision_window_s"):
+        run_benchmark(["none"], [0.1], windows=[-3.0], n_episodes=4, progress=False)
