@@ -7,6 +7,7 @@ Logic lives in :class:`deck_env.forecasts.ForecastCache`; this module only parse
 from __future__ import annotations
 
 import argparse
+import sys
 
 EPILOG = """examples:
   deck-landing cache info
@@ -34,9 +35,16 @@ def _cache(args: argparse.Namespace) -> int:
     from deck_env.forecasts import ForecastCache
 
     cache = ForecastCache(args.cache_dir)
+    if cache.dir.exists() and not cache.dir.is_dir():
+        raise ValueError(f"--cache-dir {cache.dir} is a file, not a cache directory")
     if args.action == "clear":
         n = cache.clear()
         print(f"removed {n} cache file(s) from {cache.dir}")
+        if cache.not_removed:
+            print(f"could not remove {len(cache.not_removed)} file(s) (permissions?): "
+                  + ", ".join(p.name for p in cache.not_removed[:5])
+                  + (" ..." if len(cache.not_removed) > 5 else ""), file=sys.stderr)
+            return 1
         return 0
     info = cache.info()
     print(f"forecast cache: {info['dir']}")

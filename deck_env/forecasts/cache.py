@@ -269,6 +269,8 @@ class ForecastCache:
                  max_bytes: int | None = None) -> None:
         self.dir = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         self.max_bytes = max_cache_bytes() if max_bytes is None else int(max_bytes)
+        #: files the last :meth:`clear` or :meth:`evict` could not delete (permissions)
+        self.not_removed: list[Path] = []
 
     # ------------------------------------------------------------------ housekeeping
     def files(self) -> list[Path]:
@@ -299,17 +301,33 @@ class ForecastCache:
 
     def clear(self) -> int:
         """Delete every cache file (and left-over temporary file); return how many cache
-        files were deleted. Other files in the directory are left alone."""
+        files were deleted. Other files in the directory are left alone; a file that cannot be
+        deleted (a shared cache: another user's file) is skipped with a warning and listed in
+        :attr:`not_removed`."""
         n = 0
+        self.not_removed = []
         for p in self.files():
-            with contextlib.suppress(FileNotFoundError):
-                p.unlink()
+            if self._unlink(p):
                 n += 1
         if self.dir.is_dir():
             for p in self.dir.iterdir():
                 if _TEMP_FILE.match(p.name):
-                    p.unlink(missing_ok=True)
+                    self._unlink(p)
         return n
+
+    def _unlink(self, p: Path) -> bool:
+        """Delete ``p``: True if it is gone now; False (logged, kept in :attr:`not_removed`)
+        when the file system refuses (permissions, a read-only mount)."""
+        try:
+            p.unlink()
+        except FileNotFoundError:
+            return False
+        except OSError as exc:
+            log.warning("forecast cache %s: cannot remove %s (%s); skipped", self.dir, p.name,
+                        exc.strerror or exc)
+            self.not_removed.append(p)
+            return False
+        return True
 
     def evict(self, keep: Path | None = None) -> list[Path]:
         """Delete the least recently used files until the cache fits :attr:`max_bytes`
@@ -326,8 +344,8 @@ class ForecastCache:
                 break
             if keep is not None and p == keep:
                 continue
-            with contextlib.suppress(FileNotFoundError):
-                p.unlink()
+            if not self._unlink(p) and p.exists():
+                continue  # not ours to remove (logged): it still counts toward the bound
             total -= sizes.get(p, 0)
             gone.append(p)
         if gone:

@@ -16,3 +16,38 @@ def test_the_energy_index_is_the_rotorcraft_sweeps_none_baseline():
     assert isinstance(threshold_agent("none", margin=0.2), CurrentStateThresholdAgent)
     assert type(threshold_agent("sine", ID)) is ThresholdAgent
     assert deck_env.ROTORCRAFT_ENV_ID == ID
+
+
+def test_make_agent_loads_a_plain_sb3_zip_with_the_callers_env(tmp_path):
+    """A zip without the project's config (as ``model.save()`` writes it): ``make_agent``
+    passes the env the caller runs (``env_id``, default DeckLanding-v0) and its kwargs."""
+    import gymnasium
+    import numpy as np
+    import pytest
+    from stable_baselines3 import PPO
+
+    from agents.registry import make_agent
+    from agents.sb3 import SB3Agent, train
+
+    model = PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0,
+                device="cpu")
+    path = tmp_path / "m.zip"
+    model.save(path)
+    agent = make_agent(str(path), env_id="CartPole-v1")
+    assert isinstance(agent, SB3Agent) and agent.config["env_id"] == "CartPole-v1"
+    obs = gymnasium.make("CartPole-v1").reset(seed=0)[0]
+    assert agent.act(obs) == int(model.predict(obs, deterministic=True)[0])
+    with pytest.raises(ValueError, match=r"m\.zip: its observation_space does not match .*"
+                                         "DeckLanding-v0"):
+        make_agent(str(path))  # the default env: not the model's
+    kw = {"predictor": "none", "cache_dir": str(tmp_path / "cache")}
+    deck = tmp_path / "deck.zip"
+    train("ppo", env_kwargs=kw, total_timesteps=64, n_envs=1, path=deck, eval_freq=0,
+          progress=False)
+    # with its config the config decides: env_id/env_kwargs are for plain zips only
+    assert make_agent(str(deck), env_id="CartPole-v1", env_kwargs={"x": 1}).config["env_id"] \
+        == "DeckLanding-v0"
+    (tmp_path / "deck.json").unlink()
+    agent = make_agent(str(deck), env_kwargs=kw)  # default env_id DeckLanding-v0
+    assert agent.config["env_settings"]["decision_dt"] == 0.5
+    assert agent.act(np.zeros(agent.model.observation_space.shape, np.float32)) in (0, 1)

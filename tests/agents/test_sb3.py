@@ -196,3 +196,31 @@ def test_policy_face_exports_every_name() -> None:
     assert face.train_policy is policy_training.train_policy
     assert face.load_policy is policy_agent.load_policy
     assert face.POLICY_SETTINGS is policy_training.POLICY_SETTINGS  # one dict (monkeypatchable)
+
+
+def test_train_log_dir_writes_progress_csv(tmp_path) -> None:
+    from agents.sb3 import log_formats
+
+    logs = tmp_path / "logs"
+    train("ppo", env_id="CartPole-v1", total_timesteps=128, n_envs=1,
+          hyperparams={"n_steps": 64, "batch_size": 64, "n_epochs": 1}, eval_freq=0,
+          progress=False, log_dir=logs)
+    lines = (logs / "progress.csv").read_text().splitlines()
+    assert len(lines) >= 2 and "time/total_timesteps" in lines[0]
+    assert log_formats()[0] == "csv"
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match="log directory .*file exists and is not a directory"):
+        train("ppo", env_id="CartPole-v1", total_timesteps=64, log_dir=tmp_path / "file")
+
+
+def test_train_policy_log_dir_writes_progress_csv(tmp_path) -> None:
+    from agents.policy import train_policy
+
+    logs = tmp_path / "logs"
+    train_policy({"predictor": "none", "cache_dir": str(tmp_path / "cache")},
+                 total_timesteps=128, n_envs=1, hyperparams={"n_steps": 64, "batch_size": 64,
+                                                             "n_epochs": 1},
+                 settings={"eval_freq": 0, "n_eval_episodes": 1}, progress=False,
+                 log_dir=logs)
+    lines = (logs / "progress.csv").read_text().splitlines()
+    assert len(lines) >= 2 and "time/total_timesteps" in lines[0]

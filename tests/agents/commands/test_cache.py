@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import deck_env  # noqa: F401
 from agents.cli import main
@@ -66,3 +67,27 @@ def test_cache_clear_removes_the_shrinkage_weights_and_calibrations_too(tmp_path
     assert main(["cache", "clear", "--cache-dir", str(tmp_path)]) == 0
     assert f"removed {len(names)} cache file(s)" in capsys.readouterr().out
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.hardening
+def test_cache_commands_refuse_a_file_and_report_what_clear_could_not_remove(
+        tmp_path, capsys, monkeypatch):
+    f = tmp_path / "not-a-dir"
+    f.write_text("x")
+    assert main(["cache", "info", "--cache-dir", str(f)]) == 2
+    assert "is a file, not a cache directory" in capsys.readouterr().err
+    d = tmp_path / "cache"
+    d.mkdir()
+    name = f"t-{'a' * 24}-{'b' * 8}.npz"
+    (d / name).write_bytes(b"x")
+    real = type(d).unlink
+
+    def unlink(self, *a, **k):
+        if self.name == name:
+            raise PermissionError(13, "Permission denied")
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(type(d), "unlink", unlink)
+    assert main(["cache", "clear", "--cache-dir", str(d)]) == 1
+    err = capsys.readouterr().err
+    assert "could not remove 1 file(s)" in err and name in err

@@ -504,3 +504,25 @@ def test_a_predictor_defined_in_python_c_runs_uncached_and_says_so(tmp_path):
     assert "obs (" in out.stdout
     assert "not cached: its class __main__.Level has no source file or text" in out.stderr
     assert list(tmp_path.glob("*.npz")) == []
+
+
+@pytest.mark.hardening
+def test_a_file_the_user_cannot_delete_is_skipped_with_a_warning(tmp_path, caplog, monkeypatch):
+    cache = forecasts.ForecastCache(tmp_path, max_bytes=10)
+    names = [f"t-{'a' * 24}-{'b' * 8}.npz", f"u-{'c' * 24}-{'d' * 8}.npz"]
+    for n in names:
+        (tmp_path / n).write_bytes(b"x" * 100)
+    real = type(tmp_path).unlink
+
+    def unlink(self, *a, **k):
+        if self.name == names[0]:
+            raise PermissionError(13, "Permission denied")
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(type(tmp_path), "unlink", unlink)
+    with caplog.at_level(logging.WARNING, logger="deck_env.forecasts"):
+        gone = cache.evict()
+    assert [p.name for p in gone] == [names[1]] and "cannot remove" in caplog.text
+    (tmp_path / names[1]).write_bytes(b"x")
+    assert cache.clear() == 1 and [p.name for p in cache.not_removed] == [names[0]]
+    assert (tmp_path / names[0]).exists()
