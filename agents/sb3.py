@@ -9,8 +9,12 @@
   terminal; elsewhere one log line (:mod:`logging`, logger ``agents.sb3``) per evaluation.
 * :func:`load` reads a saved model and its config back as an :class:`SB3Agent` *without
   unpickling anything from the files* (:mod:`agents.sb3_zip`): SB3's own ``PPO.load`` unpickles
-  entries of the zip and so runs any code a crafted zip hides. Only load models you trust anyway:
-  torch and SB3 remain large attack surfaces.
+  entries of the zip and so runs any code a crafted zip hides. A plain SB3 zip (``model.save``)
+  or an rl-zoo3 zip, without the project's config, loads the same way with the env given:
+  ``load(path, env_id="DeckLanding-v0", env_kwargs={...})`` (algorithm inferred from the zip,
+  or ``algo=``). Only load models you trust anyway: torch and SB3 remain large attack surfaces.
+* ``train(..., log_dir=...)`` writes SB3's ``progress.csv`` (and TensorBoard event files when
+  tensorboard is installed) there (:func:`configure_logger`).
 * :class:`SB3Agent` makes an SB3 model an agent like the others (``act(obs) -> int``). Its
   :meth:`~SB3Agent.bind` refuses an env whose observations differ from the training env's
   (:func:`observation_mismatch`: env id, ``obs_mode``, ``decision_dt``, ``lead_times_s``, the
@@ -563,13 +567,14 @@ def load(path: str | os.PathLike, deterministic: bool = True, *, env_id: str | N
     (type, shape, dtype, ``n``, a Box's bounds), else ``ValueError``. The algorithm is ``algo``
     (``"ppo"`` or ``"dqn"``) or inferred from the policy class the zip records in plain JSON
     next to its pickled payload (:func:`agents.sb3_zip.infer_algo`): a
-    ``stable_baselines3.dqn.policies`` class is DQN, an ``ActorCriticPolicy`` (or its CNN /
-    multi-input variants) of ``stable_baselines3.common.policies`` is PPO -- A2C saves the same
-    policy classes and would match too; it is not supported (:data:`ALGOS` has no ``"a2c"``),
-    and an A2C zip loaded as PPO is refused or, if SB3 accepts it, acts with the same policy
-    network -- and sb3-contrib's maskable policies are MaskablePPO, which this loader does not
-    support (the project's MaskablePPO policies load with :func:`agents.policy.load_policy` and
-    their config). Anything else asks for ``algo=``. Schedules (learning rate, clip ranges) do
+    ``stable_baselines3.dqn.policies`` class is DQN; an ``ActorCriticPolicy`` (or its CNN /
+    multi-input variants) of ``stable_baselines3.common.policies`` is PPO (A2C saves the same
+    policy classes and would match too: A2C is not supported, :data:`ALGOS` has no ``"a2c"``,
+    and an A2C zip is read as PPO); sb3-contrib's maskable policies are MaskablePPO, which this
+    loader refuses (the project's MaskablePPO policies load with
+    :func:`agents.policy.load_policy` and their config). Anything else is a ``ValueError``
+    asking for ``algo=``; a given ``algo`` must own the zip's policy class. Schedules
+    (learning rate, clip ranges) do
     not matter for evaluation: they become constants, the zip's plain value where it records
     one, else SB3's default (:data:`agents.sb3_zip.SCHEDULE_DEFAULTS`; a linear schedule becomes
     its start value), and DQN's ``train_freq`` SB3's default; the agent's ``config["supplied"]``
@@ -676,8 +681,9 @@ def _load_plain(zip_path: Path, zipped: Any, deterministic: bool, env_id: str,
     config: dict[str, Any] = {
         "algo": inferred,
         "env_id": env_id,
-        "env_kwargs": {k: v for k, v in env_kwargs.items() if is_plain(v)},
-        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not is_plain(v)},
+        # as training_config: plain settings only, files and objects listed by repr
+        "env_kwargs": {k: v for k, v in env_kwargs.items() if _saved(k, v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not _saved(k, v)},
         "source": "plain SB3/rl-zoo3 zip (no project config): env given to load",
         "supplied": how["supplied"],
     }

@@ -18,6 +18,12 @@ unpickled:
    saved hyperparameters. An entry it has no safe replacement for, or whose recorded type is not
    the one expected, is refused with a ``ValueError`` naming the entry. The rebuilt spaces are
    checked against the shape, dtype and size the zip records in plain JSON.
+   Without a config (a plain SB3 zip as ``model.save()`` writes it, or an rl-zoo3 zip),
+   :func:`supplies_from_env` builds them from an env the caller names and the zip's plain
+   JSON: the policy class by the module and name recorded next to its payload
+   (:func:`policy_class_name`, which also gives the algorithm, :func:`infer_algo`), schedules
+   as constants (the zip's plain value where recorded, else SB3's default), the spaces checked
+   against the zip's plain record including a Box's bounds.
 3. :func:`build_model` loads each ``.pth`` member with ``torch.load(weights_only=True)`` (as SB3
    2.9's ``load_from_zip_file`` does too; this check keeps it so if SB3 changes), then hands SB3
    a copy of the archive whose serialized payloads are *removed*, with the replacements as

@@ -25,12 +25,14 @@ from __future__ import annotations
 from typing import Any, Self
 
 import gymnasium as gym
+import numpy as np
 
 from deck_env.config import ReplayConfig, check_setting_names
 from deck_env.forecasts import ForecastCache, make_grid
 from deck_env.grid import check_memory
 from deck_env.motion.record import MotionRecord
 from deck_env.records import resolve_records
+from predictor.base import check_finite
 
 __all__ = ["ReplayEnv"]
 
@@ -137,12 +139,15 @@ class ReplayEnv(gym.Env):
         r = options.get("record")
         if r is None:
             r = int(self.np_random.integers(len(self.records)))
-        elif not 0 <= int(r) < len(self.records):
-            raise ValueError(f"options['record']={r} out of range [0, {len(self.records)})")
+        elif (isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, np.integer))
+              or not 0 <= int(r) < len(self.records)):  # 0.7, True, "1" are no record index
+            raise ValueError(f"options['record'] must be an integer in [0, {len(self.records)}),"
+                             f" got {r!r}")
         scenario = self.scenario(int(r))
         g = scenario.grid
         if options.get("start_time") is not None:
-            return scenario, scenario.start_at(float(options["start_time"]))
+            t = check_finite("options['start_time']", options["start_time"], "time [s]")
+            return scenario, scenario.start_at(t)
         return scenario, int(self.np_random.integers(g.first_start, g.last_start + 1))
 
     # ------------------------------------------------------------------ rendering

@@ -110,11 +110,22 @@ def _write_animation(frames: list[np.ndarray], path: Path, fps: float, writer: A
     return path
 
 
+#: The frame rates a GIF or MP4 is written at [1/s] (a GIF stores each frame's duration in
+#: hundredths of a second as a 16-bit number: at most 655 s per frame).
+FPS_RANGE: tuple[float, float] = (0.1, 100.0)
+
+
+def check_fps(fps: Any, name: str = "fps") -> float:
+    """``fps`` as a float within :data:`FPS_RANGE`, else ``ValueError`` naming ``name``."""
+    from predictor.base import check_in_range
+
+    return check_in_range(name, fps, *FPS_RANGE, what="frame rate")
+
+
 def _check_frames(frames: list[np.ndarray], fps: float) -> None:
     if not frames:
         raise ValueError("no frames to write")
-    if not fps > 0:
-        raise ValueError(f"fps must be > 0, got {fps}")
+    check_fps(fps)
 
 
 def write_gif(frames: list[np.ndarray], path: str | os.PathLike, fps: float = 4.0) -> Path:
@@ -174,8 +185,7 @@ def play(
     """Render an episode of ``env_id``'s env: ``output`` ending in ``.gif`` -> a GIF, ``.mp4``
     -> a video (needs ffmpeg), otherwise a folder of PNGs. The output is checked
     (:func:`check_output`) first."""
-    if not fps > 0:
-        raise ValueError(f"fps must be > 0, got {fps}")
+    check_fps(fps)
     check_output(output)
     record, frames = record_frames(agent, env_kwargs, seed=seed, max_frames=max_frames,
                                    env_id=env_id)

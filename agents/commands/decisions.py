@@ -618,13 +618,12 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_play(args: argparse.Namespace) -> int:
-    from agents.benchmark.play import check_output, play
+    from agents.benchmark.play import check_fps, check_output, play
     from agents.evaluation import TEST_SEEDS
     from agents.registry import make_agent
-    from predictor.base import check_positive
 
     _at_least(args.seed, "--seed", 0)
-    check_positive("--fps", args.fps)
+    check_fps(args.fps, "--fps")
     _at_least(args.max_frames, "--max-frames")
     kw = _env_kwargs(args, [args.predictor])
     if "render_mode" in kw:

@@ -643,3 +643,30 @@ def test_bad_settings_are_refused_before_any_work(tmp_path, capsys, argv, messag
     assert time.perf_counter() - t0 < 20  # no forecast was computed
     assert message in capsys.readouterr().err
     assert not list((tmp_path / "c").glob("*.npz")) if (tmp_path / "c").exists() else True
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("fps", ["1e-9", "0", "1e6", "nan"])
+def test_play_refuses_a_frame_rate_a_gif_cannot_hold(tmp_path, capsys, fps):
+    assert main(["play", "--predictor", "none", "--fps", fps, "-o", str(tmp_path / "e.gif"),
+                 "--cache-dir", str(tmp_path / "c")]) == 2
+    assert "--fps must be a finite frame rate in [0.1, 100]" in capsys.readouterr().err
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("exc, code, line", [(KeyboardInterrupt, 130, "interrupted"),
+                                             (BrokenPipeError, 141, None)])
+def test_ctrl_c_and_a_closed_pipe_end_without_a_traceback(monkeypatch, capsys, exc, code, line):
+    def command(args):  # a command interrupted, or whose reader closed the pipe
+        raise exc
+
+    parser = build_parser(["info"])
+    action = next(a for a in parser._actions if a.dest == "command")
+    monkeypatch.setattr(action.choices["info"], "_defaults",
+                        dict(action.choices["info"]._defaults, func=command))
+    monkeypatch.setattr("agents.cli.build_parser", lambda argv=None: parser)
+    with monkeypatch.context() as m:
+        m.setattr("os.dup2", lambda *a: None)  # keep pytest's captured stdout
+        assert main(["info", "x.csv"]) == code
+    err = capsys.readouterr().err.strip()
+    assert err == ("" if line is None else f"deck-landing info: {line}")

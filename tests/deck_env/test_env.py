@@ -676,6 +676,13 @@ def test_reset_options_are_checked():
         env.reset(options={"record": 5})
     with pytest.raises(ValueError, match="unknown reset option"):
         env.reset(options={"bogus": 1})
+    for bad in (0.7, True, "0"):  # no record index (int() would take them)
+        with pytest.raises(ValueError, match=r"options\['record'\] must be an integer"):
+            env.reset(options={"record": bad})
+    for bad in (float("inf"), float("nan"), "60"):
+        with pytest.raises(ValueError, match=r"options\['start_time'\] must be a (finite )?time"):
+            env.reset(options={"record": 0, "start_time": bad})
+    env.reset(options={"record": np.int64(0)})  # a numpy integer is an index
 
 
 def test_calibration_outcome_table_api():
