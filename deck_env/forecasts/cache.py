@@ -91,6 +91,12 @@ _PROJECT_PACKAGES = ("deck_env", "predictor")
 _ROOT = Path(__file__).resolve().parents[2]
 
 
+def _json_checksum(value: Any) -> str:
+    """SHA-256 of a JSON value's canonical text (sorted keys, no spaces)."""
+    text = json.dumps(value, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
 _logged_identity: set[str] = set()
 
 
@@ -411,7 +417,11 @@ class ForecastCache:
             if data["key"] != json.loads(key_json):
                 return None
             value = data[field]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+            if data.get("checksum") != _json_checksum(value):
+                log.warning("cache file %s was edited or is corrupt (its checksum does not "
+                            "match its %s); rebuilding", path, field)
+                return None
+        except (OSError, ValueError, KeyError, TypeError, RecursionError) as exc:
             log.warning("cache file %s is unreadable (%s); rebuilding", path, exc)
             return None
         with contextlib.suppress(OSError):
@@ -419,9 +429,12 @@ class ForecastCache:
         return value
 
     def save_json(self, path: Path, key_json: str, field: str, value: Any) -> None:
-        """Write ``{"key": ..., field: value}`` atomically (a failed write is logged)."""
+        """Write ``{"key": ..., field: value, "checksum": ...}`` atomically (a failed write is
+        logged); the checksum (:func:`_json_checksum` of the value) lets :meth:`load_json`
+        refuse an edited or truncated file, as the tables' checksum does."""
         try:
-            atomic_write_text(path, json.dumps({"key": json.loads(key_json), field: value},
+            atomic_write_text(path, json.dumps({"key": json.loads(key_json), field: value,
+                                                "checksum": _json_checksum(value)},
                                                sort_keys=True, indent=1))
         except OSError as exc:
             log.warning("could not write cache file %s: %s", path, exc)

@@ -526,3 +526,28 @@ def test_a_file_the_user_cannot_delete_is_skipped_with_a_warning(tmp_path, caplo
     (tmp_path / names[1]).write_bytes(b"x")
     assert cache.clear() == 1 and [p.name for p in cache.not_removed] == [names[0]]
     assert (tmp_path / names[0]).exists()
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("edit", ["reverse rows", "truncate", "drop checksum"])
+def test_an_edited_json_cache_file_is_rebuilt_not_used(tmp_path, caplog, edit):
+    import json
+
+    cache = forecasts.ForecastCache(tmp_path)
+    path, key = cache.path("calibration-x-moderate", {"a": 1}, None, ("deck_env.forecasts",),
+                           ".json")
+    rows = [[0.0, 0.1, 0.2], [0.0, 0.3, 0.6]]
+    cache.save_json(path, key, "calibration", {"abs_quantiles": rows})
+    assert cache.load_json(path, key, "calibration") == {"abs_quantiles": rows}
+    data = json.loads(path.read_text())
+    if edit == "reverse rows":  # still a valid calibration, but not the one computed
+        data["calibration"]["abs_quantiles"] = rows[::-1]
+        path.write_text(json.dumps(data))
+    elif edit == "truncate":
+        path.write_text(path.read_text()[:40])
+    else:
+        del data["checksum"]
+        path.write_text(json.dumps(data))
+    with caplog.at_level(logging.WARNING, logger="deck_env.forecasts"):
+        assert cache.load_json(path, key, "calibration") is None
+    assert "rebuilding" in caplog.text
