@@ -375,6 +375,10 @@ def register(subparsers: Any) -> None:
                    "default 10000, for maskable-ppo agents.policy.POLICY_SETTINGS's)")
     p.add_argument("--eval-episodes", type=int, default=100,
                    help="test episodes to evaluate the trained policy on (0: skip)")
+    p.add_argument("--log-dir", default=None, metavar="DIR",
+                   help="write SB3's training log here: progress.csv (and TensorBoard event "
+                   "files when tensorboard is installed); with --seeds one subfolder seed<N> "
+                   "per seed")
     _add_common(p)
     _add_engine(p, "each seed's training run")
     p.set_defaults(func=single_threaded(cmd_train))
@@ -408,18 +412,20 @@ def _check_windows(windows: list[float]) -> None:
         raise ValueError(f"--windows must lie in [1, 18] s (within the groove): {windows}")
 
 
-def _extra_agents(specs: list[str], predictor: str | None,
-                  predictors: list[str]) -> dict[str, tuple[Any, str]]:
+def _extra_agents(specs: list[str], predictor: str | None, predictors: list[str],
+                  env_id: str = "DeckLanding-v0",
+                  env_kwargs: dict[str, Any] | None = None) -> dict[str, tuple[Any, str]]:
     """``--agent`` rows: name -> (agent, predictor in its loop), each agent made (a model
-    loaded) before any work. The predictor: ``--agent-predictor``, else a model config's own
-    (a built-in), else ``ar`` when the run has it, else the first of ``--predictors``."""
+    loaded: a plain SB3 zip with the run's ``env_id`` and ``env_kwargs``) before any work. The
+    predictor: ``--agent-predictor``, else a model config's own (a built-in), else ``ar`` when
+    the run has it, else the first of ``--predictors``."""
     from agents.registry import make_agent
 
     out: dict[str, tuple[Any, str]] = {}
     for spec in specs:
         if spec in out:
             raise ValueError(f"--agent {spec!r} is given twice")
-        agent = make_agent(spec)
+        agent = make_agent(spec, env_id=env_id, env_kwargs=env_kwargs)
         own = ((getattr(agent, "config", None) or {}).get("env_kwargs") or {}).get("predictor")
         pred = predictor or own or ("ar" if "ar" in predictors else predictors[0])
         out[spec] = (agent, _predictor(str(pred)))
@@ -459,7 +465,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if alphas is not None and not all(0.0 < a < 1.0 for a in alphas):
         raise ValueError(f"--alphas must lie strictly between 0 and 1, got {alphas}")
     kw = _env_kwargs(args, predictors + ["none"])
-    extra = _extra_agents(args.agent, args.agent_predictor, predictors)  # loaded before work
+    extra = _extra_agents(args.agent, args.agent_predictor, predictors, env_id,
+                          kw)  # loaded before any work
     check_writable_dir(args.output)  # before the work
     check_writable_dir(f"{args.output}/{REPORT_SUBDIR}")
     bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
@@ -576,7 +583,17 @@ def cmd_train(args: argparse.Namespace) -> int:
     folders = {p.parent for p in paths}
     if eval_freq > 0:
         folders |= {eval_dir(p) for p in paths}
+    if args.log_dir is not None and on_ray:
+        raise ValueError("--log-dir is not available with --engine ray (each trial logs to "
+                         "its Ray Tune trial folder)")
+    log_dirs = {s: None if args.log_dir is None else
+                (Path(args.log_dir) if len(seeds) == 1 else Path(args.log_dir) / f"seed{s}")
+                for s in seeds}
+    folders |= {d for d in log_dirs.values() if d is not None}
     with _new_dirs_removed_on_error(sorted(folders)):
+        for d in log_dirs.values():
+            if d is not None:
+                check_writable_dir(d, "log directory")
         check_writable_file(output, "model output")  # -o itself: not a folder, say
         for target in paths:  # before the work
             for f in (target, config_path(target), evaluation_path(target)):
@@ -604,11 +621,12 @@ def cmd_train(args: argparse.Namespace) -> int:
             settings = {} if args.eval_freq is None else {"eval_freq": args.eval_freq}
             agent = train_policy(kw, total_timesteps=args.timesteps, n_envs=args.n_envs,
                                  seed=seed, path=target, settings=settings,
-                                 progress=not args.no_progress)
+                                 progress=not args.no_progress, log_dir=log_dirs[seed])
         else:
             agent = train(args.algo, env_kwargs=kw, total_timesteps=args.timesteps,
                           n_envs=args.n_envs, seed=seed, path=target,
-                          progress=not args.no_progress, eval_freq=eval_freq, env_id=env_id)
+                          progress=not args.no_progress, eval_freq=eval_freq, env_id=env_id,
+                          log_dir=log_dirs[seed])
         _report_trained(agent)
         if args.eval_episodes > 0:
             res = evaluate(agent, kw, n_episodes=args.eval_episodes, n_jobs=args.jobs,
@@ -630,8 +648,8 @@ def cmd_play(args: argparse.Namespace) -> int:
         raise ValueError("play renders render_mode='rgb_array' frames; do not set render_mode "
                          "in --env-kwargs")
     check_output(args.output)  # before the work
-    agent = make_agent(args.agent, margin=args.margin)
     kw["predictor"] = args.predictor
+    agent = make_agent(args.agent, margin=args.margin, env_id=env_id_of(args), env_kwargs=kw)
     seed = TEST_SEEDS[0] if args.seed is None else args.seed
     record, paths = play(agent, args.output, kw, seed=seed, fps=args.fps,
                          max_frames=args.max_frames, env_id=env_id_of(args))

@@ -670,3 +670,14 @@ def test_ctrl_c_and_a_closed_pipe_end_without_a_traceback(monkeypatch, capsys, e
         assert main(["info", "x.csv"]) == code
     err = capsys.readouterr().err.strip()
     assert err == ("" if line is None else f"deck-landing info: {line}")
+
+
+def test_train_log_dir_writes_progress_csv_per_seed(tmp_path):
+    out = tmp_path / "m" / "dqn.zip"
+    logs = tmp_path / "logs"
+    assert main(["train", "--algo", "dqn", "--seeds", "1,2", "--timesteps", "64",
+                 "--n-envs", "1", "--eval-freq", "0", "--eval-episodes", "0",
+                 "--predictor", "none", "-o", str(out), "--log-dir", str(logs),
+                 "--cache-dir", str(tmp_path / "c"), "--no-progress"]) == 0
+    for s in (1, 2):
+        assert (logs / f"seed{s}" / "progress.csv").is_file()
