@@ -142,6 +142,8 @@ def _env_kwargs(args: argparse.Namespace, predictors: list[str]) -> dict[str, An
         if value:
             kw[name] = (tuple(c.strip() for c in value.split(",") if c.strip())
                         if name == "conditions" else value)
+    if getattr(args, "no_progress", False) and "progress" not in kw:
+        kw["progress"] = False  # --no-progress / --quiet: the env's forecast lines too
     check_env_settings(kw, predictors, env_id_of(args))
     return kw
 

@@ -268,12 +268,14 @@ def test_quiet_also_silences_the_progress_lines(tmp_path, monkeypatch, capsys):
             super().__init__(*args, **{**kwargs, "every_s": 1e-9})
 
     monkeypatch.setattr(progress_mod, "Progress", EveryUnit)
-    args = ["sweep", "--predictors", "none", "--values", "0", "--episodes", "2",
-            "--cache-dir", str(tmp_path / "c")]
-    assert main(args + ["-o", str(tmp_path / "a")]) == 0
-    assert "episodes (" in capsys.readouterr().err
-    assert main(["--quiet", *args, "-o", str(tmp_path / "b")]) == 0
-    assert "episodes (" not in capsys.readouterr().err
+    args = ["sweep", "--predictors", "persistence", "--values", "0", "--episodes", "2"]
+    assert main(args + ["-o", str(tmp_path / "a"), "--cache-dir", str(tmp_path / "c1")]) == 0
+    err = capsys.readouterr().err
+    assert "episodes (" in err and "forecasts (persistence, record" in err
+    assert main(["--quiet", *args, "-o", str(tmp_path / "b"),
+                 "--cache-dir", str(tmp_path / "c2")]) == 0  # computes its forecasts again
+    err = capsys.readouterr().err
+    assert "episodes (" not in err and "forecasts (" not in err
 
 
 # ------------------------------------------------------------------ item 8: outputs first
