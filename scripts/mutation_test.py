@@ -832,6 +832,52 @@ MUTATIONS: tuple[Mutation, ...] = (
        ("tests/agents/benchmark/test_resolution.py",),
        "value of the predictor: the gap taken to zero cost instead of to the true-future "
        "threshold"),
+    # bring your own: identity, plug-ins, model configs, JSON cache files, seeds (issues 23, 25)
+    _m("identity-no-private-attributes", SRC,
+       "if k.startswith(\"_\") or not k.endswith(\"_\")})",
+       "if not k.startswith(\"_\") and not k.endswith(\"_\")})",
+       ("tests/deck_env/forecasts/test_cache.py::"
+        "test_two_instances_differing_in_a_private_attribute_get_their_own_tables",),
+       "cache identity: a user class's private attributes left out (two instances share "
+       "tables)"),
+    _m("plugin-not-checked", SRC, "    return check_predictor(obj, f\"predictor {name!r}\")",
+       "    return obj", ("tests/agents/test_cli.py::"
+                         "test_a_module_class_predictor_runs_through_evaluate",),
+       "plug-in predictor: the contract not checked (a module attribute that is no predictor "
+       "runs)"),
+    _m("config-files-allowed", "agents/sb3_zip.py",
+       "        if key in FILE_SETTINGS:\n",
+       "        if False:\n", ("tests/agents/test_sb3_zip.py::"
+                             "test_a_model_config_naming_files_or_code_is_refused",),
+       "model config: records and cache_dir accepted (a model file makes the env read files)"),
+    _m("config-plugin-allowed", "agents/sb3_zip.py",
+       "        if key == \"predictor\" and not is_builtin_predictor(value):",
+       "        if key == \"predictor\" and False:", ("tests/agents/test_sb3_zip.py::"
+                                                   "test_a_model_config_naming_files_or_code_is_"
+                                                   "refused",),
+       "model config: a plug-in predictor accepted (a model file imports a module)"),
+    _m("json-checksum-ignored", CA,
+       "            if data.get(\"checksum\") != _json_checksum(value):",
+       "            if False:", ("tests/deck_env/forecasts/test_cache.py::"
+                                "test_an_edited_json_cache_file_is_rebuilt_not_used",),
+       "cache: an edited shrinkage or calibration JSON file used"),
+    _m("seeds-ignore-split", EV, "        seeds = split_seeds(split)",
+       "        seeds = TEST_SEEDS", ("tests/agents/test_evaluation.py::"
+                                     "test_default_seeds_follow_the_split",),
+       "evaluate: validation episodes drawn from the test seeds"),
+    _m("sweep-duplicates-kept", "agents/benchmark/sweep.py",
+       "        if twice:  # each point once: a repeat would only duplicate results",
+       "        if False:", ("tests/agents/test_evaluation.py::test_bad_input",),
+       "sweep: a predictor or value given twice duplicates points and episodes"),
+    _m("benchmark-settings-unchecked", "agents/benchmark/decisions.py",
+       "                threshold_agent(p, env_id, **with_window({\"margin\": m}, w))",
+       "                pass", ("tests/agents/benchmark/test_decisions.py::"
+                               "test_a_bad_setting_is_refused_before_any_forecast_is_computed",),
+       "benchmark: a bad margin refused only after the forecast tables"),
+    _m("reset-record-float", "deck_env/replay.py",
+       "        elif (isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, np.integer))",
+       "        elif (False", ("tests/deck_env/test_env.py::test_reset_options_are_checked",),
+       "reset: options['record']=0.7 or True taken as a record index"),
 )
 
 

@@ -585,7 +585,8 @@ def test_a_module_class_predictor_runs_through_evaluate(tmp_path, monkeypatch, c
     assert list((tmp_path / "c").glob("*plugmod_cli*Level*.npz"))  # its tables are cached
     # a bad plug-in name fails before any work, naming it
     for bad, why in (("plugmod_cli:Nope", "has no 'Nope'"), ("no_such_mod:X", "cannot import"),
-                     ("plugmod_cli:np", "lacks the predictor method")):
+                     ("plugmod_cli:np", "predictor 'plugmod_cli:np' (module) lacks the "
+                                        "predictor method")):
         assert main(["evaluate", "--predictors", bad, "-o", str(tmp_path / "x")]) == 2, bad
         assert why in capsys.readouterr().err, bad
 

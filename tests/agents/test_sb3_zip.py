@@ -465,6 +465,8 @@ def test_cli_play_refuses_a_malicious_model(models, tmp_path, capsys) -> None:
 @pytest.mark.hardening
 @pytest.mark.parametrize("env_kwargs, field", [
     ({"records": ["/etc/passwd"]}, "env_kwargs.records"),
+    ({"records": {"test": ["passwd.csv"]}}, "env_kwargs.records"),  # a bare file name too
+    ({"cache_dir": "here"}, "env_kwargs.cache_dir"),
     ({"cache_dir": "/tmp/elsewhere"}, "env_kwargs.cache_dir"),
     ({"conditions": ["moderate", "../../etc/passwd"]}, "env_kwargs.conditions"),
     ({"hull": "C:\\\\Windows\\\\x"}, "env_kwargs.hull"),
