@@ -85,7 +85,8 @@ def test_bad_input_is_a_clean_error(argv, message, capsys, tmp_path) -> None:
     [
         (["sweep", "--param", "colour", "--predictors", "none"], "invalid choice: 'colour'"),
         (["train", "--algo", "a2c"], "invalid choice: 'a2c'"),
-        (["play", "--predictor", "crystal-ball"], "invalid choice: 'crystal-ball'"),
+        (["play", "--predictor", "crystal-ball"],
+         "argument --predictor: unknown predictor 'crystal-ball'; known:"),
     ],
 )
 def test_bad_choices_are_usage_errors(argv, message, capsys) -> None:
