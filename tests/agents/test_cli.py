@@ -354,8 +354,8 @@ def test_scripts_check_outputs_first(name, argv):
 # ------------------------------------------------------------------ item 14: early errors
 @pytest.mark.parametrize("argv,message", [
     (["play", "--seed", "-5"], "--seed must be >= 0"),
-    (["play", "--fps", "0"], "--fps must be a finite number > 0"),
-    (["play", "--fps", "nan"], "--fps must be a finite number > 0"),
+    (["play", "--fps", "0"], "--fps must be a finite frame rate in [0.1, 100]"),
+    (["play", "--fps", "nan"], "--fps must be a finite frame rate in [0.1, 100]"),
     (["play", "--max-frames", "0"], "--max-frames must be >= 1"),
 ])
 def test_play_rejects_bad_arguments_before_rendering(tmp_path, capsys, argv, message):
