@@ -309,11 +309,18 @@ def make_training_env(env_id: str, env_kwargs: Mapping[str, Any], n_envs: int, s
     return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=dict(env_kwargs), **wrapper)
 
 
+#: Env settings of the run, not of the model: never saved in its config (the display).
+RUN_SETTINGS: frozenset[str] = frozenset({"progress"})
+
+
 def _saved(key: str, value: Any) -> bool:
     """An env setting the model's config keeps: plain data that names no file or code
-    (:func:`agents.sb3_zip.check_config_settings` refuses the others when loading)."""
+    (:func:`agents.sb3_zip.check_config_settings` refuses the others when loading) and is not
+    a setting of the run (:data:`RUN_SETTINGS`)."""
     from agents.sb3_zip import check_config_settings
 
+    if key in RUN_SETTINGS:
+        return False
     if not is_plain(value):
         return False
     try:
@@ -335,7 +342,8 @@ def training_config(algo: str, env_id: str, env_kwargs: Mapping[str, Any], *, to
         "algo": algo,
         "env_id": env_id,
         "env_kwargs": {k: v for k, v in env_kwargs.items() if _saved(k, v)},
-        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not _saved(k, v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items()
+                                 if not _saved(k, v) and k not in RUN_SETTINGS},
         **dict(env or {}),
         "total_timesteps": total,
         "n_envs": n_envs,
@@ -683,7 +691,8 @@ def _load_plain(zip_path: Path, zipped: Any, deterministic: bool, env_id: str,
         "env_id": env_id,
         # as training_config: plain settings only, files and objects listed by repr
         "env_kwargs": {k: v for k, v in env_kwargs.items() if _saved(k, v)},
-        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items() if not _saved(k, v)},
+        "env_kwargs_not_saved": {k: repr(v) for k, v in env_kwargs.items()
+                                 if not _saved(k, v) and k not in RUN_SETTINGS},
         "source": "plain SB3/rl-zoo3 zip (no project config): env given to load",
         "supplied": how["supplied"],
     }

@@ -684,3 +684,12 @@ def test_with_a_config_env_id_env_kwargs_and_algo_must_agree(models) -> None:
         load(path, algo="dqn")
     with pytest.raises(ValueError, match=r"field 'env_kwargs.render_mode' is absent"):
         load(path, env_kwargs={"render_mode": "rgb_array"})
+
+
+def test_a_run_setting_is_not_part_of_a_models_config() -> None:
+    from agents.sb3 import training_config
+
+    cfg = training_config("ppo", "DeckLanding-v0", {"progress": False, "split": "train"},
+                          total=1, n_envs=1, seed=0, policy="MlpPolicy", params={},
+                          torch_threads=1, wall=1.0)
+    assert cfg["env_kwargs"] == {"split": "train"} and cfg["env_kwargs_not_saved"] == {}
