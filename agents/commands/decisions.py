@@ -248,9 +248,41 @@ def _predictor_arg(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from exc
 
 
+def _records(specs: list[str], args: argparse.Namespace) -> dict[str, list[Any]] | None:
+    """``--records SPLIT=FILE,...`` read with the loader flags
+    (:func:`agents.commands.motion.loader_options`): ``{split: [MotionRecord, ...]}``, or
+    ``None`` without ``--records``. Errors name the flag, the split or the file."""
+    from agents.commands.motion import loader_options
+    from deck_env.motion import load_motion
+    from deck_env.records import SPLITS
+
+    if not specs:
+        return None
+    options = loader_options(args)
+    out: dict[str, list[Any]] = {}
+    for spec in specs:
+        split, sep, files = spec.partition("=")
+        split = split.strip()
+        if not sep or split not in SPLITS or split == "all":
+            raise ValueError(f"--records {spec!r}: write SPLIT=FILE[,FILE...] with SPLIT one of "
+                             "train, validation, test")
+        if split in out:
+            raise ValueError(f"--records: split {split!r} is given twice")
+        paths = [f.strip() for f in files.split(",") if f.strip()]
+        if not paths:
+            raise ValueError(f"--records {spec!r}: name at least one file")
+        out[split] = [load_motion(f, **options) for f in paths]
+    missing = [s for s in ("validation", "test") if s not in out]
+    if missing:
+        raise ValueError(f"--records: the benchmark selects on validation and reports on test; "
+                         f"give {', '.join(missing)}= files too")
+    return out
+
+
 def register(subparsers: Any) -> None:
     from agents.benchmark.sweep import SWEEP_PARAMS
     from agents.commands import examples
+    from agents.commands.motion import add_loader_flags
     from agents.policy import ALGO as POLICY_ALGO
     from agents.registry import AGENT_NAMES
     from agents.sb3 import ALGOS
@@ -312,6 +344,12 @@ def register(subparsers: Any) -> None:
                    help="add your agent as a row on the same test episodes (repeatable): a "
                    "model .zip, a plug-in 'package.module:Class' or a deck_landing.agents entry "
                    f"point, or one of {', '.join(AGENT_NAMES)}; labelled by what you typed")
+    p.add_argument("--records", action="append", default=[], metavar="SPLIT=FILE[,FILE...]",
+                   help="your own motion files instead of the synthesised set (repeatable, one "
+                   "per split: validation=a.csv,b.csv --records test=c.csv; train= fits the "
+                   "shrinkage weights, else the predictors run unshrunk), read with the "
+                   "--columns/--units/--frame/--decimal/--fs flags before any work")
+    add_loader_flags(p)
     p.add_argument("--agent-predictor", default=None, type=_predictor_arg,
                    help="predictor in the loop of the --agent rows (default: a model's own, "
                    "else ar when it runs, else the first of --predictors)")
@@ -437,6 +475,7 @@ def _extra_agents(specs: list[str], predictor: str | None, predictors: list[str]
 def cmd_evaluate(args: argparse.Namespace) -> int:
     from agents.benchmark.decisions import run_benchmark
     from agents.benchmark.reports import REPORT_SUBDIR, text_table, write_report
+    from agents.commands import check_env_settings
     from predictor._lib.atomic_io import check_writable_dir
 
     env_id = env_id_of(args)
@@ -467,6 +506,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     if alphas is not None and not all(0.0 < a < 1.0 for a in alphas):
         raise ValueError(f"--alphas must lie strictly between 0 and 1, got {alphas}")
     kw = _env_kwargs(args, predictors + ["none"])
+    records = _records(args.records, args)
+    if records is not None:
+        for name in ("records", "conditions"):
+            if name in kw:
+                raise ValueError(f"--records replaces the synthesised set: drop {name} from "
+                                 "--env-kwargs / --conditions")
+        kw["records"] = records
+        check_env_settings(dict(kw, split="test"), predictors + ["none"], env_id)
     extra = _extra_agents(args.agent, args.agent_predictor, predictors, env_id,
                           kw)  # loaded before any work
     check_writable_dir(args.output)  # before the work

@@ -684,3 +684,58 @@ def test_train_log_dir_writes_progress_csv_per_seed(tmp_path):
                  "--cache-dir", str(tmp_path / "c"), "--no-progress"]) == 0
     for s in (1, 2):
         assert (logs / f"seed{s}" / "progress.csv").is_file()
+
+
+def _user_csv(path, realization, frame_sign=1.0):
+    """A record as a user's file: units in the header, heave in feet, another sign for heave."""
+    from deck_env.motion import synthesize
+
+    r = synthesize("moderate", realization, duration=600.0, fs=10.0)
+    lines = ["Time (s),Heave [ft],Roll (deg),Pitch (deg)"]
+    z = frame_sign * r.displacement("heave") / 0.3048
+    for t, a, b, c in zip(r.time, z, r.displacement("roll"), r.displacement("pitch"),
+                          strict=True):
+        lines.append(f"{t:.2f},{a:.6f},{b:.6f},{c:.6f}")
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_evaluate_runs_on_a_users_files_read_with_the_loader_flags(tmp_path, capsys):
+    val = [_user_csv(tmp_path / f"v{i}.csv", i, -1.0) for i in (5, 6)]
+    test = [_user_csv(tmp_path / f"t{i}.csv", i, -1.0) for i in (3, 4)]
+    out = tmp_path / "out"
+    small = [a for a in _SMALL if a not in ("--env-kwargs", "record_duration_s=600")]
+    assert main(["evaluate", "--predictors", "none", "--records",
+                 "validation=" + ",".join(map(str, val)), "--records",
+                 "test=" + ",".join(map(str, test)), "--frame", "heave=-1", "-o", str(out),
+                 "--cache-dir", str(tmp_path / "c"), *small]) == 0
+    data = json.loads((out / "decisions" / "results.json").read_text())
+    # the test episodes replayed the two test files
+    assert all(m["n_records"] == 2 for m in data["row_metrics"].values())
+    assert "| oracle agent |" in (out / "decisions.md").read_text()
+    for bad, why in ((["--records", "test=" + str(test[0])], "give validation= files too"),
+                     (["--records", "tset=x.csv"], "SPLIT one of train, validation, test"),
+                     (["--records", f"validation={val[0]}", "--records", f"test={test[0]}",
+                       "--units", "heave=furlong"], "--units")):
+        assert main(["evaluate", "--predictors", "none", *bad, "-o", str(tmp_path / "x")]) == 2
+        assert why in capsys.readouterr().err, bad
+
+
+def test_evaluate_takes_a_plain_sb3_zip_as_an_agent(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    import deck_env  # noqa: F401
+
+    env = gym.make("DeckLanding-v0", predictor="none", cache_dir=str(tmp_path / "c"),
+                   record_duration_s=600.0)
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=32, seed=0)
+    model.learn(64)
+    model.save(tmp_path / "plain.zip")  # no project config beside it
+    env.close()
+    out = tmp_path / "out"
+    assert main(["evaluate", "--predictors", "none", "--agent", str(tmp_path / "plain.zip"),
+                 "--agent-predictor", "none", "-o", str(out), "--cache-dir",
+                 str(tmp_path / "c"), *_SMALL]) == 0
+    data = json.loads((out / "decisions" / "results.json").read_text())
+    assert any(r["agent"] == str(tmp_path / "plain.zip") for r in data["rows"])
