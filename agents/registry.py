@@ -87,29 +87,14 @@ def plugin_agent(name: str) -> Agent:
     (``reset(seed)`` and ``bind(env)`` are optional: :class:`agents.base.Agent` gives both).
     ``ValueError`` naming it otherwise. Importing the module runs its code: a name the user
     gives, never one read from a file."""
-    import importlib
-    import inspect
-    from importlib.metadata import entry_points
+    from predictor._lib.plugins import load_plugin
 
-    if ":" in name:
-        module, _, attr = name.partition(":")
-        try:
-            obj: Any = importlib.import_module(module)
-        except ImportError as exc:
-            raise ValueError(f"agent {name!r}: cannot import module {module!r} ({exc})") from exc
-        for part in attr.split("."):
-            if not hasattr(obj, part):
-                raise ValueError(f"agent {name!r}: module {module!r} has no {attr!r}")
-            obj = getattr(obj, part)
-    else:
-        found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
-        if not found:
-            raise ValueError(f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)}, "
-                             "a model .zip path, a plug-in 'package.module:Class' or an "
-                             f"installed {ENTRY_POINT_GROUP!r} entry point")
-        obj = found[0].load()
-    if inspect.isclass(obj) or inspect.isfunction(obj):
-        obj = obj()
+    try:
+        obj = load_plugin(name, ENTRY_POINT_GROUP, "agent")
+    except LookupError:
+        raise ValueError(f"unknown agent {name!r}; choose one of {', '.join(AGENT_NAMES)}, "
+                         "a model .zip path, a plug-in 'package.module:Class' or an "
+                         f"installed {ENTRY_POINT_GROUP!r} entry point") from None
     if not callable(getattr(obj, "act", None)):
         raise ValueError(f"agent {name!r} ({type(obj).__name__}) has no act(obs) method")
     for method in ("reset", "bind"):  # what the harness calls: the Agent base's defaults

@@ -345,36 +345,14 @@ def plugin_predictor(name: str) -> Any:
     contract (:func:`predictor.base.check_predictor`); ``ValueError`` naming the setting and the
     problem otherwise. Importing the module runs its code: a name the user gives, never one
     read from a data or model file (their loaders refuse plug-in names)."""
-    import importlib
-    from importlib.metadata import entry_points
+    from predictor._lib.plugins import load_plugin
 
-    if ":" in name:
-        module, _, attr = name.partition(":")
-        if not module or not attr:
-            raise ValueError(f"predictor {name!r}: write a plug-in as 'package.module:Class'")
-        try:
-            obj = importlib.import_module(module)
-        except ImportError as exc:
-            raise ValueError(f"predictor {name!r}: cannot import module {module!r} ({exc})") \
-                from exc
-        for part in attr.split("."):
-            if not hasattr(obj, part):
-                raise ValueError(f"predictor {name!r}: module {module!r} has no {attr!r}")
-            obj = getattr(obj, part)
-    else:
-        found = [ep for ep in entry_points(group=ENTRY_POINT_GROUP) if ep.name == name]
-        if not found:
-            raise ValueError(f"unknown predictor {name!r}; known: {PREDICTOR_NAMES}, a plug-in "
-                             f"'package.module:Class' or an installed {ENTRY_POINT_GROUP!r} "
-                             "entry point")
-        obj = found[0].load()
-    if callable(obj) and (inspect.isclass(obj) or inspect.isfunction(obj)):
-        try:
-            obj = obj()
-        except TypeError as exc:
-            raise ValueError(f"predictor {name!r}: {getattr(obj, '__name__', obj)}() needs "
-                             f"arguments ({exc}); give it defaults or a factory function") \
-                from exc
+    try:
+        obj = load_plugin(name, ENTRY_POINT_GROUP, "predictor")
+    except LookupError:
+        raise ValueError(f"unknown predictor {name!r}; known: {PREDICTOR_NAMES}, a plug-in "
+                         f"'package.module:Class' or an installed {ENTRY_POINT_GROUP!r} "
+                         "entry point") from None
     return check_predictor(obj, f"predictor {name!r}")
 
 
