@@ -330,6 +330,16 @@ class _Config:
         return float(self.get(name, "a finite number", (int, float), why))
 
 
+def _stats_window(zipped: ModelZip) -> int:
+    """The zip's ``_stats_window_size`` (default 100) as a positive integer, else
+    ``ValueError`` naming the zip."""
+    value = zipped.data.get("_stats_window_size", 100)
+    if not _is_a(value, (int,)) or value < 1:
+        raise ValueError(f"{zipped.where}: its data field '_stats_window_size' must be a "
+                         f"positive integer, got {value!r}")
+    return int(value)
+
+
 def _data_number(zipped: ModelZip, name: str, why: str) -> float:
     value = zipped.data.get(name)
     if not _is_a(value, (int, float)) or not math.isfinite(value):
@@ -532,13 +542,6 @@ def supplies_from_config(zipped: ModelZip, algo_class: Any, config: Mapping[str,
             return float(plain)
         return cfg.number("hyperparams.learning_rate", "the learning rate")
 
-    def window() -> int:
-        value = zipped.data.get("_stats_window_size", 100)
-        if not _is_a(value, (int,)) or value < 1:
-            raise ValueError(f"{zipped.where}: its data field '_stats_window_size' must be a "
-                             f"positive integer, got {value!r}")
-        return int(value)
-
     eps = "DQN's exploration schedule"
     makers: dict[str, Callable[[], Any]] = {
         "observation_space": lambda: space("observation_space"),
@@ -558,8 +561,8 @@ def supplies_from_config(zipped: ModelZip, algo_class: Any, config: Mapping[str,
         "_last_obs": lambda: None,
         "_last_original_obs": lambda: None,
         "_last_episode_starts": lambda: None,
-        "ep_info_buffer": lambda: deque(maxlen=window()),
-        "ep_success_buffer": lambda: deque(maxlen=window()),
+        "ep_info_buffer": lambda: deque(maxlen=_stats_window(zipped)),
+        "ep_success_buffer": lambda: deque(maxlen=_stats_window(zipped)),
     }
     assert set(makers) == set(SUPPLIED)
     # Spaces first: the env check is the one that tells a mismatched config apart.
@@ -722,13 +725,6 @@ def supplies_from_env(zipped: ModelZip, algo_class: Any, env_id: str,
             how[key] = f"constant {value} (the zip's plain value)"
         return value
 
-    def window() -> int:
-        value = zipped.data.get("_stats_window_size", 100)
-        if not _is_a(value, (int,)) or value < 1:
-            raise ValueError(f"{zipped.where}: its data field '_stats_window_size' must be a "
-                             f"positive integer, got {value!r}")
-        return int(value)
-
     eps = "DQN's exploration schedule"
     makers: dict[str, Callable[[], Any]] = {
         "observation_space": lambda: spaces["observation_space"],
@@ -748,8 +744,8 @@ def supplies_from_env(zipped: ModelZip, algo_class: Any, env_id: str,
         "_last_obs": lambda: None,
         "_last_original_obs": lambda: None,
         "_last_episode_starts": lambda: None,
-        "ep_info_buffer": lambda: deque(maxlen=window()),
-        "ep_success_buffer": lambda: deque(maxlen=window()),
+        "ep_info_buffer": lambda: deque(maxlen=_stats_window(zipped)),
+        "ep_success_buffer": lambda: deque(maxlen=_stats_window(zipped)),
     }
     assert set(makers) == set(SUPPLIED)
     supplies = {key: makers[key]() for key in sorted(zipped.serialized)}
