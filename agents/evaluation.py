@@ -49,6 +49,7 @@ evaluations (:class:`EnvCache`, built once per setting).
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import multiprocessing
 import os
@@ -69,8 +70,10 @@ from deck_env.rotorcraft.physics import UNSAFE_OUTCOMES as ROTORCRAFT_UNSAFE
 from deck_env.touchdown import BOLTER_OUTCOMES, SAFE_LANDING_OUTCOMES, UNSAFE_OUTCOMES
 from predictor._lib.jsonable import to_jsonable
 
+_log = logging.getLogger(__name__)
+
 #: Published evaluation seeds (test split, reports only): episode ``i`` uses ``TEST_SEEDS[i]``
-#: (100,000: the benchmark's first-approach sample takes 50,000).
+#: (100,000: the benchmark's first-approach sample takes 70,000).
 TEST_SEEDS: tuple[int, ...] = tuple(range(1_000_000, 1_100_000))
 #: Seeds for episodes on the train split (fitting, RL training); disjoint from the others.
 TRAIN_SEEDS: tuple[int, ...] = tuple(range(0, 10_000))
@@ -560,7 +563,7 @@ def run_many(
     if max_approaches is not None:  # checked before any work (not in a worker)
         max_approaches = check_count("max_approaches", max_approaches, minimum=1)
     jobs = [(agent, dict(kw or {}), [int(s) for s in seeds]) for agent, kw, seeds in jobs]
-    n_jobs = resolve_jobs(n_jobs)
+    n_jobs = _jobs_for(resolve_jobs(n_jobs), [(agent, kw) for agent, kw, _ in jobs])
     total = sum(len(s) for _, _, s in jobs)
     bar = Progress(total, desc or "episodes", enabled=progress, unit="episodes")
     try:
@@ -629,7 +632,7 @@ def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = 
     then loaded here from the disk cache; the tables are the same as serially (each depends
     only on its record, predictor and settings)."""
     distinct = list({_env_key(kw, env_id): dict(kw) for kw in env_kwargs_list}.values())
-    n_jobs = resolve_jobs(n_jobs)
+    n_jobs = _jobs_for(resolve_jobs(n_jobs), [(None, kw) for kw in distinct])
     groups: dict[str, list[dict[str, Any]]] = {}
     for kw in distinct:
         groups.setdefault(_env_key({k: v for k, v in kw.items() if k != "split"}, env_id),
@@ -676,6 +679,43 @@ def run_episodes(
     return run_many([(agent, env_kwargs or {}, seeds)], n_jobs=n_jobs, progress=progress,
                     desc=desc or getattr(agent, "name", "evaluate"), env_id=env_id, envs=envs,
                     max_approaches=max_approaches)[0]
+
+
+def _interactive_main() -> bool:
+    """Whether ``__main__`` is an interactive session (``python -c``, a notebook, a REPL): no
+    file a spawned worker could import it from."""
+    main = sys.modules.get("__main__")
+    return main is None or not getattr(main, "__file__", None)
+
+
+def in_process_reason(jobs: Sequence[tuple[Any, Mapping[str, Any]]]) -> str | None:
+    """Why ``(agent, env_kwargs)`` pairs cannot run in spawned worker processes (``None`` when
+    they can): an agent, a predictor object or a ``"__main__:Name"`` predictor defined in an
+    interactive ``__main__`` (``python -c``, a notebook), which a worker cannot import."""
+    if not _interactive_main():
+        return None
+    for agent, kw in jobs:
+        pred = dict(kw or {}).get("predictor")
+        if isinstance(pred, str) and pred.split(":", 1)[0] == "__main__":
+            return f"predictor {pred!r} is defined in an interactive __main__"
+        for what, obj in (("predictor", pred), ("agent", agent)):
+            if obj is not None and not isinstance(obj, str) and \
+                    type(obj).__module__ == "__main__":
+                return (f"{what} {type(obj).__qualname__} is defined in an interactive "
+                        "__main__")
+    return None
+
+
+def _jobs_for(n_jobs: int, jobs: Sequence[tuple[Any, Mapping[str, Any]]]) -> int:
+    """``n_jobs``, or 1 (with a log line) when :func:`in_process_reason` says the work cannot
+    leave this process."""
+    if n_jobs > 1:
+        why = in_process_reason(jobs)
+        if why is not None:
+            _log.info("running in this process, not on %d workers: %s, which worker processes "
+                      "cannot import", n_jobs, why)
+            return 1
+    return n_jobs
 
 
 def resolve_jobs(n_jobs: int | None) -> int:

@@ -97,8 +97,32 @@ def plugin_agent(name: str) -> Agent:
                          f"installed {ENTRY_POINT_GROUP!r} entry point") from None
     if not callable(getattr(obj, "act", None)):
         raise ValueError(f"agent {name!r} ({type(obj).__name__}) has no act(obs) method")
-    for method in ("reset", "bind"):  # what the harness calls: the Agent base's defaults
-        if not callable(getattr(obj, method, None)):
-            setattr(obj, method, getattr(Agent, method).__get__(obj))
-    return obj
+    if all(callable(getattr(obj, m, None)) for m in ("reset", "bind")):
+        return obj
+    return PluginAgent(obj)
+
+
+class PluginAgent(Agent):
+    """A plug-in agent that lacks ``reset(seed)`` or ``bind(env)`` (what the harness calls),
+    wrapped with the :class:`agents.base.Agent` defaults for the missing ones; it pickles as
+    the user's object does, so it runs on worker processes too."""
+
+    def __init__(self, agent: Any) -> None:
+        self.agent = agent
+        self.name = str(getattr(agent, "name", type(agent).__name__))
+
+    def act(self, obs: Any) -> int:
+        return self.agent.act(obs)
+
+    def reset(self, seed: int | None = None) -> None:
+        own = getattr(self.agent, "reset", None)
+        return own(seed) if callable(own) else None
+
+    def bind(self, env: Any) -> None:
+        own = getattr(self.agent, "bind", None)
+        if callable(own):
+            own(env)
+
+    def __repr__(self) -> str:
+        return repr(self.agent)
 

@@ -319,36 +319,36 @@ class DeckLandingConfig(ReplayConfig):
     """Settings of :class:`deck_env.env.DeckLandingEnv` (all are ``gymnasium.make`` kwargs).
 
     Records
-        records: ``None`` (the synthesised SCONE-like set); a list of ``MotionRecord`` s/paths
+        :records: ``None`` (the synthesised SCONE-like set); a list of ``MotionRecord`` s/paths
             (one pool: the env replays all of them, ``split`` stays ``"train"`` or is ``"all"``);
             or a mapping ``{"train": [...], "validation": [...], "test": [...]}`` (any of these
             keys) naming each record's split, of which ``split`` selects the replayed one
             (:mod:`deck_env.records`; ``deck_env.records.records_for_split`` gives another split
             of the same setting).
-        split: the split replayed (``deck_env.records.SPLITS``): ``"train"`` (realizations 0-2:
+        :split: the split replayed (``deck_env.records.SPLITS``): ``"train"`` (realizations 0-2:
             fitting), ``"validation"`` (5, 6, 11-14: calibration and every selection step),
             ``"test"`` (3, 4, 7-10: reports only) or ``"all"`` (0-14). Train and test 3-4 follow
             the facts file ("Evaluating decision policies"); the others are ours (*assumed*).
-        conditions: sea conditions of the synthesised set, from ``("low", "moderate", "high")``:
+        :conditions: sea conditions of the synthesised set, from ``("low", "moderate", "high")``:
             on the ``cvn`` hull Bales sea states 5, 6, 7 with 12-16 s peak periods, head to bow
             seas (:data:`deck_env.motion.CARRIER_CONDITIONS`); on the ``ddg51`` sea states 4, 5,
             6 (:data:`deck_env.motion.CONDITIONS`).
-        hull: hull preset name (or ``Hull``) of the synthesised records: ``"cvn"`` (default),
+        :hull: hull preset name (or ``Hull``) of the synthesised records: ``"cvn"`` (default),
             the carrier-size hull the ``"carrier"`` geometry lies on, in its own long-period
             conditions (:data:`deck_env.motion.CARRIER_CONDITIONS`). ``"ddg51"``, the seed
             paper's SCONE-like DDG-51 motion, replayed on the carrier geometry is a *labelled
             stress test*, as the seed paper's proxy (facts: no fixed-wing aircraft lands on a
             DDG; its ramp then sits 79 m beyond the DDG's stern and moves several times more
             than a carrier's: docs/benchmarks/env.md measures both).
-        geometry: the landing deck (:data:`deck_env.approach.GEOMETRY_PRESETS`): ``"carrier"``
+        :geometry: the landing deck (:data:`deck_env.approach.GEOMETRY_PRESETS`): ``"carrier"``
             (target 70 m past the ramp, 4.3 m nominal hook-to-ramp clearance, four wires; its
             target and ramp are the ``cvn`` hull's) or a ``LandingGeometry``.
-        record_duration_s: 1800 s, the paper's 30-minute records (facts, "The seed paper").
-        sea: ``"short-crested"`` (default) or ``"long-crested"`` (the earlier synthesis): the
+        :record_duration_s: 1800 s, the paper's 30-minute records (facts, "The seed paper").
+        :sea: ``"short-crested"`` (default) or ``"long-crested"`` (the earlier synthesis): the
             sea model of the synthesised set (``deck_env.motion.synthesis.SEA_MODELS``; facts,
             "Realistic seas": real seas are short-crested). Only used with ``records=None``.
     Measurement (:mod:`deck_env.motion.sensor`)
-        sensor_noise: the error of the ship's motion reference unit, which turns the true record
+        :sensor_noise: the error of the ship's motion reference unit, which turns the true record
             (what the aircraft meets: outcomes, rewards, the oracle) into the measured one (what
             the predictors and the observation's deck state see). ``"mru"`` (default): 0.02 deg
             in roll, pitch and yaw, ``max(5 cm, 5 % of the channel's RMS)`` in heave, surge and
@@ -358,38 +358,38 @@ class DeckLandingConfig(ReplayConfig):
             source: *assumed*). ``"none"``, ``0`` or ``None``: no noise (the observations are
             then the truth's, bit for bit); a :class:`deck_env.motion.SensorNoise` or a mapping
             of its fields (the others keep the ``"mru"`` values) for other figures.
-        sensor_seed: 0, the integer seed of the noise (mixed with a digest of each record's
+        :sensor_seed: 0, the integer seed of the noise (mixed with a digest of each record's
             content, so every record has its own noise and the same settings give the same
             measured record bit for bit).
     Predictor in the loop
-        predictor: ``"sine"`` (fast sine summation), ``"sine-paper"``, ``"ar"``, ``"mean"``,
+        :predictor: ``"sine"`` (fast sine summation), ``"sine-paper"``, ``"ar"``, ``"mean"``,
             ``"persistence"``, ``"oracle"`` (true future), ``"none"`` (zeros), or an object with
             the predictor interface (cloned per record and channel).
-        predictor_window_s: 50 s (the paper's window, facts "The seed paper"): the window of
+        :predictor_window_s: 50 s (the paper's window, facts "The seed paper"): the window of
             predictors that do not ask for a history of their own (``history_s`` attribute).
-        history_s: record time before the first decision [s]; ``None``: the longest history any
+        :history_s: record time before the first decision [s]; ``None``: the longest history any
             built-in predictor asks for (:func:`deck_env.forecasts.builtin_history_s`: the AR's
             600 s), capped at a third of the shortest record, so that every predictor sees the
             same approaches and seeded comparisons stay paired. It caps every predictor's
             window.
-        forecast_channels: ``"dof"`` (heave, roll, pitch each forecast, the paper's way) or
+        :forecast_channels: ``"dof"`` (heave, roll, pitch each forecast, the paper's way) or
             ``"deck_point"`` (the deck height at the target point forecast directly, plus roll
             and pitch); see docs/benchmarks/env.md for the measurement behind the default.
-        forecast_mode: ``"cached"`` (precompute per record on the decision grid, cached on
+        :forecast_mode: ``"cached"`` (precompute per record on the decision grid, cached on
             disk) or ``"live"`` (forecast step by step; needs a predictor, not ``"oracle"`` or
             ``"none"``, which have no real-time computation).
-        forecast_dt: 0.1 s resolution of the forecast the touchdown model runs on.
-        forecast_update_s: interval between predictor updates (a multiple of ``decision_dt``;
+        :forecast_dt: 0.1 s resolution of the forecast the touchdown model runs on.
+        :forecast_update_s: interval between predictor updates (a multiple of ``decision_dt``;
             ``None``: every decision step). In between, the latest fit is projected from its
             window end, as in the paper's real-time mode (which shifts the fit by the time the
             computation took).
-        lead_times_s: lead times of the ``fc_z_lead`` observation [s].
-        cache_dir: cache directory (default ``$DECK_LANDING_CACHE``, else
+        :lead_times_s: lead times of the ``fc_z_lead`` observation [s].
+        :cache_dir: cache directory (default ``$DECK_LANDING_CACHE``, else
             ``$XDG_CACHE_HOME/deck-landing``, else ``~/.cache/deck-landing``; at most
             ``$DECK_LANDING_CACHE_MAX_MB`` MB, default 4096, least recently used files evicted;
             ``deck-landing cache info|clear``).
-        use_cache: False disables the on-disk cache (tables are still computed once per env).
-        forecast_intervals: False (default): the observation has no uncertainty fields. True adds
+        :use_cache: False disables the on-disk cache (tables are still computed once per env).
+        :forecast_intervals: False (default): the observation has no uncertainty fields. True adds
             ``fc_z_lead_halfwidth``, ``fc_td_z_halfwidth``, ``p_unsafe`` and
             ``p_wave_off_contact`` (:mod:`deck_env.forecasts.uncertainty`): the forecast's error
             is calibrated on the *validation* split of the same condition (split conformal), so
@@ -399,27 +399,26 @@ class DeckLandingConfig(ReplayConfig):
             predictor); ``"oracle"`` gets zero-width intervals and probabilities 0 or 1. Off by
             default because the calibration needs those validation records and a precompute of
             them (then cached), and the fields change the observation size.
-        forecast_interval_coverage: 0.9, the coverage of the observed half-widths (*assumed*;
+        :forecast_interval_coverage: 0.9, the coverage of the observed half-widths (*assumed*;
             the env benchmark reports 50/80/90/95 %; any value in (0, 1) the calibration's
             residual count supports).
     Decision process
-        decision_dt: 0.5 s between decisions (issue 4).
-        groove_time_s: 18 s from the start of the groove to nominal touchdown (facts).
-        wave_off_cutoff_s: ``None`` (default): a wave-off may be called until the hook is over
+        :decision_dt: 0.5 s between decisions (issue 4).
+        :groove_time_s: 18 s from the start of the groove to nominal touchdown (facts).
+        :wave_off_cutoff_s: ``None`` (default): a wave-off may be called until the hook is over
             the ramp, and the manoeuvre's physics decides whether it clears; a number: a command
             limit, the last time-to-go [s] at which a wave-off is accepted (it must not be later
             than the ramp crossing). 1.5 s is where ACLS's *automatic* checks stop (facts), not
             a permission window.
-        touchdown_search_s: 2.0 s after the nominal touchdown the hook has passed every wire
+        :touchdown_search_s: 2.0 s after the nominal touchdown the hook has passed every wire
             (108 m past the target); no contact by then is a bolter (*assumed*).
-        pattern_time_s: time round the pattern after a wave-off or bolter: a ``(low, high)``
+        :pattern_time_s: time round the pattern after a wave-off or bolter: a ``(low, high)``
             range drawn uniformly from ``np_random`` (default 60-90 s, issue 4, *assumed*) or a
             fixed number; rounded to the decision grid.
-        approach_budget: 5 approaches (fuel) per episode (*assumed*).
+        :approach_budget: 5 approaches (fuel) per episode (*assumed*).
     Approach (facts, "Landing limits and approach parameters")
         glideslope_deg 3.5, approach_speed_kn 130, wind_over_deck_kn 25.
-    Wave-off manoeuvre (:class:`deck_env.approach.WaveOffManoeuvre`; facts, "Wave-off
-    manoeuvre", all *assumed* there)
+    Wave-off manoeuvre (:class:`deck_env.approach.WaveOffManoeuvre`; facts, all *assumed* there)
         wave_off_delay_s 1.0 s on the path after the call (reaction and spool-up; facts 0.5-1.5),
         wave_off_accel 2.0 m/s^2 upward (facts 1-3), wave_off_max_climb 5 m/s (facts about 5);
         wave_off_margin_m 1.0 m: a wave-off clears only when its hook stays this far above the
@@ -444,9 +443,9 @@ class DeckLandingConfig(ReplayConfig):
         reward_trap +1, reward_wave_off -0.05, reward_bolter -0.1, reward_unsafe -10,
         reward_budget_exhausted -1.
     Spaces and rendering
-        obs_mode: ``"flat"`` (``Box``) or ``"dict"`` (``Dict`` with the layout's names).
-        render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
-        progress: tqdm bar while precomputing forecasts (``None``: only on a terminal).
+        :obs_mode: ``"flat"`` (``Box``) or ``"dict"`` (``Dict`` with the layout's names).
+        :render_mode: ``None``, ``"rgb_array"`` or ``"ansi"``.
+        :progress: tqdm bar while precomputing forecasts (``None``: only on a terminal).
     """
 
     POSITIVE_TIMES: ClassVar[tuple[str, ...]] = (*ReplayConfig.POSITIVE_TIMES, "groove_time_s",

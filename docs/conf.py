@@ -22,7 +22,7 @@ Local machinery, all below (each piece says why it is there):
 * Docstring shims, all ``autodoc-process-docstring`` hooks: the house's numpy-style sections
   (``name : description``, no type) are handed to napoleon as Google sections; a method that
   only inherits a docstring from outside the project (gymnasium's ``Env.step``) says so instead
-  of showing it; the docstrings in ``PLAIN_TEXT_DOCSTRINGS`` are shown as written.
+  of showing it.
 
 Nothing is suppressed (no ``suppress_warnings``), and there is no intersphinx: the build needs
 no network.
@@ -98,16 +98,6 @@ ENV_PAGES = {
     "deck_env.rotorcraft.env.DeckLandingRotorcraftEnv": "envs/decklanding_rotorcraft",
 }
 
-
-#: Docstrings docutils cannot read as reStructuredText (a settings list of ``name: text`` lines
-#: under group headings, single-line and wrapped items mixed, a heading wrapped over two lines:
-#: "unexpected indentation", "definition list ends without a blank line"): shown as written, in
-#: a plain-text block, rather than half-rendered. Rewriting such a docstring in reStructuredText
-#: (a field list per group, say) is the fix; then drop its name here.
-PLAIN_TEXT_DOCSTRINGS = {
-    "deck_env.config.DeckLandingConfig",
-    "deck_env.rotorcraft.config.RotorcraftConfig",
-}
 
 #: Our packages: a docstring inherited from elsewhere (gymnasium's ``Env.step``, about CartPole
 #: and in another section style) is not this project's documentation.
@@ -191,13 +181,6 @@ def _resolve(path: str) -> object | None:
             return None
         return obj
     return None
-
-
-def _plain_text_docstring(app, what, name, obj, options, lines):
-    if what == "class" and _qualified(obj) in PLAIN_TEXT_DOCSTRINGS and obj.__doc__:
-        text = inspect.cleandoc(obj.__doc__)
-        lines[:] = [".. code-block:: text", ""] + [f"   {x}" if x else "" for x in
-                                                    text.splitlines()] + [""]
 
 
 def _qualified(obj: object) -> str:
@@ -354,5 +337,4 @@ def setup(app):
     app.connect("autodoc-process-docstring", _numpyish_sections, priority=400)  # napoleon: 500
     app.connect("autodoc-process-docstring", _foreign_docstring, priority=400)
     app.connect("autodoc-process-docstring", _markdown_docstring, priority=900)
-    app.connect("autodoc-process-docstring", _plain_text_docstring, priority=900)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

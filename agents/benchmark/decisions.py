@@ -97,9 +97,14 @@ CONFIRM_EPISODES = 5_000
 #: Test first approaches per selected threshold agent and the oracle agent for the
 #: approach-level comparisons (the headline episodes' first approaches, then episodes stopped
 #: after their first approach on the next test seeds, :func:`agents.evaluation.run_episode`'s
-#: ``max_approaches``): an approach costs a third of an episode's variance and of its time, so
-#: 50,000 resolve about 0.01 in cost per approach (issue 22).
-FIRST_APPROACHES = 50_000
+#: ``max_approaches``): an approach costs a third of an episode's variance and of its time.
+#: 70,000: the paired cost difference AR - true-future threshold has a per-approach SD of 0.806
+#: (docs/benchmarks/decisions.md at 50,000), so its minimum detectable difference at 80 % power
+#: is 2.80 * 0.806 / sqrt(70,000) = 0.0085, under the 0.01 target of issue 22 (50,000 gave 0.0101).
+FIRST_APPROACHES = 70_000
+#: First approaches per headline episode when ``n_first`` is not given (``FIRST_APPROACHES`` at
+#: :data:`HEADLINE_EPISODES`).
+FIRST_APPROACHES_PER_EPISODE = FIRST_APPROACHES // HEADLINE_EPISODES
 
 
 def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None = None,
@@ -107,9 +112,9 @@ def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None =
                  n_first: int | None = None) -> dict[str, int]:
     """The benchmark's sample sizes: ``n_episodes`` per headline row, and for the others their
     module defaults capped at ``n_episodes`` (a small smoke run stays small) unless given;
-    ``n_first`` (first approaches, :data:`FIRST_APPROACHES`) defaults to five per headline
-    episode within that cap and is at least ``n_episodes`` (it starts with their first
-    approaches)."""
+    ``n_first`` (first approaches, :data:`FIRST_APPROACHES`) defaults to
+    :data:`FIRST_APPROACHES_PER_EPISODE` per headline episode within that cap and is at least
+    ``n_episodes`` (it starts with their first approaches)."""
     n = int(n_episodes)
     if n < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
@@ -121,7 +126,7 @@ def sample_sizes(n_episodes: int = HEADLINE_EPISODES, n_validation: int | None =
         return v
 
     if n_first is None:
-        first = max(n, min(FIRST_APPROACHES, 5 * n))
+        first = max(n, min(FIRST_APPROACHES, FIRST_APPROACHES_PER_EPISODE * n))
     else:
         first = size(n_first, FIRST_APPROACHES, "n_first")
         if first < n:

@@ -10,6 +10,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from agents.metrics import metric
+
 PREDICTOR_LABELS: dict[str, str] = {
     "sine": "sine (fast, shrunk)",
     "sine-raw": "sine (fast)",
@@ -53,18 +55,22 @@ def cost(point: Any) -> Any:
 
 
 def x_value(point: Any, key: str) -> float:
-    """A point's rate on a trade-off plot's x axis: ``"wave_off_rate"`` (a detail) or a
-    summary key."""
+    """A point's rate on a trade-off plot's axis in its display unit (:mod:`agents.metrics`,
+    percent): ``"wave_off_rate"`` (a detail) or a summary key."""
     if key == "wave_off_rate":
-        return point.details["wave_off_rate"].value
-    return point.summary[key].value
+        return metric(key).shown(point.details["wave_off_rate"].value)
+    return metric(key).shown(point.summary[key].value)
 
 
-#: The trade-off plots' x axes: (key of :func:`x_value`, label).
-TRADEOFF_AXES: tuple[tuple[str, str], ...] = (
-    ("wave_off_rate", "wave-off rate (per approach)"),
-    ("missed_opportunity_rate", "missed-opportunity rate (per approach)"),
-)
+def unsafe_shown(point: Any) -> tuple[float, float, float]:
+    """A point's unsafe landings per episode and its 95 % interval in the display unit (the
+    trade-off plots' y axis)."""
+    m, r = metric("unsafe_landing_rate"), point.summary["unsafe_landing_rate"]
+    return m.shown(r.value), m.shown(r.low), m.shown(r.high)
+
+
+#: The trade-off plots' x axes (keys of :func:`x_value`, :mod:`agents.metrics`).
+TRADEOFF_AXES: tuple[str, ...] = ("wave_off_rate", "missed_opportunity_rate")
 
 
 def subplots(*args: Any, **kwargs: Any) -> tuple[Any, Any]:
@@ -82,14 +88,14 @@ def tradeoff_figure(draw: Callable[[Any, str], None], oracle: Any, title: str,
     """The unsafe-landing rate against each of :data:`TRADEOFF_AXES`, side by side:
     ``draw(ax, key)`` draws a panel's curves, the oracle agent (unless None) is a star."""
     fig, axes = subplots(1, 2, figsize=(12, 4.8), sharey=True)
-    for ax, (key, xlabel) in zip(axes, TRADEOFF_AXES, strict=True):
+    for ax, key in zip(axes, TRADEOFF_AXES, strict=True):
         draw(ax, key)
         if oracle is not None:
-            ax.plot([x_value(oracle, key)], [oracle.summary["unsafe_landing_rate"].value], "k*",
-                    ms=12, label="oracle agent")
-        ax.set_xlabel(xlabel)
+            ax.plot([x_value(oracle, key)], [unsafe_shown(oracle)[0]], "k*", ms=12,
+                    label="oracle agent")
+        ax.set_xlabel(metric(key).heading)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("unsafe-landing rate (per episode)")
+    axes[0].set_ylabel(metric("unsafe_landing_rate").heading)
     axes[0].legend(fontsize=8)
     fig.suptitle(title)
     return save_figure(fig, path, metadata)

@@ -27,7 +27,14 @@ from agents.benchmark.report_parts import PREDICTOR_LABELS as PREDICTOR_LABELS
 from agents.benchmark.report_parts import cost as _cost
 from agents.benchmark.report_parts import is_rotorcraft as is_rotorcraft
 from agents.benchmark.report_parts import label as _label
-from agents.benchmark.report_parts import save_figure, setting, subplots, tradeoff_figure, x_value
+from agents.benchmark.report_parts import (
+    save_figure,
+    setting,
+    subplots,
+    tradeoff_figure,
+    unsafe_shown,
+    x_value,
+)
 from agents.benchmark.resolution_report import (
     per_approach_lines,
     resolution_json,
@@ -43,7 +50,8 @@ from agents.evaluation import (
     EpisodeRecord,
     paired_cost_difference,
 )
-from agents.stats import Estimate, Rate
+from agents.metrics import metric
+from agents.stats import Estimate
 from deck_env import ROTORCRAFT_ENV_ID
 from predictor._lib.atomic_io import ReportSet
 from predictor._lib.jsonable import to_jsonable
@@ -58,34 +66,25 @@ EPISODE_COLUMNS: tuple[str, ...] = (
     "total_reward", "n_steps", "cost",
 )
 
-COLUMNS: tuple[tuple[str, str], ...] = (
-    ("safe_recovery_rate", "safe recovery"),
-    ("unsafe_landing_rate", "unsafe / episode"),
-    ("unsafe_per_landing", "unsafe / landing"),
-    ("wave_offs_per_recovery", "wave-offs / recovery"),
-    ("bolters_per_recovery", "bolters / recovery"),
-    ("budget_exhausted_rate", "budget exhausted"),
-    ("mean_time_to_recovery_s", "time to recovery [s]"),
-    ("missed_opportunity_rate", "missed opp. / approach"),
-    ("expected_cost", "expected cost"),
+#: The results tables' metric columns (:mod:`agents.metrics`: one label and unit each).
+COLUMNS: tuple[str, ...] = (
+    "safe_recovery_rate", "unsafe_landing_rate", "unsafe_per_landing", "wave_offs_per_recovery",
+    "bolters_per_recovery", "budget_exhausted_rate", "mean_time_to_recovery_s",
+    "missed_opportunity_rate", "expected_cost",
 )
 
 
-
 def _cell(row: Row, key: str, short: bool = False) -> str:
+    """``row``'s ``key`` in its display unit (:mod:`agents.metrics`), with its 95 % interval
+    unless ``short``."""
     if key == "unsafe_per_landing":
         value = row.summary["unsafe_landing_rate"].per_landing
     else:
         value = row.summary[key]
-    if value is None or not math.isfinite(value.value):
+    if value is None:
         return "n/a"
-    if isinstance(value, Rate):
-        if short:
-            return f"{100 * value.value:.1f}%"
-        return f"{100 * value.value:.1f} % [{100 * value.low:.1f}, {100 * value.high:.1f}]"
-    if short:
-        return f"{value.value:.3g}"
-    return f"{value.value:.3g} [{value.low:.3g}, {value.high:.3g}]"
+    m = metric(key)
+    return m.format(value.value) if short else m.format(value.value, value.low, value.high)
 
 
 def _params(row: Row) -> str:
@@ -95,9 +94,38 @@ def _params(row: Row) -> str:
 
 def text_table(rows: Sequence[Row]) -> str:
     """A fixed-width table of point estimates (for the terminal)."""
-    head = ["agent", "predictor", "params"] + [label for _, label in COLUMNS]
-    body = [[r.agent, r.predictor, _params(r)] + [_cell(r, k, short=True) for k, _ in COLUMNS]
+    head = ["agent", "predictor", "params"] + [metric(k).heading for k in COLUMNS]
+    body = [[r.agent, r.predictor, _params(r)] + [_cell(r, k, short=True) for k in COLUMNS]
             for r in rows]
+    widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
+    lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
+             for line in [head, *body]]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+#: The sweep table's metric columns (:func:`sweep_text_table`).
+SWEEP_COLUMNS: tuple[str, ...] = ("unsafe_landing_rate", "wave_off_rate", "missed_opportunity_rate",
+                                  "safe_recovery_rate", "expected_cost")
+
+
+def sweep_text_table(sweep: SweepResult) -> str:
+    """A fixed-width table of a sweep's points (and the oracle agent) for the terminal, under the
+    same labels and units as :func:`text_table` (:mod:`agents.metrics`)."""
+    def cells(point: Any) -> list[str]:
+        out = []
+        for k in SWEEP_COLUMNS:
+            v = point.details[k] if k == "wave_off_rate" else point.summary[k]
+            out.append(metric(k).format(v.value, v.low, v.high))
+        return out
+
+    head = ["predictor", sweep.param, "other params"] + [metric(k).heading for k in SWEEP_COLUMNS]
+    body = [[_label(p.predictor), f"{p.value:g}",
+             ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                       for k, v in p.params.items() if k != sweep.param) or "-", *cells(p)]
+            for p in sweep.points]
+    if sweep.oracle is not None:
+        body.append(["oracle agent", "-", "-", *cells(sweep.oracle)])
     widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
              for line in [head, *body]]
@@ -107,11 +135,11 @@ def text_table(rows: Sequence[Row]) -> str:
 
 def markdown_table(rows: Sequence[Row]) -> str:
     """The results as a markdown table with 95 % intervals."""
-    head = ["agent", "predictor", "params"] + [label for _, label in COLUMNS]
+    head = ["agent", "predictor", "params"] + [metric(k).heading for k in COLUMNS]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         cells = [r.agent, _label(r.predictor), _params(r)]
-        cells += [_cell(r, k) for k, _ in COLUMNS]
+        cells += [_cell(r, k) for k in COLUMNS]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -127,9 +155,10 @@ def plot_tradeoff(sweep: SweepResult, path: str | os.PathLike,
         for pred in sweep.predictors:
             pts = sweep.curve(pred)
             xs = [x_value(p, xkey) for p in pts]
-            ys = [p.summary["unsafe_landing_rate"].value for p in pts]
-            lo = [y - p.summary["unsafe_landing_rate"].low for y, p in zip(ys, pts, strict=True)]
-            hi = [p.summary["unsafe_landing_rate"].high - y for y, p in zip(ys, pts, strict=True)]
+            shown = [unsafe_shown(p) for p in pts]
+            ys = [y for y, _, _ in shown]
+            lo = [y - low for y, low, _ in shown]
+            hi = [high - y for y, _, high in shown]
             line = ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", ms=4, capsize=0, lw=1.2,
                                elinewidth=0.6, alpha=0.9,
                                label=_label(pred))
@@ -769,8 +798,10 @@ def policy_comparison(bench: BenchmarkResult, agent: str, config: dict[str, Any]
             f"validation split; training wall time {config.get('wall_time_s')} s.",
             "",
         ]
-    lines += ["| agent | expected cost | safe recovery | unsafe / episode | "
-              "cost difference (policy - row), paired 95 % |", "|---|---|---|---|---|"]
+    heads = " | ".join(metric(k).heading for k in ("expected_cost", "safe_recovery_rate",
+                                                    "unsafe_landing_rate"))
+    lines += [f"| agent | {heads} | cost difference (policy - row), paired 95 % |",
+              "|---|---|---|---|---|"]
     lines.append(f"| {agent} | {_cell(row, 'expected_cost')} | "
                  f"{_cell(row, 'safe_recovery_rate')} | {_cell(row, 'unsafe_landing_rate')} | - |")
     verdicts = []
@@ -813,18 +844,19 @@ def _curve_lines(bench: BenchmarkResult, agent: str, config: Mapping[str, Any], 
                             list(VALIDATION_SEEDS[:n]), bench.costs)
     cost = ("n/a (the benchmark's validation sweep did not run all of them)" if ref is None
             else f"{ref:.4f}")
+    unsafe, budget = metric("unsafe_landing_rate"), metric("budget_exhausted_rate")
     lines = [f"Learning curve (validation split, {val.get('seeds')}; the best threshold, "
              f"{_label(best)} ({setting(bench.predictors[best].selected)}), costs {cost} on "
              "these episodes):", "",
-             "| timesteps | validation cost [95 %] | unsafe / episode | wave-offs / episode | "
-             "budget exhausted | action 1 / episode |", "|---|---|---|---|---|---|"]
+             f"| timesteps | validation cost [95 %] | {unsafe.heading} | wave-offs / episode | "
+             f"{budget.heading} | action 1 / episode |", "|---|---|---|---|---|---|"]
     for p in curve:
         star = " (selected)" if p["timesteps"] == val.get("selected_timesteps") else ""
         lines.append(f"| {p['timesteps']}{star} | {p['expected_cost']:.4f} "
                      f"[{p['ci95'][0]:.4f}, {p['ci95'][1]:.4f}] | "
-                     f"{100 * p['unsafe_landing_rate']:.1f} % | "
+                     f"{unsafe.format(p['unsafe_landing_rate'])} | "
                      f"{p['wave_offs_per_episode']:.3f} | "
-                     f"{100 * p['budget_exhausted_rate']:.1f} % | "
+                     f"{budget.format(p['budget_exhausted_rate'])} | "
                      f"{p.get('action1_per_episode', math.nan):.3f} |")
     mode = (config.get("base") or {}).get("mode")
     action1 = {"commit": "a commitment to land where the threshold agent called a wave-off",

@@ -14,6 +14,7 @@ from agents.benchmark.decisions import HEADLINE_EPISODES, BenchmarkResult, row_k
 from agents.benchmark.report_parts import is_rotorcraft, setting
 from agents.benchmark.report_parts import label as _label
 from agents.benchmark.resolution import RESOLVE_COST, attainable_gap
+from agents.metrics import metric
 from predictor._lib.jsonable import to_jsonable
 
 __all__ = ["matched_safety", "per_approach_lines", "resolution_json", "resolution_lines",
@@ -169,18 +170,17 @@ def _matched_safety_lines(bench: BenchmarkResult) -> list[str]:
     if not rows:
         return []
     n = bench.settings.get("n_curve", bench.settings["n_episodes"])
+    unsafe, waveoffs = metric("unsafe_landing_rate"), metric("wave_off_rate")
     lines = ["### At matched safety", "",
              "Wave-offs per approach of each predictor's threshold agent at the same unsafe "
              "landings per episode (b's selected setting's), interpolated along the margin "
              f"curves (test, {n} episodes per point; a point estimate; n/a: the curve does not "
              "reach that unsafe rate).", "",
-             "| a - b | unsafe / episode | wave-offs / approach, a | b |", "|---|---|---|---|"]
+             f"| a - b | {unsafe.heading} | {waveoffs.heading}, a | b |", "|---|---|---|---|"]
     for r in rows:
-        def pct(x: float) -> str:
-            return "n/a" if not math.isfinite(x) else f"{100 * x:.1f} %"
-
-        lines.append(f"| {r['a']} - {r['b']} | {100 * r['unsafe_rate']:.2f} % | "
-                     f"{pct(r['wave_off_rate_a'])} | {pct(r['wave_off_rate_b'])} |")
+        lines.append(f"| {r['a']} - {r['b']} | {unsafe.format(r['unsafe_rate'])} | "
+                     f"{waveoffs.format(r['wave_off_rate_a'])} | "
+                     f"{waveoffs.format(r['wave_off_rate_b'])} |")
     return lines + [""]
 
 

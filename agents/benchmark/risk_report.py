@@ -16,9 +16,10 @@ from typing import Any
 
 from agents.benchmark.report_parts import cost as _cost
 from agents.benchmark.report_parts import label as _label
-from agents.benchmark.report_parts import setting, tradeoff_figure, x_value
+from agents.benchmark.report_parts import setting, tradeoff_figure, unsafe_shown, x_value
 from agents.benchmark.risk import cost_components
 from agents.benchmark.verdicts import compare_costs
+from agents.metrics import metric
 from predictor._lib.verdicts import compare_rates
 
 __all__ = ["plot_risk_tradeoff", "risk_json", "risk_lines"]
@@ -102,17 +103,21 @@ def risk_lines(bench: Any, plots_dir: str) -> list[str]:
                              "carry over to the test episodes"))
         notes.append(note + ".")
     lines += ["", "Verdicts (computed):", ""] + [f"- {n}" for n in notes] + [""]
+    rates = [metric(k) for k in ("unsafe_landing_rate", "wave_off_rate",
+                                 "missed_opportunity_rate")]
     lines += ["Test-split trade-off of `alpha` at each predictor's selected window:", "",
-              "| predictor | alpha | expected cost | unsafe / episode | wave-offs / approach | "
-              "missed opp. / approach |", "|---|---|---|---|---|---|"]
+              "| predictor | alpha | expected cost | " + " | ".join(m.heading for m in rates)
+              + " |", "|---|---|---|---|---|---|"]
     for p, r in bench.risk_aware.items():
         for q in sorted(r.test_alphas, key=lambda x: x.value):
             star = "*" if q.value == r.selected["alpha"] else ""
-            c, u = _cost(q), q.summary["unsafe_landing_rate"]
+            c = _cost(q)
+            values = (q.summary["unsafe_landing_rate"].value, q.details["wave_off_rate"].value,
+                      q.summary["missed_opportunity_rate"].value)
             lines.append(f"| {_label(p)} | {q.value:g}{star} | {c.value:.3f} [{c.low:.3f}, "
-                         f"{c.high:.3f}] | {100 * u.value:.1f} % | "
-                         f"{100 * q.details['wave_off_rate'].value:.1f} % | "
-                         f"{100 * q.summary['missed_opportunity_rate'].value:.1f} % |")
+                         f"{c.high:.3f}] | "
+                         + " | ".join(m.format(v) for m, v in zip(rates, values, strict=True))
+                         + " |")
     lines += ["", "(* the selected alpha.)", "",
               f"![risk-aware against threshold trade-off]({plots_dir}/risk_tradeoff.png)", ""]
     return lines
@@ -143,11 +148,11 @@ def plot_risk_tradeoff(bench: Any, path: str | os.PathLike,
             color = None
             for name, ls, mk, pts, chosen in curves:
                 line = ax.plot([x_value(q, key) for q in pts],
-                               [q.summary["unsafe_landing_rate"].value for q in pts], ls=ls,
+                               [unsafe_shown(q)[0] for q in pts], ls=ls,
                                marker=mk, ms=4, color=color,
                                label=f"{name}, {_label(pred)}")[0]
                 color = line.get_color()
-                ax.plot([x_value(chosen, key)], [chosen.summary["unsafe_landing_rate"].value],
+                ax.plot([x_value(chosen, key)], [unsafe_shown(chosen)[0]],
                         marker="o", ms=11, mfc="none", color=color)
 
     return tradeoff_figure(draw, bench.oracle, "Risk-aware (alpha swept) and threshold (margin "

@@ -11,14 +11,15 @@ import argparse
 import contextlib
 import functools
 import math
+import os
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-#: Worker processes by default: 1. Threshold episodes take a few milliseconds, so spawning
-#: workers (each re-imports the packages and rebuilds its envs) did not pay on this 2-core machine:
-#: ``evaluate --quick`` took 11.8 s serial against 17.4 s on 2 processes.
-DEFAULT_JOBS: int = 1
+#: Worker processes by default: both cores of a 2-core machine (one on a single core). From a
+#: cold cache the forecast tables dominate and are computed one predictor per process
+#: (``agents.evaluation.prepare_envs``); docs/benchmarks/cli.md measures the result.
+DEFAULT_JOBS: int = min(2, os.cpu_count() or 1)
 #: ``deck-landing evaluate`` defaults, ``--quick`` (a smoke run) and ``--full`` (the committed
 #: report's design: ``agents.benchmark.decisions``' sample sizes and the paper-mode sine, whose
 #: forecasts take the longest to compute). ``episodes`` is per headline row; the curves, the
@@ -110,6 +111,11 @@ def _at_least(value: int | None, what: str, least: int = 1) -> int | None:
     return value
 
 
+def _jobs(args: argparse.Namespace) -> int:
+    """``--jobs`` (at least 1), :data:`DEFAULT_JOBS` when not given."""
+    return DEFAULT_JOBS if args.jobs is None else int(_at_least(args.jobs, "--jobs"))
+
+
 def env_id_of(args: argparse.Namespace) -> str:
     """The env id of ``--env`` / ``--env-id`` (default ``DeckLanding-v0``); ``ValueError`` when
     they disagree or the id is not one of :data:`ENVS`'."""
@@ -169,7 +175,7 @@ def _check_engine(args: argparse.Namespace) -> bool:
         if args.address is not None:
             raise ValueError("--address is the Ray cluster of --engine ray; add --engine ray")
         return False
-    if args.jobs != DEFAULT_JOBS:
+    if args.jobs is not None:
         raise ValueError("--jobs sets the local engine's worker processes; with --engine ray "
                          "the trials run on every CPU of the local Ray instance (or of the "
                          "cluster at --address)")
@@ -234,7 +240,8 @@ def _add_common(p: argparse.ArgumentParser, predictors_flag: bool = True) -> Non
                    + ", ".join(ENVS.values()))
     add_env_kwargs(p)
     if predictors_flag:
-        p.add_argument("--jobs", type=int, default=DEFAULT_JOBS, help="worker processes")
+        p.add_argument("--jobs", type=int, default=None,
+                       help=f"worker processes (default {DEFAULT_JOBS}: min(2, CPU cores))")
         p.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 
@@ -497,7 +504,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                          "window); leave it out")
     windows = [] if windows_text == "none" else _numbers(windows_text, "--windows")
     _check_windows(windows)
-    _at_least(args.jobs, "--jobs")
+    _jobs(args)
     risk = _predictors(args.risk_predictors) if args.risk_predictors.strip() else []
     if risk and (rotorcraft or "none" in risk):
         raise ValueError("--risk-predictors: the risk-aware agent needs DeckLanding-v0 and a "
@@ -521,7 +528,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
                           n_validation=sizes["validation"], n_curve=sizes["curve"],
                           n_confirm=sizes["confirm"],
-                          env_kwargs=kw, n_jobs=args.jobs, progress=not args.no_progress,
+                          env_kwargs=kw, n_jobs=_jobs(args), progress=not args.no_progress,
                           env_id=env_id, risk_predictors=risk, alphas=alphas,
                           extra_agents=extra)
     print(text_table(bench.rows))
@@ -534,7 +541,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from agents.benchmark.reports import write_sweep
+    from agents.benchmark.reports import sweep_text_table, write_sweep
     from agents.benchmark.sweep import threshold_sweep
     from predictor._lib.atomic_io import check_writable_dir
 
@@ -542,7 +549,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     predictors = _predictors(args.predictors)
     values = _numbers(args.values, "--values")
     _at_least(args.episodes, "--episodes")
-    _at_least(args.jobs, "--jobs")
+    _jobs(args)
     kw = _env_kwargs(args, predictors + ["none"])
     with _new_dirs_removed_on_error([args.output]):
         check_writable_dir(args.output)  # before the work
@@ -555,12 +562,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 sweep = threshold_sweep(predictors, values, engine=RayEngine(args.address),
                                         **sweep_args)
         else:
-            sweep = threshold_sweep(predictors, values, n_jobs=args.jobs, **sweep_args)
-    rows = sweep.rows()
-    cols = list(rows[0])
-    print("  ".join(f"{c:>14}" for c in cols))
-    for r in rows:
-        print("  ".join(f"{v:>14.4g}" if isinstance(v, float) else f"{v:>14}" for v in r.values()))
+            sweep = threshold_sweep(predictors, values, n_jobs=_jobs(args), **sweep_args)
+    print(sweep_text_table(sweep))
     paths = write_sweep(sweep, args.output)
     print(f"wrote {paths['tradeoff']}, {paths['json']} and {paths['episodes']}")
     return 0
@@ -584,12 +587,14 @@ def _save_evaluation(agent: Any, res: Any, target: Any) -> None:
     """Print the evaluation's summary and save it (every episode) to ``target``."""
     import json
 
+    from agents.metrics import metric
     from predictor._lib.atomic_io import atomic_write_text
     from predictor._lib.jsonable import to_jsonable
     from predictor._lib.provenance import provenance
 
-    for key, value in res.summary.items():
-        print(f"  {key:26s} {value}")
+    for key, value in res.summary.items():  # the tables' labels and units (agents.metrics)
+        m = metric(key)
+        print(f"  {m.heading:30s} {m.format(value.value, value.low, value.high)}")
     data = to_jsonable({"model": str(agent.path), "n_episodes": len(res.episodes),
                         **res.to_dict(episodes=True), "versions": provenance()})
     path = atomic_write_text(target, json.dumps(data, indent=1) + "\n")
@@ -678,7 +683,7 @@ def cmd_train(args: argparse.Namespace) -> int:
                           log_dir=log_dirs[seed])
         _report_trained(agent)
         if args.eval_episodes > 0:
-            res = evaluate(agent, kw, n_episodes=args.eval_episodes, n_jobs=args.jobs,
+            res = evaluate(agent, kw, n_episodes=args.eval_episodes, n_jobs=_jobs(args),
                            progress=not args.no_progress, env_id=env_id)
             _save_evaluation(agent, res, evaluation_path(target))
     return 0

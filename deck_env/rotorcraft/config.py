@@ -37,7 +37,7 @@ class RotorcraftConfig(ReplayConfig):
     :class:`deck_env.config.DeckLandingConfig`; the differences and the recovery's:
 
     Records and forecasts
-        conditions: ``("high",)``, sea state 6 short-crested on the DDG hull (the default
+        :conditions: ``("high",)``, sea state 6 short-crested on the DDG hull (the default
             ``sea="short-crested"``): a condition in which foresight decides. Its deck exceeds
             all three of STANAG 4154's RMS operating limits at the spot (roll 2.8 deg, pitch
             1.6 deg, deck vertical velocity 1.5 m/s RMS against 2.5 deg, 1.5 deg and 1.0 m/s, as
@@ -46,13 +46,12 @@ class RotorcraftConfig(ReplayConfig):
             ``"moderate"`` (1.25 m/s RMS, beyond only the velocity limit; roll 0.6, pitch
             1.3 deg RMS) most call times land safely and waiting costs little, so every agent
             does about as well (the task saturates).
-        geometry: ``"ddg51"``: the DDG's own flight deck (``deck_env.approach.
+        :geometry: ``"ddg51"``: the DDG's own flight deck (``deck_env.approach.
             GEOMETRY_PRESETS``); the landing spot is its target point (60 m aft of the CG on
             the centreline).
-        lead_times_s: ``(1, 2, ..., 10, 12)`` s
+        :lead_times_s: ``(1, 2, ..., 10, 12)`` s
             (:data:`deck_env.rotorcraft.observation.ROTORCRAFT_LEAD_TIMES_S`).
-    Recovery (:class:`deck_env.rotorcraft.physics.RotorcraftModel`; facts' illustrative values,
-    all *assumed*)
+    Recovery (:class:`deck_env.rotorcraft.physics.RotorcraftModel`; facts' values, *assumed*)
         approach_time_s 10 s, approach_speed_kn 10 kn, approach_glideslope_deg 3 deg (*assumed*);
         hover_height_m ``None``: set by the sea, per record, ``max(4.5 m, 2 sigma_z +
         hover_clearance_m)`` with ``sigma_z`` the RMS of the *measured* deck height at the spot

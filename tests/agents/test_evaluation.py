@@ -14,6 +14,7 @@ Also here (the aspects marked `pinned` or `hardening`):
 from __future__ import annotations
 
 import math
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -634,3 +635,24 @@ def test_a_hover_contact_is_an_unsafe_episode_in_the_summary(rotorcraft_record, 
         assert res.summary["unsafe_landing_rate"].per_landing.value == 1.0
         assert res.summary["expected_cost"].value == pytest.approx(10.0)
         assert res.details["outcome_counts"] == {"hover_contact": 2}
+
+
+def test_work_defined_in_an_interactive_main_stays_in_this_process(monkeypatch, caplog):
+    import logging
+    import types
+
+    from agents.evaluation import _jobs_for, in_process_reason
+
+    Agent = type("Agent", (), {"__module__": "__main__"})
+    jobs = [(object(), {"predictor": "ar"}), (None, {"predictor": "__main__:Level"})]
+    script = types.ModuleType("__main__")
+    script.__file__ = "/tmp/script.py"
+    monkeypatch.setitem(sys.modules, "__main__", script)  # a script: workers import its file
+    assert in_process_reason(jobs) is None and _jobs_for(2, jobs) == 2
+    monkeypatch.setitem(sys.modules, "__main__", types.ModuleType("__main__"))  # python -c
+    assert in_process_reason([(object(), {"predictor": "ar"})]) is None
+    assert "'__main__:Level'" in in_process_reason(jobs)
+    assert "agent Agent" in in_process_reason([(Agent(), {"predictor": "ar"})])
+    with caplog.at_level(logging.INFO, logger="agents.evaluation"):
+        assert _jobs_for(2, jobs) == 1
+    assert "running in this process, not on 2 workers" in caplog.text

@@ -51,3 +51,29 @@ def test_make_agent_loads_a_plain_sb3_zip_with_the_callers_env(tmp_path):
     agent = make_agent(str(deck), env_kwargs=kw)  # default env_id DeckLanding-v0
     assert agent.config["env_settings"]["decision_dt"] == 0.5
     assert agent.act(np.zeros(agent.model.observation_space.shape, np.float32)) in (0, 1)
+
+
+def test_a_plugin_agent_without_reset_or_bind_is_wrapped_and_pickles(tmp_path, monkeypatch):
+    """The harness's defaults go around the user's object (not onto it: bound methods set on an
+    instance do not pickle, and worker processes receive agents pickled)."""
+    import pickle
+
+    from agents.base import WAVE_OFF
+    from agents.registry import PluginAgent, plugin_agent
+
+    (tmp_path / "agentmod_reg.py").write_text(
+        "class Bare:\n    def act(self, obs):\n        return 1\n\n"
+        "class Full:\n    def act(self, obs):\n        return 1\n"
+        "    def reset(self, seed=None):\n        self.seed = seed\n"
+        "    def bind(self, env):\n        self.env = env\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    bare = plugin_agent("agentmod_reg:Bare")
+    assert isinstance(bare, PluginAgent) and bare.name == "Bare"
+    bare.reset(3)
+    bare.bind(None)
+    assert bare.act(None) == 1 == WAVE_OFF
+    assert not hasattr(bare.agent, "reset")  # the user's object is left as it was
+    again = pickle.loads(pickle.dumps(bare))
+    assert again.act(None) == 1
+    full = plugin_agent("agentmod_reg:Full")
+    assert type(full).__name__ == "Full"  # complete agents are used as they are

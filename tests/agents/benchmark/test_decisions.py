@@ -12,6 +12,7 @@ from agents.benchmark.decisions import (
     CONFIRM_EPISODES,
     CURVE_EPISODES,
     FIRST_APPROACHES,
+    FIRST_APPROACHES_PER_EPISODE,
     HEADLINE_EPISODES,
     VALIDATION_EPISODES,
     run_benchmark,
@@ -30,9 +31,10 @@ def test_sample_sizes_default_and_capped():
     assert HEADLINE_EPISODES >= 10_000
     small = sample_sizes(50)
     assert small == {"n_episodes": 50, "n_validation": 50, "n_curve": 50, "n_confirm": 50,
-                     "n_first": 250}
+                     "n_first": 50 * FIRST_APPROACHES_PER_EPISODE}
     assert sample_sizes(20_000)["n_first"] == FIRST_APPROACHES
-    assert sample_sizes(60_000)["n_first"] == 60_000  # never fewer than the episodes
+    assert sample_sizes(80_000)["n_first"] == 80_000  # never fewer than the episodes
+    assert FIRST_APPROACHES_PER_EPISODE * HEADLINE_EPISODES == FIRST_APPROACHES
     assert sample_sizes(50, n_first=80)["n_first"] == 80
     with pytest.raises(ValueError, match="n_first .* at least n_episodes"):
         sample_sizes(50, n_first=20)
