@@ -25,11 +25,13 @@ DEFAULT_JOBS: int = min(2, os.cpu_count() or 1)
 #: forecasts take the longest to compute). ``episodes`` is per headline row; the curves, the
 #: validation sweeps and the confirmation take ``curve``, ``validation`` and ``confirm`` (None:
 #: the benchmark's defaults, capped at ``episodes``). Measured times: the README.
+#: The defaults are sized to finish within 10 minutes on 2 cores from a cold cache (issue 22;
+#: docs/benchmarks/cli.md measures them): the forecast tables take about 4 minutes of it.
 EVALUATE_DEFAULTS: dict[str, Any] = {
-    "episodes": 2000, "validation": 500, "curve": 500, "confirm": 2000,
+    "episodes": 1000, "validation": 250, "curve": 200, "confirm": 800,
     "predictors": "sine,ar,persistence,none,oracle",
-    "margins": "-0.2,-0.1,0,0.1,0.2,0.3,0.45",
-    "windows": "2,3,4,5,6,8,10,12.5",
+    "margins": "-0.1,0,0.1,0.2,0.3",
+    "windows": "3,4,5,6,8,10",
 }
 EVALUATE_QUICK: dict[str, Any] = {
     "episodes": 40, "validation": None, "curve": None, "confirm": None,
@@ -40,6 +42,7 @@ EVALUATE_QUICK: dict[str, Any] = {
 EVALUATE_FULL: dict[str, Any] = {
     **EVALUATE_DEFAULTS, "episodes": 10_000, "validation": None, "curve": None,
     "confirm": None, "predictors": "sine,sine-paper,ar,persistence,none,oracle",
+    "margins": "-0.2,-0.1,0,0.1,0.2,0.3,0.45", "windows": "2,3,4,5,6,8,10,12.5",
 }
 #: The rotorcraft's ``evaluate`` defaults (no decision window; the paper-mode sine left out of
 #: the defaults as well).

@@ -513,10 +513,10 @@ def test_env_kwargs_are_validated_before_the_work(tmp_path, capsys, argv, messag
 
 
 @pytest.mark.parametrize("flags, expect", [
-    ([], {"n_episodes": 2000, "n_validation": 500, "n_curve": 500, "n_confirm": 2000}),
+    ([], {"n_episodes": 1000, "n_validation": 250, "n_curve": 200, "n_confirm": 800}),
     (["--full"], {"n_episodes": 10_000, "n_validation": None, "n_curve": None,
                   "n_confirm": None}),
-    (["--episodes", "300"], {"n_episodes": 300, "n_validation": 300, "n_curve": 300,
+    (["--episodes", "300"], {"n_episodes": 300, "n_validation": 250, "n_curve": 200,
                              "n_confirm": 300}),
 ])
 def test_evaluate_passes_the_design_sizes(monkeypatch, tmp_path, flags, expect):
