@@ -32,6 +32,8 @@ _EXPORTS: dict[str, str] = {
     "EpisodeRecord": "agents.evaluation",
     "EvaluationResult": "agents.evaluation",
     "evaluate": "agents.evaluation",
+    "METRICS": "agents.metrics",
+    "Metric": "agents.metrics",
     "OracleAgent": "agents.oracle",
     "RiskAwareAgent": "agents.risk_aware",
 }

@@ -19,6 +19,10 @@ keys of :data:`SUMMARY_KEYS`:
 ``expected_cost``           mean per-episode cost under :class:`Costs` (bootstrap 95 %)
 ========================== ===============================================================
 
+Tables, plots and JSON name and show these metrics the same way everywhere
+(:mod:`agents.metrics`: one label and display unit per key; stored as fractions, shown in
+percent).
+
 The summary reads both envs' outcomes: for the rotorcraft, ``secured`` is the recovery (a
 trap's place), ``aborted`` a wave-off (counted in ``wave_offs_per_recovery`` and charged the
 wave-off cost), a ``timeout`` (or an abort ending after the hover budget) an exhausted budget,
@@ -446,11 +450,33 @@ class EnvCache(contextlib.AbstractContextManager):
     built on first use and kept until :meth:`close` (or the end of a ``with`` block). Give one to
     :func:`run_many`, :func:`prepare_envs` and :func:`evaluate` and a run builds each setting
     once; each episode depends only on its seed, so sharing an env changes no result.
-    ``max_envs``: keep at most this many, the least recently used closed first."""
+    ``max_envs``: keep at most this many, the least recently used closed first.
+
+    With ``n_jobs > 1`` the cache also keeps the run's worker processes (:meth:`workers`), each
+    with its own envs, so that every call of a run that shares the cache starts them once: a
+    benchmark's many :func:`run_many` calls pay the spawn, the imports and the env builds once,
+    not once per call."""
 
     def __init__(self, max_envs: int | None = None) -> None:
         self.max_envs = max_envs
         self.envs: OrderedDict[str, Any] = OrderedDict()
+        self._pool: ProcessPoolExecutor | None = None
+        self._pool_size = 0
+
+    def workers(self, n_jobs: int) -> ProcessPoolExecutor:
+        """``n_jobs`` spawned worker processes, kept until :meth:`close` (a new set when
+        ``n_jobs`` changes)."""
+        if self._pool is None or self._pool_size != n_jobs:
+            self._close_workers()
+            self._pool = ProcessPoolExecutor(max_workers=n_jobs,
+                                             mp_context=multiprocessing.get_context("spawn"))
+            self._pool_size = n_jobs
+        return self._pool
+
+    def _close_workers(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool, self._pool_size = None, 0
 
     def get(self, env_kwargs: Mapping[str, Any] | None = None, env_id: str = ENV_ID) -> Any:
         """The env of these settings, built now if it is new."""
@@ -469,6 +495,7 @@ class EnvCache(contextlib.AbstractContextManager):
         return contextlib.nullcontext(envs) if envs is not None else EnvCache()
 
     def close(self) -> None:
+        self._close_workers()
         for env in self.envs.values():
             env.close()
         self.envs.clear()
@@ -588,8 +615,7 @@ def run_many(
                     tasks.append((j, c, agent, kw, seeds[a:b]))
         prepare_envs([kw for _, kw, _ in jobs], progress=progress, env_id=env_id, envs=envs)
         results: dict[tuple[int, int], list[EpisodeRecord]] = {}
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=ctx) as pool:
+        with _pool(envs, n_jobs) as pool:
             futures = {
                 pool.submit(run_job, agent, kw, seeds, env_id, None, max_approaches):
                     (j, c, len(seeds))
@@ -605,6 +631,14 @@ def run_many(
         return out
     finally:
         bar.close()
+
+
+def _pool(envs: EnvCache | None, n_jobs: int) -> contextlib.AbstractContextManager[Any]:
+    """The worker processes of a call: ``envs``' kept ones (left running), else a pool of
+    ``n_jobs`` for this call alone."""
+    if envs is not None:
+        return contextlib.nullcontext(envs.workers(n_jobs))
+    return ProcessPoolExecutor(max_workers=n_jobs, mp_context=multiprocessing.get_context("spawn"))
 
 
 def _prepare_group(kwargs_list: Sequence[Mapping[str, Any]], env_id: str) -> None:
@@ -642,9 +676,8 @@ def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = 
         from predictor._lib.progress import Progress
 
         bar = Progress(len(groups), "forecast tables", enabled=progress, unit="predictors")
-        ctx = multiprocessing.get_context("spawn")
         try:
-            with ProcessPoolExecutor(max_workers=min(n_jobs, len(groups)), mp_context=ctx) as pool:
+            with _pool(envs, n_jobs) as pool:
                 futures = [pool.submit(_prepare_group, g, env_id) for g in groups.values()]
                 for fut in as_completed(futures):
                     fut.result()

@@ -4,9 +4,9 @@
 single-threaded BLAS as every CLI command), from a *cold* cache (a fresh temporary cache
 directory: every forecast table and shrinkage weight computed) or a *warm* one (the cache the
 previous cold run of the same command filled), and reads each run's stage times from the
-``results.json`` it writes. :func:`write` turns the measurements into ``docs/benchmarks/cli.md``
-and ``cli.json``; the README quotes its times from that JSON (``tests/test_readme.py`` checks
-that it does).
+``results.json`` it writes (under its report folder). :func:`write` turns the measurements into
+``docs/benchmarks/cli.md`` and ``cli.json``; the README quotes its times from that JSON
+(``tests/test_readme.py`` checks that it does).
 
 The target (issue 22): the defaults within :data:`TARGET_S` on this 2-core machine from a cold
 cache. The load average before and after each run is recorded: a time measured beside other
@@ -89,6 +89,8 @@ def run(runs: Sequence[TimedRun] = RUNS, *, workdir: str | os.PathLike[str] | No
         log: Callable[[str], None] = print) -> list[Timing]:
     """Time each of ``runs`` (module docstring) in ``workdir`` (default: a temporary directory,
     removed after)."""
+    from agents.benchmark.reports import REPORT_SUBDIR
+
     with tempfile.TemporaryDirectory(prefix="deck-landing-cli-timing-") as tmp:
         root = Path(workdir) if workdir is not None else Path(tmp)
         caches: dict[tuple[str, ...], Path] = {}
@@ -104,7 +106,7 @@ def run(runs: Sequence[TimedRun] = RUNS, *, workdir: str | os.PathLike[str] | No
             log(f"timing {r.name} ...")
             before = _load()
             wall, _ = time_command(argv, log)
-            results = json.loads((output / "results.json").read_text())
+            results = json.loads((output / REPORT_SUBDIR / "results.json").read_text())
             stages = {k: float(v) for k, v in (results.get("timings_s") or {}).items()}
             out.append(Timing(r.name, "deck-landing " + " ".join(["evaluate", *r.args]),
                               r.cold, wall, stages, before, _load()))

@@ -656,3 +656,20 @@ def test_work_defined_in_an_interactive_main_stays_in_this_process(monkeypatch, 
     with caplog.at_level(logging.INFO, logger="agents.evaluation"):
         assert _jobs_for(2, jobs) == 1
     assert "running in this process, not on 2 workers" in caplog.text
+
+
+def test_an_env_cache_keeps_its_worker_processes_for_the_run():
+    """One set of workers for every call that shares the cache (a new set when the count
+    changes), shut down by close(): a benchmark pays the spawn and the env builds once."""
+    import os
+
+    from agents.evaluation import EnvCache
+
+    with EnvCache() as envs:
+        pool = envs.workers(2)
+        pids = {pool.submit(os.getpid).result() for _ in range(6)}
+        assert envs.workers(2) is pool and len(pids) <= 2 and os.getpid() not in pids
+        other = envs.workers(1)
+        assert other is not pool
+    with pytest.raises(RuntimeError):  # closed with the cache
+        other.submit(os.getpid)

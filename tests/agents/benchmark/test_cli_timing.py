@@ -10,12 +10,13 @@ import pytest
 
 from agents.benchmark import cli_timing
 from agents.benchmark.cli_timing import TARGET_S, TimedRun, markdown, run, summary, write
+from agents.benchmark.reports import REPORT_SUBDIR
 
 
 def _fake(calls: list[list[str]], walls: list[float]):
     def time_command(argv, log=print):
         calls.append(list(argv))
-        out = Path(argv[argv.index("-o") + 1])
+        out = Path(argv[argv.index("-o") + 1]) / REPORT_SUBDIR
         out.mkdir(parents=True)
         (out / "results.json").write_text(json.dumps({"timings_s": {"prepare": 1.5,
                                                                     "total": 2.0}}))
