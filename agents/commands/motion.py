@@ -2,14 +2,18 @@
 
 Logic lives in :mod:`deck_env.motion`; this module only parses arguments and calls it.
 :func:`add_loader_flags` and :func:`loader_options` are the motion-file flags (``--columns``,
-``--units``, ``--fs``, ``--frame``, ``--decimal``) for any command that loads a user's file.
+``--units``, ``--fs``, ``--frame``, ``--decimal``, ``--header``, ``--skip-rows``,
+``--delimiter``, ``--resample``, ``--max-gap-s``) for any command that loads a user's file.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import re
 import sys
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 
@@ -17,8 +21,11 @@ def _point(text: str) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in text.split(","))
     except ValueError:
+        x = y = math.nan
+    if not (math.isfinite(x) and math.isfinite(y)):
         raise argparse.ArgumentTypeError(
-            f"--point must be X,Y in metres from the CG (e.g. -60,0), got {text!r}"
+            f"--point must be X,Y, two finite numbers in metres from the CG (e.g. -60,0), got "
+            f"{text!r}"
         ) from None
     return x, y
 
@@ -56,19 +63,37 @@ def _realization(text: str) -> int:
     return r
 
 
-_LOADER_FLAGS = ("columns", "units", "fs", "frame", "decimal")
+_LOADER_FLAGS = ("columns", "units", "fs", "frame", "decimal", "header", "skip_rows",
+                 "delimiter", "resample", "max_gap_s")
+#: ``--header`` -> the loader's ``header=``.
+_HEADERS = {"auto": "auto", "yes": True, "no": None}
+#: ``--delimiter`` words -> the loader's ``delimiter=`` (any other single character is itself).
+_DELIMITERS = {"auto": None, "whitespace": "whitespace", "tab": "\t", "\\t": "\t", "comma": ",",
+               "semicolon": ";", "pipe": "|"}
+#: A ``--columns`` value that is a (0-based) column index rather than a name.
+_INDEX = re.compile(r"[+-]?[0-9]+")
+
+
+def _skip_rows(text: str) -> int:
+    """argparse type of ``--skip-rows``: a whole number of lines, 0 or more."""
+    if not re.fullmatch(r"\+?[0-9]+", text.strip()):
+        raise argparse.ArgumentTypeError(
+            f"--skip-rows must be a whole number of lines, 0 or more, got {text!r}")
+    return int(text)
 
 
 def add_loader_flags(parser: argparse.ArgumentParser) -> None:
-    """Add the motion-file flags to ``parser``: ``--columns``, ``--units``, ``--fs``,
-    ``--frame`` and ``--decimal``, read back by :func:`loader_options`."""
-    from deck_env.motion.io import DECIMALS, FRAMES
+    """Add the motion-file flags to ``parser`` (``--columns``, ``--units``, ``--fs``,
+    ``--frame``, ``--decimal``, ``--header``, ``--skip-rows``, ``--delimiter``, ``--resample``,
+    ``--max-gap-s``), read back by :func:`loader_options`."""
+    from deck_env.motion.io import DECIMALS, FRAMES, MAX_GAP_PERIODS, TIME_JITTER_FRACTION
 
     parser.add_argument(
         "--columns", default=None, metavar="KEY=COLUMN,...",
         help="column map for other people's files: KEY is time, a DOF or dof.quantity, COLUMN a "
-        "header name or a 0-based index (all digits), e.g. time=t,heave=z,roll=3 or "
-        "roll=Rolling,roll.velocity=RollRate (default: recognise the header's names)")
+        "header name or a 0-based column index (digits 0-9: column 0 is the first; the way to "
+        "pick the columns of a file without a header line), e.g. time=t,heave=z,roll=3 or "
+        "time=0,heave=2 (default: recognise the header's names)")
     parser.add_argument(
         "--units", default=None, metavar="UNIT|KEY=UNIT,...",
         help="units of the file's columns: one for everything (--units rad) or per column or "
@@ -85,6 +110,31 @@ def add_loader_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--decimal", default=None, choices=DECIMALS, metavar="auto|.|,",
                         help="decimal separator of the file's numbers (default auto: a decimal "
                         "comma is recognised in ';', tab or space delimited files)")
+    parser.add_argument(
+        "--header", default=None, choices=tuple(_HEADERS), metavar="auto|yes|no",
+        help="whether the first line (after --skip-rows, blank and # comment lines) holds the "
+        "column names: auto (default: yes unless it is numbers; a line of numbers with an odd "
+        "field such as NA is an error naming it), yes, or no (then --columns takes 0-based "
+        "indices)")
+    parser.add_argument(
+        "--skip-rows", type=_skip_rows, default=None, metavar="N",
+        help="ignore the first N lines of the file whatever they hold (free text above the "
+        "data; default 0); error messages still count every line")
+    parser.add_argument(
+        "--delimiter", default=None, metavar="auto|whitespace|tab|CHAR",
+        help="what separates the fields: auto (default: sniffed from the first data line: ',' "
+        "';' tab '|', else whitespace), whitespace (any run of spaces and tabs, for files "
+        "mixing them), tab, comma, semicolon, pipe, or any single character")
+    parser.add_argument(
+        "--resample", action="store_true", default=None,
+        help="interpolate irregular times linearly onto a uniform grid at the nominal rate "
+        f"(times within {TIME_JITTER_FRACTION * 100:g}%% of a step from a uniform grid are "
+        "snapped without it); an interval longer "
+        f"than --max-gap-s (default {MAX_GAP_PERIODS} nominal steps) is an error, never "
+        "bridged; the record notes it in metadata.extra['resampled']")
+    parser.add_argument(
+        "--max-gap-s", type=float, default=None, metavar="SECONDS",
+        help="with --resample: the longest interval [s] it may interpolate across")
 
 
 def _items(flag: str, text: str, what: str) -> dict[str, str]:
@@ -111,14 +161,51 @@ def _checked(flag: str, item: str, **option: Any) -> None:
         raise ValueError(f"{flag}: item {item!r}: {exc}") from None
 
 
+def _one_or_items(flag: str, text: str, option: str, what: str,
+                  value: Callable[[str, str], Any] = lambda key, v: v) -> Any:
+    """``text`` of ``flag`` as the loader's ``option``: one value alone (no ``=``), or
+    ``KEY=VALUE,...`` as a mapping with each ``VALUE`` turned by ``value(key, VALUE)``; every
+    item, then the whole mapping, is checked by the loader's rules."""
+    text = text.strip()
+    if "=" not in text:
+        _checked(flag, text, **{option: text})
+        return text
+    out: dict[str, Any] = {}
+    for key, v in _items(flag, text, what).items():
+        out[key] = value(key, v)
+        _checked(flag, f"{key}={v}", **{option: {key: out[key]}})
+    _checked(flag, text, **{option: out})  # keys repeated in other spellings
+    return out
+
+
+def _sign(key: str, sign: str) -> int:
+    if sign not in ("1", "+1", "-1"):
+        raise ValueError(f"--frame: item '{key}={sign}': the sign must be +1 or -1")
+    return int(sign)
+
+
+def _delimiter(text: str) -> str | None:
+    """``--delimiter`` as the loader's ``delimiter=``: a word of :data:`_DELIMITERS` or one
+    character."""
+    word = text.strip().lower() if text.strip() else text
+    if word in _DELIMITERS:
+        return _DELIMITERS[word]
+    if len(text) == 1:
+        return text
+    raise ValueError(f"--delimiter: {text!r} is not one of {', '.join(_DELIMITERS)} or a single "
+                     "character")
+
+
 def loader_options(args: argparse.Namespace) -> dict[str, Any]:
     """The :func:`deck_env.motion.load_motion` keyword arguments the flags of
     :func:`add_loader_flags` give (flags a parser lacks take the loader's defaults).
 
     ``--columns time=t,heave=z,roll=3`` -> ``{"time": "t", "heave": "z", "roll": 3}`` (all
     digits: a 0-based index); ``--units rad`` -> ``"rad"``, ``--units heave=ft,angle=rad`` -> a
-    mapping; ``--frame ned`` -> ``"ned"``, ``--frame heave=-1`` -> ``{"heave": -1}``. A bad item
-    is a ``ValueError`` naming the flag and the item.
+    mapping; ``--frame ned`` -> ``"ned"``, ``--frame heave=-1`` -> ``{"heave": -1}``;
+    ``--header yes``/``no`` -> ``header=True``/``None``; ``--delimiter whitespace`` ->
+    ``"whitespace"``, ``tab`` -> a tab character. A bad item is a ``ValueError`` naming the
+    flag and the item.
     """
     get = {f: getattr(args, f, None) for f in _LOADER_FLAGS}
     columns = units = None
@@ -127,36 +214,32 @@ def loader_options(args: argparse.Namespace) -> dict[str, Any]:
         columns = {}
         for key, col in _items("--columns", get["columns"], "KEY=COLUMN (e.g. heave=z or "
                                "roll=3)").items():
-            columns[key] = int(col) if col.isdigit() else col
+            columns[key] = int(col) if _INDEX.fullmatch(col) else col
             _checked("--columns", f"{key}={col}", columns={key: columns[key]})
         _checked("--columns", get["columns"], columns=columns)  # keys repeated in other spellings
     if get["units"] is not None:
-        text = get["units"].strip()
-        if "=" not in text:
-            _checked("--units", text, units=text)
-            units = text
-        else:
-            units = _items("--units", text, "KEY=UNIT (e.g. heave=ft or angle=rad; one unit "
-                           "alone for everything: --units rad)")
-            for key, u in units.items():
-                _checked("--units", f"{key}={u}", units={key: u})
-            _checked("--units", text, units=units)
+        units = _one_or_items("--units", get["units"], "units", "KEY=UNIT (e.g. heave=ft or "
+                              "angle=rad; one unit alone for everything: --units rad)")
     if get["frame"] is not None:
-        text = get["frame"].strip()
-        if "=" not in text:
-            _checked("--frame", text, frame=text)
-            frame = text
-        else:
-            frame = {}
-            for key, sign in _items("--frame", text, "DOF=SIGN (e.g. heave=-1)").items():
-                if sign not in ("1", "+1", "-1"):
-                    raise ValueError(f"--frame: item '{key}={sign}': the sign must be +1 or -1")
-                frame[key] = int(sign)
-                _checked("--frame", f"{key}={sign}", frame={key: frame[key]})
+        frame = _one_or_items("--frame", get["frame"], "frame", "DOF=SIGN (e.g. heave=-1)",
+                              _sign)
     decimal = get["decimal"] if get["decimal"] is not None else "auto"
     _checked("--decimal", str(decimal), decimal=decimal)
+    header = _HEADERS[get["header"]] if get["header"] is not None else "auto"
+    skip_rows = get["skip_rows"] if get["skip_rows"] is not None else 0
+    _checked("--skip-rows", str(skip_rows), skip_rows=skip_rows)
+    delimiter = _delimiter(get["delimiter"]) if get["delimiter"] is not None else None
+    _checked("--delimiter", str(get["delimiter"]), delimiter=delimiter, decimal=decimal)
+    resample = bool(get["resample"])
+    max_gap_s = get["max_gap_s"]
+    if max_gap_s is not None:
+        if not resample:
+            raise ValueError(f"--max-gap-s: {max_gap_s:g} s is given without --resample; it "
+                             "bounds the gaps resampling may interpolate across")
+        _checked("--max-gap-s", f"{max_gap_s:g}", max_gap_s=max_gap_s)
     return {"columns": columns, "units": units, "fs": get["fs"], "frame": frame,
-            "decimal": decimal}
+            "decimal": decimal, "header": header, "skip_rows": skip_rows,
+            "delimiter": delimiter, "resample": resample, "max_gap_s": max_gap_s}
 
 
 def register(subparsers) -> None:
@@ -202,7 +285,9 @@ def register(subparsers) -> None:
                         "--columns roll=Rolling,pitch=Pitching",
                         "deck-landing info other.csv --columns time=t,heave=z,roll=3 "
                         "--units heave=ft,roll=rad --point=-60,0",
-                        "deck-landing info ned.csv --frame ned --decimal ,"),
+                        "deck-landing info ned.csv --frame ned --decimal ,",
+                        "deck-landing info sim.out --skip-rows 1 --header no --delimiter "
+                        "whitespace --columns time=0,heave=2 --resample"),
     )
     q.add_argument("path", help="a .csv or .npz motion record")
     q.add_argument("--point", type=_point, default=None,

@@ -10,6 +10,7 @@ import dataclasses
 import json
 import math
 import os
+import tokenize
 import zipfile
 import zlib
 from collections.abc import Mapping
@@ -26,9 +27,21 @@ FORMAT_NAME = "deck-landing-motion"
 FORMAT_VERSION = 1
 _CSV_MAGIC = "# deck-landing motion record"
 
-#: An NPZ whose array headers declare more elements than this in total (2**28: 2 GiB of float64,
-#: 14 million samples of a six-DOF record) is refused before anything is decompressed.
+#: The most float64 elements (2**28: 2 GiB) loading an NPZ may hold at once; a file whose
+#: ``.npy`` headers imply more is refused before anything is decompressed. The count is the
+#: load's peak, not the file's size (:func:`_npz_peak_elements`): with ``n`` samples, each array
+#: as read (converted to float64), the record's own copies of time and of every quantity of its
+#: DOFs (``1 + 3 * dofs`` arrays, the velocities and accelerations it derives included) and
+#: :data:`_NPZ_TEMPORARY_ARRAYS` arrays of temporaries. A full six-DOF record as
+#: :func:`save_motion` writes it (19 arrays) may have up to 2**28 // 42 = 6.39 million samples
+#: (89 hours at 20 Hz); time and one DOF's displacement, up to 2**28 // 10 = 26.8 million. Peak
+#: memory is then at most about 2 GiB (plus the metadata string, at most
+#: :data:`MAX_METADATA_CHARS` characters, and the interpreter); measured by
+#: ``tests/deck_env/motion/test_project_format.py``.
 MAX_NPZ_ELEMENTS = 2**28
+#: Arrays of ``n`` float64 the load holds beside the arrays and the record at its peak: a member
+#: before its float64 conversion, the time checks' differences, a derivative's intermediate.
+_NPZ_TEMPORARY_ARRAYS = 4
 #: Longest metadata JSON string accepted from an NPZ (characters).
 MAX_METADATA_CHARS = 2**20
 
@@ -44,6 +57,9 @@ _KINDS: dict[str, tuple[str, Any]] = {  # a metadata field's kind -> (its words,
 #: What :func:`_npz_header` and :func:`_npz_read` report as an unreadable member.
 _NPZ_ERRORS = (ValueError, zipfile.BadZipFile, EOFError, zlib.error, OSError,
                NotImplementedError, RuntimeError)
+#: What numpy's ``.npy`` header parser raises on a malformed header besides ``ValueError``
+#: (``ast.literal_eval`` and the ``tokenize`` pass for old headers).
+_NPY_HEADER_ERRORS = (SyntaxError, tokenize.TokenError, RecursionError, TypeError)
 _META_FIELDS: dict[str, tuple[str, bool]] = {  # field -> (kind, may be null)
     "source": ("str", False),
     "condition": ("str", True),
@@ -191,10 +207,27 @@ def _npz_header(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path):
             else:
                 raise ValueError(f".npy format version {version} is not supported")
             offset = fh.tell()
+    except _NPY_HEADER_ERRORS as exc:
+        raise _npz_header_error(path, info, exc) from None
     except _NPZ_ERRORS as exc:
         raise _npz_error(path, f"member {info.filename!r} is not a readable .npy array "
                                f"({exc})") from None
+    if any(d < 0 for d in shape):
+        raise _npz_error(path, f"member {info.filename!r} declares a negative dimension "
+                               f"(shape {shape})")
     return shape, dtype, offset
+
+
+def _npz_header_error(path: Path, info: zipfile.ZipInfo, exc: BaseException) -> ValueError:
+    return _npz_error(path, f"member {info.filename!r} has a malformed .npy header "
+                            f"({type(exc).__name__}: {exc})")
+
+
+def _npz_peak_elements(n: int, arrays: int, dofs: int) -> int:
+    """The most float64 elements a load of ``arrays`` members of ``n`` samples (time included)
+    holding ``dofs`` DOFs keeps at once (:data:`MAX_NPZ_ELEMENTS`): the members as read, the
+    record's ``1 + 3 * dofs`` arrays (copies and derivatives) and the temporaries."""
+    return n * (arrays + 1 + 3 * dofs + _NPZ_TEMPORARY_ARRAYS)
 
 
 def _npz_read(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path) -> np.ndarray:
@@ -202,6 +235,8 @@ def _npz_read(zf: zipfile.ZipFile, info: zipfile.ZipInfo, path: Path) -> np.ndar
         with zf.open(info) as fh:
             a = np.lib.format.read_array(fh, allow_pickle=False)
             fh.read()  # drain: the CRC is checked at the end of the member
+    except _NPY_HEADER_ERRORS as exc:
+        raise _npz_header_error(path, info, exc) from None
     except _NPZ_ERRORS as exc:
         raise _npz_error(path, f"member {info.filename!r} is truncated or corrupt ({exc})"
                          ) from None
@@ -270,6 +305,18 @@ def _load_npz(path: Path) -> MotionRecord:
             elif shape[0] != n:
                 raise _npz_error(path, f"mismatched lengths: array {key!r} has {shape[0]} "
                                        f"samples, others {n}")
+        if n is not None:
+            arrays_n = len(members) - 1  # time and the quantities
+            dofs = sum(1 for k in members if k.endswith("_displacement"))
+            peak = _npz_peak_elements(n, arrays_n, dofs)
+            if peak > MAX_NPZ_ELEMENTS:
+                raise _npz_error(
+                    path, f"loading it would hold up to {peak} float64 elements at once ("
+                    f"{arrays_n} arrays of {n} samples as read, the record's {1 + 3 * dofs} "
+                    f"arrays for time and {dofs} DOF(s), {_NPZ_TEMPORARY_ARRAYS} of "
+                    f"temporaries), more than MAX_NPZ_ELEMENTS = {MAX_NPZ_ELEMENTS} "
+                    f"({MAX_NPZ_ELEMENTS * 8 / 2**30:g} GiB); refused before loading"
+                )
         meta_text = str(_npz_read(zf, members["metadata"], path).reshape(-1)[0])
         info = _parse_header_json(meta_text, path)
         meta = _metadata_from_info(info, path)

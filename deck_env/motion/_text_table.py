@@ -7,6 +7,7 @@ spotting the project's own CSV header, and recognising column names (``heave``, 
 from __future__ import annotations
 
 import codecs
+import contextlib
 import csv
 import re
 from array import array
@@ -36,6 +37,18 @@ _RADIAN_WORDS = frozenset({"rad", "rads", "radian", "radians"})
 _DEC_COMMA = re.compile(r"^[-+]?\d+,\d+(?:[eE][-+]?\d+)?$")
 _OTHER_DELIMITERS = (";", "\t", "|")
 _DELIMITER_WORDS = {",": "','", ";": "';'", "\t": "tab", "|": "'|'", None: "whitespace"}
+#: ``delimiter=WHITESPACE``: fields are split at any run of spaces and tabs, never sniffed (a
+#: file mixing spaces and tabs; sniffing would take the tab as the delimiter).
+WHITESPACE = "whitespace"
+#: Spellings of a missing value. In a first line whose other fields are numbers such a field
+#: makes the line data with a bad field, never a header (:func:`_odd_first_line`).
+_MISSING_WORDS = frozenset({"", "na", "n/a", "#n/a", "n.a.", "null", "none", "nil", "missing",
+                            "-", "--", "?", ".", "*"})
+#: A field that starts like a number but is none (``1.5`` after a Unicode minus U+2212,
+#: ``1 000``, ``0x0``, ``0.0 s``, ``1.5m``): odd in a line of numbers, never a column name there.
+_NUMBER_LIKE = re.compile(r"^[-+\u2212\u2013]?\.?\d")
+#: A unit word alone, the field after a number in a whitespace-delimited line (``0.0 s 1.2``).
+_UNIT_ALONE = re.compile(rf"^{_UNIT_WORD}(?:/s(?:\^?2)?)?$", re.IGNORECASE)
 
 
 def _sniff_delimiter(line: str) -> str | None:
@@ -72,10 +85,17 @@ def _comma_fields(fields: list[str]) -> bool:
 def _sniff(line: str, delimiter: str | None, decimal: str) -> tuple[str | None, str | None]:
     """``(delimiter, decimal mark)`` of data line ``line``, given the caller's options.
 
-    The mark is ``"."``, ``","``, ``None`` (``decimal="auto"``, a delimiter other than ``,`` and
-    no ``,`` or ``.`` on this line: the first data line that has one decides) or ``"?"``
-    (ambiguous: the line is ``digits,digits``, two numbers or one with a decimal comma).
+    ``delimiter`` is ``None`` (sniffed), :data:`WHITESPACE` or one character; the delimiter
+    returned is ``None`` for whitespace. The mark is ``"."``, ``","``, ``None``
+    (``decimal="auto"``, a delimiter other than ``,`` and no ``,`` or ``.`` on this line: the
+    first data line that has one decides) or ``"?"`` (ambiguous: the line is
+    ``digits,digits``, two numbers or one with a decimal comma).
     """
+    if delimiter == WHITESPACE:  # said outright: None is whitespace from here on
+        if decimal in (".", ","):
+            return None, decimal
+        return None, "," if _comma_fields(line.split()) else ("." if "." in line or "," in line
+                                                              else None)
     if decimal == ".":
         return (delimiter if delimiter is not None else _sniff_delimiter(line)), "."
     if decimal == ",":
@@ -156,9 +176,86 @@ def _split(line: str, delimiter: str | None) -> list[str]:
     return next(csv.reader([line], delimiter=delimiter))
 
 
+@contextlib.contextmanager
+def _fields_of(path: Path, lineno: int):
+    """Turn the ``csv`` module's error splitting file line ``lineno`` into a ``ValueError``."""
+    try:
+        yield
+    except csv.Error as exc:
+        limit = csv.field_size_limit()
+        what = (f"has a field longer than {limit} characters (csv.field_size_limit)"
+                if "field larger than field limit" in str(exc) else
+                f"cannot be split into fields ({exc})")
+        raise ValueError(
+            f"{path}: line {lineno} {what}; a motion file's fields are numbers: check that "
+            "line (an unclosed quote?) and the delimiter (delimiter=...)"
+        ) from None
+
+
 def _is_number(s: str) -> bool:
     """Whether field ``s`` is a number (decimal point, or a decimal comma like ``1,25``)."""
     return _is_value(s, ".") or bool(_DEC_COMMA.match(_unquote(s)))
+
+
+def _odd_hint(raw: str) -> str:
+    """Why field ``raw``, which is no number, may look like one: ``""`` or a ``"; ..."`` clause."""
+    s = _unquote(raw)
+    if s.lower() in _MISSING_WORDS:
+        return "; it is a missing value, and the loader fills no gaps: remove or fill that row"
+    if "\u2212" in s or "\u2013" in s:
+        return "; it has a Unicode minus or dash (U+2212, U+2013): write '-' (ASCII) instead"
+    if re.match(r"^[-+]?0[xX][0-9a-fA-F]", s):
+        return "; hexadecimal numbers are not read"
+    if re.search(r"\d[ \u00a0\u202f'_]\d{3}(?!\d)", s):
+        return "; thousands separators (spaces, apostrophes) are not read"
+    if re.match(r"^[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*[^\d\s.,]", s) \
+            or _UNIT_ALONE.match(s):
+        return ("; a unit beside the number is not read: give it in the header (e.g. "
+                "'time [s]') or with units=")
+    return ""
+
+
+def _decimal_comma_hint(line: str, delimiter: str | None, head: str | None = None) -> str:
+    """A sentence for an error on ``line``, split at ``","``: that it reads as numbers with a
+    decimal comma (delimited otherwise, with as many fields as ``head`` then has), else ``""``."""
+    if delimiter != ",":
+        return ""
+    try:
+        for d in (*_OTHER_DELIMITERS, None):
+            fields = _split(line, d)
+            if (len(fields) > 1 or d is None) and _comma_fields(fields) and (
+                    head is None or len(_split(head, d)) == len(fields)):
+                return (f" The line reads as numbers with a decimal comma and "
+                        f"{_DELIMITER_WORDS[d]} between them: pass decimal=',' (or leave the "
+                        "default decimal='auto').")
+        pairs = re.fullmatch(r"[-+]?\d+,\d+(?:,[-+]?\d+,\d+)*", line.strip().replace(" ", ""))
+        if head is not None and pairs and len(_split(line, ",")) == 2 * len(_split(head, ",")):
+            return (" The line looks like numbers with a decimal comma in a comma-delimited "
+                    "file, which cannot be read: re-save the file with ';' between the fields "
+                    "(then decimal=',' or the default 'auto').")
+    except csv.Error:  # a field too long for another delimiter: no such reading
+        pass
+    return ""
+
+
+def _odd_first_line(fields: list[str]) -> int | None:
+    """The column of the first bad field if ``fields``, a first line, is data with bad fields.
+
+    The rule: at least one field is a number and every other one is an odd token (a missing
+    value like ``""``, ``NA`` or ``-``; something that starts like a number, such as ``1``
+    after a Unicode minus (U+2212), ``1 000``, ``0x0`` or ``0.0 s``; a unit word alone). No
+    header looks like that (a column name neither starts with a digit nor spells a missing
+    value), so such a line is data with a bad field, never a header. ``None`` when the line is
+    all numbers or not of that kind.
+    """
+    odd = [c for c, f in enumerate(fields) if not _is_number(f)]
+    if not odd or len(odd) == len(fields):
+        return None
+    for c in odd:
+        s = _unquote(fields[c])
+        if not (s.lower() in _MISSING_WORDS or _NUMBER_LIKE.match(s) or _UNIT_ALONE.match(s)):
+            return None
+    return odd[0]
 
 
 def _encoding_error(path: Path) -> ValueError:
@@ -235,7 +332,8 @@ def _slow_parse(path: Path, start: int, delimiter: str | None, ncols: int, label
                 s = line.strip()
                 if not s or s.startswith("#"):
                     continue
-                fields = _split(dec.convert(line, lineno), delimiter)
+                with _fields_of(path, lineno):
+                    fields = _split(dec.convert(line, lineno), delimiter)
                 if len(fields) != ncols:
                     raise _mismatch(path, lineno, len(fields), ncols, ref)
                 vals = []
@@ -244,13 +342,14 @@ def _slow_parse(path: Path, start: int, delimiter: str | None, ncols: int, label
                         vals.append(float(v))
                     except ValueError:
                         raw = _split(line, delimiter)[c]
-                        hint = ""
+                        hint = _odd_hint(raw)
                         if delimiter == "," and _DEC_COMMA.match(_unquote(raw)):
                             hint = ("; a quoted decimal comma in a comma-delimited file is not "
                                     "read: re-save the file with ';' between the fields")
                         raise ValueError(
                             f"{path}: column {labels[c]!r} has a non-numeric or missing value "
                             f"{raw!r} at line {lineno}{hint}"
+                            f"{_decimal_comma_hint(line, delimiter) if not hint else ''}"
                         ) from None
                 rows.append(vals)
                 lines.append(lineno)
@@ -358,8 +457,19 @@ def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, ski
     if src.own is not None and decimal == ",":
         raise ValueError(f"{path}: is a deck-landing-motion file (comma-delimited, decimal "
                          "point); do not pass decimal=','")
-    d0, mark0 = _sniff(first[1], delimiter, decimal)
-    numeric = all(_is_number(f) for f in _split(first[1], d0))
+    with _fields_of(path, first[0]):
+        d0, mark0 = _sniff(first[1], delimiter, decimal)
+        fields0 = _split(first[1], d0)
+    numeric = all(_is_number(f) for f in fields0)
+    if header == "auto":
+        bad = _odd_first_line(fields0)
+        if bad is not None:
+            raise ValueError(
+                f"{path}: line {first[0]} is data, not a header: its other fields are numbers, "
+                f"but column {bad} (0-based) holds {fields0[bad]!r}, which is not a number"
+                f"{_odd_hint(fields0[bad])}. If line {first[0]} really is a header, pass "
+                "header=True"
+            )
     if header is True and numeric:
         raise ValueError(
             f"{path}: line {first[0]} is all numbers, so it is data, not a header "
@@ -375,20 +485,24 @@ def _parse_text(src: _Lines, path: Path, delimiter: str | None, header: Any, ski
     if head is None:
         delimiter, mark = d0, mark0
     else:
-        delimiter, mark = _sniff(data_first[1], delimiter, decimal)
+        with _fields_of(path, data_first[0]):
+            delimiter, mark = _sniff(data_first[1], delimiter, decimal)
     if mark == "?":
         delimiter, mark = _ambiguous(path, data_first, head, names, min_cols)
     origin = f"decimal={decimal!r}" if decimal != "auto" else f"line {data_first[0]}"
     dec = _Decimal(path, mark, delimiter, origin)
-    ncols = len(_split(dec.copy().convert(data_first[1], data_first[0]), delimiter))
+    with _fields_of(path, data_first[0]):
+        ncols = len(_split(dec.copy().convert(data_first[1], data_first[0]), delimiter))
     hnames = None
     if head is not None:
-        hnames = _clean_names(_split(head[1], delimiter))
+        with _fields_of(path, head[0]):
+            hnames = _clean_names(_split(head[1], delimiter))
         if names is None and len(hnames) != ncols:
+            comma = _decimal_comma_hint(data_first[1], delimiter, head[1])
             raise ValueError(
                 f"{path}: mismatched lengths: line {data_first[0]} has {ncols} fields but the "
-                f"header (line {head[0]}) has {len(hnames)}. If line {head[0]} is free text "
-                f"rather than column names, pass skip_rows={head[0]}, header=None and 0-based "
+                f"header (line {head[0]}) has {len(hnames)}.{comma} If line {head[0]} is free "
+                f"text rather than column names, pass skip_rows={head[0]}, header=None and 0-based "
                 "column indices (e.g. columns={'time': 0, 'heave': 2}) or names=[...] for the "
                 f"{ncols} columns"
             )

@@ -17,8 +17,9 @@ arguments):
 - **NPZ**: arrays ``time`` and ``<dof>_<quantity>`` plus ``metadata``, a one-element string array
   holding the same JSON. Read member by member with :mod:`numpy.lib.format` and
   ``allow_pickle=False``; every member's ``.npy`` header (shape, dtype) is checked before any data
-  is decompressed (at most :data:`MAX_NPZ_ELEMENTS` elements in all, real numbers only, no
-  objects). Exact round trip.
+  is decompressed (real numbers only, no objects, and a load whose peak would hold more than
+  :data:`MAX_NPZ_ELEMENTS` float64 elements is refused: the arrays, the record's copies and
+  what it derives counted; see :data:`MAX_NPZ_ELEMENTS`). Exact round trip.
 
 Both writes are atomic: a temporary file in the target directory, then :func:`os.replace`; a
 failure removes the temporary file and leaves any existing target untouched.
@@ -42,16 +43,22 @@ Other people's delimited text files (UTF-8 or ASCII):
   :func:`load_hakusan`).
 - **Header**: ``skip_rows`` lines at the top are ignored whatever they hold; then blank lines and
   ``#`` comment lines are skipped; with ``header="auto"`` (default) the first remaining line is
-  the column names unless every field of it is a number, in which case it is data. ``header=True``
-  insists (a numeric line is then an error), ``header=None`` says there is no header.
+  the column names unless every field of it is a number, in which case it is data. A line of
+  numbers but for odd tokens (a missing value ``""``, ``NA``, ``-``; a field that starts like a
+  number but is none: ``1.5`` after a Unicode minus (U+2212), ``1 000``, ``0x0``, ``0.0 s``; a
+  unit word alone) is data with a bad field, never a header (a row silently lost): an error
+  naming its line, the column and the field. ``header=True`` insists (a numeric line is then
+  an error), ``header=None`` says there is no header.
   ``names=[...]`` names every column (replacing a header line if there is one). A header whose
   field count differs from the data's is an error suggesting ``skip_rows`` and ``header=None``.
 - **Delimiter and decimal separator**: sniffed from the first data line (``,`` ``;`` tab ``|``,
-  else whitespace), or ``delimiter=``. ``decimal="auto"`` (default) reads a decimal comma where
-  the fields are delimited by ``;``, tab, ``|`` or whitespace and numbers look like
-  ``-?digits,digits`` (``1,25;0,37``, ``1,25 0,37``); where the first data line has neither
-  ``,`` nor ``.``, the first data line that has one decides. A data line using the other
-  separator is then an error naming it (no ``.`` thousands separators either). A first data line
+  else whitespace), or ``delimiter=``: one character, or ``"whitespace"`` for any run of spaces
+  and tabs (a file mixing them; sniffing would take the tab). ``decimal="auto"`` (default)
+  reads a decimal comma where the fields are delimited by ``;``, tab, ``|`` or whitespace and
+  numbers look like ``-?digits,digits`` (``1,25;0,37``, ``1,25 0,37``); where the first data
+  line has neither ``,`` nor ``.``, the first data line that has one decides. A data line using
+  the other separator is then an error naming it (no ``.`` thousands separators either); an
+  error on a comma-delimited line that reads as decimal-comma numbers says so. A first data line
   ``digits,digits`` (``0,5``) is two numbers if the header has a ``,`` or the column map or
   ``names`` needs two columns, else an error asking for ``decimal="."`` (``,`` delimits) or
   ``decimal=","``. ``decimal="."`` or ``","`` says it outright (``","`` never with
@@ -91,13 +98,16 @@ Other people's delimited text files (UTF-8 or ASCII):
   rounded to a "nice" rate within :data:`RATE_MATCH_RTOL`); timestamps within
   :data:`TIME_JITTER_FRACTION` of the step from that grid are snapped to it (values untouched).
   Anything else is irregular: an error, or with ``resample=True`` linear interpolation onto the
-  nominal grid, refusing intervals longer than ``max_gap_s`` (default :data:`MAX_GAP_PERIODS`
-  steps). What was inferred is in ``metadata.extra["time_grid"]`` (and logged at INFO).
+  nominal grid (``t0 + k * step`` up to the last time; each value from the two samples either
+  side), refusing any interval longer than ``max_gap_s`` (default :data:`MAX_GAP_PERIODS`
+  steps): nothing is silently bridged. What was inferred is in ``metadata.extra["time_grid"]``
+  (and logged at INFO).
   :func:`load_motion_segments` returns one record per stretch between gaps and time restarts.
 
 Every error is a ``ValueError`` naming the file, the problem and, for text files, its 1-based
 file line (comment, blank, skipped and header lines count). :func:`check_loader_options` checks
-``columns``, ``units``, ``frame`` and ``decimal`` without a file (the CLI's flags use it).
+the options that need no file (``columns``, ``units``, ``frame``, ``decimal``, ``delimiter``,
+``header``, ``skip_rows``, ``resample``, ``max_gap_s``; the CLI's flags use it).
 """
 
 from __future__ import annotations
@@ -128,6 +138,7 @@ from deck_env.motion._project_format import (
 )
 from deck_env.motion._project_format import FORMAT_VERSION as FORMAT_VERSION
 from deck_env.motion._text_table import (
+    WHITESPACE,
     _auto_columns,
     _column_unit,
     _read_table,
@@ -249,14 +260,19 @@ def _frame_signs(frame: Any) -> tuple[str, dict[str, int]]:
 
 
 def check_loader_options(*, columns: Any = None, units: Any = None, frame: Any = "project",
-                         decimal: Any = "auto") -> None:
-    """Check the ``columns``, ``units``, ``frame`` and ``decimal`` arguments of
-    :func:`load_motion` without a file; a ``ValueError`` names the bad entry.
+                         decimal: Any = "auto", delimiter: Any = None, header: Any = "auto",
+                         skip_rows: Any = 0, resample: Any = False,
+                         max_gap_s: Any = None) -> None:
+    """Check the arguments of :func:`load_motion` that need no file; a ``ValueError`` names the
+    bad entry.
 
     ``columns`` keys must be ``"time"``, a DOF or ``"dof.quantity"`` (once each) and its values
     column names or non-negative 0-based indices; ``units`` as :func:`load_motion` takes them;
     ``frame`` a name in :data:`FRAMES` or a DOF -> +1/-1 mapping; ``decimal`` in
-    :data:`DECIMALS`.
+    :data:`DECIMALS`; ``delimiter`` ``None`` (sniffed), ``"whitespace"`` (any run of spaces
+    and tabs) or one character, not ``","`` with ``decimal=","``; ``header`` ``"auto"``,
+    ``True`` or ``None``; ``skip_rows`` a non-negative integer; ``resample`` a bool;
+    ``max_gap_s`` ``None`` or a positive number of seconds.
     """
     if columns is not None:
         if not isinstance(columns, Mapping):
@@ -276,6 +292,24 @@ def check_loader_options(*, columns: Any = None, units: Any = None, frame: Any =
     _frame_signs(frame)
     if not isinstance(decimal, str) or decimal not in DECIMALS:
         raise ValueError(f"decimal must be one of {DECIMALS}, got {decimal!r}")
+    if delimiter is not None and not (isinstance(delimiter, str) and (
+            len(delimiter) == 1 or delimiter == WHITESPACE)):
+        raise ValueError(f"delimiter must be one character, {WHITESPACE!r} (any run of spaces "
+                         f"and tabs) or None (sniffed), got {delimiter!r}")
+    if delimiter in ('"', "\n", "\r"):
+        raise ValueError(f"delimiter {delimiter!r} cannot delimit fields (a quote or a line end)")
+    if delimiter == "," and decimal == ",":
+        raise ValueError("delimiter=',' and decimal=',' cannot both hold: a comma either "
+                         "delimits fields or separates decimals")
+    if not (header is True or header is False or header is None
+            or (isinstance(header, str) and header == "auto")):
+        raise ValueError(f"header must be 'auto', True or None (no header line), got {header!r}")
+    if not isinstance(skip_rows, (int, np.integer)) or isinstance(skip_rows, bool) or skip_rows < 0:
+        raise ValueError(f"skip_rows must be a non-negative integer (lines), got {skip_rows!r}")
+    if max_gap_s is not None:
+        check_positive("max_gap_s", max_gap_s, "number of seconds")
+    if not isinstance(resample, (bool, np.bool_)):
+        raise ValueError(f"resample must be True or False, got {resample!r}")
 
 
 def save_motion(record: MotionRecord, path: str | os.PathLike, fmt: str | None = None) -> Path:
@@ -312,25 +346,13 @@ def save_motion(record: MotionRecord, path: str | os.PathLike, fmt: str | None =
 def _check_options(header: Any, skip_rows: Any, names: Any, max_gap_s: Any,
                    resample: Any, columns: Any, units: Any, frame: Any, decimal: Any,
                    delimiter: Any) -> list[str] | None:
-    check_loader_options(columns=columns, units=units, frame=frame, decimal=decimal)
-    if delimiter is not None and (not isinstance(delimiter, str) or len(delimiter) != 1):
-        raise ValueError(f"delimiter must be one character or None (sniffed), got {delimiter!r}")
-    if delimiter == "," and decimal == ",":
-        raise ValueError("delimiter=',' and decimal=',' cannot both hold: a comma either "
-                         "delimits fields or separates decimals")
-    if not (header is True or header is False or header is None
-            or (isinstance(header, str) and header == "auto")):
-        raise ValueError(f"header must be 'auto', True or None (no header line), got {header!r}")
-    if not isinstance(skip_rows, (int, np.integer)) or isinstance(skip_rows, bool) or skip_rows < 0:
-        raise ValueError(f"skip_rows must be a non-negative integer (lines), got {skip_rows!r}")
+    check_loader_options(columns=columns, units=units, frame=frame, decimal=decimal,
+                         delimiter=delimiter, header=header, skip_rows=skip_rows,
+                         resample=resample, max_gap_s=max_gap_s)
     if names is not None:
         if isinstance(names, str) or not all(isinstance(n, str) for n in names):
             raise ValueError(f"names must be a list of column-name strings, got {names!r}")
         names = [n.strip() for n in names]
-    if max_gap_s is not None:
-        check_positive("max_gap_s", max_gap_s, "number of seconds")
-    if not isinstance(resample, (bool, np.bool_)):
-        raise ValueError(f"resample must be True or False, got {resample!r}")
     return names
 
 
@@ -608,7 +630,8 @@ def load_motion(
     ``columns`` maps ``"time"`` / DOF / ``"dof.quantity"`` to file column names or 0-based
     indices; ``units`` converts to m and deg; ``fs`` [Hz] gives the sample rate of a file with no
     time column; ``delimiter`` overrides the one sniffed from the first data line (``,`` ``;``
-    tab ``|``, else whitespace). ``skip_rows`` lines at the top are ignored whatever they hold;
+    tab ``|``, else whitespace): one character, or ``"whitespace"`` (any run of spaces and
+    tabs). ``skip_rows`` lines at the top are ignored whatever they hold;
     ``header='auto'`` takes the first remaining non-comment line as column names unless it is all
     numbers (then it is data), ``header=True`` insists on a header, ``header=None`` says there is
     none (use indices, or ``names=[...]`` to name every column; ``names`` also replaces a header).

@@ -83,3 +83,27 @@ def test_gzip_text_is_reproducible_and_readable(tmp_path):
     write_gzip_text(b, "run_id,x\nr1,1\n")
     assert a.read_bytes() == b.read_bytes()  # no time stamp, no file name
     assert gzip.open(a, "rt").read() == "run_id,x\nr1,1\n"
+
+
+def test_the_sweep_table_uses_the_metric_vocabulary():
+    """sweep's terminal table has the labels and units of evaluate's (rates in percent, with
+    their intervals), one line per point and the oracle agent."""
+    from agents.benchmark.reports import SWEEP_COLUMNS, sweep_text_table, text_table
+    from agents.benchmark.sweep import SweepPoint, SweepResult
+    from agents.evaluation import summarize
+    from agents.metrics import metric
+
+    eps = _episodes(lambda i: ["hard_landing"] if i % 4 == 0 else ["wave_off", "trap"])
+    summary, details = summarize(list(eps), n_boot=50)
+    pts = [SweepPoint("ar", "margin", m, eps, summary, details, {"margin": m, "window": 6.0})
+           for m in (0.0, 0.2)]
+    sweep = SweepResult("margin", (0.0, 0.2), pts, pts[0], Costs(), tuple(range(200)))
+    lines = sweep_text_table(sweep).splitlines()
+    assert len(lines) == 2 + 3  # heading, rule, two points, the oracle agent
+    for key in SWEEP_COLUMNS:
+        assert metric(key).heading in lines[0]
+    unsafe = summary["unsafe_landing_rate"]
+    assert f"{100 * unsafe.value:.1f} [{100 * unsafe.low:.1f}, {100 * unsafe.high:.1f}]" in lines[2]
+    assert "25.0 [" in lines[2] and "window=6" in lines[2] and "margin=" not in lines[2]
+    assert lines[-1].startswith("oracle agent")
+    assert "unsafe / episode [%]" in text_table([])  # the same heading in evaluate's table

@@ -115,13 +115,20 @@ def test_loader_options_parse_the_flags():
          "--frame", "ned", "--decimal", ",", "--fs", "2"])
     assert loader_options(args) == {
         "columns": {"time": "t", "heave": "Heave (m)", "roll": 3},
-        "units": {"heave": "ft", "angle": "rad"}, "fs": 2.0, "frame": "ned", "decimal": ","}
+        "units": {"heave": "ft", "angle": "rad"}, "fs": 2.0, "frame": "ned", "decimal": ",",
+        **_TEXT_DEFAULTS}
     args = _loader_parser().parse_args(["--units", "deg", "--frame", "heave=-1,sway=+1"])
     assert loader_options(args) == {"columns": None, "units": "deg", "fs": None,
-                                    "frame": {"heave": -1, "sway": 1}, "decimal": "auto"}
+                                    "frame": {"heave": -1, "sway": 1}, "decimal": "auto",
+                                    **_TEXT_DEFAULTS}
     # a parser without the flags gets the loader's defaults
     assert loader_options(argparse.Namespace()) == {
-        "columns": None, "units": None, "fs": None, "frame": "project", "decimal": "auto"}
+        "columns": None, "units": None, "fs": None, "frame": "project", "decimal": "auto",
+        **_TEXT_DEFAULTS}
+
+
+_TEXT_DEFAULTS = {"header": "auto", "skip_rows": 0, "delimiter": None, "resample": False,
+                  "max_gap_s": None}
 
 
 @pytest.mark.parametrize(
@@ -182,3 +189,155 @@ def test_info_prints_loader_warnings_and_errors(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["info", str(q), "--decimal", ";"])
     assert "--decimal" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ issue 25: loader flags
+@pytest.mark.parametrize(
+    "argv, out",
+    [(["--header", "no", "--skip-rows", "2", "--delimiter", "whitespace", "--resample",
+       "--max-gap-s", "0.5"],
+      {"header": None, "skip_rows": 2, "delimiter": "whitespace", "resample": True,
+       "max_gap_s": 0.5}),
+     (["--header", "yes", "--delimiter", "tab"], {"header": True, "delimiter": "\t"}),
+     (["--header", "auto", "--delimiter", ";", "--skip-rows", "0"], {"delimiter": ";"}),
+     (["--delimiter", "\\t", "--resample"], {"delimiter": "\t", "resample": True}),
+     (["--delimiter", "pipe"], {"delimiter": "|"}), (["--delimiter", "auto"], {}),
+     (["--columns", "time=0,heave=+2,roll=11"], {"columns": {"time": 0, "heave": 2, "roll": 11}})],
+)
+def test_loader_options_text_flags(argv, out):
+    from agents.commands.motion import loader_options
+
+    got = loader_options(_loader_parser().parse_args(argv))
+    want = {"columns": None, "units": None, "fs": None, "frame": "project", "decimal": "auto",
+            **_TEXT_DEFAULTS, **out}
+    assert got == want
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [(["--delimiter", "ws"], ["--delimiter", "'ws'", "whitespace"]),
+     (["--delimiter", ",", "--decimal", ","], ["--delimiter", "cannot both hold"]),
+     (["--max-gap-s", "2"], ["--max-gap-s", "without --resample"]),
+     (["--max-gap-s", "-1", "--resample"], ["--max-gap-s", "max_gap_s"]),
+     (["--columns", "time=0,heave=-1"], ["--columns", "'heave=-1'", "0 or more"])],
+)
+def test_loader_options_text_flag_errors(argv, words):
+    from agents.commands.motion import loader_options
+
+    with pytest.raises(ValueError) as exc:
+        loader_options(_loader_parser().parse_args(argv))
+    assert all(w in str(exc.value) for w in words), str(exc.value)
+
+
+def test_columns_digits_other_than_ascii_are_names():
+    from agents.commands.motion import loader_options
+
+    # before: "\u00b2".isdigit() made int("\u00b2") raise a bare "invalid literal" error
+    args = _loader_parser().parse_args(["--columns", "time=0,heave=\u00b2,roll=\u0663"])
+    assert loader_options(args)["columns"] == {"time": 0, "heave": "\u00b2", "roll": "\u0663"}
+
+
+@pytest.mark.parametrize("flag, value", [("--skip-rows", "-1"), ("--skip-rows", "two"),
+                                         ("--header", "maybe")])
+def test_bad_text_flags_are_argparse_errors(flag, value, capsys):
+    with pytest.raises(SystemExit):
+        _loader_parser().parse_args([flag, value])
+    assert flag in capsys.readouterr().err
+
+
+def test_help_says_numeric_columns_are_indices(capsys):
+    with pytest.raises(SystemExit):
+        main(["info", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "0-based column index" in out and "without a header line" in out
+    for flag in ("--header", "--skip-rows", "--delimiter", "--resample", "--max-gap-s"):
+        assert flag in out
+    assert "any run of spaces and tabs" in out and "never bridged" in out
+
+
+def test_info_reads_headerless_and_odd_files(tmp_path, capsys):
+    t = np.arange(40) * 0.1
+    rows = "".join(f"{a:.1f} \t{b:.6f}\t {c:.6f}\n" for a, b, c in
+                   zip(t, np.sin(t), np.cos(t), strict=True))
+    p = tmp_path / "sim.out"
+    p.write_text("Simulation output, run 3\nHs = 4 m\n" + rows)
+    argv = ["info", str(p), "--skip-rows", "2", "--header", "no", "--delimiter", "whitespace",
+            "--columns", "time=0,heave=1,roll=2"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    ref = load_motion(p, skip_rows=2, header=None, delimiter="whitespace",
+                      columns={"time": 0, "heave": 1, "roll": 2})
+    assert ref.n_samples == 40
+    from deck_env.motion.summary import format_summary, summarize
+
+    assert out.strip() == format_summary(summarize(ref)).strip()
+    # a plain headerless CSV: numeric --columns values are indices
+    q = tmp_path / "plain.csv"
+    q.write_text("".join(f"{a:.1f},{b:.6f}\n" for a, b in zip(t, np.sin(t), strict=True)))
+    assert main(["info", str(q), "--columns", "time=0,heave=1"]) == 0
+    capsys.readouterr()
+    # a first row with an odd field is an error naming it, not a header
+    odd = tmp_path / "odd.csv"
+    odd.write_text("0.0,NA\n" + "".join(f"{a:.1f},{b:.6f}\n" for a, b in
+                                          zip(t[1:], np.sin(t[1:]), strict=True)))
+    assert main(["info", str(odd), "--columns", "time=0,heave=1"]) == 2
+    err = capsys.readouterr().err
+    assert "line 1 is data, not a header" in err and "'NA'" in err and "column 1" in err
+
+
+def test_info_resample_refuses_gaps(tmp_path, capsys):
+    t = np.concatenate([np.arange(20) * 0.1 + 0.01 * (np.arange(20) % 3 == 1),
+                        2.0 + np.arange(20) * 0.1])
+    t[25] += 0.04  # irregular beyond snapping
+    p = tmp_path / "irr.csv"
+    p.write_text("t,heave\n" + "".join(f"{float(a)!r},{float(np.sin(a))!r}\n" for a in t))
+    assert main(["info", str(p)]) == 2
+    assert "resample=True" in capsys.readouterr().err
+    assert main(["info", str(p), "--resample"]) == 0
+    capsys.readouterr()
+    gap = tmp_path / "gap.csv"
+    tg = np.concatenate([t[:20], t[20:] + 5.0])
+    gap.write_text("t,heave\n" + "".join(f"{float(a)!r},{float(np.sin(a))!r}\n" for a in tg))
+    assert main(["info", str(gap), "--resample"]) == 2
+    err = capsys.readouterr().err
+    assert "gap" in err and "line 21" in err and "line 22" in err
+    assert main(["info", str(gap), "--resample", "--max-gap-s", "6"]) == 0
+
+
+@pytest.mark.parametrize("point", ["nan,0", "0,inf", "-inf,1", "nan,nan"])
+def test_info_point_must_be_finite(point, capsys):
+    with pytest.raises(SystemExit):
+        main(["info", "x.csv", f"--point={point}"])
+    err = capsys.readouterr().err
+    assert "--point" in err and "finite" in err and repr(point) in err
+
+
+@pytest.mark.parametrize("sep", [";", "\t", " "])
+def test_decimal_comma_files_without_the_flag(tmp_path, sep, capsys):
+    t = np.arange(30) * 0.5
+    rows = "".join(sep.join(f"{v:.3f}".replace(".", ",") for v in (a, np.sin(a))) + "\n"
+                   for a in t)
+    p = tmp_path / "eu.txt"
+    p.write_text(sep.join(["time", "heave"]) + "\n" + rows)
+    assert main(["info", str(p)]) == 0  # recognised without --decimal
+    capsys.readouterr()
+    assert main(["info", str(p), "--decimal", "."]) == 2
+    assert "decimal" in capsys.readouterr().err
+    c = tmp_path / "eu.csv"
+    c.write_text("time,heave\n" + "".join(f"{a:.1f},{np.sin(a):.3f}\n".replace(".", ",")
+                                          for a in t))
+    assert main(["info", str(c)]) == 2
+    assert "decimal comma in a comma-delimited file" in capsys.readouterr().err
+
+
+def test_evaluate_records_get_the_text_flags(tmp_path, capsys):
+    t = np.arange(60) * 0.1
+    body = "".join(f"{a:.1f}\t {np.sin(a):.6f}\n" for a in t)
+    (tmp_path / "v.txt").write_text("free text\n" + body)
+    (tmp_path / "t.txt").write_text("free text\n" + body + "6.0\t NA\n")
+    argv = ["evaluate", "--records", f"validation={tmp_path / 'v.txt'}", "--records",
+            f"test={tmp_path / 't.txt'}", "--skip-rows", "1", "--header", "no", "--delimiter",
+            "whitespace", "--columns", "time=0,heave=1"]
+    assert main(argv) == 2  # v.txt loads with the flags; t.txt's bad line is named
+    err = capsys.readouterr().err
+    assert "t.txt" in err and "'NA' at line 62" in err, err

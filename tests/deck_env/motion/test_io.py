@@ -1325,3 +1325,112 @@ def test_fuzz_decimal_and_frame_raise_only_valueerror(tmp_path, text, decimal, o
             assert r.n_samples >= 2 and np.all(np.isfinite(r.acceleration("heave")))
             assert r.metadata.extra["frame"]["signs"]["heave"] == (1 if frame == "project"
                                                                    else -1)
+
+
+# ------------------------------------------------------------------ issue 25: loader items
+def _odd_text(first: str, sep: str = ",") -> str:
+    rows = [first] + [sep.join(f"{v:g}" for v in (0.1 * i, 1.0 + 0.1 * i, -0.5 * i))
+                      for i in range(1, 6)]
+    return "\n".join(rows) + "\n"
+
+
+@pytest.mark.parametrize(
+    "first, sep, col, field",
+    [("0,,0", ",", 1, ""), ("0,NA,0", ",", 1, "NA"), ("-,1,0", ",", 0, "-"),
+     ("0,1,\u22120.0", ",", 2, "\u22120.0"), ("0.5,1 000,0", ",", 1, "1 000"),
+     ("0x0,1,0", ",", 0, "0x0"), ("0.0 s,1,0", ",", 0, "0.0 s"),
+     ("0;N/A;0", ";", 1, "N/A"), ("0\t1\tnull", "\t", 2, "null"),
+     ("0  \u22121.5  0", " ", 1, "\u22121.5"), ("0 1 -", " ", 2, "-"),
+     ("0 0x1A 0", " ", 1, "0x1A")],
+)
+def test_first_line_with_an_odd_field_is_data_not_a_header(tmp_path, first, sep, col, field):
+    # before: taken as the header, its row silently lost (columns by index still loaded)
+    p = _write(tmp_path, _odd_text(first, sep), "odd.txt")
+    with pytest.raises(ValueError) as exc:
+        load_motion(p, columns={"time": 0, "heave": 1, "roll": 2})
+    msg = str(exc.value)
+    assert "odd.txt: line 1 is data, not a header" in msg, msg
+    assert f"column {col} (0-based) holds {field!r}" in msg, msg
+    with pytest.raises(ValueError, match="line 1 is data"):  # names= replace no data row
+        load_motion(p, names=["time", "heave", "roll"])
+
+
+def test_odd_first_line_after_skipped_rows_names_its_file_line(tmp_path):
+    p = _write(tmp_path, "run 7 output\n# comment\n" + _odd_text("0;-;0", ";"), "late.txt")
+    with pytest.raises(ValueError, match=r"late\.txt: line 3 is data.*column 1 \(0-based\) "
+                                         r"holds '-'.*missing value") as exc:
+        load_motion(p, skip_rows=1, columns={"time": 0, "heave": 1})
+    assert "header=True" in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "text, kw",
+    [("time, heave [m], roll (deg)\n0,1,0\n0.1,1.1,-0.5\n0.2,1.2,-1\n", {}),
+     ("t,Heave (ft),roll_rad\n0,1,0\n0.1,1.1,-0.5\n0.2,1.2,-1\n", {}),
+     ("Time (s);heave_m;Roll [deg]\n0;1;0\n0,1;1,1;-0,5\n0,2;1,2;-1\n", {}),
+     ("time\theave [m]\troll\n0\t1\t0\n0.1\t1.1\t-0.5\n0.2\t1.2\t-1\n", {}),
+     (",heave,roll\n0,1,0\n1,1.1,-0.5\n2,1.2,-1\n",
+      {"columns": {"heave": "heave", "roll": "roll"}, "fs": 10.0}),
+     ("time [s] heave [m] x\n0 1 0\n0.1 1.1 -0.5\n0.2 1.2 -1\n", {"names": ["t", "z", "x"],
+      "columns": {"time": "t", "heave": "z"}})],
+)
+def test_real_headers_still_load_every_row(tmp_path, text, kw):
+    r = load_motion(_write(tmp_path, text, "h.csv"), **kw)
+    assert r.n_samples == 3  # the header line is the only line not loaded
+    np.testing.assert_allclose(r.displacement("heave") / r.displacement("heave")[0],
+                               [1.0, 1.1, 1.2])
+
+
+def test_whitespace_delimiter_reads_mixed_spaces_and_tabs(tmp_path):
+    p = _write(tmp_path, "0 \t1.5\t -1\n0.5\t1.75  -2\n1.0  2.0\t\t-3\n1.5 2.25 -4\n", "mix.dat")
+    r = load_motion(p, columns={"time": 0, "heave": 1, "roll": 2}, delimiter="whitespace")
+    np.testing.assert_array_equal(r.time, [0.0, 0.5, 1.0, 1.5])
+    np.testing.assert_array_equal(r.displacement("roll"), [-1.0, -2.0, -3.0, -4.0])
+    with pytest.raises(ValueError, match=r"mix\.dat"):  # sniffed: the tab, and fields fail
+        load_motion(p, columns={"time": 0, "heave": 1, "roll": 2})
+    q = _write(tmp_path, "t  z\n0\t1,5\n1 \t2,5\n", "wsc.dat")  # decimal comma, whitespace
+    r = load_motion(q, columns={"time": "t", "heave": "z"}, delimiter="whitespace")
+    np.testing.assert_array_equal(r.displacement("heave"), [1.5, 2.5])
+
+
+@pytest.mark.parametrize(
+    "kw, msg",
+    [({"delimiter": "ws"}, "delimiter must be one character, 'whitespace'"),
+     ({"delimiter": '"'}, "cannot delimit"),
+     ({"delimiter": ",", "decimal": ","}, "cannot both hold"),
+     ({"header": "yes"}, "header must be"), ({"skip_rows": -2}, "skip_rows must be"),
+     ({"skip_rows": 1.5}, "skip_rows must be"), ({"resample": "yes"}, "resample must be"),
+     ({"max_gap_s": 0.0}, "max_gap_s"), ({"max_gap_s": float("nan")}, "max_gap_s")],
+)
+def test_check_loader_options_checks_the_text_options(kw, msg):
+    # before: check_loader_options took only columns, units, frame and decimal
+    with pytest.raises(ValueError, match=msg):
+        mio.check_loader_options(**kw)
+    mio.check_loader_options(delimiter="whitespace", header=None, skip_rows=3, resample=True,
+                             max_gap_s=2.5)
+
+
+@pytest.mark.parametrize("where", ["header", "data"])
+def test_a_field_over_the_csv_limit_names_its_line(tmp_path, where):
+    big = "x" * 140_000  # csv.field_size_limit() is 131072 characters
+    if where == "header":
+        text = f'time,"{big}"\n0,1\n1,2\n'
+        line = 1
+    else:
+        text = f"time,heave\n0,1\n1,2\n2,{big}\n3,4\n"
+        line = 4
+    p = _write(tmp_path, text, "long.csv")
+    with pytest.raises(ValueError, match=rf"long\.csv: line {line} has a field longer than "
+                                         r"131072 characters"):
+        load_motion(p, columns={"time": 0, "heave": 1})
+
+
+def test_decimal_commas_in_a_comma_delimited_file_are_named(tmp_path):
+    p = _write(tmp_path, "time,heave\n0,0,1,25\n0,5,1,5\n", "eu.csv")
+    with pytest.raises(ValueError, match=r"eu\.csv: mismatched lengths.*decimal comma in a "
+                                         r"comma-delimited file.*';'"):
+        load_motion(p)
+    q = _write(tmp_path, "time,heave\n0,0,1,25,7\n", "other.csv")  # not pairs: no such hint
+    with pytest.raises(ValueError, match="mismatched lengths") as exc:
+        load_motion(q)
+    assert "decimal comma" not in str(exc.value)

@@ -6,10 +6,13 @@ from __future__ import annotations
 import pytest
 
 from deck_env.motion._text_table import (
+    WHITESPACE,
     _auto_columns,
     _column_unit,
     _is_number,
     _name_key,
+    _odd_first_line,
+    _odd_hint,
     _says_radians,
     _sniff,
     _split_unit,
@@ -87,3 +90,44 @@ def test_is_number_and_radian_words():
     assert _says_radians("RollRad") and _says_radians("phi_rad_filt")
     assert _says_radians("ROLL RADIANS")
     assert not _says_radians("RadarRoll") and not _says_radians("Rolling")
+
+
+# ------------------------------------------------------------------ issue 25: odd first lines
+@pytest.mark.parametrize(
+    "fields, bad",
+    [(["0", ""], 1), (["NA", "1.5", "2"], 0), (["0.1", "-", "3"], 1),
+     (["\u22120.5", "2"], 0), (["0", "1 000"], 1), (["0x0", "4.5"], 0), (["0.0 s", "9"], 0),
+     (["1", "2", "n/a"], 2), (["0.5", "s", "1.5"], 1), (["7", "null", "\u22121"], 1)],
+)
+def test_odd_first_line_is_data_with_a_bad_field(fields, bad):
+    assert _odd_first_line(fields) == bad
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [["time", " heave [m]"], ["t", "Heave (ft)", "Roll [deg]"], ["0", "1", "2"],
+     ["", "heave", "roll"], ["time", "1"], ["1st", "2nd"], ["NA", "-"], ["Time (s)", ""]],
+)
+def test_odd_first_line_leaves_headers_and_numbers(fields):
+    assert _odd_first_line(fields) is None
+
+
+@pytest.mark.parametrize(
+    "raw, words",
+    [("NA", "missing value"), ("", "missing value"), ("\u22123", "U+2212"),
+     ("0x1f", "hexadecimal"), ("12 345", "thousands"), ("0.0 s", "unit"), ("4.2m", "unit"),
+     ("heave", None)],
+)
+def test_odd_hint_says_why(raw, words):
+    hint = _odd_hint(raw)
+    assert (hint == "") if words is None else (words in hint), hint
+
+
+@pytest.mark.parametrize(
+    "line, decimal, out",
+    [("0 \t1.5\t 2\n", "auto", (None, ".")), ("1,5\t 2,5  3\n", "auto", (None, ",")),
+     ("0\t1\n", "auto", (None, None)), ("1,5 2\n", ",", (None, ",")),
+     ("1 2\n", ".", (None, "."))],
+)
+def test_sniff_with_whitespace_said_outright(line, decimal, out):
+    assert _sniff(line, WHITESPACE, decimal) == out
