@@ -641,18 +641,20 @@ def _pool(envs: EnvCache | None, n_jobs: int) -> contextlib.AbstractContextManag
     return ProcessPoolExecutor(max_workers=n_jobs, mp_context=multiprocessing.get_context("spawn"))
 
 
-def _prepare_group(kwargs_list: Sequence[Mapping[str, Any]], env_id: str) -> None:
-    """In a worker process: build each env of one group in turn and compute its forecast
-    tables into the disk cache (one thread; the envs are closed after)."""
+def _build_env(env_kwargs: Mapping[str, Any], env_id: str) -> None:
+    """In a worker process: build the env (fitting and caching its shrinkage weights on the
+    way) and keep it among the worker's envs."""
     with one_thread():
-        for kw in kwargs_list:
-            env = make_env(kw, env_id=env_id)
-            try:
-                prepare = getattr(unwrapped(env), "prepare", None)
-                if callable(prepare):
-                    prepare(progress=False)
-            finally:
-                env.close()
+        _WORKER_ENVS.get(env_kwargs, env_id)
+
+
+def _prepare_env(env_kwargs: Mapping[str, Any], env_id: str) -> None:
+    """In a worker process: compute (or load) the env's forecast tables into the disk cache,
+    the env kept among the worker's envs for the episodes that follow."""
+    with one_thread():
+        prepare = getattr(unwrapped(_WORKER_ENVS.get(env_kwargs, env_id)), "prepare", None)
+        if callable(prepare):
+            prepare(progress=False)
 
 
 def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = False,
@@ -661,9 +663,10 @@ def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = 
     worker processes load them from the disk cache instead of all computing them at once
     (``progress``: a bar on a terminal, log lines elsewhere). ``envs``: keep the envs there for
     the run (default: each closed once prepared). ``n_jobs > 1``: the tables are computed on
-    that many spawned processes first, one group per predictor (the settings but the split:
-    its splits share the shrinkage weights, so they are computed in one process, in order),
-    then loaded here from the disk cache; the tables are the same as serially (each depends
+    that many spawned processes first, in two waves: one env per predictor (the settings but
+    the split), which fits the shrinkage weights its splits share, then every setting's tables
+    (a predictor's splits in parallel, reading those weights from the disk cache); then they
+    are loaded here from the disk cache. The tables are the same as serially (each depends
     only on its record, predictor and settings)."""
     distinct = list({_env_key(kw, env_id): dict(kw) for kw in env_kwargs_list}.values())
     n_jobs = _jobs_for(resolve_jobs(n_jobs), [(None, kw) for kw in distinct])
@@ -675,11 +678,14 @@ def prepare_envs(env_kwargs_list: Sequence[Mapping[str, Any]], progress: bool = 
     if n_jobs > 1 and len(groups) > 1 and all(kw.get("use_cache", True) for kw in distinct):
         from predictor._lib.progress import Progress
 
-        bar = Progress(len(groups), "forecast tables", enabled=progress, unit="predictors")
+        bar = Progress(len(distinct), "forecast tables", enabled=progress, unit="settings")
         try:
             with _pool(envs, n_jobs) as pool:
-                futures = [pool.submit(_prepare_group, g, env_id) for g in groups.values()]
-                for fut in as_completed(futures):
+                for fut in as_completed([pool.submit(_build_env, g[0], env_id)
+                                         for g in groups.values() if len(g) > 1]):
+                    fut.result()  # the shared weights are on disk before their splits start
+                for fut in as_completed([pool.submit(_prepare_env, kw, env_id)
+                                         for g in groups.values() for kw in g]):
                     fut.result()
                     bar.update(1)
         finally:
