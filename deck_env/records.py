@@ -205,6 +205,55 @@ def _load(entries: list[Any], where: str) -> list[MotionRecord]:
     return out
 
 
+def _disk_store(cache: Any, settings: Mapping[str, Any]) -> Any:
+    """``scone_like_set``'s ``store``: a synthesised record from the disk cache ``cache`` (a
+    :class:`deck_env.forecasts.cache.ForecastCache`), else made and written there. The record is
+    the project's motion NPZ (:func:`deck_env.motion.save_motion`, loaded without pickle) keyed
+    by its condition, realization, the synthesis ``settings`` and the synthesis code's version;
+    a JSON beside it holds its fingerprint, so an edited or truncated file is rebuilt (logged),
+    never used."""
+    import contextlib
+    import dataclasses
+    import logging
+
+    from deck_env.motion import load_motion, save_motion
+    from predictor._lib.jsonable import to_jsonable
+
+    log = logging.getLogger("deck_env.records")
+    hull = settings.get("hull")
+    what_settings = dict(settings, hull=hull if isinstance(hull, str)
+                         else to_jsonable(dataclasses.asdict(hull)))
+
+    def store(condition: str, realization: int, make: Any) -> MotionRecord:
+        what = {"condition": condition, "realization": int(realization), **what_settings}
+        path, key = cache.path(f"{condition}-{realization}-record", what, None,
+                               ("deck_env.motion.synthesis",))
+        meta = path.with_name(f"record-{path.stem}.json")
+        fingerprint = cache.load_json(meta, key, "fingerprint")
+        if fingerprint is not None and path.exists():
+            try:
+                rec = load_motion(path)
+            except (OSError, ValueError) as exc:
+                rec, why = None, str(exc)
+            else:
+                why = "its fingerprint does not match"
+            if rec is not None and rec.fingerprint() == fingerprint:
+                with contextlib.suppress(OSError):
+                    os.utime(path)  # recently used (the eviction order)
+                return rec
+            log.warning("cached record %s is corrupt (%s); synthesising it again", path, why)
+        rec = make()
+        try:
+            save_motion(rec, path, fmt="npz")  # atomic
+        except OSError as exc:
+            log.warning("could not write cache file %s: %s", path, exc)
+        else:
+            cache.save_json(meta, key, "fingerprint", rec.fingerprint())
+        return rec
+
+    return store
+
+
 def _require_dofs(records: list[MotionRecord], labels: list[str]) -> None:
     for r, label in zip(records, labels, strict=True):
         try:
@@ -220,6 +269,7 @@ def records_for_split(
     hull: Any = "ddg51",
     duration_s: float = 1800.0,
     sea: str = DEFAULT_SEA,
+    cache: Any = None,
 ) -> list[MotionRecord]:
     """The records of the named ``split`` (a key of :data:`SPLITS`) of a ``records`` setting.
 
@@ -228,7 +278,10 @@ def records_for_split(
     sea=cfg.sea)`` to fit on train, ``"validation"`` to calibrate or select.
 
     - ``records=None``: the synthesised set of ``conditions`` (``hull``, ``duration_s``, the sea
-      model ``sea``) for the realizations ``SPLITS[split]``, condition-major.
+      model ``sea``) for the realizations ``SPLITS[split]``, condition-major; memoised in
+      memory, and on disk in ``cache`` when given (a
+      :class:`deck_env.forecasts.cache.ForecastCache`: a record loads in a tenth of a second
+      where it takes seconds to synthesise).
     - a mapping ``{split: [...]}``: the records of that key (``"all"``: of every key given, in
       the order of :data:`RECORD_SPLITS`); ``ValueError`` when the key is missing.
     - a plain list: one pool without splits, so only ``split="all"`` (the whole list) is
@@ -246,7 +299,8 @@ def records_for_split(
         out = list(
             scone_like_set(
                 conditions=conds, realizations=SPLITS[split], duration=duration_s, hull=hull,
-                sea=sea,
+                sea=sea, store=None if cache is None else _disk_store(
+                    cache, {"duration_s": float(duration_s), "hull": hull, "sea": sea}),
             )
         )
         labels = [
@@ -287,12 +341,14 @@ def resolve_records(
     hull: Any = "ddg51",
     duration_s: float = 1800.0,
     sea: str = DEFAULT_SEA,
+    cache: Any = None,
 ) -> list[MotionRecord]:
-    """The records an env replays: those of ``split`` (:func:`records_for_split`); for a plain
-    list, all of them (``split`` must then be the default or ``"all"``, :func:`check_records`).
-    ``sea`` applies to the synthesised set (``records=None``) only.
+    """The records an env replays: those of ``split`` (:func:`records_for_split`, ``cache`` its
+    disk cache of synthesised records); for a plain list, all of them (``split`` must then be
+    the default or ``"all"``, :func:`check_records`). ``sea`` applies to the synthesised set
+    (``records=None``) only.
     """
     check_records(records, split)
     if records is not None and not isinstance(records, Mapping):
         split = "all"  # a plain list is one pool
-    return records_for_split(records, split, conditions, hull, duration_s, sea=sea)
+    return records_for_split(records, split, conditions, hull, duration_s, sea=sea, cache=cache)

@@ -76,6 +76,7 @@ class ReplayEnv(gym.Env):
         self.records: list[MotionRecord] = resolve_records(
             cfg.records, split=cfg.split, conditions=cfg.conditions, hull=cfg.hull,
             duration_s=cfg.record_duration_s, sea=cfg.sea,
+            cache=ForecastCache(cfg.cache_dir) if cfg.use_cache else None,
         )
 
     def measured(self, record: MotionRecord) -> MotionRecord:

@@ -365,7 +365,7 @@ class ScenarioBuilder:
             conditions = (condition,) if condition else (
                 () if split == "train" else tuple(cfg.conditions))
             found = records_for_split(None, split, conditions, cfg.hull, cfg.record_duration_s,
-                                      sea=cfg.sea) if conditions else []
+                                      sea=cfg.sea, cache=self.cache) if conditions else []
         elif not (isinstance(cfg.records, Mapping) and split in cfg.records):
             if not self._told_unshrunk:  # only "train": the config checks "validation"
                 _log.info("predictor %r runs unshrunk: the records have no train split "

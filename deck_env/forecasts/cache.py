@@ -1,8 +1,10 @@
 """The project's on-disk cache: every file it writes under the cache directory, by one rule.
 
 Forecast tables (one NPZ file per record, forecast source and settings), the shrinkage weights
-of the shrunk predictors (:mod:`deck_env.forecasts.shrinkage`) and the forecast calibrations
-(:mod:`deck_env.forecasts.calibration`; JSON documents) are named and keyed alike
+of the shrunk predictors (:mod:`deck_env.forecasts.shrinkage`), the forecast calibrations
+(:mod:`deck_env.forecasts.calibration`; JSON documents) and the synthesised records
+(:mod:`deck_env.records`: the project's motion NPZ with a JSON of its fingerprint) are named
+and keyed alike
 (:meth:`ForecastCache.path`): ``<label>-<key digest>-<code version>``, the full key with the code
 version of the modules that compute them stored in the file; info, clear and eviction cover them
 all. The tables' key is described here.
@@ -74,13 +76,15 @@ CACHE_MAX_ENV_VAR = "DECK_LANDING_CACHE_MAX_MB"
 #: Default bound of the cache's size [MB]: a few GB, some hundred record/predictor tables of the
 #: default settings (about 10 MB each for a 30-minute record).
 DEFAULT_MAX_MB = 4096
-#: Names of cache files: ``<label>-<key digest>-<code version>.npz`` (forecast tables) and
-#: ``<shrinkage|calibration>-<label>-<key digest>-<code version>.json`` (shrinkage weights,
-#: forecast calibrations; also their files of earlier versions, without the code version), and
+#: Names of cache files: ``<label>-<key digest>-<code version>.npz`` (forecast tables,
+#: synthesised records) and ``<shrinkage|calibration|record>-<label>-<key digest>-<code
+#: version>.json`` (shrinkage weights, forecast calibrations, a synthesised record's
+#: fingerprint; also their files of earlier versions, without the code version), and
 #: of the temporary files of interrupted atomic writes (:func:`predictor._lib.atomic_io.
 #: atomic_path`).
 _NAME = (r"(?:[A-Za-z0-9_][A-Za-z0-9_.-]*-[0-9a-f]{24}-[0-9a-f]{8}\.npz"
-         r"|(?:shrinkage|calibration)-[A-Za-z0-9_.-]*-[0-9a-f]{24}(?:-[0-9a-f]{8})?\.json)")
+         r"|(?:shrinkage|calibration|record)-[A-Za-z0-9_.-]*-[0-9a-f]{24}(?:-[0-9a-f]{8})?"
+         r"\.json)")
 _CACHE_FILE = re.compile(rf"^{_NAME}$")
 _TEMP_FILE = re.compile(rf"^\.{_NAME}\..+\.(?:npz|json)$")
 #: A memory address in a repr: such an identity differs in every process.

@@ -69,7 +69,7 @@ import dataclasses
 import math
 import sys
 import zlib
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from types import MappingProxyType
 from typing import Any
 
@@ -762,6 +762,7 @@ def scone_like_set(
     conditions: Iterable[str] = CONDITION_NAMES,
     realizations: Iterable[int] = range(5),
     progress: bool | None = None,
+    store: Callable[[str, int, Callable[[], MotionRecord]], MotionRecord] | None = None,
     **kw: Any,
 ) -> list[MotionRecord]:
     """Records for every ``(condition, realization)``, condition-major; memoised in memory.
@@ -772,7 +773,9 @@ def scone_like_set(
     the default ``realizations`` are SCONE's five, 0-4. ``kw`` are passed to :func:`synthesize`
     (not ``return_elevation``; ``sea="long-crested"`` gives the first model's set). A tqdm
     progress bar shows when ``progress`` is True, or when None
-    and stderr is a terminal.
+    and stderr is a terminal. ``store(condition, realization, make)``: how a record missing
+    from memory is obtained (default ``make()``, which synthesises it; the env passes a disk
+    cache, :func:`deck_env.records.records_for_split`).
     """
     if "return_elevation" in kw:
         raise ValueError("scone_like_set returns records only; do not pass return_elevation")
@@ -789,7 +792,10 @@ def scone_like_set(
         progress = len(todo) > 1 and sys.stderr.isatty()
     made = {}
     for c, r in _progress(todo, progress):
-        made[(c, r)] = synthesize(c, r, **kw)
+        def make(c: str = c, r: int = r) -> MotionRecord:
+            return synthesize(c, r, **kw)
+
+        made[(c, r)] = make() if store is None else store(c, r, make)
         if cacheable:
             _SET_CACHE[_safe_key((c, r), kw)] = made[(c, r)]
     return [made[p] if p in made else _SET_CACHE[_safe_key(p, kw)] for p in pairs]

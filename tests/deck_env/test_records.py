@@ -207,3 +207,46 @@ def test_the_sea_setting_reaches_the_synthesis_and_only_it(monkeypatch, pools):
     assert calls == []
     with pytest.raises(ValueError, match="unknown sea 'choppy'"):
         records_for_split(None, "train", sea="choppy")
+
+
+def test_synthesised_records_are_cached_on_disk_and_checked(tmp_path, monkeypatch, caplog):
+    """The first process synthesises and writes each record (NPZ + fingerprint JSON) to the
+    cache; the next loads it, the same record bit for bit, without synthesising; an edited
+    file is rebuilt (logged), never used; without a cache nothing is written."""
+    import logging
+
+    from deck_env.forecasts import ForecastCache
+    from deck_env.motion import synthesis
+    from deck_env.records import records_for_split
+
+    cache = ForecastCache(tmp_path)
+
+    def fresh(**kw):
+        monkeypatch.setattr(synthesis, "_SET_CACHE", {})  # a new process's memory
+        return records_for_split(None, "test", ("moderate",), duration_s=120.0, **kw)
+
+    made = fresh(cache=cache)
+    npz = sorted(tmp_path.glob("moderate-*-record-*.npz"))
+    meta = sorted(tmp_path.glob("record-moderate-*.json"))
+    assert len(made) == len(npz) == len(meta) == 6
+    assert len(cache.files()) == 12  # counted, cleared and evicted with the rest
+
+    def no_synthesis(*a, **k):
+        raise AssertionError("synthesised although cached")
+
+    monkeypatch.setattr(synthesis, "synthesize", no_synthesis)
+    again = fresh(cache=cache)
+    assert [r.fingerprint() for r in again] == [r.fingerprint() for r in made]
+    assert np.array_equal(again[0].get("heave"), made[0].get("heave"))
+    monkeypatch.undo()
+
+    # a tampered file (another record under its name) is rebuilt, with a warning naming it
+    save_motion(made[1], npz[0])
+    with caplog.at_level(logging.WARNING, logger="deck_env.records"):
+        rebuilt = fresh(cache=cache)
+    assert "is corrupt" in caplog.text and str(npz[0]) in caplog.text
+    assert [r.fingerprint() for r in rebuilt] == [r.fingerprint() for r in made]
+    before = sorted(p.name for p in tmp_path.iterdir())
+    monkeypatch.chdir(tmp_path)
+    fresh()  # no cache: memory only, nothing written anywhere here
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
