@@ -7,6 +7,12 @@ the others are listed by the name and help their ``add_parser`` calls give, read
 source without importing it, so ``deck-landing --help`` imports none of the groups' dependencies
 (no numpy, scipy or Gymnasium) and stays fast.
 
+Errors: bad input (``ValueError``, a missing file) is one ``error:`` line and exit code 2; a
+file-system failure (``OSError``: a full disk, ``ENOSPC``, a quota, ``EDQUOT``, a permission),
+mostly while writing outputs, one ``error:`` line naming the problem and the file, saying that the
+previous files were left as they were (:func:`os_error_line`), and exit code 1; so is a Ray trial
+that failed on every attempt (its trial and last error).
+
 Progress off a terminal: :func:`main` shows the packages' INFO log lines (one per record and
 predictor while forecasts are precomputed, one per SB3 evaluation while training) on stderr;
 ``--quiet`` keeps only warnings. On a terminal the tqdm bars show as well.
@@ -17,6 +23,7 @@ from __future__ import annotations
 import argparse
 import ast
 import contextlib
+import errno
 import importlib
 import importlib.util
 import logging
@@ -143,6 +150,66 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+#: Exit code of a command the machine failed (the file system: a full disk, a quota, a
+#: permission; a Ray trial failed on every attempt), not its input (2: bad input or usage, as
+#: argparse's).
+FAILURE_EXIT = 1
+
+
+def _failures() -> tuple[type[BaseException], ...]:
+    """Errors besides ``OSError`` that :func:`main` reports as one ``error:`` line with
+    :data:`FAILURE_EXIT`: a Ray trial's final failure
+    (``agents.benchmark.ray_trials.TrialFailedError``, its message one line), when that module
+    is loaded (only the Ray engine loads it; ``--help`` imports nothing more)."""
+    trials = sys.modules.get("agents.benchmark.ray_trials")
+    error = getattr(trials, "TrialFailedError", None)
+    return (error,) if isinstance(error, type) else ()
+_OS_ERROR_PROBLEMS = {code: text for code, text in (
+    (errno.ENOSPC, "the disk is full"),
+    (getattr(errno, "EDQUOT", None), "the disk quota is exceeded")) if code is not None}
+
+
+def _path_text(p: object) -> str | None:
+    if p is None or p == "":
+        return None
+    return os.fsdecode(p) if isinstance(p, (str, bytes, os.PathLike)) else str(p)
+
+
+def os_error_line(exc: OSError, output: object = None) -> str:
+    """The one line :func:`main` prints for an ``OSError`` of a command (mostly while writing its
+    outputs: ``ENOSPC``, ``EDQUOT``, a permission): the problem with its errno name, the file
+    (the error's, else the command's ``output``) and that the previous files were left as they
+    were (every output is written to a temporary file and renamed into place only when whole,
+    :mod:`predictor._lib.atomic_io`)."""
+    known = isinstance(exc.errno, int)
+    code = errno.errorcode.get(exc.errno, "") if known else ""
+    reason = exc.strerror or (os.strerror(exc.errno) if known else str(exc) or
+                              type(exc).__name__)
+    problem = _OS_ERROR_PROBLEMS.get(exc.errno)
+    what = f"{problem} ({code}: {reason})" if problem else f"{reason} ({code})" if code else reason
+    path, target = _path_text(exc.filename), _path_text(output)
+    verb = "writing"
+    if path is None:
+        path, target = target, None
+    elif target is not None:
+        beside = os.path.dirname(os.path.abspath(target))
+        if path.startswith(target) or os.path.dirname(os.path.abspath(path)) == beside:
+            target = None  # the file is the output, lies in it or beside it (its temporary)
+        else:
+            verb = "at"  # another file (an input, say): the output is named too
+    at = "" if path is None else f" {verb} {path}"
+    also = "" if target is None else f" (output {target})"
+    line = (f"{what}{at}{also}; the previous files were left as they were (nothing is "
+            "replaced until it is written whole)")
+    return " ".join(line.split())  # one line
+
+
+def _output_of(args: argparse.Namespace) -> object:
+    """The command's output option (``-o``), if it has one."""
+    return next((getattr(args, k) for k in ("output", "output_dir")
+                 if getattr(args, k, None) is not None), None)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser(argv).parse_args(argv)
@@ -154,6 +221,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"deck-landing {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except _failures() as exc:  # the machine failed the run (a Ray trial failed every attempt)
+        print(f"deck-landing {args.command}: error: {exc}", file=sys.stderr)
+        return FAILURE_EXIT
     except KeyboardInterrupt:  # Ctrl-C: one line, the shell's code for SIGINT
         print(f"deck-landing {args.command}: interrupted", file=sys.stderr)
         return 130
@@ -161,6 +231,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         with contextlib.suppress(OSError):  # no second error when Python flushes stdout
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:  # the file system failed it, mostly writing an output (disk full)
+        print(f"deck-landing {args.command}: error: {os_error_line(exc, _output_of(args))}",
+              file=sys.stderr)
+        return FAILURE_EXIT
     return int(rc or 0)
 
 

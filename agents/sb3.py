@@ -17,9 +17,12 @@
   tensorboard is installed) there (:func:`configure_logger`).
 * :class:`SB3Agent` makes an SB3 model an agent like the others (``act(obs) -> int``). Its
   :meth:`~SB3Agent.bind` refuses an env whose observations differ from the training env's
-  (:func:`observation_mismatch`: env id, ``obs_mode``, ``decision_dt``, ``lead_times_s``, the
-  settings that shape the observation layout, and the observation space itself); split,
-  conditions, predictor, limits and costs may differ.
+  (:func:`observation_mismatch`: the env id, then every setting that defines the observations
+  of that env, :func:`observation_settings`: ``obs_mode``, ``decision_dt``, ``lead_times_s``,
+  the deck, the approach, the wave-off or hover, the settings that shape the observation
+  layout; and the observation space itself, naming the differing bound); split, conditions,
+  predictor and costs may differ, and the fixed-wing env's landing limits unless
+  ``forecast_intervals=True`` (whose risk fields they define).
 
 CPU only, small networks (two hidden layers of 64), and one torch thread by default: the MLPs are
 too small to gain from intra-op threads, and the machine has two cores shared with the env.
@@ -55,6 +58,7 @@ from agents.sb3_zip import (
     read_model_zip,
     supplies_from_config,
 )
+from deck_env import ROTORCRAFT_ENV_ID
 from predictor._lib.atomic_io import (
     atomic_write_bytes,
     atomic_write_text,
@@ -107,14 +111,54 @@ HYPERPARAMS: dict[str, dict[str, Any]] = {
 }
 
 
-#: Env settings a policy's observations depend on (what an observation means); a model refuses
-#: an env that differs in any (:meth:`SB3Agent.bind`).
-OBSERVATION_SETTINGS: tuple[str, ...] = ("obs_mode", "decision_dt", "lead_times_s")
-#: Env settings that shape the observation layout's field bounds and sizes
-#: (``deck_env.observation.build_layout``: groove time, touchdown search window, approach
-#: budget and, through the closure speed, approach speed and wind over deck); refused too.
-LAYOUT_SETTINGS: tuple[str, ...] = ("groove_time_s", "touchdown_search_s", "approach_budget",
-                                    "approach_speed_kn", "wind_over_deck_kn")
+#: Env settings a policy's observations depend on (what an observation means), per env; a
+#: model refuses an env that differs in any (:meth:`SB3Agent.bind`). Both envs: the form
+#: (``obs_mode``), the time step (``decision_dt``), the forecasts' lead times and the deck
+#: (``geometry``: its target point and ramp, where the deck state and the predictions are taken;
+#: compared as ``target_x``, ``target_y``, ``ramp_x``, so the wires, a landing limit, may move).
+#: The fixed-wing env adds the glideslope (the predicted sink rate and ramp clearance) and the
+#: wave-off manoeuvre (``pred_wave_off_clearance``); the rotorcraft env the hover (its height or
+#: the sea's rule for it: ``height``, the descent's predictions) and the touchdown limits, which
+#: define its ``fc_quiescent_s`` / ``fc_next_quiescent_s`` fields.
+OBSERVATION_SETTINGS: dict[str, tuple[str, ...]] = {
+    ENV_ID: ("obs_mode", "decision_dt", "lead_times_s", "geometry", "glideslope_deg",
+             "wave_off_delay_s", "wave_off_accel", "wave_off_max_climb"),
+    ROTORCRAFT_ENV_ID: ("obs_mode", "decision_dt", "lead_times_s", "geometry", "hover_height_m",
+                        "hover_clearance_m", "max_sink_rate", "max_roll", "max_pitch"),
+}
+#: Env settings that shape the observation layout's field bounds and sizes, per env; refused too.
+#: Fixed-wing (``deck_env.observation.build_layout``): groove time, touchdown search window,
+#: approach budget, through the closure speed approach speed and wind over deck, and
+#: ``forecast_intervals`` (four more fields). Rotorcraft (``deck_env.rotorcraft.observation.
+#: build_rotorcraft_layout``): the approach (time, speed, glideslope: ``time_to_hover``,
+#: ``height``), the hover budget, and the descent, securing and abort, which set the longest
+#: descent, abort and forecast horizon (``descent_time``, ``pred_time_to_touchdown``,
+#: ``fc_quiescent_s``).
+LAYOUT_SETTINGS: dict[str, tuple[str, ...]] = {
+    ENV_ID: ("groove_time_s", "touchdown_search_s", "approach_budget", "approach_speed_kn",
+             "wind_over_deck_kn", "forecast_intervals"),
+    ROTORCRAFT_ENV_ID: ("approach_time_s", "approach_speed_kn", "approach_glideslope_deg",
+                        "hover_budget_s", "descent_rate", "reaction_latency_s",
+                        "descent_floor_m", "securing_s", "abort_delay_s", "abort_accel",
+                        "abort_climb_rate"),
+}
+#: Fixed-wing settings that define the observation only with ``forecast_intervals=True``: the
+#: intervals' coverage (the half-width fields) and the limits and wave-off margin of
+#: ``p_unsafe`` / ``p_wave_off_contact`` (``deck_env.forecasts.uncertainty.RiskSpec``); saved
+#: and compared only then (without intervals the landing limits may differ).
+INTERVAL_SETTINGS: tuple[str, ...] = ("forecast_interval_coverage", "max_sink_rate", "max_roll",
+                                      "max_pitch", "min_ramp_clearance", "wave_off_margin_m")
+
+
+def observation_settings(env_id: str | None) -> tuple[str, ...]:
+    """Every setting of ``env_id`` that defines its observations (:data:`OBSERVATION_SETTINGS`,
+    :data:`LAYOUT_SETTINGS`, then for ``DeckLanding-v0`` :data:`INTERVAL_SETTINGS`); ``()``
+    for other envs (``module:`` prefix ignored)."""
+    key = _canonical_id(env_id)
+    if key not in OBSERVATION_SETTINGS:
+        return ()
+    extra = INTERVAL_SETTINGS if key == ENV_ID else ()
+    return OBSERVATION_SETTINGS[key] + LAYOUT_SETTINGS[key] + extra
 
 
 def _algo_class(algo: str) -> Any:
@@ -174,12 +218,13 @@ class SB3Agent(Agent):
         problems = observation_mismatch(self.config, self.model.observation_space, env)
         if problems:
             what = f"model {self.path}" if self.path else f"this {self.name} model"
-            raise ValueError(
-                f"{what} was trained on observations that differ from this env's: "
-                f"{'; '.join(problems)}. Evaluate it with the env settings it was trained with "
-                "(its JSON config, field 'env_settings'); split, conditions and predictor may "
-                "differ"
-            )
+            trained_id = _canonical_id(self.config.get("env_id"))
+            advice = (f"Evaluate it in {trained_id}" if problems[0].startswith("env id:")
+                      else "Evaluate it with the env settings it was trained with (its JSON "
+                      "config, field 'env_settings'); split, conditions and predictor may "
+                      "differ")
+            raise ValueError(f"{what} was trained on observations that differ from this "
+                             f"env's: {'; '.join(problems)}. {advice}")
 
     def act(self, obs: Any) -> int:
         action, _ = self.model.predict(np.asarray(obs), deterministic=self.deterministic)
@@ -210,58 +255,158 @@ def _canonical_id(env_id: Any) -> str | None:
     return str(env_id).rpartition(":")[2]
 
 
+def _deck_position(geometry: Any) -> dict[str, float]:
+    """The part of a ``geometry`` setting (a preset name or a ``LandingGeometry``) the
+    observations depend on: the target point and the ramp (not the wires, a landing limit)."""
+    from deck_env.approach import LandingGeometry
+
+    g = LandingGeometry.preset(geometry)
+    return {"target_x": float(g.target_x), "target_y": float(g.target_y),
+            "ramp_x": float(g.ramp_x)}
+
+
 def env_settings(config: Any) -> dict[str, Any]:
-    """The observation-defining settings (:data:`OBSERVATION_SETTINGS`, :data:`LAYOUT_SETTINGS`)
-    of a ``DeckLandingConfig`` as JSON data (what :func:`train` saves as ``env_settings``)."""
-    return to_jsonable({k: getattr(config, k) for k in OBSERVATION_SETTINGS + LAYOUT_SETTINGS})
+    """The observation-defining settings (:func:`observation_settings`) of an env's config
+    (``DeckLandingConfig`` or ``RotorcraftConfig``, by its ``ENV_ID``) as JSON data (what
+    :func:`train` saves as ``env_settings``): ``geometry`` as its deck position, the interval
+    settings only with ``forecast_intervals=True``; ``{}`` for another env's config."""
+    env_id = getattr(config, "ENV_ID", None)
+    keys = observation_settings(env_id)
+    if env_id == ENV_ID and not config.forecast_intervals:
+        keys = tuple(k for k in keys if k not in INTERVAL_SETTINGS)
+    return to_jsonable({k: _deck_position(config.geometry) if k == "geometry"
+                        else getattr(config, k) for k in keys})
 
 
 def _trained_settings(config: Mapping[str, Any]) -> dict[str, Any] | None:
-    """The settings a model was trained with: the config's ``env_settings`` (saved by
-    :func:`train`), else, for configs saved before it, the DeckLanding defaults updated with the
-    saved ``env_kwargs``; None for other envs or when they do not make a config."""
-    saved = config.get("env_settings")
-    if isinstance(saved, Mapping):
-        return dict(saved)
-    if _canonical_id(config.get("env_id")) != ENV_ID:
+    """The settings a model was trained with: the env's defaults updated with the saved
+    ``env_kwargs`` (what configs saved before ``env_settings``, or before a setting joined it,
+    leave out), updated with the config's ``env_settings`` (saved by :func:`train`, resolved);
+    None for other envs or when neither gives them."""
+    env_id = _canonical_id(config.get("env_id"))
+    if env_id not in OBSERVATION_SETTINGS:
         return None
-    from deck_env.config import DeckLandingConfig
+    from deck_env import config_class
 
     try:
-        return env_settings(DeckLandingConfig(**dict(config.get("env_kwargs") or {})))
+        defaults = env_settings(config_class(env_id)(**dict(config.get("env_kwargs") or {})))
     except (TypeError, ValueError):
+        defaults = None
+    saved = config.get("env_settings")
+    if not isinstance(saved, Mapping):
+        return defaults
+    if defaults is not None and saved.get("forecast_intervals", False) != defaults.get(
+            "forecast_intervals", False):  # the defaults' interval settings would not apply
+        defaults = {k: v for k, v in defaults.items() if k not in INTERVAL_SETTINGS}
+    return {**(defaults or {}), **dict(saved)}
+
+
+def _env_id_of(env: Any) -> str | None:
+    """The id of a made env: its spec's (``gymnasium.make``), else the env class's ``ENV_ID``
+    (an env built directly); None if neither says."""
+    spec_id = _canonical_id(getattr(getattr(env, "spec", None), "id", None))
+    if spec_id is not None:
+        return spec_id
+    own = getattr(getattr(env, "unwrapped", env), "ENV_ID", None)
+    return own if isinstance(own, str) else None
+
+
+def _number(v: Any) -> str:
+    return f"{float(v):.6g}"
+
+
+def _layout_field(env: Any, index: int, size: int) -> str:
+    """`` (field NAME)`` of an index of a flat observation of ``size`` elements in the env's
+    layout (when it has that size: no wrapper changed the observation), or ``""``."""
+    layout = getattr(getattr(env, "unwrapped", env), "layout", None)
+    if getattr(layout, "size", None) != size:
+        return ""
+    for name, sl in (getattr(layout, "slices", None) or {}).items():
+        if sl.start <= index < sl.stop:
+            return f" (field {name})"
+    return ""
+
+
+def space_difference(trained: Any, current: Any, env: Any = None, where: str = "") -> str | None:
+    """How the observation space ``current`` (the env's) differs from ``trained`` (the
+    model's): the first of the space type, a ``Dict``'s keys (then each field's space), the
+    shape, the dtype, a ``Box``'s bound (``low`` or ``high``: the first differing index, with
+    its layout field when ``env`` has a flat ``layout``, the two values and how many elements
+    differ) or a ``Discrete``'s ``n`` / ``start``; None when they are equal."""
+    from gymnasium import spaces
+
+    if type(trained) is not type(current):
+        return (f"{where}the model's is a {type(trained).__name__} space, the env's a "
+                f"{type(current).__name__}")
+    if isinstance(trained, spaces.Dict):
+        a, b = list(trained.spaces), list(current.spaces)
+        if a != b:
+            return f"{where}the model's fields are {a}, the env's {b}"
+        for key in a:
+            found = space_difference(trained[key], current[key], None, f"{where}field {key}: ")
+            if found:
+                return found
         return None
+    if isinstance(trained, spaces.Box):
+        if trained.shape != current.shape:
+            return f"{where}shape: model {trained.shape}, env {current.shape}"
+        if trained.dtype != current.dtype:
+            return f"{where}dtype: model {trained.dtype}, env {current.dtype}"
+        for bound in ("low", "high"):
+            a = np.asarray(getattr(trained, bound), dtype=np.float64)
+            b = np.asarray(getattr(current, bound), dtype=np.float64)
+            differ = ~((a == b) | (np.isnan(a) & np.isnan(b)))
+            if differ.any():
+                i = tuple(int(x) for x in np.argwhere(differ)[0])
+                index = i[0] if len(i) == 1 else i
+                field = _layout_field(env, i[0], a.size) if a.ndim == 1 else ""
+                n = int(differ.sum())
+                more = f" ({n} elements of {bound} differ)" if n > 1 else ""
+                return (f"{where}bound {bound}[{index}]{field}: model {_number(a[i])}, env "
+                        f"{_number(b[i])}{more}")
+        return None
+    if isinstance(trained, spaces.Discrete):
+        for name in ("n", "start"):
+            x, y = int(getattr(trained, name)), int(getattr(current, name))
+            if x != y:
+                return f"{where}Discrete {name}: model {x}, env {y}"
+        return None
+    return None if trained == current else f"{where}model {trained}, env {current}"
 
 
 def observation_mismatch(config: Mapping[str, Any], observation_space: Any,
                          env: Any) -> list[str]:
-    """How the observations of ``env`` differ from those a model was trained on: one entry per
-    differing env id, setting (:data:`OBSERVATION_SETTINGS`, :data:`LAYOUT_SETTINGS`) or, if
-    none of these explains it, the observation space; empty when they match.
+    """How the observations of ``env`` differ from those a model was trained on: the env id
+    alone if it differs (a model acts only in its own env), else one entry per differing
+    setting (:func:`observation_settings` of the env) or, if none of these explains it, the
+    observation space (:func:`space_difference`: which bound, index and values); empty when
+    they match.
 
     ``config`` is the model's config (:func:`train`), ``observation_space`` the model's. Split,
-    conditions, predictor, landing limits and costs are not compared: they may differ.
+    conditions, predictor, costs and (in the fixed-wing env without ``forecast_intervals``)
+    landing limits are not compared: they may differ.
     """
     problems = []
     trained_id = _canonical_id(config.get("env_id"))
-    spec = getattr(env, "spec", None)
-    env_id = _canonical_id(getattr(spec, "id", None))
+    env_id = _env_id_of(env)
     if trained_id is not None and env_id is not None and trained_id != env_id:
-        problems.append(f"env id: model {trained_id!r}, env {env_id!r}")
+        return [f"env id: model {trained_id!r}, env {env_id!r} (a model acts only in the env "
+                "it was trained in)"]
     trained = _trained_settings(config)
     env_config = getattr(getattr(env, "unwrapped", env), "config", None)
-    if trained is not None and env_config is not None and trained_id == ENV_ID:
+    if (trained is not None and env_config is not None
+            and getattr(env_config, "ENV_ID", None) == trained_id):
         current = env_settings(env_config)
-        for key in OBSERVATION_SETTINGS + LAYOUT_SETTINGS:
-            if key in trained and trained[key] != current.get(key):
-                what = f"{key} (observation layout)" if key in LAYOUT_SETTINGS else key
-                problems.append(f"{what}: model {trained[key]!r}, env {current.get(key)!r}")
+        layout = LAYOUT_SETTINGS[trained_id]
+        for key in observation_settings(trained_id):
+            if key in trained and key in current and trained[key] != current[key]:
+                what = f"{key} (observation layout)" if key in layout else key
+                problems.append(f"{what}: model {trained[key]!r}, env {current[key]!r}")
     space = getattr(env, "observation_space", None)
-    if not problems and space is not None and observation_space != space:
-        shape = getattr(observation_space, "shape", None)
-        problems.append(f"observation layout: the model's observation space (shape {shape}) "
-                        f"differs from the env's (shape {getattr(space, 'shape', None)}) in "
-                        "size or bounds")
+    if not problems and space is not None:
+        found = space_difference(observation_space, space, env)
+        if found:
+            problems.append(f"observation space: {found}")
     return problems
 
 
@@ -501,7 +646,7 @@ def train(
     eval_seed = (VALIDATION_SEEDS[0] if env_id in DECK_ENV_IDS else 1_000_000) + seed
     eval_env = make_training_env(env_id, eval_kwargs, 1, eval_seed)
     settings = (env_settings(venv.get_attr("config", [0])[0])
-                if _canonical_id(env_id) == ENV_ID else None)
+                if _canonical_id(env_id) in OBSERVATION_SETTINGS else None)
     show_bar = bool(progress) and sys.stderr.isatty()
     callbacks = []
     eval_cb = None
@@ -696,7 +841,7 @@ def _load_plain(zip_path: Path, zipped: Any, deterministic: bool, env_id: str,
         "source": "plain SB3/rl-zoo3 zip (no project config): env given to load",
         "supplied": how["supplied"],
     }
-    if settings is not None and _canonical_id(env_id) == ENV_ID:
+    if settings is not None and _canonical_id(env_id) in OBSERVATION_SETTINGS:
         config["env_settings"] = env_settings(settings)
     return SB3Agent(model, config=to_jsonable(config), deterministic=deterministic,
                     path=zip_path)

@@ -11,6 +11,10 @@ Optional: ``pip install "deck-landing[ray]"`` (Ray Tune only; RLlib is not used)
 * :func:`train_seeds_ray` trains one Stable-Baselines3 policy per seed, one trial each (and
   evaluates each on the test seeds in the same trial); the model files are written on the driver
   only after every trial succeeded.
+
+Both retry a trial whose worker died, up to :data:`TRIAL_RETRIES` times, keeping the finished
+trials; a trial that failed on every attempt is a :class:`TrialFailedError`, one line naming it
+(its agent, predictor and seeds, or its training seed).
 """
 
 from __future__ import annotations
@@ -27,14 +31,21 @@ from typing import Any
 
 from agents.benchmark.ray_trials import (
     ADDRESS_TIMEOUT_S,
+    CONNECT_TIMEOUT_ENV,
+    CONNECT_TIMEOUT_S,
     ENGINES,
     ENV_ID,
     INSTALL_HINT,
+    TRIAL_RETRIES,
     WORKER_ENV_CACHE,
     RayEngine,
     RayNotInstalledError,
     RaySession,
+    TrialFailedError,
     check_address,
+    check_connects,
+    connect_timeout,
+    job_label,
     parse_address,
     require_ray,
     run_job,
@@ -47,10 +58,12 @@ from predictor._lib.atomic_io import atomic_write_bytes, check_writable_dir, che
 from predictor._lib.jsonable import to_jsonable
 
 __all__ = [
-    "ADDRESS_TIMEOUT_S", "ENGINES", "ENV_ID", "INSTALL_HINT", "WORKER_ENV_CACHE", "RayEngine",
-    "RayNotInstalledError", "RaySession", "TrainedSeed", "check_address", "check_seeds",
-    "eval_dir", "parse_address", "require_ray", "run_job", "run_trials", "seed_paths",
-    "threshold_sweep_ray", "train_seeds_ray", "worker_env_kwargs",
+    "ADDRESS_TIMEOUT_S", "CONNECT_TIMEOUT_ENV", "CONNECT_TIMEOUT_S", "ENGINES", "ENV_ID",
+    "INSTALL_HINT", "TRIAL_RETRIES", "WORKER_ENV_CACHE", "RayEngine", "RayNotInstalledError",
+    "RaySession", "TrainedSeed", "TrialFailedError", "check_address", "check_connects",
+    "check_seeds", "connect_timeout", "eval_dir", "job_label", "parse_address", "require_ray",
+    "run_job", "run_trials", "seed_paths", "threshold_sweep_ray", "train_seeds_ray",
+    "worker_env_kwargs",
 ]
 
 
@@ -214,7 +227,7 @@ def train_seeds_ray(
                         "train_kwargs": train_kwargs, "eval_episodes": int(eval_episodes),
                         "env_id": check_env_id(env_id)},
             cpus_per_trial=cpus_per_trial, progress=progress, desc=f"train {algo}",
-            name="train")
+            name="train", labels=[f"{str(algo).lower()} training seed {s}" for s in seeds])
     out: list[TrainedSeed] = []
     with contextlib.ExitStack() as stack:
         if targets is None:

@@ -739,3 +739,115 @@ def test_evaluate_takes_a_plain_sb3_zip_as_an_agent(tmp_path):
                  str(tmp_path / "c"), *_SMALL]) == 0
     data = json.loads((out / "decisions" / "results.json").read_text())
     assert any(r["agent"] == str(tmp_path / "plain.zip") for r in data["rows"])
+
+
+# ------------------------------------------------------------------ issue 25, item 12: disk full
+def _no_space(code):
+    def fail(*args, **kwargs):
+        raise OSError(code, os.strerror(code))
+    return fail
+
+
+@pytest.mark.hardening
+@pytest.mark.parametrize("code", ["ENOSPC", "EDQUOT"])
+def test_a_full_disk_is_one_error_line_and_the_previous_file_stays(tmp_path, capsys, monkeypatch,
+                                                                   code):
+    import errno
+
+    code = getattr(errno, code)
+    out = tmp_path / "data" / "rec.csv"
+    argv = ["synth", "--condition", "low", "--realization", "4", "--duration", "60", "--fs",
+            "5", "-o", str(out)]
+    assert main(argv) == 0
+    before = out.read_bytes()
+    capsys.readouterr()
+    # the disk fills while the new file is flushed: after its data, before its rename
+    monkeypatch.setattr("deck_env.motion._project_format.os.fsync", _no_space(code))
+    assert main([*argv[:4], "5", *argv[5:]]) == 1  # another realization, other bytes
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("deck-landing synth: error: ")
+    problem = "the disk is full" if code == errno.ENOSPC else "the disk quota is exceeded"
+    assert f"{problem} ({errno.errorcode[code]}: " in err
+    assert f"writing {out}" in err and "the previous files were left as they were" in err
+    assert out.read_bytes() == before
+    assert sorted(p.name for p in out.parent.iterdir()) == ["rec.csv"]  # no temporary file
+
+
+def _run_as_info(monkeypatch, command):
+    """``main(["info", ...])`` runs ``command(args)`` instead (the ``info`` parser kept)."""
+    parser = build_parser(["info"])
+    action = next(a for a in parser._actions if a.dest == "command")
+    monkeypatch.setattr(action.choices["info"], "_defaults",
+                        dict(action.choices["info"]._defaults, func=command))
+    monkeypatch.setattr("agents.cli.build_parser", lambda argv=None: parser)
+
+
+@pytest.mark.hardening
+def test_a_full_disk_while_a_report_set_is_written_keeps_the_previous_set(tmp_path, capsys,
+                                                                          monkeypatch):
+    import errno
+
+    from predictor._lib.atomic_io import ReportSet
+
+    out = tmp_path / "report"
+
+    def command(args):  # a report of two files, written as the report commands write theirs
+        with ReportSet(out) as rs:
+            rs.path("results.json").write_text(json.dumps({"run": args.path}))
+            rs.path("report.md").write_text(f"# run {args.path}\n")
+        return 0
+
+    _run_as_info(monkeypatch, command)
+    assert main(["info", "first"]) == 0
+    run = read_run_id(out / "report.md")
+    write_text = Path.write_text
+
+    def full(self, *args, **kwargs):  # the disk fills while the markdown is written
+        if self.name == "report.md":
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self))
+        return write_text(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", full)
+    assert main(["info", "second"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert err.startswith("deck-landing info: error: the disk is full (ENOSPC: "
+                          f"{os.strerror(errno.ENOSPC)}) writing {out}{os.sep}.report-set-")
+    assert err.rstrip().endswith("report.md; the previous files were left as they were "
+                                 "(nothing is replaced until it is written whole)")
+    assert json.loads((out / "results.json").read_text())["run"] != "second"
+    assert {read_run_id(out / f) for f in ("report.md", "results.json")} == {run}
+    assert sorted(p.name for p in out.iterdir()) == ["report.md", "results.json"]
+
+
+def test_os_error_line_names_the_problem_the_file_and_the_output():
+    import errno
+
+    from agents.cli import os_error_line
+
+    line = os_error_line(OSError(errno.EACCES, "Permission denied", "/r/x.json"), "/r")
+    assert line.startswith("Permission denied (EACCES) writing /r/x.json; the previous files")
+    line = os_error_line(OSError(errno.EROFS, "Read-only file system", "/tmp/in.csv"), "out/a")
+    assert "Read-only file system (EROFS) at /tmp/in.csv (output out/a);" in line
+    line = os_error_line(OSError(errno.EIO, "I/O error", "/d/.rec.csv.x1.csv"), "/d/rec.csv")
+    assert line.startswith("I/O error (EIO) writing /d/.rec.csv.x1.csv; the previous")
+    line = os_error_line(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), Path("rep") / "b")
+    assert line.startswith(f"the disk is full (ENOSPC: {os.strerror(errno.ENOSPC)}) writing "
+                           f"{Path('rep') / 'b'};")
+    assert "\n" not in os_error_line(OSError("a\nb"), None)
+
+
+@pytest.mark.hardening
+def test_a_ray_trial_failed_on_every_attempt_is_one_error_line(monkeypatch, capsys):
+    from agents.benchmark.ray_trials import TrialFailedError
+
+    def command(args):
+        raise TrialFailedError("sweep margin: Ray trial 1 (agent ThresholdAgent(margin=0.3), "
+                               "predictor 'ar', seeds 3000-3003 (4)) failed 3 time(s)")
+
+    _run_as_info(monkeypatch, command)
+    assert main(["info", "x.csv"]) == 1
+    err = capsys.readouterr().err
+    assert err == ("deck-landing info: error: sweep margin: Ray trial 1 (agent "
+                   "ThresholdAgent(margin=0.3), predictor 'ar', seeds 3000-3003 (4)) failed 3 "
+                   "time(s)\n")

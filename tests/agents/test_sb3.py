@@ -4,7 +4,10 @@ Also here:
 
 * An SB3 model refuses an env whose observations differ from its training env's (issue 16):
   observation layout, ``lead_times_s``, ``decision_dt``, ``obs_mode``, env id; split, conditions and
-  predictor may differ.
+  predictor may differ. Issue 25: every observation-defining setting of both envs (the deck, the
+  glideslope, the wave-off, the intervals; the rotorcraft's hover, approach, descent and limits), a
+  model of the other env refused naming both ids, and a space differing in its bounds named by the
+  bound, index and values.
 * The SB3 training setup :func:`agents.sb3.train` and :func:`agents.policy.train_policy` share, and
   the face of the split ``agents.policy`` (every name importable from it).
 """
@@ -224,3 +227,194 @@ def test_train_policy_log_dir_writes_progress_csv(tmp_path) -> None:
                  log_dir=logs)
     lines = (logs / "progress.csv").read_text().splitlines()
     assert len(lines) >= 2 and "time/total_timesteps" in lines[0]
+
+
+# -- issue 25, item 6: every observation-defining setting of both envs, env ids, space bounds ---
+
+
+def _bind(trained_config, env_config, *, env_id=None, model_space=None, env_space=None,
+          layout=None, spec=True):
+    """Bind an SB3Agent trained with ``trained_config`` (a DeckLandingConfig or RotorcraftConfig,
+    saved as train() saves it) to an env made with ``env_config``; the ValueError's message, or
+    None when it binds."""
+    from types import SimpleNamespace
+
+    from agents.sb3 import SB3Agent, env_settings
+
+    cfg = {"algo": "ppo", "env_id": trained_config.ENV_ID, "env_kwargs": {},
+           "env_settings": env_settings(trained_config)}
+    unwrapped = SimpleNamespace(config=env_config, layout=layout, ENV_ID=env_config.ENV_ID)
+    env = SimpleNamespace(spec=SimpleNamespace(id=env_id or env_config.ENV_ID) if spec else None,
+                          unwrapped=unwrapped, observation_space=env_space)
+    agent = SB3Agent(SimpleNamespace(observation_space=model_space), config=cfg)
+    try:
+        agent.bind(env)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+@pytest.mark.parametrize(
+    ("trained", "current", "message"),
+    [
+        ({"decision_dt": 1.0}, {"decision_dt": 0.5}, "decision_dt: model 1.0, env 0.5"),
+        ({}, {"hover_height_m": 6.0}, "hover_height_m: model None, env 6.0"),
+        ({"hover_clearance_m": 1.5}, {}, "hover_clearance_m: model 1.5, env 2.0"),
+        ({}, {"descent_rate": 1.0},
+         "descent_rate (observation layout): model 1.2, env 1.0"),
+        ({"approach_time_s": 12.0}, {},
+         "approach_time_s (observation layout): model 12.0, env 10.0"),
+        ({"abort_climb_rate": 3.0}, {"securing_s": 3.0},
+         "securing_s (observation layout): model 2.0, env 3.0; abort_climb_rate (observation "
+         "layout): model 3.0, env 2.0"),
+        ({}, {"max_roll": 4.0}, "max_roll: model 5.0, env 4.0"),
+        ({"lead_times_s": [1, 2, 4]}, {}, "lead_times_s: model [1.0, 2.0, 4.0], env [1.0, 2.0"),
+        ({}, {"geometry": "carrier"}, "geometry: model {'target_x': "),
+        ({}, {"obs_mode": "dict"}, "obs_mode: model 'flat', env 'dict'"),
+    ],
+)
+def test_a_rotorcraft_model_refuses_other_observation_settings(trained, current, message):
+    from deck_env.rotorcraft.config import RotorcraftConfig
+
+    err = _bind(RotorcraftConfig(**trained), RotorcraftConfig(**current))
+    assert err is not None and message in err, err
+    assert "Evaluate it with the env settings it was trained with" in err
+
+
+def test_a_rotorcraft_model_takes_other_conditions_predictor_and_rewards():
+    from deck_env.rotorcraft.config import RotorcraftConfig
+
+    trained = RotorcraftConfig(decision_dt=1.0, hover_height_m=7.0)
+    assert _bind(trained, RotorcraftConfig(decision_dt=1.0, hover_height_m=7.0,
+                                           conditions=("moderate",), predictor="ar",
+                                           split="validation", reward_unsafe=-5.0,
+                                           secure_max_roll=4.0)) is None
+
+
+@pytest.mark.parametrize(
+    ("trained", "current", "message"),
+    [
+        ({}, {"geometry": "ddg51"}, "geometry: model {'target_x': "),
+        ({"glideslope_deg": 3.0}, {}, "glideslope_deg: model 3.0, env 3.5"),
+        ({}, {"wave_off_accel": 3.0}, "wave_off_accel: model 2.0, env 3.0"),
+        ({}, {"forecast_intervals": True},
+         "forecast_intervals (observation layout): model False, env True"),
+        ({"forecast_intervals": True}, {"forecast_intervals": True,
+                                        "forecast_interval_coverage": 0.8},
+         "forecast_interval_coverage: model 0.9, env 0.8"),
+        ({"forecast_intervals": True, "max_sink_rate": 6.0}, {"forecast_intervals": True},
+         "max_sink_rate: model 6.0, env 7.3"),
+    ],
+)
+def test_a_fixed_wing_model_refuses_other_deck_glideslope_wave_off_and_intervals(
+        trained, current, message):
+    from deck_env.config import DeckLandingConfig
+
+    err = _bind(DeckLandingConfig(**trained), DeckLandingConfig(**current))
+    assert err is not None and message in err, err
+
+
+def test_fixed_wing_limits_and_wires_may_differ_without_intervals():
+    from deck_env.config import DeckLandingConfig
+
+    assert _bind(DeckLandingConfig(max_sink_rate=6.0), DeckLandingConfig(zone_x_max=15.0,
+                                                                         max_roll=8.0)) is None
+
+
+@pytest.mark.parametrize("spec", [True, False])
+@pytest.mark.parametrize("fixed_wing_model", [True, False])
+def test_a_model_of_the_other_env_is_refused_naming_both_ids(spec, fixed_wing_model):
+    from deck_env.config import DeckLandingConfig
+    from deck_env.rotorcraft.config import RotorcraftConfig
+
+    fixed, rotor = DeckLandingConfig(decision_dt=1.0), RotorcraftConfig(decision_dt=1.0)
+    trained, current = (fixed, rotor) if fixed_wing_model else (rotor, fixed)
+    err = _bind(trained, current, spec=spec)  # spec=False: an env built without gymnasium.make
+    assert err is not None, "bound to the other env"
+    assert (f"env id: model {trained.ENV_ID!r}, env {current.ENV_ID!r}" in err
+            and f"Evaluate it in {trained.ENV_ID}" in err), err
+
+
+def test_a_fixed_wing_model_in_the_made_rotorcraft_env_is_refused(model, tmp_path):
+    path, _ = model
+    env = gymnasium.make("DeckLandingRotorcraft-v0", predictor="none",
+                         cache_dir=str(tmp_path / "cache"), record_duration_s=600.0)
+    try:
+        with pytest.raises(ValueError, match="env id: model 'DeckLanding-v0', env "
+                                             "'DeckLandingRotorcraft-v0'"):
+            load(path).bind(env)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (("high", 23, 7.0), "bound high[23] (field pred_touchdown_x): model 7, env 5.5"),
+        (("low", 2, -3.5), "bound low[2] (field deck_z): model -3.5, env -20"),
+        (("low", slice(12, 15), -2.0), "bound low[12] (field fc_z_lead): model -2, env -20 "
+                                       "(3 elements of low differ)"),
+    ],
+)
+def test_a_space_that_differs_only_in_bounds_names_the_bound(change, message):
+    from gymnasium import spaces
+
+    from deck_env.config import DeckLandingConfig
+    from deck_env.observation import build_layout
+
+    cfg = DeckLandingConfig()
+    layout = build_layout(groove_time_s=18.0, late_s=2.0, approach_budget=5,
+                          lead_times_s=cfg.lead_times_s, closure_speed=55.0)
+    box = layout.box()
+    bound, index, value = change
+    low, high = box.low.copy(), box.high.copy()
+    (low if bound == "low" else high)[index] = value
+    model_space = spaces.Box(low=low, high=high, dtype=np.float32)
+    err = _bind(cfg, cfg, model_space=model_space, env_space=box, layout=layout)
+    assert err is not None and f"observation space: {message}" in err, err
+    assert "differs from" not in err
+
+
+def test_a_space_of_another_shape_or_dict_field_names_it():
+    from gymnasium import spaces
+
+    from deck_env.config import DeckLandingConfig
+
+    cfg = DeckLandingConfig()
+    err = _bind(cfg, cfg, model_space=spaces.Box(-1, 1, (70,), np.float32),
+                env_space=spaces.Box(-1, 1, (74,), np.float32))
+    assert "observation space: shape: model (70,), env (74,)" in err, err
+    a = spaces.Dict({"x": spaces.Box(-1, 1, (2,), np.float32),
+                     "y": spaces.Box(0, 2, (1,), np.float32)})
+    b = spaces.Dict({"x": spaces.Box(-1, 1, (2,), np.float32),
+                     "y": spaces.Box(0, 3, (1,), np.float32)})
+    err = _bind(cfg, cfg, model_space=a, env_space=b)
+    assert "observation space: field y: bound high[0]: model 2, env 3" in err, err
+    assert _bind(cfg, cfg, model_space=a, env_space=a) is None
+
+
+def test_config_saves_deck_glideslope_and_a_made_rotorcraft_settings(model):
+    from agents.sb3 import env_settings
+    from deck_env.rotorcraft.config import RotorcraftConfig
+
+    path, _ = model
+    saved = json.loads(config_path(path).read_text())["env_settings"]
+    assert saved["glideslope_deg"] == 3.5 and set(saved["geometry"]) == {"target_x", "target_y",
+                                                                          "ramp_x"}
+    assert "max_sink_rate" not in saved  # no intervals: the limits may differ
+    rotor = env_settings(RotorcraftConfig(decision_dt=1.0))
+    assert rotor["decision_dt"] == 1.0 and rotor["hover_height_m"] is None
+    assert rotor["lead_times_s"][-1] == 12.0 and "groove_time_s" not in rotor
+
+
+def test_an_old_config_without_the_new_settings_takes_them_from_its_env_kwargs(model, tmp_path):
+    path, kw = model
+    old = tmp_path / "old.zip"
+    old.write_bytes(path.read_bytes())
+    cfg = json.loads(config_path(path).read_text())
+    for key in ("geometry", "glideslope_deg"):
+        del cfg["env_settings"][key]  # saved before these were compared
+    cfg["env_kwargs"]["glideslope_deg"] = 3.0
+    config_path(old).write_text(json.dumps(cfg))
+    with pytest.raises(ValueError, match="glideslope_deg: model 3.0, env 3.5"):
+        evaluate(load(old), kw, n_episodes=1, progress=False)

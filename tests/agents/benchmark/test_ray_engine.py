@@ -1,6 +1,7 @@
 """Sweeps and training on Ray Tune (``agents.benchmark.ray_engine``): equal to the serial engine,
-and the engine's bad input (unknown engine, Ray missing, unreachable address) fails cleanly, leaving
-nothing behind.
+and the engine's bad input (unknown engine, Ray missing, unreachable address, another service at
+the address) fails cleanly, leaving nothing behind; a killed worker's trial runs again, the
+finished trials kept, and a trial failing every attempt is one line naming it (issue 25).
 
 One local Ray instance (2 CPUs) serves the whole module; the tests needing it skip where Ray is
 not installed (CI installs the ``[ray]`` extra, so they run there).
@@ -8,12 +9,15 @@ not installed (CI installs the ``[ray]`` extra, so they run there).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
 import socket
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -44,6 +48,48 @@ def _closed_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+#: An HTTP/2 SETTINGS frame (empty), the first thing a gRPC server (Ray's GCS) sends.
+SETTINGS_FRAME = bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+
+
+@contextlib.contextmanager
+def _server(reply: bytes | None):
+    """A loopback TCP service in a thread: each connection gets ``reply`` once the client has
+    sent something (None: it never answers; ``b""``: it is closed then) and stays open until the
+    block ends."""
+    srv = socket.socket()
+    srv.bind(("127.0.0.1", 0))
+    srv.listen()
+    srv.settimeout(0.1)
+    stop, conns = threading.Event(), []
+
+    def serve() -> None:
+        while not stop.is_set():
+            try:
+                conn, _ = srv.accept()
+            except OSError:
+                continue
+            conns.append(conn)
+            if reply is not None:
+                with contextlib.suppress(OSError):
+                    conn.settimeout(2.0)
+                    conn.recv(64)
+                    conn.sendall(reply)
+                    if not reply:
+                        conn.close()
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        yield srv.getsockname()[1]
+    finally:
+        stop.set()
+        thread.join()
+        for c in conns:
+            c.close()
+        srv.close()
 
 
 def _same_points(a, b) -> None:
@@ -235,10 +281,8 @@ def test_address_checks(monkeypatch) -> None:
             parse_address(bad)
     with pytest.raises(ValueError, match="cannot reach a Ray cluster"):
         check_address(f"127.0.0.1:{_closed_port()}", timeout_s=1.0)
-    with socket.socket() as listening:  # something accepts: the probe passes
-        listening.bind(("127.0.0.1", 0))
-        listening.listen()
-        check_address(f"127.0.0.1:{listening.getsockname()[1]}", timeout_s=1.0)
+    with _server(SETTINGS_FRAME) as port:  # a gRPC server's answer: the probe passes
+        check_address(f"127.0.0.1:{port}", timeout_s=1.0)
     with pytest.raises(ValueError, match="num_cpus sets a local Ray"):
         RaySession(address="127.0.0.1:6379", num_cpus=2)
 
@@ -259,3 +303,139 @@ def test_agents_import_and_parse_without_ray() -> None:
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+
+
+# -- issue 25, item 11: killed workers, trial names, another service at the address -----------
+
+
+def _attempts(folder: Path, trial: int) -> int:
+    return len(list(folder.glob(f"ran-{trial}-*")))
+
+
+def test_a_killed_worker_is_retried_and_the_finished_trials_are_kept(ray_session, tmp_path):
+    from agents.benchmark.ray_engine import run_trials
+
+    def trainable(config, folder=""):  # defined here: Ray pickles it by value
+        import os
+        from pathlib import Path
+
+        from ray import tune
+
+        i = config["trial"]
+        n = len(list(Path(folder).glob(f"ran-{i}-*")))
+        (Path(folder) / f"ran-{i}-{n}").touch()
+        if i == 2 and n == 0:
+            os._exit(1)  # the worker process dies mid-trial, once
+        tune.report({"trial": i, "attempt": n, "value": 10 * i})
+
+    metrics = run_trials(trainable, 3, parameters={"folder": str(tmp_path)}, progress=False,
+                         labels=["first", "second", "third"])
+    assert [(m["trial"], m["value"]) for m in metrics] == [(0, 0), (1, 10), (2, 20)]
+    assert metrics[2]["attempt"] == 1  # the killed trial ran again ...
+    assert [_attempts(tmp_path, i) for i in range(3)] == [1, 1, 2]  # ... and only it
+
+
+def test_a_trial_failing_every_attempt_is_one_line_naming_it(ray_session, tmp_path):
+    from agents.benchmark.ray_engine import TrialFailedError, run_trials
+
+    def trainable(config, folder=""):
+        import os
+        from pathlib import Path
+
+        from ray import tune
+
+        i = config["trial"]
+        (Path(folder) / f"ran-{i}-{len(list(Path(folder).glob(f'ran-{i}-*')))}").touch()
+        if i == 0:
+            os._exit(3)  # every attempt
+        tune.report({"trial": i})
+
+    with pytest.raises(TrialFailedError) as e:
+        run_trials(trainable, 2, parameters={"folder": str(tmp_path)}, progress=False,
+                   desc="sweep margin", retries=1,
+                   labels=["agent ThresholdAgent(margin=0.25), predictor 'ar', seeds 7-9 (3)",
+                           "other"])
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert msg.startswith("sweep margin: Ray trial 0 (agent ThresholdAgent(margin=0.25), "
+                          "predictor 'ar', seeds 7-9 (3)) failed 2 time(s), retried 1 time(s);")
+    assert "1 of 2 trial(s) finished" in msg
+    assert e.value.finished == {1: {**e.value.finished[1], "trial": 1}}
+    assert [_attempts(tmp_path, i) for i in range(2)] == [2, 1]
+
+
+def test_job_labels_name_the_agent_predictor_and_seeds() -> None:
+    from agents.baselines import ThresholdAgent
+    from agents.benchmark.ray_engine import job_label
+
+    label = job_label((ThresholdAgent(margin=0.35), {"predictor": "ar"}, range(4000, 4006)))
+    assert "margin=0.35" in label and "predictor 'ar'" in label
+    assert label.endswith("seeds 4000-4005 (6)")
+    assert job_label((ThresholdAgent(), {}, [5, 9])).endswith("the default predictor, seeds 5, 9")
+    assert job_label((ThresholdAgent(), {}, [1, 3, 5, 7, 9, 11, 13])).endswith(
+        "7 seeds 1, 3, ..., 13")
+
+
+@pytest.mark.parametrize(("reply", "said"), [(None, "it answered nothing"),
+                                             (b"HTTP/1.1 400 Bad Request\r\n\r\n",
+                                              "it answered b'HTTP/1.1 "),
+                                             (b"", "it closed the connection")])
+def test_another_service_at_the_address_is_refused_fast(reply, said, tmp_path, capsys) -> None:
+    pytest.importorskip("ray.tune")
+    with _server(reply) as port:
+        address = f"127.0.0.1:{port}"
+        t0 = time.monotonic()
+        assert main(["sweep", "--engine", "ray", "--address", address, "--predictors", "none",
+                     "-o", str(tmp_path / "sw")]) == 2
+        assert time.monotonic() - t0 < 30  # the probe's 5 s, not Ray's minutes
+    err = capsys.readouterr().err
+    assert f"the service at address '{address}' is not a Ray cluster: {said}" in err
+    assert len([line for line in err.splitlines() if "error:" in line]) == 1
+    assert "Nothing was run or written" in err
+    assert not (tmp_path / "sw").exists()
+
+
+def test_the_connect_timeout_setting(monkeypatch) -> None:
+    pytest.importorskip("ray.tune")
+    from agents.benchmark.ray_engine import (
+        CONNECT_TIMEOUT_ENV,
+        CONNECT_TIMEOUT_S,
+        RaySession,
+        connect_timeout,
+    )
+
+    monkeypatch.delenv(CONNECT_TIMEOUT_ENV, raising=False)
+    assert connect_timeout() == CONNECT_TIMEOUT_S == 30.0
+    assert RaySession("127.0.0.1:6379", connect_timeout_s=7).connect_timeout_s == 7.0
+    monkeypatch.setenv(CONNECT_TIMEOUT_ENV, "12.5")
+    assert RaySession("127.0.0.1:6379").connect_timeout_s == 12.5
+    for bad in ("soon", "0.5", "nan"):
+        monkeypatch.setenv(CONNECT_TIMEOUT_ENV, bad)
+        with pytest.raises(ValueError, match=f"\\${CONNECT_TIMEOUT_ENV} must be a number"):
+            connect_timeout()
+    with pytest.raises(ValueError, match="connect_timeout_s must be a number of seconds >= 1"):
+        RaySession("127.0.0.1:6379", connect_timeout_s=0)
+
+
+def test_the_probe_passes_a_real_ray_head(ray_session) -> None:
+    import ray
+
+    from agents.benchmark.ray_engine import check_address, check_connects
+
+    address = ray.get_runtime_context().gcs_address
+    check_address(address, timeout_s=5.0)  # its GCS answers
+    check_connects(address, timeout_s=90.0)  # and a driver connects to it
+
+
+def test_a_grpc_service_that_is_no_ray_head_is_refused_at_the_timeout() -> None:
+    pytest.importorskip("ray.tune")
+    from agents.benchmark.ray_engine import check_address, check_connects
+
+    with _server(SETTINGS_FRAME) as port:
+        address = f"127.0.0.1:{port}"
+        check_address(address, timeout_s=2.0)  # it answers as a gRPC server does ...
+        t0 = time.monotonic()
+        with pytest.raises(ValueError, match=re.escape(
+                f"Ray did not connect to address '{address}' within 4 s (connect_timeout_s")):
+            check_connects(address, timeout_s=4)  # ... but Ray's attempts go on for minutes
+        assert time.monotonic() - t0 < 10
