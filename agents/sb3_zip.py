@@ -36,6 +36,8 @@ surfaces. Only load models you trust anyway.
 
 from __future__ import annotations
 
+import functools
+import inspect
 import io
 import json
 import math
@@ -48,6 +50,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "MAX_JSON_DEPTH",
     "MAX_UNCOMPRESSED_BYTES",
     "SUPPLIED",
     "TENSOR_MEMBERS",
@@ -55,6 +58,7 @@ __all__ = [
     "ModelZip",
     "build_model",
     "check_model_size",
+    "check_no_shadowing",
     "env_spaces",
     "infer_algo",
     "policy_class_name",
@@ -84,6 +88,11 @@ _NEVER_SAVED: frozenset[str] = frozenset(
 )
 #: Limit on the declared uncompressed size of an archive (our models are well under 1 MB).
 MAX_UNCOMPRESSED_BYTES: int = 256 * 2**20
+#: Deepest nesting of lists and objects a model's JSON (its ``data`` member, its config) may
+#: have: SB3's ``data`` and our configs nest a few levels (a space's bounds, ``policy_kwargs``'
+#: ``net_arch``); deeper is refused with a ``ValueError`` (and :mod:`json`'s ``RecursionError``
+#: on thousands of levels is turned into one), never handed on to code that recurses.
+MAX_JSON_DEPTH: int = 64
 
 #: Serialized entries :func:`supplies_from_config` replaces, and how (for the docs and errors).
 SUPPLIED: dict[str, str] = {
@@ -155,6 +164,35 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return dict(pairs)
 
 
+def _json_depth(value: Any) -> int:
+    """The nesting depth of parsed JSON (a scalar is 0), counted without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, depth = stack.pop()
+        if isinstance(v, dict):
+            v = list(v.values())
+        if isinstance(v, list):
+            deepest = max(deepest, depth + 1)
+            stack.extend((x, depth + 1) for x in v)
+    return deepest
+
+
+def _parse_json(text: str, what: str, **kwargs: Any) -> Any:
+    """``json.loads(text)``, or ``ValueError`` naming ``what`` (the file and member) for
+    invalid JSON or nesting deeper than :data:`MAX_JSON_DEPTH`."""
+    too_deep = ValueError(f"{what} nests lists or objects more than {MAX_JSON_DEPTH} levels "
+                          "deep (a model's JSON needs a few); refusing it")
+    try:
+        value = json.loads(text, **kwargs)
+    except RecursionError:
+        raise too_deep from None
+    except ValueError as exc:  # json.JSONDecodeError, or a duplicate key (_unique_keys)
+        raise ValueError(f"{what} is not valid JSON ({exc})") from None
+    if _json_depth(value) > MAX_JSON_DEPTH:
+        raise too_deep
+    return value
+
+
 def read_model_zip(blob: bytes, where: str) -> ModelZip:
     """Check the archive ``blob`` (``where`` names it in errors) and parse its ``data``.
 
@@ -193,9 +231,10 @@ def read_model_zip(blob: bytes, where: str) -> ModelZip:
         except (zipfile.BadZipFile, RuntimeError, OSError, EOFError) as exc:
             raise ValueError(f"{where}: the zip is damaged ({exc})") from exc
     try:
-        data = json.loads(members["data"].decode("utf-8"), object_pairs_hook=_unique_keys)
-    except (UnicodeDecodeError, ValueError) as exc:
+        text = members["data"].decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise ValueError(f"{where}: its 'data' member is not valid JSON ({exc})") from exc
+    data = _parse_json(text, f"{where}: its 'data' member", object_pairs_hook=_unique_keys)
     if not isinstance(data, dict):
         raise ValueError(f"{where}: its 'data' member is not a JSON object")
     odd = sorted(k for k in data if k in _NEVER_SAVED or (k.startswith("__") and k.endswith("__")))
@@ -253,11 +292,10 @@ def read_config(path: Path) -> dict[str, Any] | None:
     if not path.is_file():
         return None
     try:
-        config = json.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"model config {path} cannot be read: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"model config {path} is not valid JSON: {exc}") from exc
+    config = _parse_json(text, f"model config {path}")
     if not isinstance(config, dict):
         raise ValueError(f"model config {path}: expected a JSON object, got "
                          f"{type(config).__name__}")
@@ -778,6 +816,31 @@ def _check_weights(zipped: ModelZip) -> None:
                              f"{type(obj).__name__}, not a state dict")
 
 
+def check_no_shadowing(zipped: ModelZip, algo_class: Any) -> None:
+    """``ValueError`` naming the zip and the entries of its ``data`` that name a method or
+    property of ``algo_class`` (``predict``, ``learn``, ``save``, ``logger``...): SB3 copies
+    ``data`` onto the model's ``__dict__``, so such an entry would replace the method on the
+    loaded model (a ``predict`` that is a number: the model loads, then fails at the first
+    ``act``). SB3 saves instance attributes only, never one of these."""
+    shadowing = sorted(k for k in zipped.data if _is_method(algo_class, k))
+    if shadowing:
+        raise ValueError(f"{zipped.where}: its data holds entries {shadowing} named like "
+                         f"methods or properties of {getattr(algo_class, '__name__', algo_class)}"
+                         " (loading would replace them on the model); Stable-Baselines3 never "
+                         "saves such entries; refusing to load it")
+
+
+def _is_method(cls: Any, name: str) -> bool:
+    """Whether the class attribute ``name`` of ``cls`` is a function, a method or a property
+    (looked up without running a descriptor)."""
+    try:
+        attr = inspect.getattr_static(cls, name)
+    except AttributeError:
+        return False
+    return (isinstance(attr, (property, staticmethod, classmethod, functools.cached_property))
+            or inspect.isroutine(attr))
+
+
 def build_model(zipped: ModelZip, algo_class: Any, supplies: Mapping[str, Any]) -> Any:
     """The SB3 model of ``zipped`` on CPU, its serialized entries taken from ``supplies``.
 
@@ -788,6 +851,7 @@ def build_model(zipped: ModelZip, algo_class: Any, supplies: Mapping[str, Any]) 
     if missing:
         raise ValueError(f"{zipped.where}: no safe replacement for its serialized entries "
                          f"{missing}; refusing to load it")
+    check_no_shadowing(zipped, algo_class)
     _check_weights(zipped)
     data = {k: (None if k in zipped.serialized else v) for k, v in zipped.data.items()}
     buf = io.BytesIO()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import inspect
 import math
 import numbers
 import os
@@ -35,16 +36,26 @@ from deck_env.forecasts import (
     builtin_history_s,
     forecast_source,
 )
+from deck_env.grid import ForecastSpec, check_settings_memory, settings_memory_floor
 from deck_env.motion.hulls import get_hull
 from deck_env.motion.sensor import SensorNoise, get_sensor_noise
+from deck_env.motion.synthesis import synthesize
 from deck_env.observation import DEFAULT_LEAD_TIMES_S
 from deck_env.records import (
     DEFAULT_SEA,
     DEFAULT_SPLIT,
+    SPLITS,
     check_records,
     check_sea,
     check_split_and_conditions,
 )
+from predictor.base import MAX_LEAD_S
+
+#: Peak bytes per (decision step, approach count) of building the observer's table of the
+#: scaled ``time_to_go`` and ``approaches_used`` fields (``deck_env.observer.TableObserver``:
+#: the ``np.meshgrid`` grids, their stack and its scaled copy; 64 measured with tracemalloc at
+#: ``approach_budget=50000``, 8 of them kept).
+_HEAD_BYTES = 64
 
 OBS_MODES = ("flat", "dict")
 FORECAST_MODES = ("cached", "live")
@@ -245,8 +256,10 @@ class ReplayConfig:
                 raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
         self.update_every()
         leads = tuple(float(x) for x in self.lead_times_s)
-        if not leads or any(not (math.isfinite(x) and x >= 0) for x in leads):
-            raise ValueError(f"lead_times_s must be non-negative times, got {self.lead_times_s!r}")
+        if not leads or any(not (math.isfinite(x) and 0 <= x <= MAX_LEAD_S) for x in leads):
+            raise ValueError(f"lead_times_s must be non-negative times of at most "
+                             f"MAX_LEAD_S={MAX_LEAD_S:g} s (every predictor's longest lead, "
+                             f"predictor.base.MAX_LEAD_S), got {self.lead_times_s!r}")
         self.lead_times_s = leads
 
     def check_types(self) -> None:
@@ -281,6 +294,60 @@ class ReplayConfig:
                 f"({self.decision_dt})"
             )
         return int(round(n))
+
+    def synthesised_records(self, splits: Sequence[str] = ()) -> tuple[int, int]:
+        """``(count, samples each)`` of the synthesised records the env makes (``records=None``:
+        the replayed split's, plus those of ``splits``, e.g. the validation split an interval
+        calibration needs); ``(0, 0)`` when the records are given."""
+        if self.records is not None:
+            return 0, 0
+        fs = float(inspect.signature(synthesize).parameters["fs"].default)
+        realizations = {r for name in (self.split, *splits) for r in SPLITS[name]}
+        conditions = (self.conditions,) if isinstance(self.conditions, str) else self.conditions
+        return (len(tuple(conditions)) * len(realizations),
+                int(math.floor(float(self.record_duration_s) * fs + 1e-9)) + 1)
+
+    @staticmethod
+    def episode_counts(count: Any, steps_text: str, leads_text: str) -> tuple[int, int]:
+        """``count()``, an env's ``(decision steps of one episode, forecast leads)`` counted
+        from its table spec, or ``ValueError`` quoting both texts (the settings that set them)
+        when the settings make either infinite (e.g. ``groove_time_s=1e308``)."""
+        try:
+            return count()
+        except (OverflowError, ValueError):  # math.ceil / int of an infinite or NaN time
+            raise ValueError(f"these settings give no finite episode: one needs {steps_text}; "
+                             f"the forecast needs {leads_text}") from None
+
+    def check_memory_floor(self, n_steps: int, n_leads: int, steps_text: str, leads_text: str,
+                           extra: Mapping[str, tuple[int, str]] | None = None,
+                           splits: Sequence[str] = ()) -> int:
+        """Refuse settings whose env would need more memory than ``deck_env.grid.
+        MAX_MEMORY_BYTES`` before anything is allocated (``ValueError`` naming the settings,
+        :func:`deck_env.grid.check_settings_memory`): the synthesised records
+        (:meth:`synthesised_records`; ``record_duration_s``), the decision grid (``n_steps``
+        decision steps of one episode, ``steps_text`` saying which settings set them; the
+        record's whole length at ``decision_dt``) and, cached, the deck forecasts at its
+        ``n_leads`` leads (``leads_text``), plus a subclass's ``extra`` terms. Subclasses call it
+        last in :meth:`validate`. Returns the bytes."""
+        n_rec, samples = self.synthesised_records(splits)
+        n_k = int(float(self.record_duration_s) / float(self.decision_dt)) + 1 if n_rec else 0
+        live = self.forecast_mode == "live"
+        floor = settings_memory_floor(n_steps=n_steps, n_leads=n_leads, live=live,
+                                      n_records=max(n_rec, 1), record_samples=samples, n_k=n_k)
+        n_k = max(n_k, int(n_steps))
+        terms = {
+            "records": (floor["records"], f"{n_rec} synthesised records of record_duration_s="
+                        f"{float(self.record_duration_s):g} s ({samples} samples each, true and "
+                        "measured)"),
+            "grid": (floor["grid"], f"the decision times of {max(n_rec, 1)} record(s) ({n_k} "
+                     f"each at decision_dt={float(self.decision_dt):g} s; one episode needs "
+                     f"{n_steps}: {steps_text})"),
+        }
+        if not live:
+            terms["forecasts"] = (floor["forecasts"], f"the deck forecasts of one record ({n_k} "
+                                  f"decision times x {n_leads} leads: {leads_text})")
+        terms.update(extra or {})
+        return check_settings_memory(terms)
 
     # ------------------------------------------------------------------ shared parts
     def env_history_s(self, shortest_record_s: float | None = None) -> float:
@@ -526,6 +593,34 @@ class DeckLandingConfig(ReplayConfig):
                 "before the nominal touchdown): a wave-off can be called only until the hook is "
                 "over the ramp"
             )
+        self.check_approach_memory(approach, geometry)
+
+    def check_approach_memory(self, approach: ApproachModel, geometry: LandingGeometry) -> int:
+        """:meth:`check_memory_floor` of the fixed-wing env: an approach's decision steps and
+        forecast leads (:class:`deck_env.grid.ForecastSpec`'s counts) and the observer's table
+        of every decision step and approach count (``approach_budget``), before any of them is
+        allocated."""
+        spec = ForecastSpec(
+            window_s=float(self.predictor_window_s), channels=self.forecast_channels,
+            forecast_dt=float(self.forecast_dt), lead_times_s=tuple(self.lead_times_s),
+            decision_dt=float(self.decision_dt), groove_time_s=float(self.groove_time_s),
+            late_s=float(self.touchdown_search_s), approach=approach, geometry=geometry)
+        steps_text = (f"groove_time_s={float(self.groove_time_s):g} s + touchdown_search_s="
+                      f"{float(self.touchdown_search_s):g} s at decision_dt="
+                      f"{float(self.decision_dt):g} s")
+        leads_text = (f"the horizon {spec.horizon_s:g} s (groove_time_s + touchdown_search_s, or "
+                      f"lead_times_s up to {max(self.lead_times_s):g} s) at forecast_dt="
+                      f"{float(self.forecast_dt):g} s")
+        n_steps, n_leads = self.episode_counts(lambda: (spec.n_steps, spec.n_leads), steps_text,
+                                               leads_text)
+        budget = int(self.approach_budget)
+        head = (n_steps * (budget + 1) * _HEAD_BYTES,
+                f"the observer's table of every decision step and approach count ({n_steps} "
+                f"steps x {budget + 1} counts: approach_budget={budget}, "
+                "deck_env.observer.TableObserver)")
+        return self.check_memory_floor(
+            n_steps, n_leads, steps_text, leads_text, extra={"head": head},
+            splits=("validation",) if self.forecast_intervals else ())
 
     def check_intervals(self, source: ForecastSource) -> None:
         """``ValueError`` for interval settings that cannot work: a coverage outside (0, 1),

@@ -27,14 +27,17 @@ from deck_env.forecasts.uncertainty import RiskSpec
 from deck_env.motion.record import MotionRecord
 from predictor._lib.jsonable import to_jsonable
 
-__all__ = ["MAX_MEMORY_BYTES", "DecisionGrid", "ForecastSpec", "TableSpec", "check_memory",
-           "make_grid", "memory_estimate"]
+__all__ = ["MAX_MEMORY_BYTES", "RECORD_VALUES_PER_SAMPLE", "SYNTHESIS_BYTES_PER_SAMPLE",
+           "DecisionGrid", "ForecastSpec", "TableSpec", "check_memory", "check_settings_memory",
+           "make_grid", "memory_estimate", "settings_memory_floor"]
 
 #: Bound on the memory an env's tables may need (bytes; 4 GiB), checked when the env is made
 #: (:func:`check_memory`) so that settings such as ``decision_dt=1e-3`` or
 #: ``lead_times_s=[3600]`` fail at once with the figure instead of after minutes of work with a
 #: ``MemoryError``. The default settings need about 0.2 GiB for a 30-minute record (a peak
-#: RSS increase of 0.12 GiB measured).
+#: RSS increase of 0.12 GiB measured). The configs check a floor of it from the settings alone
+#: first (:func:`check_settings_memory`: the synthesised records, the grid, the deck forecasts,
+#: the observer's table), before any record or array exists.
 MAX_MEMORY_BYTES: int = 4 * 2**30
 #: float64 arrays alive at once per row of a touchdown solve (rows, times, intermediates of
 #: :func:`deck_env.touchdown.solve_touchdown`); an approximation for :func:`memory_estimate`.
@@ -115,9 +118,7 @@ class ForecastSpec:
     @property
     def ttg(self) -> np.ndarray:
         """The time-to-go values of the decision steps of an approach [s]."""
-        # enough steps that the last one is at or past the end of the touchdown search
-        n = int(math.ceil((self.groove_time_s + self.late_s) / self.decision_dt - 1e-9)) + 1
-        return self.groove_time_s - self.decision_dt * np.arange(n)
+        return self.groove_time_s - self.decision_dt * np.arange(self.n_steps)
 
     @property
     def episode_s(self) -> float:
@@ -126,8 +127,9 @@ class ForecastSpec:
 
     @property
     def n_steps(self) -> int:
-        """Decision steps of one approach (``len(ttg)``)."""
-        return len(self.ttg)
+        """Decision steps of one approach (``len(ttg)``; counted, nothing allocated): enough
+        that the last one is at or past the end of the touchdown search."""
+        return int(math.ceil((self.groove_time_s + self.late_s) / self.decision_dt - 1e-9)) + 1
 
     @property
     def episode_text(self) -> str:
@@ -158,21 +160,35 @@ class ForecastSpec:
         return memory_estimate(self, grids, live)
 
     @property
+    def horizon_s(self) -> float:
+        """The last lead the forecast is needed at [s]: the end of the touchdown search, or
+        the longest of ``lead_times_s``."""
+        return max(self.groove_time_s + self.late_s, max(self.lead_times_s, default=0.0))
+
+    @property
+    def n_leads(self) -> int:
+        """``len(lead_grid)`` (counted, nothing allocated)."""
+        return int(math.ceil(self.horizon_s / self.forecast_dt - 1e-9)) + 4
+
+    @property
     def lead_grid(self) -> np.ndarray:
         """Leads at which the forecast is sampled [s]."""
-        horizon = max(self.groove_time_s + self.late_s, max(self.lead_times_s, default=0.0))
-        n = int(math.ceil(horizon / self.forecast_dt - 1e-9)) + 4
-        return self.forecast_dt * np.arange(n)
+        return self.forecast_dt * np.arange(self.n_leads)
+
+    @property
+    def solve_width(self) -> int:
+        """``W``, the leads of each row of :meth:`solve_rows` (counted, nothing allocated)."""
+        d_r = self.geometry.ramp_dx / self.approach.closure_speed
+        return int(math.ceil((self.late_s - d_r) / self.forecast_dt - 1e-9)) + 3
 
     def solve_rows(self) -> np.ndarray:
         """``(J, W)`` lead-grid indices of the touchdown solve for each time-to-go: from just
         before the ramp pass (no contact can happen earlier) to the end of the search."""
         fdt = self.forecast_dt
         d_r = self.geometry.ramp_dx / self.approach.closure_speed
-        width = int(math.ceil((self.late_s - d_r) / fdt - 1e-9)) + 3
         l0 = np.maximum(np.floor((self.ttg + d_r) / fdt + 1e-9).astype(np.int64) - 1, 0)
-        idx = l0[:, None] + np.arange(width)[None, :]
-        return np.minimum(idx, len(self.lead_grid) - 1)
+        idx = l0[:, None] + np.arange(self.solve_width)[None, :]
+        return np.minimum(idx, self.n_leads - 1)
 
     def ramp_passed(self) -> np.ndarray:
         """``(J,)``: for each time-to-go, whether the hook has passed the ramp before the first
@@ -292,8 +308,8 @@ def memory_estimate(spec: ForecastSpec, grids: list[DecisionGrid], live: bool = 
     tables' touchdown solve); with ``spec.risk`` the half-widths and, cached, the risk arrays
     and a chunk of their computation."""
     intervals = spec.risk is not None
-    J, L, n_f = len(spec.ttg), len(spec.lead_times_s), len(spec.lead_grid)
-    W = int(spec.solve_rows().shape[1])
+    # sizes counted, not allocated: the estimate must not need what it is there to refuse
+    J, L, n_f, W = spec.n_steps, len(spec.lead_times_s), spec.n_leads, spec.solve_width
     resident = peak = 0
     for g in grids:
         n_row = int(math.ceil((spec.groove_time_s + spec.late_s) * g.fs)) + 2
@@ -313,6 +329,12 @@ def memory_estimate(spec: ForecastSpec, grids: list[DecisionGrid], live: bool = 
     return resident + peak
 
 
+def _gib(n: int) -> str:
+    """``n`` bytes in GiB (settings such as ``approach_budget=10**300`` give integers no float
+    holds)."""
+    return f"{n / 2**30:.3g} GiB" if n < 2**1000 else "more than 1e290 GiB"
+
+
 def check_memory(spec: TableSpec, grids: list[DecisionGrid], live: bool = False,
                  limit: int | None = None) -> int:
     """The spec's ``memory_estimate`` (:func:`memory_estimate` for :class:`ForecastSpec`), or
@@ -328,5 +350,62 @@ def check_memory(spec: TableSpec, grids: list[DecisionGrid], live: bool = False,
             f"grow with 1/decision_dt (decision_dt={spec.decision_dt:g} s) and with the "
             f"forecast horizon / forecast_dt (lead_times_s up to "
             f"{max(spec.lead_times_s, default=0.0):g} s, forecast_dt={spec.forecast_dt:g} s)"
+        )
+    return need
+
+
+#: float64 values a record keeps per sample: the time and the displacement, velocity and
+#: acceleration of the six DOFs (:class:`deck_env.motion.record.MotionRecord`).
+RECORD_VALUES_PER_SAMPLE = 1 + 3 * 6
+#: Peak bytes of synthesising one record, per sample of it, beyond the record itself
+#: (:func:`deck_env.motion.synthesize`, tracemalloc on 5400 s records at 20 Hz: about 1030 for
+#: the default short-crested sea, 200 for the long-crested one; the floor takes the smaller).
+SYNTHESIS_BYTES_PER_SAMPLE = 192
+
+
+def settings_memory_floor(*, n_steps: int, n_leads: int, live: bool, n_records: int = 1,
+                          record_samples: int = 0, n_k: int = 0) -> dict[str, int]:
+    """Bytes an env of these sizes needs at the least, by what needs them, from the settings
+    alone (before any record is made or array allocated; :func:`check_settings_memory`):
+
+    - ``"records"``: ``n_records`` synthesised records of ``record_samples`` samples each, true
+      and measured (:data:`RECORD_VALUES_PER_SAMPLE` float64 each), and the transient of
+      synthesising one (:data:`SYNTHESIS_BYTES_PER_SAMPLE`); 0 for records already loaded;
+    - ``"grid"``: every record's decision times (at least ``n_steps``, one episode, as
+      :func:`make_grid` requires; ``n_k`` where the record length is known), each keeping the
+      current state (4 float64, :func:`memory_estimate`'s resident term);
+    - ``"forecasts"`` (cached mode): the deck forecasts of one record at every decision time
+      and each of the ``n_leads`` leads (5 float64 each, :func:`memory_estimate`'s transient
+      term).
+
+    Each is a term of the full :func:`memory_estimate` (which needs the records) or memory the
+    env holds besides it, so a setting refused here would need more than the limit anyway.
+    """
+    n_k = max(int(n_k), int(n_steps))
+    out = {"records": n_records * record_samples * (2 * 8 * RECORD_VALUES_PER_SAMPLE)
+           + (record_samples * SYNTHESIS_BYTES_PER_SAMPLE if n_records else 0),
+           "grid": n_records * n_k * 4 * 8}
+    if not live:
+        out["forecasts"] = n_k * 5 * int(n_leads) * 8
+    return out
+
+
+def check_settings_memory(terms: dict[str, tuple[int, str]], limit: int | None = None) -> int:
+    """The sum of ``terms`` (name -> ``(bytes, what needs them, naming the settings that set
+    it)``), or ``ValueError`` if it exceeds ``limit`` (default :data:`MAX_MEMORY_BYTES`),
+    listing the terms, largest first, so the message names the setting to change. The configs
+    call it when they validate (:meth:`deck_env.config.ReplayConfig.check_memory_floor`), before
+    any record or array exists: settings such as ``record_duration_s=1e7``,
+    ``approach_budget=10**7`` or ``descent_rate=1e-8`` fail at once instead of allocating
+    gigabytes first (the full :func:`check_memory` follows once the records are known)."""
+    limit = MAX_MEMORY_BYTES if limit is None else int(limit)
+    need = sum(int(b) for b, _ in terms.values())
+    if need > limit:
+        parts = sorted(((int(b), what) for b, what in terms.values() if b > 0), reverse=True)
+        listed = "; ".join(f"{what}: {_gib(b)}" for b, what in parts)
+        raise ValueError(
+            f"these settings need at least {_gib(need)} before any table is computed, more "
+            f"than the limit of {_gib(limit)} (deck_env.grid.MAX_MEMORY_BYTES): "
+            f"{listed}"
         )
     return need

@@ -42,7 +42,8 @@ Why these choices:
   analytic first and second derivatives at any lead. The forecast nodes are computed in chunks of
   ``HORIZON_CHUNK`` with ``TAIL_NODES`` beyond the last lead asked for, and cached until the
   next state change, so a value call and a derivative call at the same leads share one curve.
-  Leads must lie in ``[0, MAX_LEAD_S]``; the cost is bounded by that horizon.
+  Leads must lie in ``[0, MAX_LEAD_S]`` (every predictor's rule,
+  :func:`predictor.base.check_lead_times`); the cost is bounded by that horizon.
 * Bad data: a window whose magnitude exceeds ``HUGE_DATA`` (its squares would overflow the normal
   equations), or a fit that fails or gives non-finite coefficients, falls back to the window mean
   and records why in ``fallback_`` (as the sine summation does). Forecasts are always finite.
@@ -59,11 +60,9 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy.linalg import solve_banded
 from scipy.signal import deconvolve, lfilter
 
+from predictor.base import MAX_LEAD_S as MAX_LEAD_S  # the one lead rule (re-exported)
 from predictor.base import BasePredictor
 
-#: Lead times beyond this [s] (one hour, far past any deck-motion forecast) raise ``ValueError``;
-#: it also bounds the cost of a forecast.
-MAX_LEAD_S = 3600.0
 #: Windows whose largest absolute value exceeds this fall back to the window mean: squares of
 #: 1e155 overflow float64, and the normal equations sum squares.
 HUGE_DATA = 1e150
@@ -311,10 +310,7 @@ class ARPredictor(BasePredictor):
     def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
         if lead_times_s.size == 0:
             return np.empty(0)
-        lo, hi = float(np.min(lead_times_s)), float(np.max(lead_times_s))
-        if lo < 0 or hi > MAX_LEAD_S:
-            raise ValueError(f"lead_times_s must lie in [0, MAX_LEAD_S={MAX_LEAD_S:g}] s, got "
-                             f"{lo:g} to {hi:g}")
+        hi = float(np.max(lead_times_s))  # in [0, MAX_LEAD_S]: predictor.base.check_lead_times
         if self.fallback_ is not None:
             value = self.mean_ if derivative == 0 else 0.0
             return np.full(lead_times_s.shape, value)

@@ -107,6 +107,18 @@ def check_nonneg(name: str, value: Any, what: str = "number") -> float:
     return check_in_range(name, value, 0.0, what=what)
 
 
+def check_integer(name: str, value: Any, low: float = -math.inf, high: float = math.inf) -> int:
+    """Return ``value`` as an ``int`` in ``[low, high]`` (an infinite bound is no bound), or
+    raise ``ValueError`` naming ``name``, the bound and the value. Only integers pass (numpy's
+    too): bools, floats such as ``4.5`` (``int()`` would truncate it silently) and strings are
+    refused."""
+    bound = _bound_text(low, high, False, False)
+    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer))
+            or not low <= value <= high):
+        raise ValueError(f"{name} must be an integer{bound}, got {value!r}")
+    return int(value)
+
+
 def check_fs(fs: Any) -> float:
     """Return the sample rate as a positive finite float, or raise ``ValueError``."""
     return check_positive("fs", fs, "sample rate in Hz")
@@ -136,14 +148,30 @@ def check_predictor(predictor: Any, name: str = "predictor") -> Any:
     return predictor
 
 
+#: The longest lead [s] any predictor forecasts at: one hour, far past any deck-motion forecast
+#: (the seed paper forecasts seconds ahead; skill is gone beyond about 20 s, facts "The seed
+#: paper"). The bound is the AR's (``predictor.ar``, whose recursion runs out to the largest lead,
+#: so it bounds a forecast's cost) made every predictor's: a sine summation's phase ``w t`` has
+#: no significant digit left far out (float64's spacing exceeds ``2 pi`` beyond 2**55 s, about
+#: 4e16 s; at 1e300 s the forecast is a number without meaning), and a lead is never negative
+#: (the past is the fit, not a forecast).
+MAX_LEAD_S: float = 3600.0
+
+
 def check_lead_times(lead_times_s: Any) -> np.ndarray:
-    """Return lead times [s] as a float64 array (any shape, scalars allowed), all finite."""
+    """Return lead times [s] as a float64 array (any shape, scalars allowed): the one lead rule of
+    every predictor's ``predict``, each lead finite and in ``[0, MAX_LEAD_S]`` (a lead is a time
+    after the window's last sample: the past is the fit, not a forecast); else ``ValueError``
+    naming the range and the values outside it."""
     try:
         lt = np.asarray(lead_times_s, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"lead_times_s must be numbers of seconds: {exc}") from exc
     if not np.isfinite(lt).all():
         raise ValueError("lead_times_s must be finite (got NaN or inf)")
+    if lt.size and (lt.min() < 0.0 or lt.max() > MAX_LEAD_S):
+        raise ValueError(f"lead_times_s must lie in [0, MAX_LEAD_S={MAX_LEAD_S:g}] s "
+                         f"(predictor.base.MAX_LEAD_S), got {lt.min():g} to {lt.max():g} s")
     return lt
 
 
@@ -223,8 +251,8 @@ class BasePredictor:
     def fit(self, y: Any, fs: float) -> BasePredictor:
         """Fit on the 1-D window ``y`` sampled at ``fs`` Hz; returns ``self``."""
         fs_ = check_fs(fs)
+        self._validate_params()  # first: the window's minimum length may depend on them
         arr = check_series(y, "y", self._min_samples())
-        self._validate_params()
         for attr in [a for a in vars(self) if a.endswith("_") and not a.startswith("_")]:
             delattr(self, attr)
         self.fs_ = fs_

@@ -33,12 +33,23 @@ from predictor.base import (
     BasePredictor,
     NotFittedError,
     check_derivatives,
+    check_integer,
     check_lead_times,
     check_nonneg,
     check_positive,
 )
 
 MODES = ("fast", "paper")
+
+#: Most sines a fit may hold (``n_sines``): the paper uses up to 10-15 (Table I, Fig. 10, its
+#: 15-sine timing); 100 is far past any deck-motion use (*assumed*) and bounds the fit's cost
+#: (one greedy iteration and a least-squares basis column pair per sine).
+MAX_SINES = 100
+#: Largest FFT zero-padding factor (``zero_pad``): the padded spectrum only seeds the
+#: Levenberg-Marquardt refinement of each frequency, and 4x already places a peak within a
+#: quarter of a Rayleigh bin; 64x (*assumed*) pads a 600 s window at 20 Hz to 768 000 points
+#: (6 MB), where ``zero_pad=10**7`` asked for terabytes.
+MAX_ZERO_PAD = 64
 
 #: Default real-time iteration caps: BFGS iterations (paper; "drastically reduced" relative to the
 #: start-up, Real-Time Implementation) and Levenberg-Marquardt iterations (fast).
@@ -55,7 +66,8 @@ class SineSummationPredictor(BasePredictor):
 
     Parameters
     ----------
-    n_sines : maximum number of sines (the paper uses up to 10-15; Table I, Fig. 10).
+    n_sines : maximum number of sines (the paper uses up to 10-15; Table I, Fig. 10), an integer
+        in ``[0, MAX_SINES]``.
     mode : ``"fast"`` (engineered, default) or ``"paper"`` (literal reproduction).
     rmse_tol : stop adding sines when the fit RMSE changes by less than ``rmse_tol`` times the
         window's standard deviation (the paper's "threshold value", Step IV, made unit-free).
@@ -72,7 +84,8 @@ class SineSummationPredictor(BasePredictor):
     max_amplitude_ratio : fast mode: reject a sine set with an amplitude above this multiple of the
         window's largest deviation from its mean.
     ridge : fast mode: relative ridge on the linear least-squares solve (conditioning).
-    zero_pad : fast mode: FFT zero-padding factor for the peak search.
+    zero_pad : fast mode: FFT zero-padding factor for the peak search (an integer in
+        ``[1, MAX_ZERO_PAD]``).
     refit_interval_s : fast mode: during ``update``, run the full start-up again once this many
         seconds of new data have arrived since the last one, so new components are picked up
         (``None`` = only when triggered by ``refit_rmse_ratio`` or a failed warm update).
@@ -151,16 +164,15 @@ class SineSummationPredictor(BasePredictor):
     def _validate_params(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
-        if isinstance(self.n_sines, bool) or not isinstance(self.n_sines, (int, np.integer)):
-            raise ValueError(f"n_sines must be an integer >= 0, got {self.n_sines!r}")
-        if self.n_sines < 0:
-            raise ValueError(f"n_sines must be >= 0, got {self.n_sines}")
+        check_integer("n_sines", self.n_sines, 0, MAX_SINES)
         check_nonneg("rmse_tol", self.rmse_tol)
-        if int(self.points_per_period) < 2:
-            raise ValueError(f"points_per_period must be >= 2, got {self.points_per_period!r}")
-        for name in ("max_iter", "max_update_iter"):
+        # no upper bound: more points per period only lowers the paper's down-sampling stride
+        # to 1 (the full window), it allocates nothing beyond it
+        check_integer("points_per_period", self.points_per_period, 2)
+        for name in ("max_iter", "max_update_iter"):  # iteration caps: time, not memory
             v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or int(v) < 0):
+            if v is not None and not (isinstance(v, (int, np.integer))
+                                      and not isinstance(v, (bool, np.bool_)) and v >= 0):
                 raise ValueError(f"{name} must be None or an integer >= 0, got {v!r}")
         check_nonneg("min_cycles", self.min_cycles)
         if self.max_frequency_hz is not None:
@@ -168,8 +180,7 @@ class SineSummationPredictor(BasePredictor):
         check_nonneg("min_separation", self.min_separation)
         check_positive("max_amplitude_ratio", self.max_amplitude_ratio)
         check_nonneg("ridge", self.ridge)
-        if int(self.zero_pad) < 1:
-            raise ValueError(f"zero_pad must be >= 1, got {self.zero_pad!r}")
+        check_integer("zero_pad", self.zero_pad, 1, MAX_ZERO_PAD)
         if self.refit_interval_s is not None:
             check_positive("refit_interval_s", self.refit_interval_s)
         check_positive("refit_rmse_ratio", self.refit_rmse_ratio)

@@ -43,6 +43,9 @@ def parse_env_kwargs(items: Iterable[str] | None) -> dict[str, Any]:
             raise ValueError(f"--env-kwargs sets {key!r} twice")
         try:
             out[key] = json.loads(value)
+        except RecursionError:
+            raise ValueError(f"--env-kwargs {key}: the value is nested too deeply to be a "
+                             "setting") from None
         except ValueError:
             out[key] = value
     return out

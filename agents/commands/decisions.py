@@ -198,30 +198,36 @@ def _check_engine(args: argparse.Namespace) -> bool:
 
 @contextlib.contextmanager
 def _new_dirs_removed_on_error(paths: Sequence[Any]) -> Iterator[None]:
-    """If the block fails, remove the folders among ``paths`` it created (the output checks
-    create them) that are still empty: a failed run (e.g. an unreachable --address) leaves
-    nothing behind."""
+    """If the block fails or is interrupted (Ctrl-C), remove the folders among ``paths`` it
+    created (the output checks create them, and their missing parents) and every folder left
+    empty inside them: a failed run (e.g. an unreachable --address) leaves no new empty folder
+    behind. A folder that existed before the block, or that holds a file, is never removed
+    (nor, then, the folders above it)."""
     new = []
     for p in paths:
         p = Path(p).absolute()
-        first = p
-        while not first.parent.exists() and first.parent != first:
-            first = first.parent
-        if not p.exists():
-            new.append((p, first))
+        if p.exists() or p.is_symlink():
+            continue
+        chain = [p]  # p and its missing parents, up to the highest one the block will create
+        while not chain[-1].parent.exists() and chain[-1].parent != chain[-1]:
+            chain.append(chain[-1].parent)
+        new.append(chain)
     try:
         yield
     except BaseException:
-        for p, top in new:
-            d = p
-            while True:
+        for chain in new:
+            if chain[0].is_dir() and not chain[0].is_symlink():
+                # bottom-up: a new folder's subfolders are new too; rmdir takes empty ones only
+                for root, _dirs, _files in os.walk(chain[0], topdown=False):
+                    with contextlib.suppress(OSError):
+                        os.rmdir(root)
+            for d in chain:
+                if not d.exists():  # removed already (another path's tree), or never made
+                    continue
                 try:
                     d.rmdir()  # only if empty
                 except OSError:
                     break
-                if d == top:
-                    break
-                d = d.parent
         raise
 
 
@@ -318,11 +324,13 @@ def register(subparsers: Any) -> None:
     p.add_argument("-o", "--output", default="decisions-report", help="output folder")
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", action="store_true",
-                      help="a smoke run, fewer episodes, predictors and margins: "
+                      help="a smoke run (its measured time: docs/benchmarks/cli.md), fewer "
+                      "episodes, predictors and margins: "
                       + ", ".join(f"{k} {v}" for k, v in EVALUATE_QUICK.items()
                                   if v is not None))
     size.add_argument("--full", action="store_true",
-                      help="the committed report's design (an hour or more on 2 cores): "
+                      help="the committed report's design (its measured time: the Setup of "
+                      "docs/benchmarks/decisions.md): "
                       f"{EVALUATE_FULL['episodes']} test episodes per headline row, the "
                       "benchmark's curve, validation and confirmation sizes, predictors "
                       f"{EVALUATE_FULL['predictors']}")
@@ -526,17 +534,19 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         check_env_settings(dict(kw, split="test"), predictors + ["none"], env_id)
     extra = _extra_agents(args.agent, args.agent_predictor, predictors, env_id,
                           kw)  # loaded before any work
-    check_writable_dir(args.output)  # before the work
-    check_writable_dir(f"{args.output}/{REPORT_SUBDIR}")
-    bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
-                          n_validation=sizes["validation"], n_curve=sizes["curve"],
-                          n_confirm=sizes["confirm"],
-                          env_kwargs=kw, n_jobs=_jobs(args), progress=not args.no_progress,
-                          env_id=env_id, risk_predictors=risk, alphas=alphas,
-                          extra_agents=extra)
-    print(text_table(bench.rows))
-    title = "Rotorcraft recovery benchmark" if rotorcraft else "Landing-decision benchmark"
-    paths = write_report(bench, args.output, title=title)
+    report_dir = os.path.join(args.output, REPORT_SUBDIR)
+    with _new_dirs_removed_on_error([args.output, report_dir]):  # a failed run leaves none
+        check_writable_dir(args.output)  # before the work
+        check_writable_dir(report_dir)
+        bench = run_benchmark(predictors, margins, windows=windows or [], n_episodes=episodes,
+                              n_validation=sizes["validation"], n_curve=sizes["curve"],
+                              n_confirm=sizes["confirm"],
+                              env_kwargs=kw, n_jobs=_jobs(args), progress=not args.no_progress,
+                              env_id=env_id, risk_predictors=risk, alphas=alphas,
+                              extra_agents=extra)
+        print(text_table(bench.rows))
+        title = "Rotorcraft recovery benchmark" if rotorcraft else "Landing-decision benchmark"
+        paths = write_report(bench, args.output, title=title)
     print(f"\n{len(bench.rows)} rows, {episodes} test episodes each, "
           f"{bench.timings_s['total']:g} s; "
           f"wrote {paths['markdown']} and {paths['markdown'].parent / REPORT_SUBDIR}/")
@@ -671,29 +681,29 @@ def cmd_train(args: argparse.Namespace) -> int:
                 if run.evaluation is not None:
                     _save_evaluation(run.agent, run.evaluation, evaluation_path(target))
             return 0
-    for seed, target in zip(seeds, paths, strict=True):
-        if is_policy:
-            from agents.policy import train_policy
+        for seed, target in zip(seeds, paths, strict=True):  # the local engine, inside too
+            if is_policy:
+                from agents.policy import train_policy
 
-            settings = {} if args.eval_freq is None else {"eval_freq": args.eval_freq}
-            agent = train_policy(kw, total_timesteps=args.timesteps, n_envs=args.n_envs,
-                                 seed=seed, path=target, settings=settings,
-                                 progress=not args.no_progress, log_dir=log_dirs[seed])
-        else:
-            agent = train(args.algo, env_kwargs=kw, total_timesteps=args.timesteps,
-                          n_envs=args.n_envs, seed=seed, path=target,
-                          progress=not args.no_progress, eval_freq=eval_freq, env_id=env_id,
-                          log_dir=log_dirs[seed])
-        _report_trained(agent)
-        if args.eval_episodes > 0:
-            res = evaluate(agent, kw, n_episodes=args.eval_episodes, n_jobs=_jobs(args),
-                           progress=not args.no_progress, env_id=env_id)
-            _save_evaluation(agent, res, evaluation_path(target))
+                settings = {} if args.eval_freq is None else {"eval_freq": args.eval_freq}
+                agent = train_policy(kw, total_timesteps=args.timesteps, n_envs=args.n_envs,
+                                     seed=seed, path=target, settings=settings,
+                                     progress=not args.no_progress, log_dir=log_dirs[seed])
+            else:
+                agent = train(args.algo, env_kwargs=kw, total_timesteps=args.timesteps,
+                              n_envs=args.n_envs, seed=seed, path=target,
+                              progress=not args.no_progress, eval_freq=eval_freq,
+                              env_id=env_id, log_dir=log_dirs[seed])
+            _report_trained(agent)
+            if args.eval_episodes > 0:
+                res = evaluate(agent, kw, n_episodes=args.eval_episodes, n_jobs=_jobs(args),
+                               progress=not args.no_progress, env_id=env_id)
+                _save_evaluation(agent, res, evaluation_path(target))
     return 0
 
 
 def cmd_play(args: argparse.Namespace) -> int:
-    from agents.benchmark.play import check_fps, check_output, play
+    from agents.benchmark.play import VIDEO_SUFFIXES, check_fps, check_output, play
     from agents.evaluation import TEST_SEEDS
     from agents.registry import make_agent
 
@@ -704,12 +714,16 @@ def cmd_play(args: argparse.Namespace) -> int:
     if "render_mode" in kw:
         raise ValueError("play renders render_mode='rgb_array' frames; do not set render_mode "
                          "in --env-kwargs")
-    check_output(args.output)  # before the work
-    kw["predictor"] = args.predictor
-    agent = make_agent(args.agent, margin=args.margin, env_id=env_id_of(args), env_kwargs=kw)
-    seed = TEST_SEEDS[0] if args.seed is None else args.seed
-    record, paths = play(agent, args.output, kw, seed=seed, fps=args.fps,
-                         max_frames=args.max_frames, env_id=env_id_of(args))
+    out = Path(args.output)  # a video file, or a folder of PNG frames
+    folder = out.parent if out.suffix.lower() in VIDEO_SUFFIXES else out
+    with _new_dirs_removed_on_error([folder]):  # a failed or interrupted run leaves none
+        check_output(args.output)  # before the work
+        kw["predictor"] = args.predictor
+        agent = make_agent(args.agent, margin=args.margin, env_id=env_id_of(args),
+                           env_kwargs=kw)
+        seed = TEST_SEEDS[0] if args.seed is None else args.seed
+        record, paths = play(agent, args.output, kw, seed=seed, fps=args.fps,
+                             max_frames=args.max_frames, env_id=env_id_of(args))
     print(f"episode seed {seed}: outcomes {', '.join(record.outcomes)}; "
           f"{record.n_steps} steps; wrote {paths[0] if len(paths) == 1 else paths[0].parent}")
     return 0

@@ -23,6 +23,7 @@ from deck_env.rotorcraft.physics import (
     RotorcraftRewards,
     sea_hover_height,
 )
+from deck_env.rotorcraft.tables import RotorcraftSpec
 from predictor.base import check_nonneg
 
 __all__ = ["ROTORCRAFT_ENV_ID", "ROTORCRAFT_SETTING_TYPES", "RotorcraftConfig"]
@@ -119,6 +120,33 @@ class RotorcraftConfig(ReplayConfig):
                 f"descent_rate ({model.descent_rate} m/s) must be below max_sink_rate "
                 f"({limits.max_sink_rate} m/s): every landing on a still deck would be hard"
             )
+        self.check_recovery_memory(model, limits)
+
+    def check_recovery_memory(self, model: RotorcraftModel, limits: RotorcraftLimits) -> int:
+        """:meth:`deck_env.config.ReplayConfig.check_memory_floor` of the recovery: its decision
+        steps and forecast leads (:class:`deck_env.rotorcraft.tables.RotorcraftSpec`'s counts,
+        at the nominal hover: a lower bound, a sea-set hover is higher), before the env
+        allocates its lead grid (``descent_rate=1e-8`` asked for 108 GiB there)."""
+        spec = RotorcraftSpec(
+            window_s=float(self.predictor_window_s), channels=self.forecast_channels,
+            forecast_dt=float(self.forecast_dt), lead_times_s=tuple(self.lead_times_s),
+            decision_dt=float(self.decision_dt), geometry=self.landing_geometry(),
+            model=model, limits=limits)
+        descent = (f"the longest descent {model.search_s:.4g} s = reaction_latency_s "
+                   f"{model.reaction_latency_s:g} s + (hover_height_m {model.hover_height_m:g} m"
+                   f" + descent_floor_m {model.descent_floor_m:g} m) / descent_rate="
+                   f"{model.descent_rate:g} m/s")
+        steps_text = (f"approach_time_s={model.approach_time_s:g} s + hover_budget_s="
+                      f"{model.hover_budget_s:g} s + {descent} + securing_s="
+                      f"{model.securing_s:g} s or the abort's {model.abort_return_s:.4g} s, at "
+                      f"decision_dt={float(self.decision_dt):g} s")
+        leads_text = (f"the horizon {spec.horizon_s:.4g} s ({descent}, + securing_s; or "
+                      f"lead_times_s up to {max(self.lead_times_s):g} s) at forecast_dt="
+                      f"{float(self.forecast_dt):g} s")
+        n_steps, n_leads = self.episode_counts(
+            lambda: (spec.n_steps, int(spec.horizon_s / spec.forecast_dt) + 1), steps_text,
+            leads_text)
+        return self.check_memory_floor(n_steps, n_leads, steps_text, leads_text)
 
     # ------------------------------------------------------------------ parts
     @property

@@ -373,7 +373,7 @@ class DeckLandingRotorcraftEnv(ReplayEnv):
         self.layout: ObservationLayout = build_rotorcraft_layout(
             approach_time_s=m.approach_time_s, hover_budget_s=m.hover_budget_s,
             search_s=m.search_s, abort_return_s=m.abort_return_s, horizon_s=float(
-                nominal.lead_grid[-1]), lead_times_s=cfg.lead_times_s,
+                nominal.forecast_dt * (nominal.n_leads - 1)), lead_times_s=cfg.lead_times_s,
             max_height_m=float(m.approach_height(m.approach_time_s)),
         )
         self.action_space = spaces.Discrete(2)

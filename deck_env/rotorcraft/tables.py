@@ -118,9 +118,13 @@ class RotorcraftSpec:
         return max(m.search_s + m.securing_s, max(self.lead_times_s, default=0.0))
 
     @property
+    def n_leads(self) -> int:
+        """``len(lead_grid)`` (counted, nothing allocated)."""
+        return int(math.ceil(self.horizon_s / self.forecast_dt - 1e-9)) + 2
+
+    @property
     def lead_grid(self) -> np.ndarray:
-        n = int(math.ceil(self.horizon_s / self.forecast_dt - 1e-9)) + 2
-        return self.forecast_dt * np.arange(n)
+        return self.forecast_dt * np.arange(self.n_leads)
 
     @property
     def tables_type(self) -> type:
@@ -152,7 +156,7 @@ class RotorcraftSpec:
         truth, float32 tables and their scaled copy unless ``live``) plus the larger transient
         of the truth solve (in chunks) and, unless ``live``, the deck forecasts and a derived
         chunk."""
-        J, L, n_f = self.n_descent_steps, len(self.lead_times_s), len(self.lead_grid)
+        J, L, n_f = self.n_descent_steps, len(self.lead_times_s), self.n_leads
         resident = peak = 0
         for g in grids:
             n_row = int(math.ceil((self.model.search_s + self.model.securing_s) * g.fs)) + 2

@@ -81,11 +81,27 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, encoding: str = "
 
 
 # ---------------------------------------------------------------------------- output checks
+def _output_path(path: str | os.PathLike[str], what: str) -> Path:
+    """``path`` as a ``Path``; ``ValueError`` naming ``what`` for an empty (or blank) path,
+    which ``Path`` would silently read as the current directory (``-o ''``)."""
+    try:
+        text = os.fspath(path)
+    except TypeError:
+        raise ValueError(f"{what} must be a path, got {path!r}") from None
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if not text.strip():
+        raise ValueError(f"{what} is empty ({text!r}): give a path (\".\" for the current "
+                         "directory)")
+    return Path(text)
+
+
 def check_writable_dir(path: str | os.PathLike[str], what: str = "output directory") -> Path:
     """Create the directory ``path`` (and its parents) and write and delete a probe file in it;
-    return it. ``ValueError`` naming the path if it exists as something else, cannot be
-    created or cannot take a file. Call it before any long work."""
-    d = Path(path)
+    return it. ``ValueError`` naming the path if it is empty (``""`` is not read as the current
+    directory: give ``"."``), exists as something else, cannot be created or cannot take a
+    file. Call it before any long work."""
+    d = _output_path(path, what)
     if d.exists() and not d.is_dir():
         raise ValueError(f"{what} {d} exists and is not a directory")
     try:
@@ -104,8 +120,9 @@ def check_writable_dir(path: str | os.PathLike[str], what: str = "output directo
 def check_writable_file(path: str | os.PathLike[str], what: str = "output file") -> Path:
     """Check that the file ``path`` can be written (atomically, so its directory must take a
     new file): it is not a directory or other non-file, and its directory passes
-    :func:`check_writable_dir` (which creates it). Returns the path."""
-    p = Path(path)
+    :func:`check_writable_dir` (which creates it); an empty path is refused. Returns the
+    path."""
+    p = _output_path(path, what)
     if p.is_dir():
         raise ValueError(f"{what} {p} is a directory")
     if p.exists() and not p.is_file():

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from agents.sb3 import config_path, load, train
-from agents.sb3_zip import SUPPLIED, build_model, read_model_zip
+from agents.sb3_zip import MAX_JSON_DEPTH, SUPPLIED, build_model, read_config, read_model_zip
 
 
 class Touch:
@@ -223,6 +223,54 @@ def test_torch_member_with_pickled_code_is_refused(models, member, tmp_path) -> 
     assert not marker.exists()
     torch.load(io.BytesIO(buf.getvalue()), weights_only=False)  # control: the payload is live
     assert marker.exists()
+
+
+@pytest.mark.parametrize("algo", ["ppo", "dqn"])
+@pytest.mark.parametrize("key,value", [("predict", 5), ("learn", None), ("save", "x"),
+                                       ("logger", {}), ("set_env", [1])])
+def test_data_entry_shadowing_a_method_is_refused_at_load(models, tmp_path, algo, key,
+                                                          value) -> None:
+    # SB3 copies data onto the model's __dict__: "predict": 5 loaded, then act() failed
+    _, src = models[algo]
+    data = _data(src)
+    data[key] = value
+    bad = _rewrite(src, tmp_path / "shadow.zip", data=data)
+    with pytest.raises(ValueError, match=rf"shadow\.zip: its data holds entries \['{key}'\] "
+                                         r"named like methods or properties"):
+        load(bad)
+
+
+def _deep(n: int) -> str:
+    return "[" * n + "]" * n
+
+
+@pytest.mark.parametrize("depth", [MAX_JSON_DEPTH + 1, 5000, 200_000])
+def test_deeply_nested_json_is_a_clear_error_naming_file_and_member(tmp_path, depth) -> None:
+    # json.loads raised RecursionError (not a ValueError) on thousands of levels
+    blob = io.BytesIO()
+    with zipfile.ZipFile(blob, "w") as z:
+        z.writestr("data", '{"policy_class": {"x": ' + _deep(depth) + "}}")
+        z.writestr("policy.pth", b"")
+    with pytest.raises(ValueError, match=r"model deep\.zip: its 'data' member nests lists or "
+                                         r"objects more than 64 levels"):
+        read_model_zip(blob.getvalue(), "model deep.zip")
+    cfg = tmp_path / "deep.json"
+    cfg.write_text('{"algo": "ppo", "hyperparams": {"policy_kwargs": ' + _deep(depth) + "}}")
+    with pytest.raises(ValueError, match=r"model config .*deep\.json nests lists or objects "
+                                         r"more than 64 levels"):
+        read_config(cfg)
+
+
+def test_json_nested_to_the_limit_still_reads(tmp_path) -> None:
+    cfg = tmp_path / "ok.json"
+    cfg.write_text('{"algo": "ppo", "x": ' + _deep(MAX_JSON_DEPTH - 1) + "}")
+    assert read_config(cfg)["algo"] == "ppo"
+
+
+def test_deeply_nested_model_config_is_refused_by_load(models, tmp_path) -> None:
+    dst = _with_config(models, tmp_path, text='{"algo": "ppo", "x": ' + _deep(10_000) + "}")
+    with pytest.raises(ValueError, match=r"m\.json nests lists or objects more than 64"):
+        load(dst)
 
 
 def test_not_a_model(tmp_path) -> None:

@@ -4,6 +4,7 @@ keywords, memory bounds at make, and ``render_mode="human"``."""
 from __future__ import annotations
 
 import math
+import re
 import time
 
 import gymnasium as gym
@@ -149,15 +150,97 @@ def test_an_unrelated_unknown_setting_lists_the_valid_ones(records):
 
 
 # ------------------------------------------------------------------------------- memory
-@pytest.mark.parametrize("kw", [dict(decision_dt=1e-3), dict(lead_times_s=[6000.0])],
-                         ids=["decision_dt=1e-3", "lead_times_s=6000"])
+@pytest.mark.parametrize("kw", [dict(decision_dt=1e-3), dict(lead_times_s=[3600.0])],
+                         ids=["decision_dt=1e-3", "lead_times_s=3600"])
 def test_settings_that_need_too_much_memory_are_refused_at_make(kw):
-    rec = sea_record(duration=1800.0)
+    rec = sea_record(duration=3600.0)  # leads stop at MAX_LEAD_S now: a longer record
     t0 = time.perf_counter()
     with pytest.raises(ValueError, match=r"GiB.*(decision_dt|lead_times_s)") as err:
         deck_env.DeckLandingEnv(records=[rec], predictor="sine", use_cache=False, **kw)
     assert time.perf_counter() - t0 < 20  # at make, not after the precompute
     assert "MAX_MEMORY_BYTES" in str(err.value) or "limit" in str(err.value)
+
+
+@pytest.mark.parametrize("leads", [[6000.0], [1.0, 3600.5], [1e300]])
+def test_lead_times_beyond_every_predictors_longest_lead_are_refused(records, leads):
+    # the predictors' one lead rule (predictor.base.MAX_LEAD_S): refused at make, not mid-way
+    # through the precompute by the predictor
+    with pytest.raises(ValueError, match=r"lead_times_s must be .*MAX_LEAD_S=3600 s"):
+        deck_env.DeckLandingConfig(**kwargs(records, lead_times_s=leads))
+    deck_env.DeckLandingConfig(**kwargs(records, lead_times_s=[0.0, 3600.0]))
+
+
+def _peak_bytes(fn):
+    """``(exception raised by fn(), peak bytes traced while it ran)``."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+    except ValueError as exc:
+        return exc, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    raise AssertionError("no ValueError")
+
+
+@pytest.mark.parametrize("budget", [10**7, 3 * 10**6, 10**26, 10**300])
+def test_an_approach_budget_that_needs_too_much_memory_is_refused_naming_it(records, budget):
+    # the observer's (decision step x approach count) table took 3 GiB at 10**7 after every
+    # check; 10**26 failed in numpy naming no setting
+    exc, peak = _peak_bytes(lambda: deck_env.DeckLandingConfig(
+        **kwargs(records, approach_budget=budget)))
+    msg = str(exc)
+    assert f"approach_budget={budget}" in msg and "MAX_MEMORY_BYTES" in msg and "GiB" in msg
+    assert peak < 16 * 2**20  # refused before anything is allocated (it asked for GiB)
+    deck_env.DeckLandingConfig(**kwargs(records, approach_budget=1000))  # large, still fine
+
+
+@pytest.mark.parametrize("duration", [1e7, 2.5e6, 1e12, 1e300])
+def test_a_record_duration_that_needs_too_much_memory_is_refused_naming_it(duration):
+    # 1e7 s synthesised 28 GiB of records before the grid's memory check ran
+    exc, peak = _peak_bytes(lambda: deck_env.DeckLandingConfig(record_duration_s=duration))
+    assert f"record_duration_s={duration:g} s" in str(exc) and "MAX_MEMORY_BYTES" in str(exc)
+    assert peak < 16 * 2**20
+    with pytest.raises(ValueError, match="record_duration_s"):
+        gym.make("DeckLanding-v0", record_duration_s=duration, split="test")
+
+
+def test_the_settings_floor_is_checked_before_any_record_is_made(monkeypatch):
+    # with a lower limit, a modest record length is refused before synthesis (which the old
+    # order ran first, then refused in the grid's check naming no record_duration_s)
+    import deck_env.grid as grid
+    from deck_env.motion import synthesis
+
+    monkeypatch.setattr(grid, "MAX_MEMORY_BYTES", 8 * 2**20)
+
+    def no_synthesis(*args, **kw):
+        raise AssertionError("a record was synthesised before the memory check")
+
+    monkeypatch.setattr(synthesis, "synthesize", no_synthesis)
+    with pytest.raises(ValueError, match=r"synthesised records of record_duration_s=3000 s"):
+        gym.make("DeckLanding-v0", record_duration_s=3000.0, use_cache=False, predictor="none",
+                 conditions=("high",))
+
+
+@pytest.mark.parametrize("kw,names", [
+    (dict(groove_time_s=1e308), "groove_time_s=1e+308"),
+    (dict(decision_dt=1e-300), "decision_dt=1e-300"),
+    (dict(forecast_dt=1e-320), "forecast_dt=9.99989e-321"),
+])
+def test_settings_that_make_an_episode_infinite_are_named_not_an_overflow(records, kw, names):
+    with pytest.raises(ValueError, match=re.escape(names)):
+        deck_env.DeckLandingConfig(**kwargs(records, **kw))
+
+
+def test_the_defaults_pass_the_settings_floor_with_room():
+    from deck_env.grid import MAX_MEMORY_BYTES
+
+    cfg = deck_env.DeckLandingConfig()
+    floor = cfg.check_approach_memory(cfg.approach_model(), cfg.landing_geometry())
+    assert 0 < floor < MAX_MEMORY_BYTES / 20
+    live = deck_env.DeckLandingConfig(predictor="ar", forecast_mode="live")
+    assert 0 < live.check_approach_memory(live.approach_model(), live.landing_geometry()) < floor
 
 
 def test_memory_estimate_of_the_default_settings_is_modest(records):

@@ -23,7 +23,14 @@ from predictor import (
     WindowMeanPredictor,
     clone,
 )
-from predictor.base import check_finite, check_in_range, check_nonneg, check_positive
+from predictor.base import (
+    MAX_LEAD_S,
+    check_finite,
+    check_in_range,
+    check_lead_times,
+    check_nonneg,
+    check_positive,
+)
 from predictor.sine_summation import EXPLOSION_RATIO
 
 
@@ -115,6 +122,30 @@ def test_common_errors(cls):
         p.update(np.ones((2, 2)))
     with pytest.raises(ValueError):
         cls().fit(np.ones(100), float("nan"))
+
+
+def _every_builtin_predictor():
+    return [ARPredictor(), WindowMeanPredictor(), PersistencePredictor(),
+            SineSummationPredictor(), SineSummationPredictor(mode="paper", n_sines=2),
+            ShrunkPredictor(PersistencePredictor(), (0.0, 10.0), (1.0, 0.5))]
+
+
+@pytest.mark.parametrize("bad", [[-1e-9], [-5.0, 1.0], [1e300], [MAX_LEAD_S * (1 + 1e-12)],
+                                 [0.0, 7200.0], -0.25, [[1.0], [-1.0]]])
+def test_one_lead_rule_for_every_predictor(bad):
+    # the AR's [0, MAX_LEAD_S], now every built-in predictor's (sine and persistence took
+    # negative and 1e300 s leads)
+    y = np.sin(np.arange(600) / 7.0)
+    for p in _every_builtin_predictor():
+        p.fit(y, FS)
+        with pytest.raises(ValueError, match=r"lead_times_s must lie in \[0, MAX_LEAD_S=3600\]"):
+            p.predict(bad)
+        out = p.predict([0.0, 12.5, MAX_LEAD_S], derivative=1)
+        assert out.shape == (3,) and np.all(np.isfinite(out))
+    with pytest.raises(ValueError, match="MAX_LEAD_S"):
+        check_lead_times(bad)
+    np.testing.assert_array_equal(check_lead_times([[0.0, MAX_LEAD_S]]), [[0.0, MAX_LEAD_S]])
+    assert check_lead_times(np.empty(0)).shape == (0,)
 
 
 def test_clone_gives_unfitted_copy_with_same_params():

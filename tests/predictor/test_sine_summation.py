@@ -22,6 +22,7 @@ from predictor import SineSummationPredictor
 from predictor._fast_fit import block_gain, corrected_initial_guess
 from predictor._paper_fit import paper_initial_guess, paper_spectra, upfront_w_max
 from predictor._sines import canonical, evaluate_many, evaluate_sines
+from predictor.sine_summation import MAX_ZERO_PAD
 
 FS = 20.0
 
@@ -150,8 +151,8 @@ def test_paper_as_written_is_not_rescued_by_bfgs():
 @pytest.mark.parametrize("mode", ["fast", "paper"])
 def test_analytic_derivatives_match_numerical(mode):
     p = SineSummationPredictor(n_sines=3, mode=mode, max_iter=30).fit(_signal(noise=0.01), FS)
-    lt = np.linspace(0.0, 12.0, 25)
     h = 1e-4
+    lt = np.linspace(h, 12.0, 25)  # central differences need lead - h >= 0 (the lead rule)
     d1 = (p.predict(lt + h) - p.predict(lt - h)) / (2 * h)
     d2 = (p.predict(lt + h) - 2 * p.predict(lt) + p.predict(lt - h)) / h**2
     np.testing.assert_allclose(p.predict(lt, derivative=1), d1, atol=1e-6)
@@ -525,3 +526,41 @@ def test_predict_many_asks_a_subclass_with_its_own_forecast(ship_record):
     np.testing.assert_allclose(out[0, 0], ps[0].predict(leads), rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="not fitted"):
         SineSummationPredictor.predict_many([SineSummationPredictor()], leads)
+
+
+@pytest.mark.parametrize(("params", "name"), [
+    (dict(zero_pad=10**7), r"zero_pad must be an integer in \[1, 64\], got 10000000"),
+    (dict(zero_pad=MAX_ZERO_PAD + 1), r"zero_pad must be an integer in \[1, 64\]"),
+    (dict(zero_pad=0), "zero_pad"), (dict(zero_pad=2.5), "zero_pad"),
+    (dict(zero_pad="4"), "zero_pad"), (dict(zero_pad=True), "zero_pad"),
+    (dict(n_sines=10**6), r"n_sines must be an integer in \[0, 100\], got 1000000"),
+    (dict(n_sines=3.7), "n_sines"), (dict(n_sines=-1), "n_sines"),
+    (dict(points_per_period=2.9), "points_per_period"),
+    (dict(points_per_period=None), "points_per_period"),
+    (dict(max_iter=1.5), "max_iter must be None or an integer >= 0"),
+    (dict(max_update_iter="3"), "max_update_iter must be None or an integer >= 0"),
+])
+def test_size_like_hyperparameters_are_bounded_and_named(params, name):
+    # zero_pad=10**7 asked the FFT for terabytes (MemoryError); 10**6 sines asked fit for a
+    # 3e6-sample window instead of naming n_sines; floats were truncated silently
+    with pytest.raises(ValueError, match=name):
+        SineSummationPredictor(**params).fit(_signal(), FS)
+
+
+def test_size_like_hyperparameters_at_their_bounds_fit():
+    y = _signal(400)
+    p = SineSummationPredictor(zero_pad=MAX_ZERO_PAD, n_sines=np.int64(3)).fit(y, FS)
+    assert p.n_sines_ <= 3 and np.all(np.isfinite(p.predict([0.0, 5.0])))
+    assert SineSummationPredictor(zero_pad=1, n_sines=0).fit(y, FS).n_sines_ == 0
+
+
+@pytest.mark.parametrize("bad", [[-0.5], [1e300], [3600.5, 1.0]])
+def test_sine_leads_follow_the_one_lead_rule(bad):
+    # the sine summation took negative leads (the fit's past) and 1e300 s (a phase without a
+    # significant digit); the rule is the AR's: [0, MAX_LEAD_S]
+    p = SineSummationPredictor().fit(_signal(), FS)
+    with pytest.raises(ValueError, match=r"lead_times_s must lie in \[0, MAX_LEAD_S=3600\]"):
+        p.predict(bad)
+    with pytest.raises(ValueError, match="MAX_LEAD_S"):
+        SineSummationPredictor.predict_many([p], bad, (0, 1))
+    assert np.isfinite(p.predict([0.0, 3600.0])).all()

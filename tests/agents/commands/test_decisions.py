@@ -169,3 +169,96 @@ def test_rotorcraft_command_errors(tmp_path, argv, message, capsys) -> None:
     rc = main([*argv, "-o", str(tmp_path / "x")] if argv[0] != "play" else argv)
     assert rc == 2
     assert message in capsys.readouterr().err
+
+
+# -- a failed or interrupted run leaves no new empty folder ------------------------------------
+def _interrupt(*args, **kwargs):
+    raise KeyboardInterrupt
+
+
+def _folders(root):
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+@pytest.mark.parametrize("made", ["nothing", "empty_subfolders", "a_file"])
+def test_evaluate_interrupted_leaves_no_new_empty_folders(tmp_path, monkeypatch, made) -> None:
+    import agents.benchmark.decisions as bench
+
+    keep = tmp_path / "kept"  # existed before the run: never removed, even empty
+    keep.mkdir()
+    out = keep / "new" / "deeper" / "report"
+
+    def run_benchmark(*args, **kwargs):  # fails after the output checks made the folders
+        assert (out / "decisions").is_dir()
+        if made == "empty_subfolders":
+            (out / "decisions" / "figures" / "x").mkdir(parents=True)
+        elif made == "a_file":
+            (out / "partial.md").write_text("half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bench, "run_benchmark", run_benchmark)
+    rc = main(["evaluate", "--quick", "-o", str(out), "--predictors", "none", "--windows",
+               "3", "--jobs", "1", "--no-progress", "--cache-dir", str(tmp_path / "cache")])
+    assert rc == 130
+    after = _folders(keep)
+    if made == "a_file":  # a folder holding a file stays, with its parents; empty ones go
+        assert after == ["new", "new/deeper", "new/deeper/report",
+                         "new/deeper/report/partial.md"]
+    else:
+        assert after == [] and keep.is_dir()
+
+
+def test_evaluate_failure_keeps_an_existing_output_folder(tmp_path, monkeypatch) -> None:
+    import agents.benchmark.decisions as bench
+
+    out = tmp_path / "report"
+    out.mkdir()
+    (out / "old.md").write_text("an earlier report")
+
+    def fail(*args, **kwargs):
+        raise ValueError("the run failed")
+
+    monkeypatch.setattr(bench, "run_benchmark", fail)
+    assert main(["evaluate", "--quick", "-o", str(out), "--predictors", "none", "--windows",
+                 "3", "--jobs", "1", "--no-progress", "--cache-dir",
+                 str(tmp_path / "cache")]) == 2
+    assert _folders(out) == ["old.md"]  # its new decisions/ subfolder removed, the rest kept
+
+
+@pytest.mark.parametrize("target", ["frames", "clip.gif"])
+def test_play_failure_leaves_no_new_folders(tmp_path, capsys, target) -> None:
+    out = tmp_path / "new" / "dir" / target
+    assert main(["play", "--agent", "no/such/model.zip", "-o", str(out)]) == 2
+    assert "no model file" in capsys.readouterr().err
+    assert _folders(tmp_path) == []
+
+
+@pytest.mark.parametrize("eval_freq", ["0", "100"])
+def test_train_interrupted_leaves_no_new_folders(tmp_path, monkeypatch, eval_freq) -> None:
+    import agents.sb3
+
+    monkeypatch.setattr(agents.sb3, "train", _interrupt)
+    out = tmp_path / "models" / "run" / "ppo.zip"
+    rc = main(["train", "--algo", "ppo", "--timesteps", "8", "-o", str(out), "--eval-freq",
+               eval_freq, "--eval-episodes", "0", "--no-progress", "--log-dir",
+               str(tmp_path / "logs" / "tb")])
+    assert rc == 130
+    assert _folders(tmp_path) == []
+
+
+def test_new_dirs_are_removed_only_when_new_and_empty(tmp_path) -> None:
+    from agents.commands.decisions import _new_dirs_removed_on_error
+
+    old = tmp_path / "old"
+    old.mkdir()
+    full = tmp_path / "n1" / "full"
+    empty = tmp_path / "n2" / "a" / "b"
+    with pytest.raises(RuntimeError), _new_dirs_removed_on_error([old, full, empty, old / "x"]):
+        for d in (full, empty / "c" / "d", old / "x"):
+            d.mkdir(parents=True)
+        (full / "f.txt").write_text("kept")
+        raise RuntimeError
+    assert _folders(tmp_path) == ["n1", "n1/full", "n1/full/f.txt", "old"]
+    with _new_dirs_removed_on_error([tmp_path / "ok"]):  # success: nothing removed
+        (tmp_path / "ok").mkdir()
+    assert (tmp_path / "ok").is_dir()

@@ -49,6 +49,21 @@ def test_check_writable_file(tmp_path):
         check_writable_file("/proc/x.gif")
 
 
+@pytest.mark.parametrize("empty", ["", "   ", b"", "\t"])
+@pytest.mark.parametrize("check", [check_writable_dir, check_writable_file])
+def test_an_empty_output_path_is_refused_not_read_as_the_current_directory(
+        tmp_path, monkeypatch, check, empty):
+    # `-o ''` must not write into the current directory (Path("") is Path("."))
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match=r"my output is empty .*give a path"):
+        check(empty, "my output")
+    assert list(tmp_path.iterdir()) == []  # nothing created, no probe left
+    if check is check_writable_dir:  # "." still names the current directory
+        assert check(".", "my output").resolve() == tmp_path.resolve()
+    else:
+        assert check("out.txt", "my output").name == "out.txt"
+
+
 def _png(path):
     import matplotlib
 
