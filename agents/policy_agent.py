@@ -71,6 +71,14 @@ class PolicyAgent(Agent):
         self.n_action1 = 0
 
     def bind(self, env: Any) -> None:
+        if self.config:  # trained by train_policy: its env's observation-defining settings
+            from agents.sb3 import observation_mismatch
+
+            space = unwrapped(env).observation_space  # the settings decide, not the space
+            problems = observation_mismatch(self.config, space, env)
+            if problems:
+                raise ValueError(f"{self!r} was trained on an env whose observations differ "
+                                 f"from this one's: {'; '.join(problems)}")
         self._input = PolicyInput(env, self.fields, self.frame_stack,
                                   base_agent(self.predictor, self.base), self.mode)
         if self._input.size != int(np.prod(self.model.observation_space.shape)):

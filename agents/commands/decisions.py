@@ -366,7 +366,8 @@ def register(subparsers: Any) -> None:
                    help="your own motion files instead of the synthesised set (repeatable, one "
                    "per split: validation=a.csv,b.csv --records test=c.csv; train= fits the "
                    "shrinkage weights, else the predictors run unshrunk), read with the "
-                   "--columns/--units/--frame/--decimal/--fs flags before any work")
+                   "loader flags (--columns/--units/--frame/--decimal/--fs/--header/"
+                   "--skip-rows/--delimiter/--resample/--max-gap-s) before any work")
     add_loader_flags(p)
     p.add_argument("--agent-predictor", default=None, type=_predictor_arg,
                    help="predictor in the loop of the --agent rows (default: a model's own, "

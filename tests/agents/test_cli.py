@@ -851,3 +851,12 @@ def test_a_ray_trial_failed_on_every_attempt_is_one_error_line(monkeypatch, caps
     assert err == ("deck-landing info: error: sweep margin: Ray trial 1 (agent "
                    "ThresholdAgent(margin=0.3), predictor 'ar', seeds 3000-3003 (4)) failed 3 "
                    "time(s)\n")
+
+
+def test_deeply_nested_env_kwargs_are_a_clear_error():
+    from agents.commands import parse_env_kwargs
+
+    deep = "[" * 100_000 + "]" * 100_000
+    with pytest.raises(ValueError, match="--env-kwargs records: the value is nested too deeply"):
+        parse_env_kwargs([f"records={deep}"])
+    assert parse_env_kwargs(["x=[[1]]"]) == {"x": [[1]]}

@@ -18,7 +18,7 @@ import pytest
 import deck_env  # noqa: F401  (registers DeckLanding-v0)
 from agents.base import Agent
 from agents.baselines import AlwaysLand
-from agents.evaluation import VALIDATION_SEEDS, Costs, evaluate, run_episode
+from agents.evaluation import VALIDATION_SEEDS, Costs, evaluate, make_env, run_episode
 from agents.policy import (
     ObservationView,
     ObsNormalizer,
@@ -403,3 +403,19 @@ def test_report_holds_the_comparison_as_data(trained, cache_dir, tmp_path) -> No
     assert data["policy_vs_best_threshold"] == bench.extra["policy_vs_best_threshold"]
     assert "policy_vs_best_threshold" not in data["extra"]
     assert paths["learning_curve"].stat().st_size > 1000
+
+
+def test_a_policy_refuses_an_env_with_other_observation_settings(trained, cache_dir) -> None:
+    """Same input size, other meaning: a policy trained at decision_dt=0.5 on the carrier's
+    glideslope is refused by an env that steps at 0.25 s or flies another glideslope."""
+    agent, _ = trained
+    for setting, value in (("decision_dt", 0.25), ("glideslope_deg", 3.0)):
+        env = make_env({"predictor": "none", "cache_dir": cache_dir, setting: value})
+        try:
+            with pytest.raises(ValueError, match=rf"observations differ.*{setting}"):
+                agent.bind(env)
+        finally:
+            env.close()
+    env = make_env({"predictor": "none", "cache_dir": cache_dir, "split": "test"})
+    agent.bind(env)  # the split may differ
+    env.close()
