@@ -396,8 +396,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        'return ("path", os.path.abspath(os.fspath(r)))', ("tests/deck_env/test_records.py",),
        "the splits' record identity without realpath (a symlinked file in train and test)"),
     _m("io-header-any-number", "deck_env/motion/_text_table.py",
-       "    numeric = all(_is_number(f) for f in _split(first[1], d0))",
-       "    numeric = any(_is_number(f) for f in _split(first[1], d0))",
+       "    numeric = all(_is_number(f) for f in fields0)",
+       "    numeric = any(_is_number(f) for f in fields0)",
        ("tests/deck_env/motion/test_io.py",),
        "text loader, header='auto': a header line with one numeric name taken for data"),
     # deck_env/rotorcraft/physics.py: the recovery's outcome -----------------------------------
