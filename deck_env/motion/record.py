@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -57,6 +57,21 @@ class MotionMetadata:
     hull: str | None = None
     units: Mapping[str, str] = dataclasses.field(default_factory=lambda: dict(DOF_UNITS))
     extra: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+    #: The fields that name things (cache files are labelled with them): no path separators,
+    #: parent references or control characters, so that no record's metadata can name a path.
+    NAME_FIELDS: ClassVar[tuple[str, ...]] = ("condition", "hull")
+
+    def __post_init__(self) -> None:
+        for name in self.NAME_FIELDS:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            text = str(value)
+            if (any(c in text for c in "/\\") or text in (".", "..")
+                    or any(ord(c) < 32 for c in text)):
+                raise ValueError(f"metadata {name}={text!r} names a path: a {name} may not "
+                                 "hold '/', '\\', control characters or be '.' or '..'")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-JSON-serialisable dictionary (for CSV headers and NPZ files)."""

@@ -1434,3 +1434,19 @@ def test_decimal_commas_in_a_comma_delimited_file_are_named(tmp_path):
     with pytest.raises(ValueError, match="mismatched lengths") as exc:
         load_motion(q)
     assert "decimal comma" not in str(exc.value)
+
+
+@pytest.mark.parametrize("condition", ["../../../../outside/escaped", "..", "a\\\\b"])
+def test_metadata_naming_a_path_is_refused_at_load(tmp_path, condition):
+    """A project file whose metadata condition names a path (the cache labels files with it)
+    is refused when it loads, naming the file; nothing is written."""
+    import json as _json
+
+    t = np.arange(0.0, 10.0, 0.1)
+    rec = MotionRecord(t, {"heave": np.sin(t)}, metadata={"condition": "cond0"})
+    path = save_motion(rec, tmp_path / "rec.csv")
+    text = path.read_text().replace('"cond0"', _json.dumps(condition))
+    path.write_text(text)
+    with pytest.raises(ValueError, match=r"rec\.csv.*names a path"):
+        load_motion(path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.csv"]
