@@ -87,21 +87,29 @@ def _cell(row: Row, key: str, short: bool = False) -> str:
     return m.format(value.value) if short else m.format(value.value, value.low, value.high)
 
 
-def _params(row: Row) -> str:
+def _format_params(params: Mapping[str, Any], skip: str | None = None) -> str:
     return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                     for k, v in row.params.items())
+                     for k, v in params.items() if k != skip)
 
 
-def text_table(rows: Sequence[Row]) -> str:
-    """A fixed-width table of point estimates (for the terminal)."""
-    head = ["agent", "predictor", "params"] + [metric(k).heading for k in COLUMNS]
-    body = [[r.agent, r.predictor, _params(r)] + [_cell(r, k, short=True) for k in COLUMNS]
-            for r in rows]
+def _params(row: Row) -> str:
+    return _format_params(row.params)
+
+
+def _fixed_width(head: Sequence[str], body: Sequence[Sequence[Any]]) -> str:
+    """``head`` and ``body`` as left-aligned columns two spaces apart, a rule under ``head``."""
     widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
     lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
              for line in [head, *body]]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def text_table(rows: Sequence[Row]) -> str:
+    """A fixed-width table of point estimates (for the terminal)."""
+    head = ["agent", "predictor", "params"] + [metric(k).heading for k in COLUMNS]
+    return _fixed_width(head, [[r.agent, r.predictor, _params(r)]
+                               + [_cell(r, k, short=True) for k in COLUMNS] for r in rows])
 
 
 #: The sweep table's metric columns (:func:`sweep_text_table`).
@@ -121,16 +129,11 @@ def sweep_text_table(sweep: SweepResult) -> str:
 
     head = ["predictor", sweep.param, "other params"] + [metric(k).heading for k in SWEEP_COLUMNS]
     body = [[_label(p.predictor), f"{p.value:g}",
-             ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                       for k, v in p.params.items() if k != sweep.param) or "-", *cells(p)]
+             _format_params(p.params, skip=sweep.param) or "-", *cells(p)]
             for p in sweep.points]
     if sweep.oracle is not None:
         body.append(["oracle agent", "-", "-", *cells(sweep.oracle)])
-    widths = [max(len(str(x)) for x in col) for col in zip(head, *body, strict=True)]
-    lines = ["  ".join(str(x).ljust(w) for x, w in zip(line, widths, strict=True)).rstrip()
-             for line in [head, *body]]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+    return _fixed_width(head, body)
 
 
 def markdown_table(rows: Sequence[Row]) -> str:
