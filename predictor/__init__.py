@@ -30,6 +30,7 @@ _EXPORTS: dict[str, str] = {
     "NotFittedError": "predictor.base",
     "WrappedPredictor": "predictor.base",
     "clone": "predictor.base",
+    "CalibrationUseWarning": "predictor.conformal",
     "ConformalCalibration": "predictor.conformal",
     "ConformalPredictor": "predictor.conformal",
     "MultiChannelPredictor": "predictor.multichannel",

@@ -15,6 +15,13 @@ How (split conformal, Vovk et al. 2005; Lei et al. 2018; Angelopoulos & Bates 20
    (:func:`collect_residuals`, built on :func:`predictor.rolling_origin`). The residual at origin
    ``o`` and lead ``L`` is ``r = truth(o + L) - forecast(L)``. Give it VALIDATION data (the
    project's splits: ``deck_env.records.SPLITS``, realizations 5-6): never the test split.
+   ``calibrate(..., use="fresh")`` makes the residuals of a fresh fit at every origin instead,
+   for that use. The calibration records its ``use`` and ``step_s``; the interval methods warn
+   (:class:`CalibrationUseWarning`, or refuse with ``check_use="error"``) when the predictor is
+   used another way (:mod:`predictor.conformal._use`: another update cadence, repeated fresh
+   fits on a real-time calibration, updates on a fresh one), because the coverage holds only for
+   the use calibrated (issue 24: a 0.5 s real-time calibration covered 79-84 % at 90 % with fresh
+   fits and 69-89 % updated every 5 s).
 2. **Local scaling** (``scale="window_std"``, the default). Each residual is divided by the
    spread ``s`` of the window the forecast was made from (its population standard deviation,
    floored at ``spread_floor`` times the median calibration spread so a constant window still
@@ -50,6 +57,11 @@ Choices where the method leaves room (documented, tested):
   every calibration residual gets probability ``1 / (2 (n + 1))``, not 0 (the midpoint of the
   conformal predictive distribution's bounds ``[j, j + 1] / (n + 1)``).
 
+**Adaptive intervals** (``adapt_rate``; :mod:`predictor.conformal._adaptive`): for a record
+whose sea differs from the calibration's, a per-lead factor on every interval learned in real
+time from the record's own matured errors (adaptive conformal inference on the scale, Gibbs &
+Candes 2021), so the miss rate at ``adapt_coverage`` tends to its target whatever the sea.
+
 What the guarantee does NOT cover (say so wherever the numbers are used): consecutive origins
 0.5 s apart give strongly correlated residuals, so the calibration sample holds far fewer
 independent errors than residuals, and the coverage guarantee is marginal over origins of data
@@ -59,7 +71,8 @@ one in spectral shape. Intervals are for the value (``derivative=0``) only.
 
 Layers: the calibration tables (``_tables``: :class:`ConformalCalibration`, the checks and
 defaults), fitting them (``_fitting``: :func:`collect_residuals`, :class:`ResidualSet`,
-:func:`calibration_from_residuals`) and, here, the predictor wrapper :class:`ConformalPredictor`;
+:func:`calibration_from_residuals`), the use check (``_use``), the adaptive scale
+(``_adaptive``) and, here, the predictor wrapper :class:`ConformalPredictor`;
 every public name is imported from ``predictor.conformal``.
 """
 
@@ -70,7 +83,14 @@ from typing import Any
 
 import numpy as np
 
-from predictor.base import WrappedPredictor, check_lead_times, check_positive, check_predictor
+from predictor.base import (
+    WrappedPredictor,
+    check_in_range,
+    check_lead_times,
+    check_positive,
+    check_predictor,
+)
+from predictor.conformal._adaptive import DEFAULT_ADAPT_RATE, AdaptiveScale
 from predictor.conformal._fitting import (
     ResidualSet,
     base_description,
@@ -83,19 +103,25 @@ from predictor.conformal._tables import (
     DEFAULT_MAX_LEVELS,
     DEFAULT_SPREAD_FLOOR,
     SCALES,
+    USES,
     ConformalCalibration,
     check_coverage,
     check_quantile_levels,
     window_spread,
 )
+from predictor.conformal._use import USE_CHECKS, CalibrationUseWarning, UseTracker
 from predictor.shrinkage import preferred_window_s
 
 __all__ = [
     "CALIBRATION_FORMAT",
+    "DEFAULT_ADAPT_RATE",
     "DEFAULT_CALIBRATION_LEADS_S",
     "DEFAULT_MAX_LEVELS",
     "DEFAULT_SPREAD_FLOOR",
     "SCALES",
+    "USES",
+    "USE_CHECKS",
+    "CalibrationUseWarning",
     "ConformalCalibration",
     "ConformalPredictor",
     "ResidualSet",
@@ -130,11 +156,25 @@ class ConformalPredictor(WrappedPredictor):
         ``calibration_`` does not), so pass ``calibration=cp.calibration_`` to a copy that must
         keep it (the environment clones its prototype predictor per channel). It must match
         ``base``, ``window_s`` and ``scale`` (else ``ValueError`` at ``fit``).
+    check_use : what the interval methods do when the predictor is used another way than the
+        calibration's residuals were made (its ``use`` and ``step_s``; :mod:`._use`): ``"warn"``
+        (a :class:`CalibrationUseWarning`, once per kind), ``"error"`` (``ValueError``) or
+        ``"off"``.
+    adapt_rate : ``None`` (the calibration's intervals as they are) or the learning rate of the
+        adaptive interval scale (e.g. :data:`DEFAULT_ADAPT_RATE`): per calibrated lead a factor
+        learned in real time from this record's own matured errors, so the miss rate at
+        ``adapt_coverage`` tends to its target on a sea unlike the calibration's
+        (:mod:`._adaptive`; adaptive conformal inference on the scale). It learns from
+        ``update``: use it in real time.
+    adapt_coverage : the coverage the adaptive scale tracks (default 0.9); every interval,
+        quantile and probability at a lead is scaled by that lead's factor.
 
     Learned attributes: ``calibration_`` (set by :meth:`calibrate`, kept by ``fit``; else taken
     from ``calibration`` at ``fit``), ``base_`` (the fitted clone), ``spread_`` (the current
     window's standard deviation), ``scale_`` (the ``s`` intervals are multiplied by),
-    ``fit_rmse_`` and ``fallback_`` (the base's), ``cutoff_``.
+    ``fit_rmse_`` and ``fallback_`` (the base's), ``cutoff_``; with ``adapt_rate``,
+    ``adaptive_`` (the :class:`~predictor.conformal._adaptive.AdaptiveScale`: ``log_factor``,
+    ``matured`` and ``misses`` per calibrated lead; reset by ``fit``).
 
     Lead times outside the calibrated ones raise ``ValueError`` in the interval methods.
     """
@@ -142,13 +182,19 @@ class ConformalPredictor(WrappedPredictor):
     def __init__(self, base: Any, window_s: float | None = None,
                  scale: str | None = "window_std", spread_floor: float = DEFAULT_SPREAD_FLOOR,
                  max_levels: int = DEFAULT_MAX_LEVELS,
-                 calibration: ConformalCalibration | Mapping[str, Any] | None = None) -> None:
+                 calibration: ConformalCalibration | Mapping[str, Any] | None = None,
+                 check_use: str = "warn", adapt_rate: float | None = None,
+                 adapt_coverage: float = 0.9) -> None:
         self.base = base
         self.window_s = window_s
         self.scale = scale
         self.spread_floor = spread_floor
         self.max_levels = max_levels
         self.calibration = calibration
+        self.check_use = check_use
+        self.adapt_rate = adapt_rate
+        self.adapt_coverage = adapt_coverage
+        self._use = UseTracker()
 
     @property
     def history_s(self) -> float:
@@ -173,6 +219,11 @@ class ConformalPredictor(WrappedPredictor):
         m = self.max_levels
         if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
             raise ValueError(f"max_levels must be an integer >= 1, got {m!r}")
+        if self.check_use not in USE_CHECKS:
+            raise ValueError(f"check_use must be one of {USE_CHECKS}, got {self.check_use!r}")
+        if self.adapt_rate is not None:
+            check_in_range("adapt_rate", self.adapt_rate, 0.0, 1.0, low_open=True)
+        check_coverage(self.adapt_coverage)
         if self.calibration is not None:
             self._check_compatible(self._param_calibration(), "calibration")
 
@@ -211,11 +262,16 @@ class ConformalPredictor(WrappedPredictor):
         max_duration_s: float | None = None,
         seed: int = 0,
         progress: bool = False,
+        use: str = "realtime",
     ) -> ConformalPredictor:
-        """Collect the base's real-time residuals along ``signals`` (a list of 1-D series) and
-        set ``calibration_``; returns ``self``. See :func:`collect_residuals` for the run
-        (``start_s``, ``max_duration_s``, ``seed``, ``progress``) and the module docstring for the
-        tables. Use validation series, never the test split."""
+        """Collect the base's residuals along ``signals`` (a list of 1-D series) made the way the
+        predictor will be used (``use``: ``"realtime"``, fitted once and updated every
+        ``step_s``, the environment's use; or ``"fresh"``, a fresh fit on the window at each
+        origin ``step_s`` apart) and set ``calibration_``; returns ``self``. The calibration
+        records its ``use`` and ``step_s``, and the interval methods check the predictor is used
+        that way (``check_use``). See :func:`collect_residuals` for the run (``start_s``,
+        ``max_duration_s``, ``seed``, ``progress``) and the module docstring for the tables. Use
+        validation series, never the test split."""
         self._validate_params()
         if isinstance(signals, np.ndarray) and signals.ndim == 1:
             raise ValueError("signals must be a list of 1-D series (wrap a single series in a "
@@ -223,7 +279,7 @@ class ConformalPredictor(WrappedPredictor):
         rs = collect_residuals(self.base, signals, fs, lead_times_s,
                                window_s=self.calibration_window_s(), step_s=step_s,
                                start_s=start_s, max_duration_s=max_duration_s, seed=seed,
-                               progress=progress)
+                               progress=progress, use=use)
         self.calibration_ = calibration_from_residuals(rs, self.scale, float(self.spread_floor),
                                                        int(self.max_levels))
         return self
@@ -238,7 +294,39 @@ class ConformalPredictor(WrappedPredictor):
             self.calibration_ = cal
         elif self.calibration is not None:
             self.calibration_ = self._param_calibration()
+        self._use.fitted()
+        self._start_adaptive()
         return self
+
+    def _update(self, y: np.ndarray, n_new: int) -> None:
+        super()._update(y, n_new)
+        self._use.updated(n_new)
+        a = getattr(self, "adaptive_", None)
+        if a is not None:
+            a.advance(self.window_, n_new)
+            self._remember_forecast(a)
+
+    # ----------------------------------------------------------------------------- adaptive
+    def _start_adaptive(self) -> None:
+        cal = getattr(self, "calibration_", None)
+        if self.adapt_rate is None or cal is None:
+            return
+        a = AdaptiveScale(cal.lead_times_s, self.fs_, float(self.adapt_rate),
+                          float(self.adapt_coverage))
+        a.start(self.n_samples_)
+        self.adaptive_ = a
+        self._remember_forecast(a)
+
+    def _remember_forecast(self, a: AdaptiveScale) -> None:
+        cal = self.calibration_
+        leads = cal.lead_times_s
+        hw = cal.halfwidth(leads, float(self.adapt_coverage)) * cal.scale_for(self.window_)
+        a.remember(self._point(leads), hw * a.factor(leads))
+
+    def _scales(self, flat: np.ndarray) -> np.ndarray:
+        """The scale at each lead: the window's ``s`` times the adaptive factor (if any)."""
+        a = getattr(self, "adaptive_", None)
+        return self.scale_ if a is None else self.scale_ * a.factor(flat)
 
     def _refresh(self, y: np.ndarray) -> None:
         self.spread_ = window_spread(y)
@@ -276,6 +364,7 @@ class ConformalPredictor(WrappedPredictor):
             raise ValueError(f"the calibration was made at {', '.join(f'{f:g}' for f in cal.fs)} "
                              f"Hz; this predictor was fitted at {self.fs_:g} Hz")
         self.scale_ = cal.scale_for(self.window_)
+        self._use.check(cal.use, cal.step_s, self.fs_, self.check_use, self)
         return cal
 
     def predict_interval(self, lead_times_s: Any,
@@ -286,7 +375,7 @@ class ConformalPredictor(WrappedPredictor):
         cal = self._ready()
         lt = check_lead_times(lead_times_s)
         flat = lt.reshape(-1)
-        hw = cal.halfwidth(flat, c) * self.scale_
+        hw = cal.halfwidth(flat, c) * self._scales(flat)
         f = self._point(flat)
         return (f - hw).reshape(lt.shape), (f + hw).reshape(lt.shape)
 
@@ -297,7 +386,7 @@ class ConformalPredictor(WrappedPredictor):
         cal = self._ready()
         lt = check_lead_times(lead_times_s)
         flat = lt.reshape(-1)
-        out = self._point(flat)[None, :] + self.scale_ * cal.quantiles(flat, qs)
+        out = self._point(flat)[None, :] + self._scales(flat) * cal.quantiles(flat, qs)
         return out.reshape((qs.size,) + lt.shape)
 
     def predict_cdf(self, lead_times_s: Any, x: Any) -> np.ndarray:
@@ -314,7 +403,7 @@ class ConformalPredictor(WrappedPredictor):
         if np.any(np.isnan(xx)):
             raise ValueError("x must not be NaN")
         with np.errstate(invalid="ignore", over="ignore"):
-            z = (xx - self._point(flat)[None, :]) / self.scale_
+            z = (xx - self._point(flat)[None, :]) / self._scales(flat)
         z = np.where(np.isinf(xx), xx, z)
         return cal.cdf(flat, z).reshape(shape)
 

@@ -19,6 +19,7 @@ from predictor.conformal._tables import (
     DEFAULT_MAX_LEVELS,
     DEFAULT_SPREAD_FLOOR,
     SCALES,
+    USES,
     ConformalCalibration,
     window_spread,
 )
@@ -41,7 +42,9 @@ class ResidualSet:
     Row ``i`` is one origin: ``predictions[i, j]`` the forecast at ``lead_times_s[j]``,
     ``truth[i, j]`` the series there, ``residuals = truth - predictions``; ``spreads[i]`` and
     ``window_means[i]`` the population std and the mean of the window the forecast was made from;
-    ``series_index[i]`` which series, ``origins[i]`` the sample index of the window's last sample.
+    ``series_index[i]`` which series, ``origins[i]`` the sample index of the window's last sample;
+    ``use`` how the forecasts were made (:data:`~predictor.conformal.USES`: ``"realtime"``, fitted
+    once and updated every ``step_s``, or ``"fresh"``, a fresh fit at every origin).
     """
 
     lead_times_s: np.ndarray
@@ -56,6 +59,7 @@ class ResidualSet:
     fs: tuple[float, ...]
     base: dict[str, Any]
     fallbacks: int = 0
+    use: str = "realtime"
 
     @property
     def residuals(self) -> np.ndarray:
@@ -104,13 +108,16 @@ def collect_residuals(
     max_duration_s: float | None = None,
     seed: int = 0,
     progress: bool = False,
+    use: str = "realtime",
 ) -> ResidualSet:
-    """Run ``base`` in real-time mode along each 1-D series and pool its forecasts.
+    """Run ``base`` along each 1-D series the way it will be used and pool its forecasts.
 
-    Per series: fitted (a fresh clone) on the window of ``window_s`` seconds (default: the base's
-    ``history_s``, else 50 s; :func:`predictor.preferred_window_s`) ending at the first origin,
-    then ``update``-d every ``step_s`` seconds (``max(1, round(step_s fs))`` samples) with the new
-    samples, forecasting ``lead_times_s`` at every origin. Origins run from the first full window
+    Per series, ``use="realtime"`` (the default, the environment's use): fitted (a fresh clone)
+    on the window of ``window_s`` seconds (default: the base's ``history_s``, else 50 s;
+    :func:`predictor.preferred_window_s`) ending at the first origin, then ``update``-d every
+    ``step_s`` seconds (``max(1, round(step_s fs))`` samples) with the new samples, forecasting
+    ``lead_times_s`` at every origin. ``use="fresh"``: a fresh clone fitted on the window ending
+    at each origin (origins ``step_s`` apart). Origins run from the first full window
     (or from ``start_s`` seconds into the series, one value or one per series; the window may
     reach back before it) to the last one whose longest lead is still in the series;
     ``max_duration_s`` keeps that many seconds of them, from an offset drawn from
@@ -119,6 +126,8 @@ def collect_residuals(
     """
     lt = _check_leads_for_calibration(lead_times_s)
     check_predictor(base, "base")
+    if use not in USES:
+        raise ValueError(f"use must be one of {USES}, got {use!r}")
     items, rates, starts, win_s, step_s = check_stepped_runs(
         "collect_residuals", series, fs,
         preferred_window_s(base) if window_s is None else window_s, step_s, start_s)
@@ -142,7 +151,8 @@ def collect_residuals(
             def iterate(it, _i=i, _n=org.size):
                 return tqdm(it, desc=f"conformal residuals, series {_i + 1}/{len(items)}",
                             total=_n, leave=False)
-        r = rolling_origin(base, y, f_s, win_s, lt, origins=org, mode="update", iterate=iterate)
+        r = rolling_origin(base, y, f_s, win_s, lt, origins=org, iterate=iterate,
+                           mode="update" if use == "realtime" else "refit")
         parts["p"].append(r.predictions)
         parts["t"].append(r.truth)
         parts["s"].append(np.array([window_spread(y[o - window + 1 : o + 1]) for o in org]))
@@ -154,7 +164,7 @@ def collect_residuals(
     return ResidualSet(lead_times_s=lt, predictions=cat["p"], truth=cat["t"], spreads=cat["s"],
                        window_means=cat["m"], series_index=cat["i"], origins=cat["o"],
                        window_s=win_s, step_s=step_s, fs=tuple(rates_f),
-                       base=base_description(base), fallbacks=fallbacks)
+                       base=base_description(base), fallbacks=fallbacks, use=use)
 
 
 # ------------------------------------------------------------------------------- tables
@@ -203,4 +213,4 @@ def calibration_from_residuals(
         signed_quantiles=signed_q, n_residuals=int(r.shape[0]), scale=scale,
         min_spread=min_spread, reference_spread=reference, window_s=rs.window_s,
         step_s=rs.step_s, fs=tuple(sorted(set(rs.fs))), base=dict(rs.base),
-        n_series=int(np.unique(rs.series_index).size))
+        n_series=int(np.unique(rs.series_index).size), use=rs.use)

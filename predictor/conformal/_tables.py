@@ -28,6 +28,13 @@ SCALES: tuple[str | None, ...] = ("window_std", None)
 #: The spread floor, as a fraction of the median calibration window spread (*assumed*: a window
 #: ten times calmer than typical is still given a tenth of the typical interval).
 DEFAULT_SPREAD_FLOOR = 0.1
+#: How the calibration residuals were made, i.e. the use the intervals hold for: ``"realtime"``
+#: (fitted once, then ``update``-d every ``step_s`` seconds with the new samples: the
+#: environment's use) or ``"fresh"`` (a fresh fit on the window at every origin, ``step_s``
+#: apart). Forecast errors differ between the two (a warm-started update is not a refit), so
+#: intervals calibrated one way need not cover the other way (issue 24: a real-time calibration
+#: of the sine summation covered 79-84 % at 90 % used with fresh fits).
+USES: tuple[str, ...] = ("realtime", "fresh")
 #: Most levels stored per quantile table (beyond this many residuals per lead the table is a grid).
 DEFAULT_MAX_LEVELS = 1000
 #: Version of :meth:`ConformalCalibration.to_dict`'s layout.
@@ -96,9 +103,12 @@ class ConformalCalibration:
     scale : ``"window_std"`` or ``None`` (then ``s = 1``).
     min_spread : the floor of ``s`` (``spread_floor`` x ``reference_spread``; 0 when unscaled).
     reference_spread : median window spread over the calibration origins.
-    window_s, step_s, fs : the window [s], real-time step [s] and sample rate(s) [Hz] calibrated.
+    window_s, step_s, fs : the window [s], step between origins [s] (the update cadence in
+        real-time use) and sample rate(s) [Hz] calibrated.
     base : class and hyperparameters of the base predictor (:func:`base_description`).
     n_series : how many calibration series.
+    use : how the residuals were made (:data:`USES`): ``"realtime"`` (the default, and what a
+        stored calibration without the key holds) or ``"fresh"``.
     """
 
     lead_times_s: np.ndarray
@@ -114,6 +124,7 @@ class ConformalCalibration:
     fs: tuple[float, ...]
     base: dict[str, Any]
     n_series: int = 1
+    use: str = "realtime"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -159,6 +170,8 @@ class ConformalCalibration:
         ns = self.n_series
         if isinstance(ns, bool) or not isinstance(ns, (int, np.integer)) or ns < 1:
             raise ValueError(f"calibration n_series must be an integer >= 1, got {ns!r}")
+        if self.use not in USES:
+            raise ValueError(f"calibration use must be one of {USES}, got {self.use!r}")
         set_(self, "n_residuals", int(n))
         set_(self, "n_series", int(ns))
         set_(self, "lead_times_s", lt)

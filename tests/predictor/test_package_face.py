@@ -15,7 +15,8 @@ import predictor.conformal as conformal
 
 ROOT = Path(__file__).resolve().parents[2]
 #: ``predictor.__all__`` before the face became lazy (issue 20), plus nothing removed since.
-PUBLIC = {"__version__", "ARPredictor", "BasePredictor", "ConformalCalibration",
+PUBLIC = {"__version__", "ARPredictor", "BasePredictor", "CalibrationUseWarning",
+          "ConformalCalibration",
           "ConformalPredictor", "MultiChannelPredictor", "NotFittedError",
           "PersistencePredictor", "RollingResult", "ShrunkPredictor", "SineSummationPredictor",
           "WindowMeanPredictor", "WrappedPredictor", "clone", "fit_shrinkage",
@@ -23,7 +24,9 @@ PUBLIC = {"__version__", "ARPredictor", "BasePredictor", "ConformalCalibration",
 CONFORMAL = {"CALIBRATION_FORMAT", "DEFAULT_CALIBRATION_LEADS_S", "DEFAULT_MAX_LEVELS",
              "DEFAULT_SPREAD_FLOOR", "SCALES", "ConformalCalibration", "ConformalPredictor",
              "ResidualSet", "base_description", "calibration_from_residuals", "check_coverage",
-             "check_quantile_levels", "collect_residuals", "window_spread"}
+             "check_quantile_levels", "collect_residuals", "window_spread",
+             # issue 24: the use a calibration holds for, and adaptive intervals
+             "DEFAULT_ADAPT_RATE", "USES", "USE_CHECKS", "CalibrationUseWarning"}
 
 
 def test_every_public_name_is_reachable():
