@@ -75,6 +75,12 @@ _ANNOTATION_TYPES = {
 _RESOLVED_SETTINGS = ("records", "split", "conditions", "hull", "geometry", "predictor")
 
 
+def _count(n: int) -> str:
+    """A count for an error message: digits with thousands separators up to a billion, else
+    three significant digits (a setting such as ``descent_rate=1e-300`` gives a 300-digit count)."""
+    return f"{n:,}" if abs(n) < 10**9 else f"{float(n):.3g}"
+
+
 def setting_types(config: type) -> dict[str, str]:
     """The type each setting of the config dataclass ``config`` must have, read from its
     fields' annotations (:data:`_ANNOTATION_TYPES`) or their metadata's ``kind``; the one list
@@ -337,15 +343,16 @@ class ReplayConfig:
         n_k = max(n_k, int(n_steps))
         terms = {
             "records": (floor["records"], f"{n_rec} synthesised records of record_duration_s="
-                        f"{float(self.record_duration_s):g} s ({samples} samples each, true and "
-                        "measured)"),
-            "grid": (floor["grid"], f"the decision times of {max(n_rec, 1)} record(s) ({n_k} "
-                     f"each at decision_dt={float(self.decision_dt):g} s; one episode needs "
-                     f"{n_steps}: {steps_text})"),
+                        f"{float(self.record_duration_s):g} s ({_count(samples)} samples each, "
+                        "true and measured)"),
+            "grid": (floor["grid"], f"the decision times of {max(n_rec, 1)} record(s) "
+                     f"({_count(n_k)} each at decision_dt={float(self.decision_dt):g} s; one "
+                     f"episode needs {_count(n_steps)}: {steps_text})"),
         }
         if not live:
-            terms["forecasts"] = (floor["forecasts"], f"the deck forecasts of one record ({n_k} "
-                                  f"decision times x {n_leads} leads: {leads_text})")
+            terms["forecasts"] = (floor["forecasts"], f"the deck forecasts of one record "
+                                  f"({_count(n_k)} decision times x {_count(n_leads)} leads: "
+                                  f"{leads_text})")
         terms.update(extra or {})
         return check_settings_memory(terms)
 

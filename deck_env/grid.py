@@ -275,17 +275,21 @@ def make_grid(record: MotionRecord, spec: TableSpec) -> DecisionGrid:
         k_first += 1
     k_end = int(math.floor(record.duration / dt + 1e-9))  # last grid time inside the record
     n_k = k_end - k_first + 1
-    need = history + spec.episode_s
     n_steps = spec.n_steps
+    n_row = int(math.ceil(spec.episode_s * fs)) + 2
+    i_first = int(math.floor(k_first * dt * fs + 1e-6))
+    # the record time the first episode needs: its history and episode, its truth rows (one
+    # sample beyond the episode) and its decision steps on the grid
+    need = max(history + spec.episode_s, (i_first + n_row - 1) / fs,
+               (k_first + n_steps - 1) * dt)
     too_short = ValueError(
-        f"record is too short: {record.duration:.1f} s, but the history before the first "
-        f"decision ({history:g} s) plus {spec.episode_text} needs {need:.1f} s"
+        f"record is too short: {record.duration:.6g} s, but the history before the first "
+        f"decision ({history:g} s) plus {spec.episode_text} needs {need:.6g} s"
     )
-    if n_k < n_steps or record.duration < need:
+    if n_k < n_steps or record.duration < history + spec.episode_s:
         raise too_short
     t0 = float(record.time[0])
     ks = np.arange(k_first, k_first + n_k)
-    n_row = int(math.ceil(spec.episode_s * fs)) + 2
     i_start = np.floor((t0 + dt * ks - t0) * fs + 1e-6).astype(np.int64)
     ok = (i_start + n_row <= record.n_samples) & (ks + n_steps - 1 <= ks[-1])
     if not ok.any():
