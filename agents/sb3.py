@@ -532,8 +532,16 @@ def check_log_dir(log_dir: str | os.PathLike | None) -> Path | None:
 
 def configure_logger(model: Any, log_dir: str | os.PathLike | None) -> None:
     """Point ``model``'s SB3 logger at ``log_dir`` (``progress.csv``, plus TensorBoard event
-    files when tensorboard is installed, :func:`log_formats`); ``None``: SB3's default."""
+    files when tensorboard is installed, :func:`log_formats`). ``None``: a logger that writes no
+    file (stdout with ``verbose >= 1``, as SB3's default), unless the model logs to TensorBoard
+    (``tensorboard_log``: SB3's own then). SB3's default logger would create an empty
+    ``SB3-<date>`` folder in the temporary folder on every ``learn``."""
     if log_dir is None:
+        if getattr(model, "tensorboard_log", None) is None:
+            from stable_baselines3.common.logger import HumanOutputFormat, Logger
+
+            formats = [HumanOutputFormat(sys.stdout)] if int(model.verbose) >= 1 else []
+            model.set_logger(Logger(folder=None, output_formats=formats))
         return
     from stable_baselines3.common.logger import configure
 
@@ -607,7 +615,7 @@ def train(
             for smoke tests).
         log_dir: SB3's training log: ``progress.csv`` (and TensorBoard event files when
             tensorboard is installed) in this directory (:func:`configure_logger`), checked
-            before training. ``None``: SB3's default logger (stdout with ``verbose``).
+            before training. ``None``: no log file (stdout with ``verbose``).
     """
     import torch
     from stable_baselines3.common.callbacks import EvalCallback
