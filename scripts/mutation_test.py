@@ -28,7 +28,10 @@ mutations, every distinct selection runs on the unmutated copy and must pass.
 Isolation: ``PYTHONDONTWRITEBYTECODE=1`` (a same-size mutant written within the same second must
 never be served from a stale ``.pyc``), a fresh ``DECK_LANDING_CACHE`` per run (forecasts computed
 by a mutant must not reach a later run or the user's cache), and the pytest cache disabled. The
-harness needs no network and runs serially (the machine's two cores are shared).
+harness needs no network and runs one mutation at a time (the machine's two cores are
+shared); ``--jobs N`` runs N at once, each on its own copy of the tree, its baselines
+measured the same way. Every selection runs in one pytest process (``-p no:xdist``) and
+includes the tests marked slow (``DECK_LANDING_RUN_SLOW=1``).
 
 Not in CI (about 15 minutes); ``tests/test_mutation_harness.py`` tests the mutation-application
 logic and that every snippet below still applies.
@@ -37,9 +40,12 @@ logic and that every snippet below still applies.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import dataclasses
 import datetime
+import functools
 import os
+import queue
 import shlex
 import shutil
 import signal
@@ -49,6 +55,7 @@ import tempfile
 import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_REPORT = REPO / "docs" / "testing.md"
@@ -154,6 +161,92 @@ _ATTITUDE_RULE = ("    codes[(np.abs(td.roll) > limits.max_roll) | (np.abs(td.pi
 
 SY, SEAS, RESP = ("deck_env/motion/synthesis.py", "deck_env/motion/seas.py",
                   "deck_env/motion/response.py")
+
+#: helper B (issue 26): the agents' selections, each the smallest set that kills its mutants
+AG_POLICY_SELECT = ("tests/agents/test_policy.py::"
+                    "test_the_returned_policy_is_the_selected_checkpoint_not_the_last",)
+AG_POLICY_FIXTURE = ("tests/agents/test_policy.py::test_selection_is_made_on_the_validation_split",)
+AG_POLICY_ARGS = ("tests/agents/test_policy.py::test_train_policy_refuses_the_settings_it_owns",)
+AG_SB3_EVAL = ("tests/agents/test_policy.py::test_sb3_train_evaluates_on_the_validation_split",)
+AG_SB3_TMP = ("tests/agents/test_sb3.py::test_training_writes_nothing_under_the_temp_folder",)
+AG_SB3_AGREE = ("tests/agents/test_sb3_zip.py::"
+                "test_with_a_config_env_id_env_kwargs_and_algo_must_agree",)
+AG_SB3_KWARGS = ("tests/agents/test_sb3_zip.py::"
+                 "test_env_kwargs_given_to_load_must_equal_the_configs",)
+AG_ZIP_TWICE = ("tests/agents/test_sb3_zip.py::test_a_zip_holding_a_member_twice_is_refused",)
+AG_ZIP_DUNDER = ("tests/agents/test_sb3_zip.py::test_a_dunder_data_entry_is_refused",)
+AG_ZIP_TYPE = ("tests/agents/test_sb3_zip.py::test_entry_recorded_with_another_type_is_refused",)
+AG_ZIP_BUFFER = ("tests/agents/test_sb3_zip.py::"
+                 "test_a_buffer_class_from_another_module_is_refused",)
+AG_ZIP_DEPTH = ("tests/agents/test_sb3_zip.py::test_json_nested_to_the_limit_still_reads",)
+AG_ZIP_PATHS = ("tests/agents/test_sb3_zip.py::"
+                "test_a_model_config_naming_files_or_code_is_refused",)
+AG_MAKE = ("tests/agents/test_registry.py::test_make_agent_passes_each_agents_settings_on",)
+AG_PLUGIN = ("tests/agents/test_registry.py::"
+             "test_a_plugin_agent_is_checked_and_wrapped_unless_complete",)
+AG_ORACLE = ("tests/agents/test_oracle.py",)
+AG_RISK = ("tests/agents/test_risk_aware.py::test_rule_on_constructed_observations",
+           "tests/agents/test_risk_aware.py::test_the_rule_at_its_edges")
+AG_ENERGY = ("tests/agents/test_energy_index.py",)
+AG_PAIRED = ("tests/agents/test_evaluation.py::test_a_paired_difference_needs_the_same_seeds",)
+AG_SEEDS = ("tests/agents/test_evaluation.py::test_n_episodes_never_exceeds_the_seeds_given",)
+AG_WORKER_ENVS = ("tests/agents/benchmark/test_ray_engine.py::"
+                  "test_a_workers_env_cache_keeps_two_predictors_apart",)
+AG_RAY_UNITS = ("tests/agents/benchmark/test_ray_engine.py::test_worker_paths_and_seeds",)
+AG_REPORTS = ("tests/agents/benchmark/test_reports.py",)
+AG_RC_TARGETS = ("tests/agents/benchmark/test_rotorcraft.py::"
+                 "test_the_separation_targets_from_constructed_costs",)
+AG_CLI_CHECKS = ("tests/agents/commands/test_decisions.py::"
+                 "test_the_argument_checks_at_their_edges",)
+PT, S3, ZP, RG = ("agents/policy_training.py", "agents/sb3.py", "agents/sb3_zip.py",
+                  "agents/registry.py")
+RA, EI, OR, RT = ("agents/risk_aware.py", "agents/energy_index.py", "agents/oracle.py",
+                  "agents/benchmark/ray_trials.py")
+RE, RP, DC = "agents/benchmark/ray_engine.py", "agents/benchmark/reports.py", \
+    "agents/benchmark/decisions.py"
+
+#: issue 26, deck_env (helper A): each mutation's selection is the few tests that kill it.
+DE_ENV, DE_OBSERVER, DE_RECORDS = "deck_env/env.py", "deck_env/observer.py", "deck_env/records.py"
+DE_VALID = "deck_env/motion/_validation.py"
+_DE_T = "tests/deck_env/test_env.py::"
+DE_CUTOFF_TESTS = (f"{_DE_T}test_configurable_wave_off_cutoff",)
+DE_MASK_TESTS = (f"{_DE_T}test_no_second_wave_off_is_offered_or_reported_while_one_flies",)
+DE_IN_PROGRESS_TESTS = DE_MASK_TESTS
+DE_BUDGET_TESTS = (f"{_DE_T}test_budget_exhausted_terminates",)
+DE_OUTCOME_TESTS = (f"{_DE_T}test_each_outcome_from_a_constructed_record",)
+DE_TRAP_TESTS = (f"{_DE_T}test_each_outcome_from_a_constructed_record[trap]",)
+DE_LATE_WAVE_OFF_TESTS = (
+    f"{_DE_T}test_late_wave_off_in_a_rising_deck_is_unsafe_an_early_one_never",)
+DE_WAVE_OFF_HAND_TESTS = (f"{_DE_T}test_wave_off_manoeuvre_by_hand_on_a_still_deck",)
+DE_FLYING_TESTS = (f"{_DE_T}test_flying_steps_have_no_outcome_and_zero_reward",)
+DE_PATTERN_TESTS = (f"{_DE_T}test_pattern_after_wave_off_and_bolter",)
+DE_CRN_TESTS = (f"{_DE_T}test_approach_n_is_the_same_whatever_was_decided_before",)
+DE_WRAP_TESTS = (f"{_DE_T}test_next_approach_start_wraps_over_the_starts",)
+DE_ACTION_TESTS = ("tests/deck_env/test_config.py::test_other_actions_are_a_clear_error[True]",)
+DE_EDGE_TESTS = (f"{_DE_T}test_records_just_long_enough_run_an_episode",)
+DE_RESET_TESTS = (f"{_DE_T}test_reset_options_are_checked",)
+DE_DETERMINISM_TESTS = (f"{_DE_T}test_determinism_same_seed_same_trajectory[oracle]",)
+DE_CLEARANCE_TESTS = (
+    f"{_DE_T}test_the_realised_ramp_clearance_is_observed_only_once_the_ramp_is_passed[none]",)
+DE_DEVIATION_TESTS = ("tests/deck_env/test_observer.py",)
+DE_DECK_NOW_TESTS = (f"{_DE_T}test_the_deck_state_observed_is_the_measured_one_at_the_step",)
+DE_LIVE_TESTS = (f"{_DE_T}test_live_mode_runs_and_matches_the_truth_for_a_stateless_predictor",)
+DE_KEY_TESTS = ("tests/deck_env/test_grid.py",)
+DE_SOURCE_TESTS = ("tests/deck_env/forecasts/test_sources.py::"
+                   "test_a_user_predictors_identity_holds_its_class_and_parameters",)
+DE_SPLIT_TESTS = ("tests/deck_env/test_records.py::test_splits_definition",
+                  "tests/deck_env/test_records.py::"
+                  "test_synthetic_validation_and_test_splits_are_six_realizations_each")
+DE_STORE_TESTS = ("tests/deck_env/test_records.py::"
+                  "test_each_sea_model_and_realization_has_its_own_cached_record",)
+DE_RC_PHYSICS = ("tests/deck_env/rotorcraft/test_physics.py",)
+DE_RC_ENV, _DE_RC = "deck_env/rotorcraft/env.py", "tests/deck_env/rotorcraft/test_env.py::"
+DE_UNIT_TESTS = ("tests/deck_env/motion/test_io.py::test_ft_to_m_and_rad_to_deg_values",)
+DE_GAP_TESTS = ("tests/deck_env/motion/test_io.py::test_gap_bound_default_and_argument",)
+DE_NOMINAL_TESTS = ("tests/deck_env/motion/test_io.py::"
+                    "test_the_nominal_rate_leaves_bridged_gaps_out",)
+DE_SNAP_TESTS = ("tests/deck_env/motion/test_io.py::"
+                 "test_a_jittered_first_timestamp_is_snapped_onto_the_grid_of_the_others",)
 
 MUTATIONS: tuple[Mutation, ...] = (
     # deck_env/motion: the short-crested sea ------------------------------------------------
@@ -878,6 +971,460 @@ MUTATIONS: tuple[Mutation, ...] = (
        "        elif (isinstance(r, (bool, np.bool_)) or not isinstance(r, (int, np.integer))",
        "        elif (False", ("tests/deck_env/test_env.py::test_reset_options_are_checked",),
        "reset: options['record']=0.7 or True taken as a record index"),
+    # -- deck_env: the env's step and observer, records and splits, rotorcraft, loaders, cache key
+    # (issue 26; helper A adds here) ----------------------------------------------------------
+    _m("de-env-cutoff-at-the-limit", DE_ENV, "(cutoff is None or ttg >= cutoff - _EPS)",
+       "(cutoff is None or ttg > cutoff + _EPS)", DE_CUTOFF_TESTS,
+       "env: a wave-off called exactly at wave_off_cutoff_s ignored (the limit exclusive)"),
+    _m("de-env-mask-during-wave-off", DE_ENV,
+       "        if ep is None or ep.wave_off is not None:\n            return False\n"
+       "        ttg = self._ttg[ep.j]\n",
+       "        if ep is None:\n            return False\n        ttg = self._ttg[ep.j]\n",
+       DE_MASK_TESTS,
+       "env: action_masks offers a second wave-off while one is in progress"),
+    _m("de-env-budget-off-by-one", DE_ENV, "if ep.used >= self.config.approach_budget:",
+       "if ep.used > self.config.approach_budget:", DE_BUDGET_TESTS,
+       "env: one approach more than approach_budget flown"),
+    _m("de-env-budget-penalty-replaces", DE_ENV, "reward += rw.budget_exhausted",
+       "reward = rw.budget_exhausted", DE_BUDGET_TESTS,
+       "env: the budget penalty replaces the last approach's reward instead of adding to it"),
+    _m("de-env-unsafe-uncosted", DE_ENV, "reward, terminated, cost = rw.unsafe, True, 1.0",
+       "reward, terminated, cost = rw.unsafe, True, 0.0", DE_OUTCOME_TESTS,
+       "env: an unsafe outcome reported with info['cost'] 0"),
+    _m("de-env-truncated-at-the-end", DE_ENV,
+       "return obs, float(reward), bool(terminated), False, info",
+       "return obs, float(reward), bool(terminated), bool(terminated), info", DE_BUDGET_TESTS,
+       "env: the end of an episode reported as truncated as well as terminated"),
+    _m("de-env-touchdown-a-step-late", DE_ENV,
+       "        ep.j += 1\n        d_now = -self._ttg[ep.j] + _EPS\n",
+       "        d_now = -self._ttg[ep.j] + _EPS\n        ep.j += 1\n", DE_TRAP_TESTS,
+       "env: the touchdown checked against the previous step's time (reported a step late)"),
+    _m("de-env-wave-off-resolved-at-the-call", DE_ENV,
+       "return ep.wave_off.code if ep.wave_off.d_resolved <= d_now else -1",
+       "return ep.wave_off.code", DE_LATE_WAVE_OFF_TESTS,
+       "env: a wave-off that meets the ramp or deck reported at the step after the call, not "
+       "when it is resolved"),
+    _m("de-env-touch-and-go-rewarded-as-wave-off", DE_ENV,
+       "reward = rw.wave_off if code == WAVE_OFF else rw.bolter",
+       "reward = rw.bolter if code == BOLTER else rw.wave_off", DE_WAVE_OFF_HAND_TESTS,
+       "env: a touch-and-go rewarded as a clean wave-off"),
+    _m("de-env-wave-off-touchdown-of-the-approach", DE_ENV,
+       "td = ep.flight.touchdown if ep.wave_off is None else ep.wave_off.touchdown",
+       "td = ep.flight.touchdown", DE_WAVE_OFF_HAND_TESTS,
+       "env: info['touchdown'] of a wave-off that met the deck is the approach's touchdown"),
+    _m("de-env-touched-any-wave-off", DE_ENV,
+       "touched = ep.wave_off is not None and ep.wave_off.touched",
+       "touched = ep.wave_off is not None", DE_WAVE_OFF_HAND_TESTS,
+       "env: wave_off_touched_deck set for a touch-and-go that never met the deck"),
+    _m("de-info-elapsed-without-steps", DE_ENV, "elapsed = (ep.k_elapsed + ep.j) *",
+       "elapsed = ep.k_elapsed *", DE_FLYING_TESTS,
+       "env: info['elapsed_s'] leaves out the steps of the current approach"),
+    _m("de-info-approach-the-next", DE_ENV,
+       '"approach": int(ep.number if approach is None else approach),',
+       '"approach": int(ep.number),', DE_PATTERN_TESTS,
+       "env: info['approach'] of an ending approach names the next one"),
+    _m("de-info-in-progress-after-the-end", DE_ENV,
+       '"wave_off_in_progress": ep.wave_off is not None and outcome is None,',
+       '"wave_off_in_progress": ep.wave_off is not None,', DE_IN_PROGRESS_TESTS,
+       "env: a wave-off that ended the episode still reported in progress"),
+    _m("de-env-pattern-fresh-generator", DE_ENV,
+       "p = float(rng.uniform(lo, hi)) if hi > lo else lo",
+       "p = float(np.random.default_rng().uniform(lo, hi)) if hi > lo else lo", DE_CRN_TESTS,
+       "env: the pattern time drawn from a fresh unseeded generator (not reproducible)"),
+    _m("de-env-elapsed-without-groove", DE_ENV, "ep.k_elapsed += groove + pattern",
+       "ep.k_elapsed += pattern", DE_PATTERN_TESTS,
+       "env: the elapsed time after an approach counts the pattern, not the groove"),
+    _m("de-reset-stream-fresh-generator", DE_ENV,
+       "stream = int(self.np_random.integers(2**63))",
+       "stream = int(np.random.default_rng().integers(2**63))", DE_CRN_TESTS,
+       "reset: the episode's stream drawn from a fresh generator, not the env's np_random"),
+    _m("de-next-start-at-the-last-start", DE_ENV, "    if k <= last_start:\n",
+       "    if k < last_start:\n", DE_WRAP_TESTS,
+       "env: an approach due exactly at the record's last start wraps to the first"),
+    _m("de-action-bool-accepted", DE_ENV,
+       "if isinstance(a, bool) or not isinstance(a, int) or a not in (0, 1):",
+       "if not isinstance(a, int) or a not in (0, 1):", DE_ACTION_TESTS,
+       "env: True accepted as the action 1"),
+    # deck_env/replay.py, scenario.py: the episode's record and start ---------------------------
+    _m("de-replay-start-excludes-last", "deck_env/replay.py",
+       "return scenario, int(self.np_random.integers(g.first_start, g.last_start + 1))",
+       "return scenario, int(self.np_random.integers(g.first_start, g.last_start))",
+       DE_EDGE_TESTS, "reset: the record's last approach start never drawn"),
+    _m("de-replay-record-past-the-end", "deck_env/replay.py",
+       "or not 0 <= int(r) < len(self.records)):", "or not 0 <= int(r) <= len(self.records)):",
+       DE_RESET_TESTS, "reset: options['record'] one past the last record accepted"),
+    _m("de-replay-record-fresh-generator", "deck_env/replay.py",
+       "r = int(self.np_random.integers(len(self.records)))",
+       "r = int(np.random.default_rng().integers(len(self.records)))", DE_DETERMINISM_TESTS,
+       "reset: the record drawn from a fresh generator, not the env's np_random"),
+    _m("de-start-at-last-excluded", "deck_env/scenario.py",
+       "if not g.first_start <= k <= g.last_start:", "if not g.first_start <= k < g.last_start:",
+       DE_RESET_TESTS, "reset: options['start_time'] at the record's last start refused"),
+    # deck_env/observer.py, observation.py, grid.py: what the agent sees ----------------------
+    _m("de-obs-clearance-unscaled", DE_OBSERVER,
+       "clearance=self.layout.scale_clip(np.array([clr]), self._clearance)[0],",
+       "clearance=np.float32(clr),", DE_CLEARANCE_TESTS,
+       "observer: the realised ramp clearance patched in unscaled"),
+    _m("de-obs-deviation-time-reversed", DE_OBSERVER,
+       "d = -np.asarray(self.ttg, dtype=np.float64)",
+       "d = np.asarray(self.ttg, dtype=np.float64)", DE_DEVIATION_TESTS,
+       "observer: the glidepath deviation read at +time-to-go (the wrong side of touchdown)"),
+    _m("de-obs-next-row", DE_OBSERVER,
+       "        i = k_start + j - scenario.grid.k_first\n        parts = (self.head(j, used), "
+       "t.current[i],",
+       "        i = k_start + j + 1 - scenario.grid.k_first\n        parts = (self.head(j, used), "
+       "t.current[i],", DE_DECK_NOW_TESTS,
+       "observer: the table row of the next decision step observed (the future leaks)"),
+    _m("de-obs-approaches-used-zero", DE_OBSERVER,
+       "parts = (self.head(j, used), t.current[i]", "parts = (self.head(j, 0), t.current[i]",
+       DE_PATTERN_TESTS, "observer: approaches_used always observed as 0"),
+    _m("de-live-forecasts-the-truth", DE_OBSERVER,
+       "self.forecaster = LiveForecaster(scenario.measured, self.source, self.spec,",
+       "self.forecaster = LiveForecaster(scenario.record, self.source, self.spec,",
+       DE_LIVE_TESTS, "live observer: the predictor fed the true record, not the sensor's"),
+    _m("de-obs-layout-unclipped", "deck_env/observation.py",
+       "return (np.minimum(np.maximum(physical, low), high) / scales).astype(np.float32)",
+       "return (physical / scales).astype(np.float32)", DE_DEVIATION_TESTS,
+       "observation: values scaled without the clip to the field's physical range"),
+    _m("de-layout-ttg-floor-zero", "deck_env/observation.py",
+       'F("time_to_go", 1, 10.0, -late_s - 1.0, groove_time_s, "s",',
+       'F("time_to_go", 1, 10.0, 0.0, groove_time_s, "s",', DE_DEVIATION_TESTS,
+       "observation layout: time_to_go clipped at 0 (the steps after the nominal touchdown "
+       "all look alike)"),
+    _m("de-layout-used-below-budget", "deck_env/observation.py",
+       'F("approaches_used", 1, 1.0, 0.0, float(approach_budget), "count",',
+       'F("approaches_used", 1, 1.0, 0.0, float(approach_budget - 1), "count",',
+       DE_DEVIATION_TESTS, "observation layout: approaches_used clipped one below the budget"),
+    _m("de-ramp-passed-inverted", GR,
+       "return (self.geometry.ramp_dx / self.approach.closure_speed - d0) < 0.0",
+       "return (self.geometry.ramp_dx / self.approach.closure_speed - d0) > 0.0",
+       DE_CLEARANCE_TESTS,
+       "grid: ramp_passed inverted (the realised clearance observed before the ramp)"),
+    _m("de-grid-steps-short", GR,
+       "return int(math.ceil((self.groove_time_s + self.late_s) / self.decision_dt - 1e-9)) + 1",
+       "return int(math.ceil((self.groove_time_s + self.late_s) / self.decision_dt - 1e-9))",
+       DE_WAVE_OFF_HAND_TESTS,
+       "grid: the decision steps stop one short of the end of the touchdown search"),
+    _m("de-key-no-wave-off", GR, '            "wave_off": to_jsonable(self.manoeuvre),\n', "",
+       DE_KEY_TESTS, "cache key: the wave-off manoeuvre left out of the spec's key"),
+    _m("de-key-no-late", GR, '            "late_s": self.late_s,\n', "", DE_KEY_TESTS,
+       "cache key: the touchdown search length left out of the spec's key"),
+    _m("de-key-no-target", GR, '            "target": [g.target_x, g.target_y, g.ramp_x],\n', "",
+       DE_KEY_TESTS, "cache key: the landing geometry left out of the spec's key"),
+    _m("de-key-no-history", GR, '            "history_s": self.history,\n', "", DE_KEY_TESTS,
+       "cache key: the env's history left out of the spec's key"),
+    _m("de-key-no-grid", CA,
+       '            "grid": [grid.t0, grid.dt, grid.k_first, grid.n_k, grid.n_history,\n'
+       "                     grid.first_start, grid.last_start],\n", "", DE_KEY_TESTS,
+       "cache key: the decision grid left out of a record's table key"),
+    _m("de-key-no-record", CA, '            "record": record.fingerprint(),\n', "",
+       DE_KEY_TESTS, "cache key: the record left out (two records share tables)"),
+    _m("de-src-class-dropped", SRC,
+       '            "class": f"{cls.__module__}.{cls.__qualname__}",\n'
+       '            "params": describe(params),\n',
+       '            "params": describe(params),\n', DE_SOURCE_TESTS,
+       "forecast source identity: the predictor's class left out (two user classes with the "
+       "same parameters share tables)"),
+    # deck_env/records.py: splits, synthesis cache ---------------------------------------------
+    _m("de-splits-overlap", DE_RECORDS, '"test": (3, 4, 7, 8, 9, 10),',
+       '"test": (3, 4, 6, 8, 9, 10),', DE_SPLIT_TESTS,
+       "splits: a validation realization also in the test split"),
+    _m("de-split-realizations-train", DE_RECORDS,
+       "conditions=conds, realizations=SPLITS[split], duration=duration_s",
+       "conditions=conds, realizations=SPLITS[\"train\"], duration=duration_s", DE_SPLIT_TESTS,
+       "records_for_split: every split synthesised from the train realizations"),
+    _m("de-record-store-without-realization", DE_RECORDS,
+       '        what = {"condition": condition, "realization": int(realization), **what_settings}\n'
+       '        path, key = cache.path(f"{condition}-{realization}-record", what, None,\n',
+       '        what = {"condition": condition, **what_settings}\n'
+       '        path, key = cache.path(f"{condition}-record", what, None,\n', DE_STORE_TESTS,
+       "record cache: the realization in neither the key nor the file name (every realization "
+       "one file; either alone is equivalent: the other still tells the files apart)"),
+    _m("de-record-store-without-sea", DE_RECORDS,
+       '{"duration_s": float(duration_s), "hull": hull, "sea": sea}',
+       '{"duration_s": float(duration_s), "hull": hull}', DE_STORE_TESTS,
+       "record cache: the sea model left out of the key (a long-crested record served for a "
+       "short-crested set)"),
+    # deck_env/rotorcraft/physics.py ------------------------------------------------------------
+    _m("de-rc-hard-at-the-limit", RCP,
+       "    codes[batch.sink_rate > limits.max_sink_rate] = HARD_LANDING\n",
+       "    codes[batch.sink_rate >= limits.max_sink_rate] = HARD_LANDING\n", DE_RC_PHYSICS,
+       "rotorcraft classify: a sink rate exactly at the limit a hard landing"),
+    _m("de-rc-attitude-pitch-dropped", RCP,
+       "    codes[(np.abs(batch.roll) > limits.max_roll)\n"
+       "          | (np.abs(batch.pitch) > limits.max_pitch)] = ATTITUDE_EXCEEDED\n",
+       "    codes[np.abs(batch.roll) > limits.max_roll] = ATTITUDE_EXCEEDED\n", DE_RC_PHYSICS,
+       "rotorcraft classify: the pitch limit at contact ignored"),
+    _m("de-rc-secure-pitch-window-ignored", RCP,
+       "    secure_pitch = np.maximum.reduce([np.abs(pitch_td), pitch_end,\n"
+       "                                      np.where(window, ap, 0.0).max(axis=1)])\n",
+       "    secure_pitch = np.maximum.reduce([np.abs(pitch_td), pitch_end])\n", DE_RC_PHYSICS,
+       "rotorcraft contact: the pitch inside the securing window ignored"),
+    _m("de-rc-secured-resolved-at-contact", RCP,
+       "out = np.where(codes == SECURED, batch.d + securing_s, out)",
+       "out = np.where(codes == SECURED, batch.d, out)", DE_RC_PHYSICS,
+       "rotorcraft: a secured landing resolved at contact, before the securing window ends"),
+    _m("de-rc-not-secured-at-contact", RCP,
+       "out = np.where(codes == NOT_SECURED, batch.d_break, batch.d)",
+       "out = np.where(codes == NOT_SECURED, batch.d, batch.d)", RC_OUTCOME_TESTS,
+       "rotorcraft: not secured resolved at contact, not when the attitude breaks the limit"),
+    # deck_env/rotorcraft/env.py: the recovery episode -------------------------------------------
+    _m("de-rc-env-per-second-dropped", DE_RC_ENV, "reward = self.rewards.per_second * self._dt",
+       "reward = 0.0", (f"{_DE_RC}test_reward_per_second_charges_every_step",),
+       "rotorcraft env: the cost of time not charged"),
+    _m("de-rc-env-timeout-a-step-late", DE_RC_ENV,
+       "                ep.hover_from = t1\n                if t1 >= budget_end - _EPS:\n",
+       "                ep.hover_from = t1\n                if t1 > budget_end + _EPS:\n",
+       (f"{_DE_RC}test_holding_spends_the_budget",),
+       "rotorcraft env: the hover budget's end exclusive (a timeout a step late)"),
+    _m("de-rc-env-abort-after-budget-no-timeout", DE_RC_ENV,
+       'return "aborted", {}, True, rw.abort + rw.timeout',
+       'return "aborted", {}, True, rw.abort',
+       (f"{_DE_RC}test_an_abort_back_at_the_hover_after_the_budget_ends_the_episode_with_a_"
+        "timeout",),
+       "rotorcraft env: an abort back after the budget not charged the timeout"),
+    _m("de-rc-env-unsafe-rewarded", DE_RC_ENV,
+       "reward = rw.secured if td.code == SECURED else rw.unsafe", "reward = rw.secured",
+       RC_OUTCOME_TESTS, "rotorcraft env: an unsafe landing rewarded as secured"),
+    _m("de-rc-env-unsafe-uncosted", DE_RC_ENV,
+       "cost = 1.0 if outcome is not None and outcome in _UNSAFE else 0.0", "cost = 0.0",
+       RC_OUTCOME_TESTS, "rotorcraft env: an unsafe landing reported with cost 0"),
+    # deck_env/motion: loaders, units, time grid ------------------------------------------------
+    _m("de-io-rad-to-deg-inverted", "deck_env/motion/_units.py",
+       '"rad": 180.0 / math.pi}', '"rad": math.pi / 180.0}', DE_UNIT_TESTS,
+       "units: radians converted to degrees by the inverse factor"),
+    _m("de-io-ft-to-m-inverted", "deck_env/motion/_units.py",
+       '_LENGTH_TO_M = {"m": 1.0, "ft": 0.3048}', '_LENGTH_TO_M = {"m": 1.0, "ft": 1 / 0.3048}',
+       DE_UNIT_TESTS, "units: feet converted to metres by the inverse factor"),
+    _m("de-io-max-gap-ignored", DE_VALID,
+       "return MAX_GAP_PERIODS * step if max_gap_s is None else float(max_gap_s)",
+       "return MAX_GAP_PERIODS * step", DE_GAP_TESTS,
+       "loader: the max_gap_s argument ignored (the default bound always)"),
+    _m("de-io-resample-drops-last", DE_VALID,
+       "m = int(math.floor((t[-1] - t[0]) / step + 1e-9)) + 1",
+       "m = int(math.floor((t[-1] - t[0]) / step + 1e-9))", DE_GAP_TESTS,
+       "loader: resampling drops the last grid sample"),
+    _m("de-io-nominal-step-with-gaps", DE_VALID, "    core = dt[dt <= 1.5 * med]\n",
+       "    core = dt\n", DE_NOMINAL_TESTS,
+       "loader: gaps counted in the nominal step (the resampled rate wrong)"),
+    _m("de-io-snap-offset-ignored", DE_VALID, "grid = (t[0] + off) + k * s",
+       "grid = t[0] + k * s", DE_SNAP_TESTS,
+       "loader: snapped timestamps anchored at the first (jittered) sample, not the median "
+       "offset"),
+    # -- agents: policy and SB3 selection, the SB3 loader, the Ray engine, reports and verdicts
+    # (issue 26; helper B adds here) ----------------------------------------------------------
+    # policy_training.py: the checkpoint selection on validation, the splits, the owned settings
+    _m("pt-returns-last-checkpoint", PT, "    model.policy.load_state_dict(best_state)\n",
+       "    pass\n", AG_POLICY_SELECT,
+       "train_policy: the policy returned (and saved) is the last checkpoint, not the selected "
+       "one"),
+    _m("pt-tie-takes-the-later", PT, "if self.best is None or score < self.best[0]:",
+       "if self.best is None or score <= self.best[0]:", AG_POLICY_SELECT,
+       "policy selection: a tie goes to the later checkpoint (the docstring: the earlier)"),
+    _m("pt-rule-swapped", PT, 'score = cost.high if select == "upper" else cost.value',
+       'score = cost.value if select == "upper" else cost.high', AG_POLICY_FIXTURE,
+       "policy selection: the 'upper' rule ranks checkpoints by the point estimate"),
+    _m("pt-trains-on-validation", PT, 'obs_kwargs = dict(env_kwargs, split="train")',
+       'obs_kwargs = dict(env_kwargs, split="validation")', AG_POLICY_SELECT,
+       "train_policy: trains on the validation split (the split it selects on)"),
+    _m("pt-selects-on-train", PT, 'val_kwargs = dict(env_kwargs, split="validation")',
+       'val_kwargs = dict(env_kwargs, split="train")', AG_POLICY_SELECT,
+       "train_policy: checkpoints selected on the train split"),
+    _m("pt-split-accepted", PT,
+       'clash = sorted(k for k in env_kwargs if k == "split" or k.startswith("reward_"))',
+       'clash = sorted(k for k in env_kwargs if k.startswith("reward_"))', AG_POLICY_ARGS,
+       "train_policy: a caller's split accepted (and silently overridden)"),
+    _m("pt-final-checkpoint-unseen", PT,
+       '            if not self.curve or self.curve[-1]["timesteps"] != self.num_timesteps:\n',
+       '            if not self.curve:\n', AG_POLICY_SELECT,
+       "policy selection: the final checkpoint never evaluated when eval_freq does not divide "
+       "the budget"),
+    _m("pt-eval-freq-per-env", PT, "max(0, eval_freq // n_envs)", "max(0, eval_freq)",
+       AG_POLICY_SELECT, "policy selection: eval_freq counted per env (n_envs times too rare)"),
+    _m("pt-reward-budget-dropped", PT, '"reward_budget_exhausted": -costs.c_budget}',
+       '"reward_budget_exhausted": 0.0}', ("tests/agents/test_policy.py::"
+                                           "test_cost_rewards_mirror_every_cost_term",),
+       "cost_rewards: an exhausted budget is free in training (the return is no longer -cost)"),
+    # sb3.py: the EvalCallback's split and seeds, the result, the default logger
+    _m("sb3-eval-keeps-callers-split", S3, '        eval_kwargs["split"] = "validation"\n',
+       '        eval_kwargs.setdefault("split", "validation")\n', AG_SB3_EVAL,
+       "sb3.train: the EvalCallback selects on the split the caller gave (e.g. test)"),
+    _m("sb3-trains-on-test-by-default", S3, '        train_kwargs.setdefault("split", "train")\n',
+       '        train_kwargs.setdefault("split", "test")\n', AG_SB3_EVAL,
+       "sb3.train: training envs default to the test split"),
+    _m("sb3-eval-seed-is-the-training-seed", S3,
+       "eval_seed = (VALIDATION_SEEDS[0] if env_id in DECK_ENV_IDS else 1_000_000) + seed",
+       "eval_seed = seed", AG_SB3_EVAL,
+       "sb3.train: the evaluation env seeded like the training env (not from the validation "
+       "seeds)"),
+    _m("sb3-eval-freq-per-env", S3, "eval_freq=max(1, int(eval_freq) // n_envs),",
+       "eval_freq=max(1, int(eval_freq)),", AG_SB3_EVAL,
+       "sb3.train: eval_freq counted per env (n_envs times too rare)"),
+    _m("sb3-best-reward-is-the-last", S3, "                else float(eval_cb.best_mean_reward)})",
+       "                else float(eval_cb.last_mean_reward)})", AG_SB3_EVAL,
+       "sb3.train: the config's best evaluation reward is the last one"),
+    _m("sb3-default-logger-writes-tmp", S3,
+       "        if getattr(model, \"tensorboard_log\", None) is None:\n",
+       "        if False:\n", AG_SB3_TMP,
+       "sb3: learn() without a log dir leaves an empty SB3-<date> folder in the temp folder"),
+    _m("sb3-load-env-kwargs-disagree", S3, "        if to_jsonable(value) != saved[key]:\n",
+       "        if False:\n", AG_SB3_KWARGS,
+       "sb3.load: env_kwargs that contradict the model's config accepted"),
+    _m("sb3-load-algo-disagree", S3,
+       'if algo is not None and str(algo).lower() != str(config.get("algo", "")).lower():',
+       "if False:", AG_SB3_AGREE, "sb3.load: an algo that contradicts the config accepted"),
+    # sb3_zip.py: the safe loader
+    _m("zip-duplicate-members", ZP, "dupes = sorted({n for n in names if names.count(n) > 1})",
+       "dupes = sorted({n for n in names if names.count(n) > 2})", AG_ZIP_TWICE,
+       "safe loader: a zip holding a member twice (which copy does SB3 read?) accepted"),
+    _m("zip-dunder-data", ZP,
+       'odd = sorted(k for k in data if k in _NEVER_SAVED or (k.startswith("__") and '
+       'k.endswith("__")))', "odd = sorted(k for k in data if k in _NEVER_SAVED)", AG_ZIP_DUNDER,
+       "safe loader: a data entry named __dict__/__class__ copied onto the model"),
+    _m("zip-type-marker-unchecked", ZP,
+       'if expected is not None and entry.get(":type:") not in expected:',
+       'if expected is not None and entry.get(":type:") is None:', AG_ZIP_TYPE,
+       "safe loader: a serialized entry recorded as another type accepted"),
+    _m("zip-buffer-module-unchecked", ZP, "        if module not in _BUFFER_MODULES:\n",
+       "        if module is None:\n", AG_ZIP_BUFFER,
+       "safe loader: a buffer class from any module accepted"),
+    _m("zip-json-depth-limit", ZP, "    if _json_depth(value) > MAX_JSON_DEPTH:\n",
+       "    if _json_depth(value) >= MAX_JSON_DEPTH:\n", AG_ZIP_DEPTH,
+       "safe loader: JSON nested exactly to the limit refused"),
+    _m("zip-nested-path-unseen", ZP, "            elif is_path_like(v):\n",
+       "            elif False:\n", AG_ZIP_PATHS,
+       "model config: a file path nested in an env setting accepted"),
+    # registry.py
+    _m("reg-risk-window-dropped", RG,
+       'kw = {k: v for k, v in threshold_params.items() if k == "decision_window_s"}',
+       "kw = {}", AG_MAKE, "make_agent: risk-aware's decision_window_s silently dropped"),
+    _m("reg-energy-margin-dropped", RG, "        return EnergyIndexAgent(margin=margin)\n",
+       "        return EnergyIndexAgent()\n", AG_MAKE,
+       "make_agent: the energy-index margin silently dropped"),
+    _m("reg-plugin-half-agent-unwrapped", RG,
+       'if all(callable(getattr(obj, m, None)) for m in ("reset", "bind")):',
+       'if any(callable(getattr(obj, m, None)) for m in ("reset", "bind")):', AG_PLUGIN,
+       "plug-in agent: one with reset but no bind used unwrapped (the harness's bind fails)"),
+    _m("reg-plugin-act-unchecked", RG, '    if not callable(getattr(obj, "act", None)):\n',
+       "    if False:\n", AG_PLUGIN, "plug-in agent: an object without act(obs) accepted"),
+    # risk_aware.py, energy_index.py, oracle.py: the rules at their edges
+    _m("ra-equal-risk-waves-off", RA, "if p > self.alpha and p_wo < p:",
+       "if p > self.alpha and p_wo <= p:", AG_RISK,
+       "risk-aware: waves off into a wave-off as risky as the landing"),
+    _m("ra-window-edge-excluded", RA, 'if f["time_to_go"] > self.decision_window_s:',
+       'if f["time_to_go"] >= self.decision_window_s:', AG_RISK,
+       "risk-aware: no wave-off exactly at the decision window's start"),
+    _m("ra-bolter-contact-edge", RA,
+       "if self.wave_off_long and self.zone_x_max is not None and p_wo < 0.5:",
+       "if self.wave_off_long and self.zone_x_max is not None and p_wo <= 0.5:", AG_RISK,
+       "risk-aware: a predicted bolter waved off with an even chance of meeting the deck"),
+    _m("ra-bolter-deviation-sign", RA,
+       'x = f["pred_touchdown_x"] + f["glidepath_dev"] / self.tan_gs',
+       'x = f["pred_touchdown_x"] - f["glidepath_dev"] / self.tan_gs', AG_RISK,
+       "risk-aware: the glidepath deviation corrects the touchdown the wrong way"),
+    _m("ei-threshold-strict", EI, "below = self.index(obs) <= self.threshold",
+       "below = self.index(obs) < self.threshold", AG_ENERGY,
+       "energy index: an index exactly at the threshold counts as too energetic"),
+    _m("ei-run-not-reset", EI, "self._run = self._run + 1 if below else 0",
+       "self._run = self._run + 1 if below else self._run", AG_ENERGY,
+       "energy index: a rough step does not restart the dwell"),
+    _m("ei-dwell-one-short", EI, "need = int(math.floor(self.dwell_s / dt + 1e-9)) + 1",
+       "need = int(math.floor(self.dwell_s / dt + 1e-9))", AG_ENERGY,
+       "energy index: the dwell one step short"),
+    _m("ei-sink-equal-descent", EI, "if sink is not None and rate is not None and sink <= rate:",
+       "if sink is not None and rate is not None and sink < rate:", AG_ENERGY,
+       "energy index: max_sink_rate equal to the descent rate accepted (a zero heave limit)"),
+    _m("ei-heave-limit-margin", EI, 'l_vz = lim["max_sink_rate"] - lim["descent_rate"]',
+       'l_vz = lim["max_sink_rate"]', AG_ENERGY,
+       "energy index: the heave limit ignores the aircraft's own descent rate"),
+    _m("or-rotorcraft-land-on-abort-rank", OR,
+       "return 1 if self.rank(env.oracle_outcome()) == 0 else CONTINUE",
+       "return 1 if self.rank(env.oracle_outcome()) <= 1 else CONTINUE", AG_ORACLE,
+       "oracle (rotorcraft): lands when landing would merely time out or abort"),
+    _m("or-rotorcraft-abort-not-better", OR,
+       "if go_on > 0 and self.rank(env.oracle_abort_outcome()) < go_on:",
+       "if go_on > 0:", AG_ORACLE,
+       "oracle (rotorcraft): aborts even when the abort is no better than going on"),
+    _m("or-fixed-wing-wave-off-not-better", OR,
+       "return WAVE_OFF if self.rank(self.env.oracle_wave_off_outcome()) < stay else CONTINUE",
+       "return WAVE_OFF", AG_ORACLE,
+       "oracle: waves off whenever landing is not a trap, even into a worse wave-off"),
+    # evaluation.py and the Ray worker: pairing, seeds, the worker's env cache
+    _m("ev-pairing-seeds-unchecked", EV,
+       "    if [e.seed for e in a] != [e.seed for e in b]:\n", "    if len(a) != len(b):\n",
+       AG_PAIRED, "paired difference: episodes of different seeds paired"),
+    _m("ev-n-episodes-beyond-seeds", EV, "        if n_episodes > len(seeds):\n",
+       "        if n_episodes > len(seeds) + 1:\n", AG_SEEDS,
+       "resolve_seeds: one episode more than the seeds given is silently one fewer"),
+    _m("ray-worker-envs-by-id-only", EV, "        key = _env_key(kw, env_id)\n",
+       "        key = repr(env_id)\n", AG_WORKER_ENVS,
+       "env cache: keyed by env id only (a Ray worker's second predictor gets the first "
+       "predictor's env)"),
+    _m("ray-worker-cache-dir-relative", RT,
+       "    kw[\"cache_dir\"] = str(Path(where if where is not None else default_cache_dir())\n"
+       "                          .expanduser().resolve())",
+       "    kw[\"cache_dir\"] = str(Path(where if where is not None else default_cache_dir()))",
+       AG_RAY_UNITS, "Ray: a relative cache_dir sent to the workers (each trial's own folder)"),
+    _m("ray-trained-file-escapes", RE,
+       'if head == "model_eval" and tail and "/" not in tail and tail not in ("..", "."):',
+       'if head == "model_eval" and tail:', AG_RAY_UNITS,
+       "Ray training: a trial's file named model_eval/../x written outside the eval folder"),
+    _m("ray-seeds-duplicates", RE, "    if len(set(out)) != len(out):\n", "    if False:\n",
+       AG_RAY_UNITS, "Ray training: a seed given twice trains twice into one file"),
+    # reports and decisions: the target sentences, the best deployable predictor
+    _m("rep-policy-tie-meets-target", RP, '    met = target.outcome == "cheaper"\n',
+       '    met = target.outcome != "costlier"\n', AG_REPORTS,
+       "policy report: a tie with the best threshold reported as the target met"),
+    _m("rep-foresight-touching-zero", RP, "    apart = d.low > 0 or d.high < 0\n",
+       "    apart = d.low >= 0 or d.high <= 0\n", AG_REPORTS,
+       "foresight target: an unsafe-landing interval touching 0 counted as separated"),
+    _m("rep-foresight-cost-ignored", RP,
+       '    met = cost.outcome in ("cheaper", "costlier") or apart\n', "    met = apart\n",
+       AG_REPORTS, "foresight target: a cost separation alone not counted as met"),
+    _m("dec-best-chosen-on-test", DC,
+       'key=lambda p: bench.predictors[p].selected_validation.summary["expected_cost"].value)',
+       'key=lambda p: bench.predictors[p].test_selected.summary["expected_cost"].value)',
+       AG_REPORTS, "best deployable predictor chosen on the test split"),
+    _m("dec-oracle-deployable", DC, '    return [p for p in bench.predictors if p != "oracle"]\n',
+       "    return list(bench.predictors)\n", AG_REPORTS,
+       "the true future counted as a deployable predictor"),
+    _m("verd-rank-costliest-first", VD, "order = sorted(costs, key=lambda k: (costs[k], k))",
+       "order = sorted(costs, key=lambda k: (-costs[k], k))", VERDICT_TESTS,
+       "ranking: the costliest ranked first"),
+    _m("verd-rank-touching-not-tied", VD,
+       "tied = rank == 1 or (d is not None and d.low <= 0 <= d.high)",
+       "tied = rank == 1 or (d is not None and d.low < 0 < d.high)", VERDICT_TESTS,
+       "ranking: an interval touching 0 not a tie with the cheapest"),
+    _m("rc-ladder-tie-separates", "agents/benchmark/rotorcraft.py",
+       '        separated &= v.outcome == "cheaper"\n',
+       '        separated &= v.outcome != "costlier"\n', AG_RC_TARGETS,
+       "rotorcraft ladder: neighbours that tie counted as separated (target met)"),
+    _m("rc-ladder-cheapest-first", "agents/benchmark/rotorcraft.py",
+       "order = sorted(mean, key=lambda k: (-mean[k], k))",
+       "order = sorted(mean, key=lambda k: (mean[k], k))", AG_RC_TARGETS,
+       "rotorcraft ladder: ordered cheapest first (each agent against the next costlier one)"),
+    _m("rc-target-tie-met", "agents/benchmark/rotorcraft.py",
+       '        met = v.outcome == "cheaper"\n', '        met = v.outcome != "costlier"\n',
+       AG_RC_TARGETS, "rotorcraft target (issue 15): a tie with the Energy Index reported as met"),
+    _m("timing-target-at-the-limit", "agents/benchmark/cli_timing.py",
+       '"target_met": None if default is None else default.wall_s <= TARGET_S,',
+       '"target_met": None if default is None else default.wall_s < TARGET_S,',
+       ("tests/agents/benchmark/test_cli_timing.py::test_the_target_at_its_threshold",),
+       "CLI timing: a run taking exactly the target's time reported as not met"),
+    _m("rep-curve-equal-beats", RP, 'beats = sum(p["expected_cost"] < ref for p in curve)',
+       'beats = sum(p["expected_cost"] <= ref for p in curve)', AG_REPORTS,
+       "policy report: a checkpoint only as cheap as the best threshold counted as beating it"),
+    _m("rep-budget-at-the-limit", RP, 'kept = "within" if wall <= POLICY_BUDGET_S else "over"',
+       'kept = "within" if wall < POLICY_BUDGET_S else "over"', AG_REPORTS,
+       "policy report: a training run of exactly the budget reported as over it"),
+    _m("cli-windows-18-refused", "agents/commands/decisions.py",
+       "    if any(not 1.0 <= w <= 18.0 for w in windows):\n",
+       "    if any(not 1.0 <= w < 18.0 for w in windows):\n", AG_CLI_CHECKS,
+       "evaluate: --windows 18 (the groove's end, documented as allowed) refused"),
+    _m("cli-at-least-off-by-one", "agents/commands/decisions.py",
+       "    if value is not None and value < least:\n",
+       "    if value is not None and value <= least:\n", AG_CLI_CHECKS,
+       "evaluate: --episodes 1 / --jobs 1 refused"),
 )
 
 
@@ -957,6 +1504,12 @@ def _test_env(root: Path, cache_dir: Path) -> dict[str, str]:
     env["PYTHONPATH"] = str(root)
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     env["DECK_LANDING_CACHE"] = str(cache_dir)
+    # a mutation's selection runs in full: the tests marked slow too (tests/conftest.py, which
+    # the default run deselects them by; an environment variable, not --run-slow, since a
+    # repository without that conftest would refuse the option)
+    env["DECK_LANDING_RUN_SLOW"] = "1"
+    # nor may a caller's pytest options (a -m deselecting, -n spreading over workers) change it
+    env.pop("PYTEST_ADDOPTS", None)
     # the copy lives elsewhere, so tests/conftest.py's default path to the shared data (beside
     # the repository) would miss it: point it at the original's, where that exists
     if "DECK_LANDING_SHARED_DATA" not in env:
@@ -969,8 +1522,12 @@ def _test_env(root: Path, cache_dir: Path) -> dict[str, str]:
 def run_pytest(root: Path, tests: Sequence[str], timeout_s: float,
                python: str = sys.executable) -> tuple[int | None, float, str]:
     """Run ``pytest -x`` on ``tests`` in ``root``; returns (exit code or None on timeout,
-    seconds, output). A timed-out run's whole process group (spawned workers too) is killed."""
-    cmd = [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    seconds, output). A timed-out run's whole process group (spawned workers too) is killed.
+    The tests run serially in one process (``-p no:xdist``: no pytest-xdist workers, whatever a
+    configuration asks), so ``-x`` stops at the first failure and the time is the tests' own,
+    and in full, slow ones included (``_test_env``)."""
+    cmd = [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist",
+           *tests]
     with tempfile.TemporaryDirectory(prefix="mutation-cache-") as cache:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, cwd=root, env=_test_env(root, Path(cache)),
@@ -1019,40 +1576,67 @@ def run_mutation(root: Path, mutation: Mutation, timeout_s: float,
 
 def run_all(mutations: Sequence[Mutation], source: Path = REPO, timeout_s: float | None = None,
             python: str = sys.executable,
-            log: Callable[[str], None] = print) -> tuple[list[Outcome], dict[str, float]]:
+            log: Callable[[str], None] = print,
+            jobs: int = 1) -> tuple[list[Outcome], dict[str, float]]:
     """Copy ``source`` to a temporary directory, check the unmutated selections pass, then
-    run every mutation; returns the outcomes and each selection's baseline seconds.
+    run every mutation; returns the outcomes (in the list's order) and each selection's
+    baseline seconds.
 
     ``timeout_s``: per-mutation limit (``None``: 5 x the selection's baseline, at least 60 s).
+    ``jobs``: how many selections run at once, each on its own copy of the tree (one mutation
+    per copy at a time); the baselines run the same way, so a timeout measured against them
+    reflects the same sharing of the cores.
     """
     check_mutations(source, mutations)
     selections = list(dict.fromkeys(m.tests for m in mutations))
+    jobs = max(1, int(jobs))
     with tempfile.TemporaryDirectory(prefix="mutation-test-") as tmp:
-        root = copy_tree(source, Path(tmp) / "repo")
-        baseline: dict[str, float] = {}
-        for sel in selections:
-            code, seconds, out = run_pytest(root, sel, timeout_s or 1800.0, python)
-            key = " ".join(sel)
-            if code != 0:
-                raise RuntimeError(
-                    f"the unmutated tests fail (exit {code}), fix them first: {key}\n"
-                    + "\n".join(out.splitlines()[-15:])
-                )
-            baseline[key] = seconds
-            log(f"baseline {seconds:5.1f} s  {key}")
-        outcomes = []
-        bar = _progress(len(mutations))
-        try:
-            for i, m in enumerate(mutations, 1):
-                limit = timeout_s or max(60.0, 5.0 * baseline[" ".join(m.tests)])
-                o = run_mutation(root, m, limit, python)
-                outcomes.append(o)
-                bar.update(1)
-                log(f"[{i}/{len(mutations)}] {o.verdict:8s} {o.seconds:5.1f} s  {m.id}"
-                    + (f"  ({o.detail})" if o.detail else ""))
-        finally:
-            bar.close()
-    return outcomes, baseline
+        copies: queue.Queue[Path] = queue.Queue()
+        for j in range(min(jobs, max(len(selections), len(mutations), 1))):
+            copies.put(copy_tree(source, Path(tmp) / f"repo-{j}"))
+
+        def on_a_copy(work: Callable[[Path], Any]) -> Any:
+            root = copies.get()
+            try:
+                return work(root)
+            finally:
+                copies.put(root)
+
+        with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+            runs = pool.map(lambda sel: on_a_copy(
+                lambda root: run_pytest(root, sel, timeout_s or 1800.0, python)), selections)
+            baseline: dict[str, float] = {}
+            for sel, (code, seconds, out) in zip(selections, runs, strict=True):
+                key = " ".join(sel)
+                if code != 0:
+                    raise RuntimeError(
+                        f"the unmutated tests fail (exit {code}), fix them first: {key}\n"
+                        + "\n".join(out.splitlines()[-15:])
+                    )
+                baseline[key] = seconds
+                log(f"baseline {seconds:5.1f} s  {key}")
+            outcomes: list[Outcome | None] = [None] * len(mutations)
+            bar = _progress(len(mutations))
+            try:
+                futures = {}
+                for i, m in enumerate(mutations):
+                    limit = timeout_s or max(60.0, 5.0 * baseline[" ".join(m.tests)])
+                    futures[pool.submit(on_a_copy, functools.partial(
+                        _run_on, mutation=m, timeout_s=limit, python=python))] = i
+                for done, fut in enumerate(concurrent.futures.as_completed(futures), 1):
+                    i = futures[fut]
+                    o = fut.result()
+                    outcomes[i] = o
+                    bar.update(1)
+                    log(f"[{done}/{len(mutations)}] {o.verdict:8s} {o.seconds:5.1f} s  "
+                        f"{o.mutation.id}" + (f"  ({o.detail})" if o.detail else ""))
+            finally:
+                bar.close()
+    return [o for o in outcomes if o is not None], baseline
+
+
+def _run_on(root: Path, *, mutation: Mutation, timeout_s: float, python: str) -> Outcome:
+    return run_mutation(root, mutation, timeout_s, python)
 
 
 def _progress(total: int):
@@ -1166,6 +1750,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=None,
                     help="seconds per mutation (default 5 x the selection's baseline, >= 60)")
     ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="mutations run at once, each on its own copy of the tree (default 1; "
+                         "the timings in the report are then measured with the cores shared)")
     args = ap.parse_args(argv)
 
     mutations = list(MUTATIONS)
@@ -1193,7 +1780,9 @@ def main(argv: list[str] | None = None) -> int:
         tqdm.write(msg, file=sys.stderr)
 
     t0 = time.perf_counter()
-    outcomes, _ = run_all(mutations, REPO, args.timeout, log=log)
+    if args.jobs < 1:
+        ap.error(f"--jobs must be at least 1, got {args.jobs}")
+    outcomes, _ = run_all(mutations, REPO, args.timeout, log=log, jobs=args.jobs)
     elapsed = time.perf_counter() - t0
     k, n = kill_rates(outcomes)["total"]
     print(f"{k} of {n} mutations killed ({_pct(k, n)})")

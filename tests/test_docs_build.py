@@ -17,6 +17,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("predictor", "deck_env", "agents")
+pytestmark = pytest.mark.slow  # the one Sphinx build every test here reads
 
 
 def _text(path: Path) -> str:

@@ -5,6 +5,7 @@ its list still applies to this repository (a mutated line that was edited must b
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -120,11 +121,74 @@ def test_run_all_on_a_toy_repository(mt, tmp_path):
     assert "2000-01-01" in report and "`python scripts/mutation_test.py`" in report
 
 
+def test_jobs_run_mutations_on_their_own_copies_with_the_serial_verdicts(mt, tmp_path):
+    src = _toy_repo(tmp_path / "src")
+    mutations = [
+        _mut(mt, "x > 3", "x >= 3", id="boundary"),
+        _mut(mt, "2 * x", "x + x", id="equivalent"),
+        _mut(mt, "2 * x", "3 * x", id="wrong-factor"),
+        _mut(mt, "x > 3", "x > 2", id="threshold"),
+    ]
+    logs: list[str] = []
+    outcomes, baseline = mt.run_all(mutations, src, timeout_s=120, log=logs.append, jobs=2)
+    # in the list's order whatever order they finished in; each mutant alone in its copy
+    assert [o.mutation.id for o in outcomes] == [m.id for m in mutations]
+    assert [o.verdict for o in outcomes] == ["killed", "survived", "killed", "killed"]
+    assert list(baseline) == ["tests/test_toy.py"]
+    assert sum(line.startswith("[") for line in logs) == 4
+    assert (src / "toy.py").read_text() == TOY
+
+
 def test_run_all_refuses_a_failing_baseline(mt, tmp_path):
     src = _toy_repo(tmp_path / "src")
     (src / "toy.py").write_text(TOY.replace("x > 3", "x > 4"))
     with pytest.raises(RuntimeError, match="unmutated tests fail"):
         mt.run_all([_mut(mt, "2 * x", "3 * x")], src, timeout_s=120, log=lambda s: None)
+
+
+SLOW_TEST = (
+    "import os\n\nimport pytest\n\nfrom toy import limit\n\n\n"
+    "@pytest.mark.slow\ndef test_limit_at_the_bound():\n"
+    "    assert 'PYTEST_XDIST_WORKER' not in os.environ  # in the one process\n"
+    "    assert not limit(3)\n"
+)
+
+
+def _toy_repo_with_this_config(root: Path) -> Path:
+    """The toy repository with this repository's pytest configuration and tests/conftest.py
+    (which deselects the slow tests by default) and one slow test."""
+    import re
+    import shutil
+
+    _toy_repo(root)
+    ini = re.search(r"(?ms)^\[tool\.pytest\.ini_options\].*?(?=^\[)",
+                    (ROOT / "pyproject.toml").read_text()).group(0)
+    (root / "pyproject.toml").write_text(ini)
+    shutil.copy(ROOT / "tests" / "conftest.py", root / "tests" / "conftest.py")
+    (root / "tests" / "test_slow.py").write_text(SLOW_TEST)
+    return root
+
+
+def test_a_selection_runs_its_slow_tests_in_one_process(mt, tmp_path, monkeypatch):
+    """The default run deselects a slow test (exit 5 on a selection of only that); the harness
+    runs it, and a caller's PYTEST_ADDOPTS (deselecting it, or asking for workers) changes
+    nothing: the mutation at its bound is killed, the unmutated test passes."""
+    import subprocess
+
+    src = _toy_repo_with_this_config(tmp_path / "src")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("DECK_LANDING_RUN_SLOW", "PYTEST_ADDOPTS")}
+    default = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                              "tests/test_slow.py"], cwd=src, env=env, capture_output=True,
+                             text=True, timeout=120)
+    assert default.returncode == 5, default.stdout
+    assert "1 slow test deselected" in default.stdout
+    monkeypatch.setenv("PYTEST_ADDOPTS", "-m 'not slow' -n 2")
+    monkeypatch.delenv("DECK_LANDING_RUN_SLOW", raising=False)
+    code, _, out = mt.run_pytest(src, ["tests/test_slow.py"], timeout_s=120)
+    assert code == 0 and "1 passed" in out, out
+    slow = mt.Mutation("bound", "toy.py", "x > 3", "x >= 3", ("tests/test_slow.py",), "toy")
+    assert mt.run_mutation(src, slow, timeout_s=120).verdict == "killed"
 
 
 def test_every_listed_mutation_applies_to_this_repository(mt):

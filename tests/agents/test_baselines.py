@@ -364,6 +364,7 @@ def test_rmse_gain_tightens_sink_last_wire_and_ramp_clearance_as_documented():
     assert agent.violations(dict(base, pred_roll=4.99, pred_pitch=-2.99)) == ()
 
 
+@pytest.mark.slow
 def test_a_2_s_decision_window_lands_unsafely_more_often_than_5_s():
     kw = {"predictor": "oracle", "split": "validation"}
     res = {w: evaluate(ThresholdAgent(margin=0.1, decision_window_s=w), kw, n_episodes=120,

@@ -132,6 +132,7 @@ def evaluated(tmp_path_factory):
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ item 7: report sets
+@pytest.mark.slow
 def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
     out, _ = evaluated
     files = [out / "decisions.md", out / "decisions" / "results.json",
@@ -154,6 +155,7 @@ def test_evaluate_writes_one_report_set_with_one_run_id(evaluated):
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ item 15: provenance
+@pytest.mark.slow
 def test_results_and_report_record_version_and_git_revision(evaluated):
     from predictor._lib.provenance import provenance
 
@@ -179,6 +181,7 @@ def test_version_flag(capsys):
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ item 17: exports
+@pytest.mark.slow
 def test_evaluate_exports_every_episode(evaluated):
     out, _ = evaluated
     import gzip
@@ -203,6 +206,7 @@ def test_evaluate_exports_every_episode(evaluated):
 
 
 @pytest.mark.hardening
+@pytest.mark.slow
 def test_env_kwargs_reach_the_env(evaluated):
     out, _ = evaluated
     data = json.loads((out / "decisions" / "results.json").read_text())
@@ -211,6 +215,7 @@ def test_env_kwargs_reach_the_env(evaluated):
 
 
 @pytest.mark.hardening
+@pytest.mark.slow
 def test_sweep_exports_episodes_in_one_set(tmp_path):
     out = tmp_path / "sw"
     assert main(["sweep", "-o", str(out), "--predictors", "none", "--values", "0,0.5",
@@ -224,6 +229,7 @@ def test_sweep_exports_episodes_in_one_set(tmp_path):
 
 
 @pytest.mark.hardening
+@pytest.mark.slow
 def test_train_saves_its_evaluation_and_logs_evaluations(tmp_path, capsys):
     model = tmp_path / "m.zip"
     rc = main(["train", "--timesteps", "64", "--n-envs", "1", "--predictor", "none",
@@ -240,6 +246,7 @@ def test_train_saves_its_evaluation_and_logs_evaluations(tmp_path, capsys):
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ item 18: progress logs
+@pytest.mark.slow
 def test_first_precompute_logs_a_line_per_record(evaluated):
     _, err = evaluated
     # every validation and test record, once each
@@ -260,6 +267,7 @@ def test_quiet_silences_the_info_lines(capsys):
 
 
 @pytest.mark.hardening
+@pytest.mark.slow
 def test_quiet_also_silences_the_progress_lines(tmp_path, monkeypatch, capsys):
     import predictor._lib.progress as progress_mod
 
@@ -383,6 +391,7 @@ def test_synth_rejects_a_realization_out_of_range_before_work(tmp_path, capsys, 
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ item 17: play outputs
+@pytest.mark.slow
 def test_play_replaces_the_frame_set(tmp_path):
     frames = tmp_path / "frames"
     common = ["play", "--agent", "always-land", "--predictor", "none", "-o", str(frames),
@@ -426,6 +435,7 @@ def _ffmpeg() -> str | None:
 
 @pytest.mark.hardening
 @pytest.mark.skipif(_ffmpeg() is None, reason="neither ffmpeg nor imageio-ffmpeg installed")
+@pytest.mark.slow
 def test_play_mp4_with_ffmpeg(tmp_path, monkeypatch):
     # without a system ffmpeg on the PATH the bundled one is used (the plots extra brings it)
     if shutil.which("ffmpeg") is None:
@@ -574,6 +584,7 @@ def _plugin_rows(out):
     return [r["predictor"] for r in data["rows"]], (out / "decisions.md").read_text()
 
 
+@pytest.mark.slow
 def test_a_module_class_predictor_runs_through_evaluate(tmp_path, monkeypatch, capsys):
     (tmp_path / "plugmod_cli.py").write_text(_PLUGIN)
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -591,6 +602,7 @@ def test_a_module_class_predictor_runs_through_evaluate(tmp_path, monkeypatch, c
         assert why in capsys.readouterr().err, bad
 
 
+@pytest.mark.slow
 def test_a_predictor_defined_in_python_c_runs_through_evaluate(tmp_path):
     code = _PLUGIN + (f"\nfrom agents.cli import main\nraise SystemExit(main(['evaluate', "
                       f"'--predictors', '__main__:Level,none', '-o', {str(tmp_path / 'out')!r}, "
@@ -615,6 +627,7 @@ class Cautious:
 '''
 
 
+@pytest.mark.slow
 def test_a_plugin_agent_is_a_row_of_evaluate(tmp_path, monkeypatch, capsys):
     (tmp_path / "agentmod_cli.py").write_text(_AGENT_PLUGIN)
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -675,6 +688,7 @@ def test_ctrl_c_and_a_closed_pipe_end_without_a_traceback(monkeypatch, capsys, e
     assert err == ("" if line is None else f"deck-landing info: {line}")
 
 
+@pytest.mark.slow
 def test_train_log_dir_writes_progress_csv_per_seed(tmp_path):
     out = tmp_path / "m" / "dqn.zip"
     logs = tmp_path / "logs"
@@ -700,6 +714,7 @@ def _user_csv(path, realization, frame_sign=1.0):
     return path
 
 
+@pytest.mark.slow
 def test_evaluate_runs_on_a_users_files_read_with_the_loader_flags(tmp_path, capsys):
     val = [_user_csv(tmp_path / f"v{i}.csv", i, -1.0) for i in (5, 6)]
     test = [_user_csv(tmp_path / f"t{i}.csv", i, -1.0) for i in (3, 4)]
@@ -721,6 +736,7 @@ def test_evaluate_runs_on_a_users_files_read_with_the_loader_flags(tmp_path, cap
         assert why in capsys.readouterr().err, bad
 
 
+@pytest.mark.slow
 def test_evaluate_takes_a_plain_sb3_zip_as_an_agent(tmp_path):
     import gymnasium as gym
     from stable_baselines3 import PPO

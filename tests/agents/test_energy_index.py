@@ -75,3 +75,15 @@ def test_energy_index_agent_binds_to_the_rotorcraft_only(rotorcraft_sea, rotorcr
     v = env.unwrapped.layout.decode(obs)  # physical values: an unbound agent reads them as is
     loose = EnergyIndexAgent(max_sink_rate=3.0, max_roll=4.0, max_pitch=3.0, descent_rate=1.0)
     assert ag.index(obs) == pytest.approx(loose.index(v), rel=1e-5)
+
+
+def test_the_threshold_and_the_limits_at_their_edges():
+    # an index exactly at the threshold (roll at its limit, margin 0: 1.0 <= 1.0) is calm enough
+    ag = EnergyIndexAgent(margin=0.0, dwell_s=0.0, **LIM)
+    at_limit = fields(deck_roll=5.0)
+    assert ag.index(at_limit) == 1.0 == ag.threshold
+    assert ag.act(at_limit) == 1
+    assert ag.act(fields(deck_roll=5.001)) == 0
+    # the heave limit is the sink-rate margin over the aircraft's own descent
+    with pytest.raises(ValueError, match=r"max_sink_rate \(0.9\) must exceed descent_rate"):
+        EnergyIndexAgent(**dict(LIM, max_sink_rate=0.9))

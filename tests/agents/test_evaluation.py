@@ -83,6 +83,7 @@ def test_outcome_names_match_the_env() -> None:
     assert SAFE_LANDING == frozenset(deck_env.SAFE_LANDING_OUTCOMES)
 
 
+@pytest.mark.slow
 def test_evaluate_summary_and_records(env_kwargs) -> None:
     kw = dict(env_kwargs, predictor="none")
     res = evaluate(AlwaysLand(), kw, n_episodes=N, progress=False)
@@ -102,6 +103,7 @@ def test_evaluate_summary_and_records(env_kwargs) -> None:
     assert total == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_default_seeds_follow_the_split(env_kwargs) -> None:
     from agents.evaluation import TRAIN_SEEDS, VALIDATION_SEEDS, split_seeds
 
@@ -120,6 +122,7 @@ def test_default_seeds_follow_the_split(env_kwargs) -> None:
     assert [e.seed for e in res.episodes] == [7, 8]
 
 
+@pytest.mark.slow
 def test_max_approaches_stops_an_episode_after_its_first_approaches(env_kwargs) -> None:
     from agents.evaluation import run_episodes
 
@@ -146,6 +149,7 @@ def test_max_approaches_stops_an_episode_after_its_first_approaches(env_kwargs) 
             run_episodes(agent, kw, seeds, progress=False, max_approaches=bad, n_jobs=2)
 
 
+@pytest.mark.slow
 def test_parallel_prepare_writes_the_tables_a_serial_prepare_writes(tmp_path) -> None:
     # one group per predictor on 2 processes; the same files, bit for bit, as serially
     from deck_env.motion import synthesize
@@ -167,6 +171,7 @@ def test_parallel_prepare_writes_the_tables_a_serial_prepare_writes(tmp_path) ->
         assert (tmp_path / "par" / name).read_bytes() == (tmp_path / "ser" / name).read_bytes()
 
 
+@pytest.mark.slow
 def test_oracle_beats_every_agent_on_the_same_seeds(env_kwargs) -> None:
     seeds = TEST_SEEDS[:N]
     jobs = [
@@ -194,6 +199,7 @@ def test_oracle_beats_every_agent_on_the_same_seeds(env_kwargs) -> None:
     assert sum(e.missed_opportunities for e in results[0]) == 0
 
 
+@pytest.mark.slow
 def test_serial_and_parallel_give_identical_results(env_kwargs) -> None:
     kw = dict(env_kwargs, predictor="persistence")
     agent = RandomAgent(seed=5, p_wave_off=0.05)
@@ -207,6 +213,7 @@ def test_serial_and_parallel_give_identical_results(env_kwargs) -> None:
     assert a.episodes == b.episodes
 
 
+@pytest.mark.slow
 def test_dict_observations_give_the_same_decisions(env_kwargs) -> None:
     kw = dict(env_kwargs, predictor="none")
     flat = evaluate(CurrentStateThresholdAgent(0.0), kw, n_episodes=10, progress=False)
@@ -215,6 +222,7 @@ def test_dict_observations_give_the_same_decisions(env_kwargs) -> None:
     assert flat.episodes == as_dict.episodes
 
 
+@pytest.mark.slow
 def test_sweep_wave_offs_monotone_in_margin(env_kwargs) -> None:
     margins = (-0.3, 0.0, 0.3, 0.6)
     sweep = threshold_sweep(("persistence", "none"), margins, env_kwargs=env_kwargs,
@@ -422,6 +430,7 @@ def builds(monkeypatch):
     return made
 
 
+@pytest.mark.slow
 def test_env_cache_keeps_one_env_per_setting(env_kwargs, builds) -> None:
     kw = dict(env_kwargs, predictor="none")
     with EnvCache() as envs:
@@ -438,6 +447,7 @@ def test_env_cache_keeps_one_env_per_setting(env_kwargs, builds) -> None:
     small.close()
 
 
+@pytest.mark.slow
 def test_shared_envs_give_the_same_episodes(env_kwargs, builds) -> None:
     kw = dict(env_kwargs, predictor="persistence")
     jobs = [(ThresholdAgent(margin=0.1), kw, TEST_SEEDS[:4]),
@@ -452,6 +462,7 @@ def test_shared_envs_give_the_same_episodes(env_kwargs, builds) -> None:
     assert shared == alone
 
 
+@pytest.mark.slow
 def test_benchmark_builds_each_distinct_setting_once(env_kwargs, builds) -> None:
     from agents.benchmark.decisions import run_benchmark
 
@@ -608,6 +619,7 @@ def test_agents_in_the_rotorcraft_env_with_a_forecast(rotorcraft_sea, rotorcraft
         assert all(e.outcomes and e.terminated for e in r.episodes)
 
 
+@pytest.mark.slow
 def test_env_id_reaches_the_worker_processes(rotorcraft_sea, rotorcraft_kw):
     sea, kw = rotorcraft_sea, rotorcraft_kw
     seeds = [1_000_000, 1_000_001, 1_000_002]
@@ -673,3 +685,29 @@ def test_an_env_cache_keeps_its_worker_processes_for_the_run():
         assert other is not pool
     with pytest.raises(RuntimeError):  # closed with the cache
         other.submit(os.getpid)
+
+
+def _record(seed: int, outcome: str) -> EpisodeRecord:
+    return EpisodeRecord(seed=seed, outcomes=(outcome,), oracle_at_wave_offs=(), elapsed_s=60.0,
+                         recovery_time_s=60.0 if outcome == "trap" else None, terminated=True,
+                         truncated=False, total_reward=0.0, n_steps=10)
+
+
+def test_a_paired_difference_needs_the_same_seeds() -> None:
+    a = [_record(1, "trap"), _record(2, "trap")]
+    b = [_record(1, "trap"), _record(2, "ramp_strike")]
+    d = paired_cost_difference(a, b, n_boot=200)
+    assert d.value == pytest.approx(-Costs().c_unsafe / 2)
+    for other in ([_record(2, "trap"), _record(1, "ramp_strike")],  # same seeds, other order
+                  [_record(1, "trap"), _record(3, "ramp_strike")]):
+        with pytest.raises(ValueError, match="same seeds in the same order"):
+            paired_cost_difference(a, other, n_boot=200)
+
+
+def test_n_episodes_never_exceeds_the_seeds_given() -> None:
+    from agents.evaluation import resolve_seeds
+
+    assert resolve_seeds(3, [5, 6, 7]) == [5, 6, 7]
+    for n in (4, 5):
+        with pytest.raises(ValueError, match=f"n_episodes={n} exceeds the 3 seeds given"):
+            resolve_seeds(n, [5, 6, 7])

@@ -66,6 +66,7 @@ def test_wave_off_is_masked_exactly_when_the_env_would_ignore_it(cache_dir) -> N
     assert min(seen.values()) > 0, seen  # every case met
 
 
+@pytest.mark.slow
 def test_cost_rewards_make_the_return_minus_the_cost(cache_dir) -> None:
     costs = Costs(c_unsafe=7.0, c_waveoff=0.2, c_bolter=0.3, c_budget=2.0)
     env = _env(cache_dir, split="train", **cost_rewards(costs))
@@ -79,6 +80,13 @@ def test_cost_rewards_make_the_return_minus_the_cost(cache_dir) -> None:
     assert {"trap", "wave_off"} <= kinds
     with pytest.raises(ValueError, match="c_time"):
         cost_rewards(Costs(c_time=0.1))
+
+
+def test_cost_rewards_mirror_every_cost_term() -> None:
+    costs = Costs(c_unsafe=7.0, c_waveoff=0.2, c_bolter=0.3, c_budget=2.0)
+    assert cost_rewards(costs) == {"reward_trap": 0.0, "reward_wave_off": -0.2,
+                                   "reward_bolter": -0.3, "reward_unsafe": -7.0,
+                                   "reward_budget_exhausted": -2.0}
 
 
 def test_observation_view_selects_and_stacks(cache_dir) -> None:
@@ -195,6 +203,7 @@ def trained(tmp_path_factory, cache_dir):
     return agent, path
 
 
+@pytest.mark.slow
 def test_selection_is_made_on_the_validation_split(trained, cache_dir) -> None:
     agent, path = trained
     val = agent.config["validation"]
@@ -216,7 +225,8 @@ def test_selection_is_made_on_the_validation_split(trained, cache_dir) -> None:
 def test_sb3_train_evaluates_on_the_validation_split(monkeypatch, cache_dir, tmp_path) -> None:
     from stable_baselines3.common import callbacks
 
-    from agents.sb3 import train
+    from agents import sb3
+    from agents.sb3 import eval_dir, train
 
     seen = []
 
@@ -225,12 +235,46 @@ def test_sb3_train_evaluates_on_the_validation_split(monkeypatch, cache_dir, tmp
             seen.append(eval_env.get_attr("config")[0].split)
             super().__init__(eval_env, *args, **kwargs)
 
+    made = []
+    real_make = sb3.make_training_env
+
+    def recording_make(env_id, env_kwargs, n_envs, seed, **wrapper):
+        made.append((env_kwargs.get("split"), n_envs, seed))
+        return real_make(env_id, env_kwargs, n_envs, seed, **wrapper)
+
+    # the evaluations' rewards set by hand (the first is the best), after the real episodes
+    rewards = iter([2.0, 1.0, 3.0])
+    real_evaluate = callbacks.evaluate_policy
+
+    def evaluate_policy(*args, **kwargs):
+        _, lengths = real_evaluate(*args, **kwargs)
+        return [next(rewards)] * len(lengths), lengths
+
     monkeypatch.setattr(callbacks, "EvalCallback", Recording)
-    train("ppo", env_kwargs={"predictor": "none", "cache_dir": cache_dir}, total_timesteps=64,
-          n_envs=1, eval_freq=32, n_eval_episodes=1, progress=False)
+    monkeypatch.setattr(callbacks, "evaluate_policy", evaluate_policy)
+    monkeypatch.setattr(sb3, "make_training_env", recording_make)
+    kw = {"predictor": "none", "cache_dir": cache_dir}
+    agent = train("ppo", env_kwargs=kw, total_timesteps=64, n_envs=2, seed=3, eval_freq=32,
+                  n_eval_episodes=2, progress=False, path=tmp_path / "m.zip",
+                  hyperparams={"n_steps": 32, "batch_size": 32, "n_epochs": 1})
+    # training on the train split, the evaluation env on validation, seeded from its seeds
+    assert seen == ["validation"]
+    assert made == [("train", 2, 3), ("validation", 1, VALIDATION_SEEDS[0] + 3)]
+    # eval_freq counts timesteps across the envs: an evaluation at 32 and at 64 timesteps
+    with np.load(eval_dir(tmp_path / "m.zip") / "evaluations.npz") as npz:
+        timesteps, results = npz["timesteps"].tolist(), npz["results"].mean(axis=1)
+    assert timesteps == [32, 64] and results.tolist() == [2.0, 1.0]
+    assert (agent.config["best_eval_mean_reward"], agent.config["last_eval_mean_reward"]) == \
+        (2.0, 1.0)
+    # a split the caller gives is the training envs'; the selection stays on validation
+    seen.clear()
+    train("ppo", env_kwargs=dict(kw, split="train"), total_timesteps=32, n_envs=1,
+          eval_freq=32, n_eval_episodes=1, progress=False,
+          hyperparams={"n_steps": 32, "batch_size": 32, "n_epochs": 1})
     assert seen == ["validation"]
 
 
+@pytest.mark.slow
 def test_saved_policy_loads_and_acts_the_same(trained, cache_dir) -> None:
     agent, path = trained
     cfg = json.loads(config_path(path).read_text())
@@ -246,6 +290,7 @@ def test_saved_policy_loads_and_acts_the_same(trained, cache_dir) -> None:
     np.testing.assert_array_equal(loaded.normalizer.mean, agent.normalizer.mean)
 
 
+@pytest.mark.slow
 def test_masks_change_no_outcome_in_evaluation(trained, cache_dir) -> None:
     agent, _ = trained
     unmasked = copy.copy(agent)
@@ -323,6 +368,75 @@ def test_loading_refuses_pickles(trained, tmp_path, monkeypatch) -> None:
     assert isinstance(load_policy(path), PolicyAgent)
 
 
+def test_the_returned_policy_is_the_selected_checkpoint_not_the_last(monkeypatch,
+                                                                      cache_dir) -> None:
+    """The validation costs are set by hand (the trained fixture's curve is flat): the middle
+    checkpoint is the cheapest by the upper bound, tied with the last (a tie: the earlier), so
+    the policy returned must hold the middle checkpoint's weights, not the last's. eval_freq does
+    not divide the budget: the end of training is a checkpoint of its own."""
+    import torch
+
+    from agents import policy_training
+    from agents.stats import Estimate
+
+    uppers = iter([0.5, 0.3, 0.3])  # at 0, 384 and 512 timesteps (the end)
+    weights, splits = [], []
+    real_summarize, real_run = policy_training.summarize, policy_training.run_episode
+    real_make_env, real_training_env = policy_training.make_env, policy_training.make_training_env
+
+    def summarize(episodes, **kw):
+        summary, details = real_summarize(episodes, **kw)
+        high = next(uppers)
+        summary["expected_cost"] = Estimate(high - 0.1, high - 0.2, high, len(episodes))
+        return summary, details
+
+    def run_episode(env, agent, seed, **kw):
+        weights.append(copy.deepcopy(agent.model.policy.state_dict()))
+        return real_run(env, agent, seed, **kw)
+
+    def make_env(env_kwargs, *a, **kw):
+        splits.append(("make_env", env_kwargs.get("split")))
+        return real_make_env(env_kwargs, *a, **kw)
+
+    def make_training_env(env_id, env_kwargs, *a, **kw):
+        splits.append(("training", env_kwargs.get("split")))
+        return real_training_env(env_id, env_kwargs, *a, **kw)
+
+    for name, f in (("summarize", summarize), ("run_episode", run_episode),
+                    ("make_env", make_env), ("make_training_env", make_training_env)):
+        monkeypatch.setattr(policy_training, name, f)
+    agent = train_policy(
+        {"predictor": "none", "cache_dir": cache_dir}, total_timesteps=512, n_envs=2, seed=0,
+        hyperparams={"n_steps": 128, "batch_size": 128, "n_epochs": 1, "learning_rate": 3e-3},
+        settings={"eval_freq": 384, "n_eval_episodes": 1, "base": {"margin": 0.1},
+                  "initial_action_prob": 0.3}, progress=False)
+    val = agent.config["validation"]
+    assert [p["timesteps"] for p in val["curve"]] == [0, 384, 512]
+    assert [p["ci95"][1] for p in val["curve"]] == [0.5, 0.3, 0.3]
+    assert (val["selected_timesteps"], val["selected_score"]) == (384, 0.3)
+    assert val["selected_expected_cost"] == pytest.approx(0.2)
+    # the probe and the training envs on train; the checkpoints judged on validation
+    assert splits == [("make_env", "train"), ("training", "train"),
+                      ("make_env", "validation")]
+
+    def same(a, b) -> bool:
+        return all(torch.equal(a[k], b[k]) for k in a)
+
+    got = agent.model.policy.state_dict()
+    assert not same(weights[1], weights[2])  # the last update came after 384 timesteps
+    assert same(got, weights[1])
+
+
+def test_train_policy_refuses_the_settings_it_owns(cache_dir) -> None:
+    for kw in ({"split": "test"}, {"split": "train"}, {"reward_trap": 1.0}):
+        with pytest.raises(ValueError, match=r"are set by train_policy \(train split for "
+                                             "training, validation for selection"):
+            train_policy(dict(kw, predictor="none", cache_dir=cache_dir), total_timesteps=64,
+                         n_envs=1, settings={"eval_freq": 0, "n_eval_episodes": 1},
+                         hyperparams={"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+                         progress=False)  # tiny: a mutant that accepts it fails fast
+
+
 def test_rl_zoo_file_matches_the_defaults() -> None:
     from importlib import resources
 
@@ -349,6 +463,7 @@ def test_rl_zoo_file_matches_the_defaults() -> None:
         "reward_budget_exhausted": -1.0}
 
 
+@pytest.mark.slow
 def test_cli_trains_and_the_registry_loads_a_policy(monkeypatch, tmp_path, cache_dir) -> None:
     from agents import policy
     from agents.cli import main
@@ -367,6 +482,7 @@ def test_cli_trains_and_the_registry_loads_a_policy(monkeypatch, tmp_path, cache
     assert isinstance(agent, PolicyAgent) and agent.config == cfg
 
 
+@pytest.mark.slow
 def test_report_holds_the_comparison_as_data(trained, cache_dir, tmp_path) -> None:
     from agents.benchmark.decisions import add_agent, run_benchmark
     from agents.benchmark.reports import policy_comparison, write_report

@@ -77,3 +77,32 @@ def test_a_plugin_agent_without_reset_or_bind_is_wrapped_and_pickles(tmp_path, m
     assert again.act(None) == 1
     full = plugin_agent("agentmod_reg:Full")
     assert type(full).__name__ == "Full"  # complete agents are used as they are
+
+
+def test_make_agent_passes_each_agents_settings_on():
+    from agents.registry import make_agent
+
+    assert make_agent("energy-index", margin=0.3).margin == 0.3
+    risk = make_agent("risk-aware", alpha=0.2, decision_window_s=3.0)
+    assert (risk.alpha, risk.decision_window_s) == (0.2, 3.0)
+    assert make_agent("threshold", margin=0.25).margin == 0.25
+
+
+def test_a_plugin_agent_is_checked_and_wrapped_unless_complete(tmp_path, monkeypatch):
+    import pytest
+
+    from agents.registry import PluginAgent, plugin_agent
+
+    (tmp_path / "agentmod_half.py").write_text(
+        "class NoAct:\n    def reset(self, seed=None):\n        pass\n\n"
+        "class ResetOnly:\n    def act(self, obs):\n        return 0\n"
+        "    def reset(self, seed=None):\n        self.seed = seed\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(ValueError, match=r"agent 'agentmod_half:NoAct' \(NoAct\) has no "
+                                         r"act\(obs\) method"):
+        plugin_agent("agentmod_half:NoAct")
+    half = plugin_agent("agentmod_half:ResetOnly")
+    assert isinstance(half, PluginAgent)  # the harness's bind(env) is the default's
+    half.bind(None)
+    half.reset(4)
+    assert half.agent.seed == 4  # the user's own reset is the one called

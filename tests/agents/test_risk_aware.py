@@ -50,6 +50,21 @@ def test_rule_on_constructed_observations():
     assert make_agent("risk-aware", alpha=0.3).alpha == 0.3
 
 
+def test_the_rule_at_its_edges():
+    a = RiskAwareAgent(0.1, decision_window_s=5.0, zone_x_max=20.0)
+    # the window includes its start: time_to_go == decision_window_s may wave off
+    assert a.act(fields(p_unsafe=0.2, time_to_go=5.0)) == WAVE_OFF
+    # a wave-off exactly as risky as the landing is not the lesser risk
+    assert a.act(fields(p_unsafe=0.2, p_wave_off_contact=0.2)) == CONTINUE
+    assert a.act(fields(p_unsafe=0.2, p_wave_off_contact=0.19)) == WAVE_OFF
+    # a predicted bolter: waved off only while the wave-off meets the deck less than half the time
+    assert a.act(fields(pred_touchdown_x=25.0, p_wave_off_contact=0.5)) == CONTINUE
+    assert a.act(fields(pred_touchdown_x=25.0, p_wave_off_contact=0.49)) == WAVE_OFF
+    # the glidepath deviation moves the touchdown: high (+) is long, low (-) short
+    assert a.act(fields(pred_touchdown_x=25.0, glidepath_dev=-0.5)) == CONTINUE
+    assert make_agent("risk-aware", alpha=0.3, decision_window_s=3.0).decision_window_s == 3.0
+
+
 def sea_record(duration=260.0, seed=0, amp=1.4) -> MotionRecord:
     rng = np.random.default_rng(seed)
     t = np.arange(int(duration * FS) + 1) / FS
@@ -64,6 +79,7 @@ def sea_record(duration=260.0, seed=0, amp=1.4) -> MotionRecord:
                                   "realization": seed})
 
 
+@pytest.mark.slow
 def test_needs_the_interval_fields_and_acts_in_episodes():
     recs = {"train": [sea_record(seed=0)], "validation": [sea_record(seed=5)],
             "test": [sea_record(seed=3)]}

@@ -35,6 +35,7 @@ from agents.sb3 import (
 
 
 @pytest.mark.parametrize("algo", ["ppo", "dqn"])
+@pytest.mark.slow
 def test_train_save_load_evaluate(algo, tmp_path) -> None:
     kw = {"predictor": "none", "cache_dir": str(tmp_path / "cache")}
     path = tmp_path / f"{algo}.zip"
@@ -109,6 +110,7 @@ def test_different_observation_settings_are_refused(model, change, message) -> N
     assert message in str(e.value) and str(path) in str(e.value)
 
 
+@pytest.mark.slow
 def test_split_conditions_and_predictor_may_differ(model) -> None:
     path, kw = model
     res = evaluate(load(path), dict(kw, split="validation", conditions=("high",),
@@ -193,8 +195,9 @@ def test_policy_face_exports_every_name() -> None:
     import agents.policy as face
     from agents import policy_agent, policy_input, policy_training
 
-    for name in face.__all__:
-        assert getattr(face, name) is not None, name
+    for name in face.__all__:  # each name is its module's object, not a copy or a stand-in
+        homes = [m for m in (policy_agent, policy_input, policy_training) if hasattr(m, name)]
+        assert homes and all(getattr(face, name) is getattr(m, name) for m in homes), name
     assert face.PolicyObservation is policy_input.PolicyObservation
     assert face.train_policy is policy_training.train_policy
     assert face.load_policy is policy_agent.load_policy
@@ -227,6 +230,29 @@ def test_train_policy_log_dir_writes_progress_csv(tmp_path) -> None:
                  log_dir=logs)
     lines = (logs / "progress.csv").read_text().splitlines()
     assert len(lines) >= 2 and "time/total_timesteps" in lines[0]
+
+
+def test_training_writes_nothing_under_the_temp_folder(tmp_path, monkeypatch, capsys) -> None:
+    """Without a log dir SB3's default logger would make an empty ``SB3-<date>`` folder in the
+    temporary folder on every ``learn``; ours writes no file (stdout with ``verbose=1``)."""
+    import tempfile
+
+    from agents.policy import train_policy
+
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
+    small = {"n_steps": 64, "batch_size": 64, "n_epochs": 1}
+    train("ppo", env_id="CartPole-v1", total_timesteps=64, n_envs=1, hyperparams=small,
+          eval_freq=0, progress=False, verbose=1)
+    assert "total_timesteps | 64" in capsys.readouterr().out  # verbose still prints
+    train_policy({"predictor": "none", "cache_dir": str(tmp_path / "cache")},
+                 total_timesteps=64, n_envs=1, hyperparams=small,
+                 settings={"eval_freq": 0, "n_eval_episodes": 1}, progress=False)
+    # nothing of SB3's (torch may keep its own compiler cache, torchinductor_<user>, there)
+    assert [p.name for p in tmp.iterdir() if not p.name.startswith("torchinductor_")] == []
+    assert capsys.readouterr().out == ""  # verbose=0: nothing printed
 
 
 # -- issue 25, item 6: every observation-defining setting of both envs, env ids, space bounds ---

@@ -14,6 +14,7 @@ import logging
 import pathlib
 import pickle
 import sys
+import warnings
 import zipfile
 
 import numpy as np
@@ -190,6 +191,39 @@ def test_entry_recorded_with_another_type_is_refused(models, tmp_path) -> None:
     with pytest.raises(ValueError, match=r"'lr_schedule' is recorded as .*Touch"):
         load(_rewrite(src, tmp_path / "typed.zip", data=data))
     assert not marker.exists()
+
+
+def test_a_zip_holding_a_member_twice_is_refused(models, tmp_path) -> None:
+    # which copy SB3 would read is the zip library's choice: a genuine one next to a crafted one
+    _, src = models["ppo"]
+    bad = tmp_path / "twice.zip"
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(bad, "w") as out, warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # zipfile warns of the duplicate name
+        for name in z.namelist():
+            out.writestr(name, z.read(name))
+        out.writestr("data", z.read("data"))
+    config_path(bad).write_text(config_path(src).read_text())
+    with pytest.raises(ValueError, match=r"twice\.zip: the zip holds duplicate members "
+                                         r"\['data'\]"):
+        load(bad)
+
+
+@pytest.mark.parametrize("key", ["__class__", "__dict__"])
+def test_a_dunder_data_entry_is_refused(models, tmp_path, key) -> None:
+    _, src = models["ppo"]
+    data = _data(src)
+    data[key] = {}
+    with pytest.raises(ValueError, match=rf"entries \['{key}'\] that Stable-Baselines3 never"):
+        load(_rewrite(src, tmp_path / "dunder.zip", data=data))
+
+
+def test_a_buffer_class_from_another_module_is_refused(models, tmp_path) -> None:
+    _, src = models["ppo"]
+    data = _data(src)
+    assert "rollout_buffer_class" in data
+    data["rollout_buffer_class"]["__module__"] = "evil.buffers"
+    with pytest.raises(ValueError, match=r"its rollout_buffer_class comes from 'evil.buffers'"):
+        load(_rewrite(src, tmp_path / "buffer.zip", data=data))
 
 
 def test_unexpected_zip_member_is_refused(models, tmp_path) -> None:
@@ -371,6 +405,7 @@ def test_config_of_another_model_is_refused(models, tmp_path) -> None:
 # -- training: progress, atomic writes ----------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_off_a_terminal_training_logs_one_line_per_evaluation(tmp_path, caplog) -> None:
     with caplog.at_level(logging.INFO, logger="agents.sb3"):
         train("ppo", env_id="CartPole-v1", total_timesteps=256, n_envs=1, path=None,
@@ -483,6 +518,7 @@ def test_agent_state_never_unpickles_its_zip(models, tmp_path) -> None:
     assert [rebuilt.act(o) for o in OBS] == [agent.act(o) for o in OBS]
 
 
+@pytest.mark.slow
 def test_loaded_deck_landing_model_evaluates_the_same_in_workers(tmp_path) -> None:
     from agents import evaluate
 
@@ -584,6 +620,7 @@ def test_plain_zip_without_env_id_asks_for_it(models, tmp_path) -> None:
 
 @pytest.mark.hardening
 @pytest.mark.parametrize("algo", ["ppo", "dqn"])
+@pytest.mark.slow
 def test_plain_zip_payload_in_any_entry_is_never_run(models, algo, tmp_path) -> None:
     """A plain zip whose serialized entries (``observation_space`` first) each hold a payload
     that creates a file when unpickled: replaced from the env, the file never created (SB3's
@@ -731,6 +768,18 @@ def test_with_a_config_env_id_env_kwargs_and_algo_must_agree(models) -> None:
     with pytest.raises(ValueError, match=r"field 'algo' is 'ppo', but algo='dqn'"):
         load(path, algo="dqn")
     with pytest.raises(ValueError, match=r"field 'env_kwargs.render_mode' is absent"):
+        load(path, env_kwargs={"render_mode": "rgb_array"})
+
+
+def test_env_kwargs_given_to_load_must_equal_the_configs(models, tmp_path) -> None:
+    agent, src = models["ppo"]
+    path = _rewrite(src, tmp_path / "kw.zip")
+    cfg = json.loads(config_path(path).read_text())
+    cfg["env_kwargs"]["render_mode"] = None
+    config_path(path).write_text(json.dumps(cfg))
+    assert load(path, env_kwargs={"render_mode": None}).act(OBS[0]) == agent.act(OBS[0])
+    with pytest.raises(ValueError, match=r"kw\.json: field 'env_kwargs.render_mode' is None, "
+                                         r"but env_kwargs gives render_mode='rgb_array'"):
         load(path, env_kwargs={"render_mode": "rgb_array"})
 
 

@@ -22,6 +22,7 @@ def _kw(tmp_path) -> dict:
     return {"predictor": "none", "cache_dir": str(tmp_path / "cache")}
 
 
+@pytest.mark.slow
 def test_an_rl_zoo_model_loads_and_evaluates(tmp_path) -> None:
     """A few hundred steps of ``python -m rl_zoo3.train`` with the project's hyperparameter file
     (rollout and epochs cut down), then the zip it wrote: loaded with the env given, evaluated."""
@@ -49,6 +50,7 @@ def test_an_rl_zoo_model_loads_and_evaluates(tmp_path) -> None:
     assert res.summary["safe_recovery_rate"].n == 5
 
 
+@pytest.mark.slow
 def test_a_plain_sb3_zip_loads_and_acts_as_the_model(tmp_path) -> None:
     import gymnasium
     from stable_baselines3 import PPO

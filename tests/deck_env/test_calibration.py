@@ -40,6 +40,7 @@ def test_the_default_is_the_carrier_hull_in_its_moderate_sea():
     assert conditions_for("cvn")["moderate"].tp_range_s == (12.0, 16.0)
 
 
+@pytest.mark.slow
 def test_always_land_is_unsafe_on_10_to_40_percent_in_the_default_condition(default_stats):
     assert 0.10 <= default_stats["unsafe"] <= 0.40, default_stats["rates"]
     assert default_stats["rates"]["wave_off"] == 0.0

@@ -158,7 +158,8 @@ def test_settings_that_need_too_much_memory_are_refused_at_make(kw):
     with pytest.raises(ValueError, match=r"GiB.*(decision_dt|lead_times_s)") as err:
         deck_env.DeckLandingEnv(records=[rec], predictor="sine", use_cache=False, **kw)
     assert time.perf_counter() - t0 < 20  # at make, not after the precompute
-    assert "MAX_MEMORY_BYTES" in str(err.value) or "limit" in str(err.value)
+    assert re.search(r"more than the limit of 4\.0 GiB \(deck_env\.grid\.MAX_MEMORY_BYTES\); "
+                     r"the tables grow with 1/decision_dt", str(err.value))
 
 
 @pytest.mark.parametrize("leads", [[6000.0], [1.0, 3600.5], [1e300]])

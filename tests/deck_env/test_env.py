@@ -171,6 +171,7 @@ def _same(a, b):
 
 
 @pytest.mark.parametrize("predictor", ["oracle", "persistence"])
+@pytest.mark.slow
 def test_determinism_same_seed_same_trajectory(records, predictor):
     a = rollout(gym.make("DeckLanding-v0", **kwargs(records, predictor=predictor)), seed=7)
     b = rollout(gym.make("DeckLanding-v0", **kwargs(records, predictor=predictor)), seed=7)
@@ -201,6 +202,7 @@ def test_pickles(records):
     np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.slow
 def test_gymnasium_make_vec_sync_and_async(records):
     for mode in ("sync", "async"):
         envs = gym.make_vec("DeckLanding-v0", num_envs=2, vectorization_mode=mode,
@@ -217,6 +219,7 @@ def test_gymnasium_make_vec_sync_and_async(records):
 
 
 @pytest.mark.parametrize("start_method", [None, "spawn", "forkserver"])
+@pytest.mark.slow
 def test_sb3_vec_envs(records, start_method):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -250,6 +253,7 @@ def test_render_modes(records):
     assert isinstance(line, str) and "\n" not in line and "ttg=" in line
 
 
+@pytest.mark.slow
 def test_live_mode_runs_and_matches_the_truth_for_a_stateless_predictor(records):
     # persistence re-fits from the window alone, so live and cached forecasts agree exactly
     cached = gym.make("DeckLanding-v0", **kwargs(records, predictor="persistence"))
@@ -321,7 +325,7 @@ def test_records_from_paths_and_the_carrier_hull(tmp_path, records):
     path = save_motion(records[0], tmp_path / "rec.npz")
     env = gym.make("DeckLanding-v0", **kwargs([str(path)]))
     obs, info = env.reset(seed=0)
-    assert env.unwrapped.records[0].fingerprint() is not None
+    assert env.unwrapped.records[0].fingerprint() == records[0].fingerprint()  # loaded exactly
     assert env.observation_space.contains(obs)
     carrier = gym.make("DeckLanding-v0", **kwargs(records, geometry="carrier"))
     g = carrier.unwrapped.geometry
@@ -329,25 +333,46 @@ def test_records_from_paths_and_the_carrier_hull(tmp_path, records):
     assert carrier.unwrapped.limits.zone_x_max == pytest.approx(g.zone_x_max)
     obs, info = carrier.reset(seed=0)
     v = carrier.unwrapped.layout.decode(obs)
-    # nominal hook-to-ramp clearance for the carrier is 70 m * tan(3.5 deg) = 4.3 m
-    assert -5.0 < v["pred_ramp_clearance"] < 12.0
+    # the oracle's predicted hook-to-ramp clearance is the true one of this start on the
+    # glideslope (70 m * tan(3.5 deg) = 4.3 m over a still deck; here the deck moves)
+    s = carrier.unwrapped.scenario(info["record_index"])
+    truth = s.truth.ramp_clearance[s.start_at(info["time_s"]) - s.grid.first_start]
+    assert v["pred_ramp_clearance"] == pytest.approx(truth, abs=1e-4)
+    assert abs(truth - 70.0 * TAN) > 0.1  # a moving deck: not the still deck's value
     ddg = gym.make("DeckLanding-v0", **kwargs(records, geometry="ddg51"))
     assert ddg.unwrapped.geometry.ramp_dx == pytest.approx(-10.0)
 
 
-@pytest.mark.parametrize("duration", [50.0 + 20.0, 50.0 + 20.0 + 0.05, 71.0])
-def test_records_at_the_edge_of_too_short_fail_at_construction_or_work(duration):
-    rec = sea_record(duration=duration)
-    try:
-        env = gym.make("DeckLanding-v0", **kwargs([rec]))
-    except ValueError as exc:
-        assert "too short" in str(exc)
-        return
-    obs, info = env.reset(seed=0)  # constructed: an episode must run
-    done = False
-    while not done:
+def test_a_record_just_too_short_fails_at_construction():
+    # 50 s of history + 18 s groove + 2 s search, but the truth rows need one sample more
+    # (70.05 s at 20 Hz): the error says what the record needs, not 70 s
+    with pytest.raises(ValueError, match=r"^record 0: record is too short: 70 s, but the "
+                                         r"history before the first decision \(50 s\) plus one "
+                                         r"approach \(18 s groove \+ 2 s touchdown search\) "
+                                         r"needs 70\.05 s$"):
+        gym.make("DeckLanding-v0", **kwargs([sea_record(duration=70.0)]))
+    with pytest.raises(ValueError, match=r"record is too short: 69\.5 s, .* needs 70\.05 s$"):
+        gym.make("DeckLanding-v0", **kwargs([sea_record(duration=69.5)]))
+
+
+@pytest.mark.parametrize("duration,n_starts", [(50.0 + 20.0 + 0.05, 1), (71.0, 2)])
+def test_records_just_long_enough_run_an_episode(duration, n_starts):
+    env = gym.make("DeckLanding-v0", **kwargs([sea_record(duration=duration)]))
+    g = env.unwrapped.scenario(0).grid
+    assert g.n_starts == n_starts and float(g.time(g.first_start)) == pytest.approx(50.0)
+    # the random start reaches every valid start, the last one included
+    starts = {env.reset(seed=s)[1]["time_s"] for s in range(12)}
+    assert starts == {50.0 + 0.5 * i for i in range(n_starts)}
+    obs, info = env.reset(seed=0)  # an episode runs to its end on the last sample
+    steps = 0
+    while True:
         obs, r, term, trunc, info = env.step(0)
-        done = term or trunc
+        steps += 1
+        if term or trunc:
+            break
+    # this seeded sea and approach end in a trap, inside the record
+    assert info["outcome"] == "trap" and term and not trunc
+    assert info["time_s"] <= duration and steps == int(round(info["elapsed_s"] / 0.5))
 
 
 START = 60.0  # approach start; nominal touchdown at START + 18 s
@@ -618,8 +643,8 @@ def test_approach_n_is_the_same_whatever_was_decided_before():
     env = make_env(make_record(duration=1200.0), **kw)
     env.reset(seed=12)
     obs, _, _, _, info = env.step(1)
-    assert info["time_s"] != seen[0][0] or env.unwrapped.layout.decode(obs)["glidepath_dev"] \
-        != seen[0][2]
+    assert info["time_s"] != seen[0][0]  # another start and pattern
+    assert env.unwrapped.layout.decode(obs)["glidepath_dev"] != seen[0][2]  # another draw
 
 
 def test_budget_exhausted_terminates():
@@ -663,9 +688,12 @@ def test_next_approach_start_wraps_over_the_starts():
     from deck_env.env import next_approach_start
 
     assert next_approach_start(10, 36, 120, 5, 500) == (166, False)
+    # due exactly at the last start: taken there, no wrap; one step later wraps to the first
+    assert next_approach_start(344, 36, 120, 5, 500) == (500, False)
+    assert next_approach_start(345, 36, 120, 5, 500) == (5, True)
     assert next_approach_start(400, 36, 120, 5, 500) == (5 + (556 - 5) % 496, True)
-    k, wrapped = next_approach_start(500, 36, 120, 5, 500)
-    assert wrapped and 5 <= k <= 500
+    # from the last start: 656 is 156 past it, so 155 past the first start (496 starts)
+    assert next_approach_start(500, 36, 120, 5, 500) == (160, True)
 
 
 def test_reset_options_are_checked():
@@ -683,6 +711,17 @@ def test_reset_options_are_checked():
         with pytest.raises(ValueError, match=r"options\['start_time'\] must be a (finite )?time"):
             env.reset(options={"record": 0, "start_time": bad})
     env.reset(options={"record": np.int64(0)})  # a numpy integer is an index
+    with pytest.raises(ValueError, match=r"options\['record'\] must be an integer in \[0, 1\)"):
+        env.reset(options={"record": 1})  # one past the last record
+    # the first and the last valid start are accepted, half a step beyond either is not
+    g = env.unwrapped.scenario(0).grid
+    lo, hi = float(g.time(g.first_start)), float(g.time(g.last_start))
+    for t in (lo, hi):
+        _, info = env.reset(options={"record": 0, "start_time": t})
+        assert info["time_s"] == t
+    for t in (lo - g.dt, hi + g.dt):
+        with pytest.raises(ValueError, match="outside the valid approach starts"):
+            env.reset(options={"record": 0, "start_time": t})
 
 
 def test_calibration_outcome_table_api():
@@ -734,18 +773,20 @@ def test_a_spike_in_the_measured_deck_changes_the_observation_not_the_outcome(mo
     # an always-land episode: the same outcome, touchdown and rewards, other observations
     for env in (clean, faulty):
         env.reset(seed=0, options={"record": 0, "start_time": START})
-    assert clean.unwrapped.oracle_outcome() == faulty.unwrapped.oracle_outcome()
+    assert clean.unwrapped.oracle_outcome() == faulty.unwrapped.oracle_outcome() == "trap"
     sa, sb = fly(clean), fly(faulty)
     assert len(sa) == len(sb)
     assert [s[1:4] for s in sa] == [s[1:4] for s in sb]
     assert [s[4] for s in sa] == [s[4] for s in sb]
-    assert sa[-1][4]["outcome"] is not None and sa[-1][4]["touchdown"]
+    assert sa[-1][4]["outcome"] == "trap" and set(sa[-1][4]["touchdown"]) >= {
+        "sink_rate", "touchdown_x", "ramp_clearance", "roll", "pitch", "time_s"}
     lay = clean.unwrapped.layout
     z_a = np.array([lay.decode(s[0])["deck_z"] for s in sa])
     z_b = np.array([lay.decode(s[0])["deck_z"] for s in sb])
     assert np.abs(z_b - z_a).max() > 2.0  # the spike is in what the agent sees
 
 
+@pytest.mark.slow
 def test_sensor_noise_off_reproduces_the_noise_free_observations_exactly():
     rec = make_record(heave=lambda t: 0.6 * np.sin(0.6 * t),
                       pitch=lambda t: 0.3 * np.sin(0.5 * t))
@@ -927,3 +968,40 @@ def test_the_realised_ramp_clearance_is_observed_only_once_the_ramp_is_passed(pr
     # 4.28 m for persistence (the step has not happened yet at any decision time before it)
     want = 0.0 if predictor == "none" else 70.0 * TAN
     assert before and all(c == pytest.approx(want, abs=1e-3) for c in before[:-1]), before
+
+
+def test_no_second_wave_off_is_offered_or_reported_while_one_flies():
+    # the rising deck of the late wave-off: called at 2.0 s to go, it flies on (in progress at
+    # 1.5 s to go, before the ramp) and strikes the ramp at 1.30 s, reported at 1.0 s
+    heave = lambda t: np.clip(3.0 * (t - (T_NOM - 3.3)), 0.0, 6.0)  # noqa: E731
+    env = make_env(make_record(heave=heave))
+    u = env.unwrapped
+    env.reset(seed=0, options={"record": 0, "start_time": START})
+    for _ in range(32):
+        env.step(0)
+    assert u.action_masks().tolist() == [True, True] and u.wave_off_allowed()
+    _, r, term, trunc, info = env.step(1)
+    assert info["outcome"] is None and info["wave_off_in_progress"] and (r, term) == (0.0, False)
+    assert info["time_to_go"] == pytest.approx(1.5)  # still before the ramp (1.30 s)
+    # in progress: no second wave-off, whatever the time to go; a call is ignored
+    assert u.action_masks().tolist() == [True, False] and not u.wave_off_allowed()
+    _, r, term, trunc, info = env.step(1)
+    assert info["wave_off_ignored"] and info["outcome"] == "ramp_strike" and term and not trunc
+    # ended: the wave-off is no longer in progress
+    assert not info["wave_off_in_progress"] and info["wave_off_touched_deck"]
+
+
+def test_the_deck_state_observed_is_the_measured_one_at_the_step():
+    # a deck rising 1 cm/s, no pitch or roll, no sensor noise: the observed deck height and
+    # rate at each step are the record's at that step's time (not the next step's)
+    env = make_env(make_record(heave=lambda t: 0.01 * t), sensor_noise=0)
+    lay = env.unwrapped.layout
+    obs, info = env.reset(seed=0, options={"record": 0, "start_time": START})
+    seen = [(info["time_s"], lay.decode(obs))]
+    for _ in range(5):
+        obs, _, _, _, info = env.step(0)
+        seen.append((info["time_s"], lay.decode(obs)))
+    assert [t for t, _ in seen] == pytest.approx([START + 0.5 * j for j in range(6)])
+    for t, v in seen:
+        assert v["deck_z"] == pytest.approx(0.01 * t, abs=1e-6)
+        assert v["deck_vz"] == pytest.approx(0.01, abs=1e-6)

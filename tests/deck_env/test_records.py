@@ -57,6 +57,7 @@ def test_splits_definition():
         SPLITS["train"] = (0,)  # read-only: one definition
 
 
+@pytest.mark.slow
 def test_synthetic_validation_and_test_splits_are_six_realizations_each():
     recs = records_for_split(None, "validation", ("low", "high"), duration_s=30.0)
     val = [5, 6, 11, 12, 13, 14]
@@ -73,6 +74,7 @@ def test_synthetic_validation_and_test_splits_are_six_realizations_each():
     assert len({r.fingerprint() for r in every}) == 15
 
 
+@pytest.mark.slow
 def test_env_replays_the_validation_split():
     env = gym.make("DeckLanding-v0", split="validation", predictor="oracle", use_cache=False,
                    record_duration_s=300.0)
@@ -209,6 +211,7 @@ def test_the_sea_setting_reaches_the_synthesis_and_only_it(monkeypatch, pools):
         records_for_split(None, "train", sea="choppy")
 
 
+@pytest.mark.slow
 def test_synthesised_records_are_cached_on_disk_and_checked(tmp_path, monkeypatch, caplog):
     """The first process synthesises and writes each record (NPZ + fingerprint JSON) to the
     cache; the next loads it, the same record bit for bit, without synthesising; an edited
@@ -250,3 +253,26 @@ def test_synthesised_records_are_cached_on_disk_and_checked(tmp_path, monkeypatc
     monkeypatch.chdir(tmp_path)
     fresh()  # no cache: memory only, nothing written anywhere here
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_each_sea_model_and_realization_has_its_own_cached_record(tmp_path, monkeypatch):
+    from deck_env.forecasts import ForecastCache
+    from deck_env.motion import synthesis
+    from deck_env.records import records_for_split
+
+    cache = ForecastCache(tmp_path)
+
+    def fresh(sea):
+        monkeypatch.setattr(synthesis, "_SET_CACHE", {})  # a new process's memory
+        return records_for_split(None, "train", ("moderate",), duration_s=60.0, sea=sea,
+                                 cache=cache)
+
+    long_ = fresh("long-crested")
+    short = fresh("short-crested")
+    assert [r.metadata.realization for r in short] == list(SPLITS["train"])
+    prints = [r.fingerprint() for r in long_ + short]
+    assert len(set(prints)) == 6  # no record served for another sea or realization
+    assert len(sorted(tmp_path.glob("moderate-*-record-*.npz"))) == 6
+    # and each loads back as itself
+    assert [r.fingerprint() for r in fresh("long-crested")] == prints[:3]
+    assert [r.fingerprint() for r in fresh("short-crested")] == prints[3:]

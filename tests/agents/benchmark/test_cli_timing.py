@@ -51,7 +51,24 @@ def test_a_warm_run_needs_its_cold_run_first(tmp_path):
         run([TimedRun("warm", ("--quick",), False)], workdir=tmp_path, log=lambda m: None)
 
 
+@pytest.mark.slow
 def test_a_failing_command_raises_with_its_error(tmp_path):
     with pytest.raises(RuntimeError, match=r"(?s)failed \(exit 2\).*--episodes must be >= 1"):
         cli_timing.time_command(["evaluate", "--episodes", "0", "-o", str(tmp_path / "o")],
                                 log=lambda m: None)
+
+
+def _timed(name, wall):
+    return cli_timing.Timing(name=name, command="deck-landing evaluate", cold=True,
+                             wall_s=wall, stages_s={}, load_before=0.1, load_after=0.2)
+
+
+def test_the_target_at_its_threshold():
+    name = "evaluate (defaults), cold cache"
+    for wall, met, said in ((TARGET_S, True, "**met**"), (TARGET_S + 0.5, False, "**not met**")):
+        data = summary([_timed(name, wall)])
+        assert data["target_met"] is met
+        assert (f"Target: `deck-landing evaluate` (defaults) within {TARGET_S:.0f} s from a "
+                f"cold cache on this machine: {said}.") in markdown(data).splitlines()
+    data = summary([_timed("q cold", 10.0)])  # the defaults not timed: no verdict
+    assert data["target_met"] is None and "cache on this machine: not timed." in markdown(data)

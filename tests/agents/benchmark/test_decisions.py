@@ -88,6 +88,7 @@ def bench_run(small_records):
         yield run
 
 
+@pytest.mark.slow
 def test_small_benchmark_end_to_end(bench_run):
     b = bench_run()
     for p in ("none", "oracle"):
@@ -132,6 +133,7 @@ def test_small_benchmark_end_to_end(bench_run):
     assert again.comparisons["oracle - oracle agent"].cost == cmp.cost
 
 
+@pytest.mark.slow
 def test_the_report_carries_power_targets_and_provenance(bench_run, tmp_path):
     import json
 

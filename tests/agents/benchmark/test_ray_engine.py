@@ -102,6 +102,7 @@ def _same_points(a, b) -> None:
     assert a.rows() == b.rows() and a.seeds == b.seeds and a.env_kwargs == b.env_kwargs
 
 
+@pytest.mark.slow
 def test_threshold_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) -> None:
     from agents.benchmark.sweep import threshold_sweep
 
@@ -114,6 +115,7 @@ def test_threshold_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) 
     assert serial.points[0].episodes != serial.points[1].episodes
 
 
+@pytest.mark.slow
 def test_rotorcraft_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir) -> None:
     from agents.benchmark.sweep import threshold_sweep
     from deck_env import ROTORCRAFT_ENV_ID
@@ -129,6 +131,7 @@ def test_rotorcraft_sweep_on_ray_equals_the_serial_sweep(ray_session, cache_dir)
                for o in e.outcomes)
 
 
+@pytest.mark.slow
 def test_cli_sweep_on_ray_writes_the_serial_report(ray_session, cache_dir, tmp_path,
                                                    capsys) -> None:
     common = ["--predictors", "none", "--values", "0.2", "--episodes", "6",
@@ -149,6 +152,7 @@ def test_cli_sweep_on_ray_writes_the_serial_report(ray_session, cache_dir, tmp_p
     assert episodes("serial") == episodes("ray") and len(episodes("ray")) == 13
 
 
+@pytest.mark.slow
 def test_training_seeds_on_ray_equal_serial_training(ray_session, cache_dir, tmp_path,
                                                      monkeypatch) -> None:
     import torch
@@ -179,6 +183,63 @@ def test_training_seeds_on_ray_equal_serial_training(ray_session, cache_dir, tmp
     assert cfg["seed"] == 1 and cfg["hyperparams"] == serial.config["hyperparams"]
 
 
+@pytest.mark.slow
+def test_a_sweep_of_two_predictors_on_one_ray_worker_keeps_their_envs_apart(ray_session,
+                                                                              cache_dir) -> None:
+    """Both trials on one worker (each takes both CPUs; Tune reuses the actor): its env cache
+    must give the second predictor its own env, as two separate serial sweeps do."""
+    from agents.benchmark.ray_engine import threshold_sweep_ray
+    from agents.benchmark.sweep import threshold_sweep
+
+    args = dict(env_kwargs={"cache_dir": cache_dir}, n_episodes=6, include_oracle=False,
+                progress=False)
+    on_ray = threshold_sweep_ray(["none", "oracle"], [0.1], cpus_per_trial=2.0, **args)
+    alone = [threshold_sweep([p], [0.1], **args).points[0] for p in ("none", "oracle")]
+    assert [p.predictor for p in on_ray.points] == ["none", "oracle"]
+    for p, q in zip(on_ray.points, alone, strict=True):
+        assert p.episodes == q.episodes, p.predictor
+    assert alone[0].episodes != alone[1].episodes  # the two predictors' episodes differ
+
+
+def test_a_workers_env_cache_keeps_two_predictors_apart(cache_dir) -> None:
+    """The worker-side job runner (no Ray needed): one process, two predictors, two envs."""
+    from agents.base import unwrapped
+    from agents.benchmark import ray_trials
+    from agents.evaluation import evaluate
+    from agents.registry import threshold_agent
+
+    seeds = [1_000_000, 1_000_001, 1_000_002]
+    got = {}
+    for p in ("none", "oracle"):
+        kw = {"cache_dir": cache_dir, "predictor": p}
+        agent = threshold_agent(p, margin=0.1)
+        got[p] = ray_trials.run_job(agent, kw, seeds)
+        assert unwrapped(ray_trials._ENVS.get(kw)).config.predictor == p
+        assert got[p] == list(evaluate(agent, kw, seeds=seeds, n_episodes=None,
+                                       progress=False).episodes), p
+    assert got["none"] != got["oracle"]
+
+
+def test_worker_paths_and_seeds(tmp_path, monkeypatch) -> None:
+    from agents.benchmark import ray_engine
+    from agents.benchmark.ray_trials import worker_env_kwargs
+
+    monkeypatch.chdir(tmp_path)
+    kw = worker_env_kwargs({"cache_dir": "rel/cache", "predictor": "ar"})
+    assert kw == {"cache_dir": str(tmp_path.resolve() / "rel" / "cache"), "predictor": "ar"}
+    zip_path = tmp_path / "m" / "ppo.zip"
+    assert ray_engine._target("model_eval/evaluations.npz", zip_path) == \
+        tmp_path / "m" / "ppo_eval" / "evaluations.npz"
+    for rel in ("model_eval/../../evil.py", "model_eval/..", "other/x", "model_eval/"):
+        with pytest.raises(RuntimeError, match="unexpected file"):
+            ray_engine._target(rel, zip_path)
+    assert ray_engine.check_seeds([2, 0, 1]) == [2, 0, 1]
+    for seeds, why in (([0, 1, 0], "distinct"), ([], "at least one"), ([-1], ">= 0")):
+        with pytest.raises(ValueError, match=why):
+            ray_engine.check_seeds(seeds)
+
+
+@pytest.mark.slow
 def test_cli_train_on_ray_saves_every_seed(ray_session, cache_dir, tmp_path, capsys) -> None:
     out = tmp_path / "models" / "ppo.zip"
     rc = main(["train", "--engine", "ray", "--seeds", "3,4", "--timesteps", "64",
@@ -248,6 +309,7 @@ def test_ray_not_installed_names_the_extra(monkeypatch, tmp_path, capsys) -> Non
         train_seeds_ray("ppo", [0])
 
 
+@pytest.mark.slow
 def test_unreachable_address_fails_fast_and_writes_nothing(tmp_path, capsys) -> None:
     pytest.importorskip("ray.tune")
     address = f"127.0.0.1:{_closed_port()}"
@@ -287,6 +349,7 @@ def test_address_checks(monkeypatch) -> None:
         RaySession(address="127.0.0.1:6379", num_cpus=2)
 
 
+@pytest.mark.slow
 def test_agents_import_and_parse_without_ray() -> None:
     code = (
         "import sys\n"
@@ -312,6 +375,7 @@ def _attempts(folder: Path, trial: int) -> int:
     return len(list(folder.glob(f"ran-{trial}-*")))
 
 
+@pytest.mark.slow
 def test_a_killed_worker_is_retried_and_the_finished_trials_are_kept(ray_session, tmp_path):
     from agents.benchmark.ray_engine import run_trials
 
@@ -335,6 +399,7 @@ def test_a_killed_worker_is_retried_and_the_finished_trials_are_kept(ray_session
     assert [_attempts(tmp_path, i) for i in range(3)] == [1, 1, 2]  # ... and only it
 
 
+@pytest.mark.slow
 def test_a_trial_failing_every_attempt_is_one_line_naming_it(ray_session, tmp_path):
     from agents.benchmark.ray_engine import TrialFailedError, run_trials
 
@@ -380,6 +445,7 @@ def test_job_labels_name_the_agent_predictor_and_seeds() -> None:
                                              (b"HTTP/1.1 400 Bad Request\r\n\r\n",
                                               "it answered b'HTTP/1.1 "),
                                              (b"", "it closed the connection")])
+@pytest.mark.slow
 def test_another_service_at_the_address_is_refused_fast(reply, said, tmp_path, capsys) -> None:
     pytest.importorskip("ray.tune")
     with _server(reply) as port:
@@ -417,6 +483,7 @@ def test_the_connect_timeout_setting(monkeypatch) -> None:
         RaySession("127.0.0.1:6379", connect_timeout_s=0)
 
 
+@pytest.mark.slow
 def test_the_probe_passes_a_real_ray_head(ray_session) -> None:
     import ray
 
@@ -427,6 +494,7 @@ def test_the_probe_passes_a_real_ray_head(ray_session) -> None:
     check_connects(address, timeout_s=90.0)  # and a driver connects to it
 
 
+@pytest.mark.slow
 def test_a_grpc_service_that_is_no_ray_head_is_refused_at_the_timeout() -> None:
     pytest.importorskip("ray.tune")
     from agents.benchmark.ray_engine import check_address, check_connects

@@ -107,3 +107,112 @@ def test_the_sweep_table_uses_the_metric_vocabulary():
     assert "25.0 [" in lines[2] and "window=6" in lines[2] and "margin=" not in lines[2]
     assert lines[-1].startswith("oracle agent")
     assert "unsafe / episode [%]" in text_table([])  # the same heading in evaluate's table
+
+
+def test_foresight_target_counts_a_cost_separation_alone():
+    # the same unsafe landings (none), but AR waves off every other approach: costlier, met
+    ar = _episodes(lambda i: ["wave_off", "trap"] if i % 2 else ["trap"])
+    perfect = _episodes(lambda i: ["trap"])
+    lines = foresight_lines(_bench(ar, perfect))
+    assert "**met**" in lines[2] and "costs more" in lines[4]
+    assert lines[5].endswith("a tie (the interval includes 0).")
+
+
+def test_foresight_an_unsafe_interval_touching_zero_is_a_tie():
+    # one unsafe landing in 200 episodes: the bootstrap interval's low end is exactly 0
+    ar = _episodes(lambda i: ["low_ramp_clearance"] if i == 7 else ["trap"])
+    perfect = _episodes(lambda i: ["trap"])
+    lines = foresight_lines(_bench(ar, perfect))
+    assert "[+0.0, +" in lines[5] and lines[5].endswith("a tie (the interval includes 0).")
+    assert "**not met**" in lines[2] and " tie (" in lines[4]
+
+
+def _point(episodes):
+    from agents.evaluation import summarize
+
+    summary, details = summarize(list(episodes), n_boot=200)
+    return SimpleNamespace(episodes=episodes, summary=summary, details=details)
+
+
+def _policy_bench(policy, tests, validation_costs):
+    """A benchmark with a policy row on AR and the selected thresholds of ``tests`` (predictor
+    -> test episodes), each with its validation expected cost."""
+    from agents.benchmark.decisions import Row
+
+    preds = {}
+    for p, eps in tests.items():
+        val = SimpleNamespace(summary={"expected_cost": SimpleNamespace(
+            value=validation_costs[p])})
+        preds[p] = SimpleNamespace(selected={"margin": 0.1, "decision_window_s": 5.0},
+                                   test_selected=_point(eps), selected_validation=val)
+    row = _point(policy)
+    rows = [Row("policy", "ar", {}, row.summary, row.details, policy)]
+    return BenchmarkResult(rows=rows, predictors=preds, oracle=_point(tests["oracle"]),
+                           value_of_predictor={},
+                           settings={"costs": Costs(), "env_id": ENV_ID})
+
+
+def test_the_policy_target_is_met_only_when_cheaper_than_the_best_threshold_on_validation():
+    from agents.benchmark.reports import policy_comparison
+
+    trap = _episodes(lambda i: ["trap"])
+    waves = _episodes(lambda i: ["wave_off", "trap"] if i % 2 else ["trap"])
+    # sine is the best deployable threshold on validation (the oracle is not deployable, AR is
+    # cheaper on test, which never chooses): the target is judged against sine
+    validation = {"ar": 0.3, "sine": 0.2, "oracle": 0.0}
+    for policy, sine, met, outcome in ((trap, waves, True, "cheaper"),
+                                       (waves, waves, False, "tie"),
+                                       (waves, trap, False, "costlier")):
+        bench = _policy_bench(policy, {"ar": trap, "sine": sine, "oracle": trap}, validation)
+        text = policy_comparison(bench, "policy")
+        got = bench.extra["policy_vs_best_threshold"]
+        assert got["threshold"] == "sine (margin 0.1, window 5 s)"
+        assert bench.extra["policy_verdict"]["target_met"] is met
+        assert bench.extra["policy_verdict"]["outcome"] == outcome
+        assert f"**{'met' if met else 'not met'}** (policy " in text
+
+
+def _curve_point(timesteps, cost):
+    return {"timesteps": timesteps, "expected_cost": cost, "ci95": [cost - 0.01, cost + 0.01],
+            "unsafe_landing_rate": 0.0, "wave_offs_per_episode": 1.0,
+            "budget_exhausted_rate": 0.0, "action1_per_episode": 0.5}
+
+
+def test_a_missed_target_says_why_from_the_learning_curve():
+    from agents.benchmark.reports import POLICY_BUDGET_S, policy_comparison
+    from agents.evaluation import VALIDATION_SEEDS
+
+    trap = _episodes(lambda i: ["trap"])
+    waves = _episodes(lambda i: ["wave_off", "trap"] if i % 2 else ["trap"])
+    bench = _policy_bench(waves, {"ar": trap, "sine": waves, "oracle": trap},
+                          {"ar": 0.3, "sine": 0.2, "oracle": 0.0})
+    # the best threshold's validation episodes: a wave-off in each, 0.05 per episode
+    val_eps = tuple(EpisodeRecord(seed=s, outcomes=("wave_off", "trap"), oracle_at_wave_offs=(),
+                                  elapsed_s=20.0, recovery_time_s=None, terminated=True,
+                                  truncated=False, total_reward=0.0, n_steps=40)
+                    for s in VALIDATION_SEEDS[:4])
+    bench.predictors["sine"].selected_validation.episodes = val_eps
+
+    def config(costs, wall):
+        curve = [_curve_point(256 * i, c) for i, c in enumerate(costs)]
+        return {"algo": "maskable-ppo", "wall_time_s": wall, "settings": {},
+                "validation": {"n_episodes": 4, "seeds": "VALIDATION_SEEDS[:4]",
+                               "curve": curve, "select": "upper", "selected_timesteps": 256,
+                               "selected_expected_cost": costs[1]}}
+
+    # one checkpoint below the threshold's 0.05, one equal to it (not below), one above
+    text = policy_comparison(bench, "policy", config([0.06, 0.04, 0.05], POLICY_BUDGET_S))
+    assert bench.extra["policy_verdict"]["target_met"] is False  # a tie on the test episodes
+    why = next(x for x in text.splitlines() if x.startswith("Why the target was missed"))
+    assert why.startswith("Why the target was missed, from the numbers: 1 of 3 checkpoints "
+                          "cost less than the best threshold on the validation episodes (the "
+                          "selected one 0.0400 against 0.0500), but on the test episodes the "
+                          "difference is +0.0000 with a paired 95 % interval [+0.0000, "
+                          "+0.0000] that does not lie below 0.")
+    assert f"Training wall time {POLICY_BUDGET_S:g} s, within the" in text
+    text = policy_comparison(bench, "policy", config([0.06, 0.05, 0.07], POLICY_BUDGET_S + 1))
+    why = next(x for x in text.splitlines() if x.startswith("Why the target was missed"))
+    assert why.startswith("Why the target was missed, from the numbers: 0 of 3 checkpoints "
+                          "cost less than the best threshold on the validation episodes: "
+                          "training never improved on the threshold agent there.")
+    assert f"Training wall time {POLICY_BUDGET_S + 1:g} s, over the" in text

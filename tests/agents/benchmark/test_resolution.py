@@ -135,6 +135,7 @@ def test_first_approach_estimator_by_hand():
         approach_level(a, c, shares, Costs())
 
 
+@pytest.mark.slow
 def test_the_shares_are_the_envs_first_approach_distribution():
     """The population shares from every start (approach_outcomes) match what always landing
     gives the env's first approaches (an unbiasedness check of the strata's weights)."""

@@ -53,6 +53,7 @@ def _record(seed, duration=200.0):
                                   "realization": seed})
 
 
+@pytest.mark.slow
 def test_cache_clear_removes_the_shrinkage_weights_and_calibrations_too(tmp_path, capsys):
     """One cache owns every file the project writes: tables, shrinkage weights, calibrations."""
     records = {"train": [_record(0)], "validation": [_record(5)], "test": [_record(3)]}

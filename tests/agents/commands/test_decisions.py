@@ -19,6 +19,7 @@ def cache_dir(tmp_path_factory):
     return str(tmp_path_factory.mktemp("cli-cache"))
 
 
+@pytest.mark.slow
 def test_evaluate_quick_end_to_end(tmp_path, cache_dir, capsys) -> None:
     out = tmp_path / "report"
     rc = main(["evaluate", "--quick", "-o", str(out), "--episodes", "20",
@@ -41,6 +42,7 @@ def test_evaluate_quick_end_to_end(tmp_path, cache_dir, capsys) -> None:
     assert "## Decision window" in md
 
 
+@pytest.mark.slow
 def test_sweep_and_play(tmp_path, cache_dir) -> None:
     rc = main(["sweep", "-o", str(tmp_path / "sw"), "--predictors", "none", "--values", "0,0.5",
                "--episodes", "8", "--cache-dir", cache_dir, "--jobs", "1", "--no-progress"])
@@ -107,6 +109,7 @@ def rotorcraft_cache_dir(tmp_path_factory):
     return str(tmp_path_factory.mktemp("cli-rotorcraft-cache"))
 
 
+@pytest.mark.slow
 def test_evaluate_rotorcraft_quick(tmp_path, rotorcraft_cache_dir, capsys) -> None:
     out = tmp_path / "report"
     rc = main(["evaluate", "--env", "rotorcraft", "--quick", "-o", str(out), "--episodes", "8",
@@ -124,6 +127,7 @@ def test_evaluate_rotorcraft_quick(tmp_path, rotorcraft_cache_dir, capsys) -> No
     assert {r["agent"] for r in data["rows"]} >= {"energy-index", "oracle agent", "threshold"}
 
 
+@pytest.mark.slow
 def test_sweep_play_and_train_rotorcraft(tmp_path, rotorcraft_cache_dir) -> None:
     rc = main(["sweep", "--env-id", "DeckLandingRotorcraft-v0", "-o", str(tmp_path / "sw"),
                "--predictors", "none", "--values", "0,0.3", "--episodes", "4",
@@ -262,3 +266,15 @@ def test_new_dirs_are_removed_only_when_new_and_empty(tmp_path) -> None:
     with _new_dirs_removed_on_error([tmp_path / "ok"]):  # success: nothing removed
         (tmp_path / "ok").mkdir()
     assert (tmp_path / "ok").is_dir()
+
+
+def test_the_argument_checks_at_their_edges() -> None:
+    from agents.commands.decisions import _at_least, _check_windows
+
+    _check_windows([1.0, 18.0])  # the groove's ends are allowed
+    for bad in (0.99, 18.01):
+        with pytest.raises(ValueError, match=r"--windows must lie in \[1, 18\] s"):
+            _check_windows([5.0, bad])
+    assert _at_least(1, "--episodes") == 1 and _at_least(None, "--episodes") is None
+    with pytest.raises(ValueError, match="--episodes must be >= 1, got 0"):
+        _at_least(0, "--episodes")

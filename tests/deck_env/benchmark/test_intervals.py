@@ -34,6 +34,7 @@ def interval_env(tmp_path_factory):
                     progress=False)
 
 
+@pytest.mark.slow
 def test_scores_and_reliability_on_a_short_record(interval_env):
     u = interval_env.unwrapped.prepare()
     s = score_intervals(u, "moderate")

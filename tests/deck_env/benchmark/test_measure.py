@@ -179,6 +179,7 @@ def test_run_steps_takes_every_step_in_chunks_and_resets_at_episode_ends():
     assert wall > 0 and cpu > 0
 
 
+@pytest.mark.slow
 def test_rotorcraft_calibration_rows_come_from_the_env():
     from deck_env.benchmark.report import rotorcraft_calibration_lines
     from deck_env.records import records_for_split

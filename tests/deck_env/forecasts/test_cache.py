@@ -472,6 +472,7 @@ def test_two_instances_differing_in_a_private_attribute_get_their_own_tables(tmp
     assert caplog.text.count("PrivateLevel) are cached under its attributes and its ") == 1
 
 
+@pytest.mark.slow
 def test_a_predictor_defined_in_python_c_runs_uncached_and_says_so(tmp_path):
     import subprocess
     import textwrap

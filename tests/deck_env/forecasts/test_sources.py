@@ -4,6 +4,7 @@ forecast, shrunk), immutability, and the built-ins' history known without an ins
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import deck_env
@@ -57,3 +58,35 @@ def test_forecast_sources_say_what_they_are_and_are_immutable(monkeypatch):
     monkeypatch.setattr(ARPredictor, "__init__", counting)
     sources._named_history_s.cache_clear()
     assert sources.builtin_history_s(50.0) == 600.0 and not built
+
+
+def _user_class():
+    class Level:
+        def __init__(self, k=1):
+            self.k = k
+
+        def fit(self, y, fs):
+            self.y_ = float(y[-1])
+            return self
+
+        def update(self, y):
+            self.y_ = float(y[-1])
+            return self
+
+        def predict(self, lead_times_s, derivative=0):
+            return np.full(np.shape(lead_times_s), self.y_)
+
+    return Level
+
+
+def test_a_user_predictors_identity_holds_its_class_and_parameters():
+    level = _user_class()
+    ia = forecast_source(level()).identity()
+    assert ia == {"name": "custom", "class": f"{__name__}._user_class.<locals>.Level",
+                  "params": {"k": 1}, "attributes": {"k": 1}}
+    assert forecast_source(level(k=2)).identity()["params"] == {"k": 2}
+    # a subclass with the same name ("custom") and parameters: told apart by its class alone
+    io = forecast_source(type("Other", (level,), {})()).identity()
+    assert io["class"] == f"{__name__}.Other" and io != ia
+    assert {k: v for k, v in io.items() if k != "class"} == {
+        k: v for k, v in ia.items() if k != "class"}

@@ -317,6 +317,7 @@ def test_code_version_covers_every_module_the_tables_import():
 
 @pytest.mark.parametrize("predictor", ["sine", "ar", "persistence"])
 @pytest.mark.parametrize("update", [None, 1.0])
+@pytest.mark.slow
 def test_live_observations_equal_cached_ones_exactly(predictor, update):
     """The on-board predictor tracks the record continuously in both modes: same seeds and
     actions give identical observations, across resets (back in time: snapshots) and pattern
@@ -349,6 +350,7 @@ def assert_live_equals_cached(kw, seeds=(5, 1, 9, 2), min_obs=40):
     return np.stack(seen)
 
 
+@pytest.mark.slow
 def test_live_observations_equal_cached_ones_with_sensor_noise():
     """Live mode forecasts from the measured record as the tables do, whatever the noise."""
     rec = sine_record(duration=260.0, seed=4)
@@ -362,6 +364,7 @@ def test_live_observations_equal_cached_ones_with_sensor_noise():
     assert noisy.shape == clean.shape and not np.array_equal(noisy, clean)
 
 
+@pytest.mark.slow
 def test_live_snapshots_stay_bounded_and_restores_are_exact():
     """Live mode keeps its tracker snapshots at fixed grid indices (every ``snapshot_every``-th
     update): jumping around the record many times adds none beyond those, and every row, reached
@@ -430,6 +433,7 @@ def test_default_history_is_the_longest_builtin_one():
     assert short.unwrapped.forecast_spec.history == pytest.approx(100.0)
 
 
+@pytest.mark.slow
 def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_path, caplog):
     from predictor import ShrunkPredictor
 

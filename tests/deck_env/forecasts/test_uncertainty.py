@@ -52,6 +52,7 @@ def _deck_forecasts(env, k_idx):
     return deck  # (m, 5, n_f)
 
 
+@pytest.mark.slow
 def test_unsafe_set_matches_monte_carlo_through_the_touchdown_solver():
     """The unsafe set and wave-off threshold in the deck offset x, integrated against a normal
     error, equal the fraction of seeded Monte Carlo offsets for which the solver (run on the
@@ -156,6 +157,7 @@ def interval_env(tmp_path_factory):
     return env, cache
 
 
+@pytest.mark.slow
 def test_interval_fields_are_finite_ordered_and_in_the_layout(interval_env):
     env, _ = interval_env
     u = env.unwrapped
@@ -231,6 +233,7 @@ def test_calibration_is_on_validation_cached_as_json_and_keys_the_tables(interva
 
 
 @pytest.mark.parametrize("predictor", ["ar", "persistence"])
+@pytest.mark.slow
 def test_live_interval_fields_equal_cached_ones_exactly(predictor):
     kw = dict(records=split_records(), split="test", predictor=predictor, use_cache=False,
               forecast_intervals=True, pattern_time_s=(20.0, 30.0))

@@ -844,6 +844,7 @@ def test_complex_values_in_text_refused(tmp_path):
 
 @pytest.mark.hardening
 # ------------------------------------------------------------------ 13. memory
+@pytest.mark.slow
 def test_csv_parse_memory_is_a_small_multiple_of_the_file(tmp_path):
     n = 100_000
     t = np.arange(n) / 20.0
@@ -1450,3 +1451,25 @@ def test_metadata_naming_a_path_is_refused_at_load(tmp_path, condition):
     with pytest.raises(ValueError, match=r"rec\.csv.*names a path"):
         load_motion(path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rec.csv"]
+
+
+def test_the_nominal_rate_leaves_bridged_gaps_out(tmp_path):
+    # 10 Hz with a 3 s gap, bridged by max_gap_s: the rate is the samples' 10 Hz, not the mean
+    # interval with the gap in it (0.129 s)
+    p, t = _gap_file(tmp_path, 3.0)
+    r = load_motion(p, columns={"time": "t", "heave": "z"}, resample=True, max_gap_s=5.0)
+    assert r.fs == 10.0 and r.metadata.extra["time_grid"]["nominal_fs"] == 10.0
+    assert r.n_samples == int(round((t[-1] - t[0]) * 10.0)) + 1 == 129
+    np.testing.assert_allclose(r.time, np.arange(129) / 10.0, rtol=0, atol=1e-9)
+
+
+def test_a_jittered_first_timestamp_is_snapped_onto_the_grid_of_the_others(tmp_path):
+    # 20 Hz exactly, but the first time written 1.6 % of a step late: the grid is anchored at
+    # the samples' median offset (0), not at the one late sample
+    t = np.arange(100) / 20.0
+    t[0] += 0.016 / 20.0
+    p = _hardening_write(tmp_path, "t,z\n" + _rows(t, np.arange(100.0)))
+    r = load_motion(p, columns={"time": "t", "heave": "z"})
+    assert r.metadata.extra["time_grid"]["action"] == "snapped" and r.fs == 20.0
+    np.testing.assert_allclose(r.time, np.arange(100) / 20.0, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(r.displacement("heave"), np.arange(100.0))

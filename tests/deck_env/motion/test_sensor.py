@@ -129,6 +129,7 @@ def test_heave_noise_is_5_cm_or_5_percent_whichever_is_larger():
     assert measure(big).metadata.extra["sensor_noise"]["channels"]["heave"]["sd"] > 0.05
 
 
+@pytest.mark.slow
 def test_the_angle_bias_spread_matches_its_setting_across_records():
     r = six_dof(duration=5.0)
     noise = SensorNoise(angle_bias_sd_deg=0.01)

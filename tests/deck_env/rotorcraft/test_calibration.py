@@ -48,6 +48,7 @@ def unsafe_share(outcomes):
     return float(np.mean([o in UNSAFE_OUTCOMES for o in outcomes]))
 
 
+@pytest.mark.slow
 def test_landing_at_the_first_hover_moment_is_unsafe_on_10_to_40_percent(envs):
     out = first_hover_outcomes(envs["moderate"])
     assert all(o in OUTCOMES for o in out) and "timeout" not in out
@@ -55,6 +56,7 @@ def test_landing_at_the_first_hover_moment_is_unsafe_on_10_to_40_percent(envs):
     assert unsafe_share(first_hover_outcomes(envs["low"])) < 0.02
 
 
+@pytest.mark.slow
 def test_short_crested_default_first_hover_unsafe_share_rises_with_the_condition():
     share = {c: unsafe_share(first_hover_outcomes(gym.make(
         "DeckLandingRotorcraft-v0", split="test", conditions=(c,), predictor="none",

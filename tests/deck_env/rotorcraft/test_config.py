@@ -43,7 +43,11 @@ def test_a_descent_too_slow_to_hold_in_memory_is_refused_naming_descent_rate(rec
     finally:
         tracemalloc.stop()
     assert peak < 16 * 2**20  # before anything is allocated (it asked for up to 1e300 GiB)
-    assert "MAX_MEMORY_BYTES" in str(err.value) or "no finite episode" in str(err.value)
+    if rate == 5e-324:  # the descent time overflows to inf: no episode at all
+        assert str(err.value).startswith("these settings give no finite episode: ")
+    else:
+        assert "before any table is computed, more than the limit of 4 GiB " \
+               "(deck_env.grid.MAX_MEMORY_BYTES)" in str(err.value)
     with pytest.raises(ValueError, match="descent_rate"):
         gym.make(ID, **kwargs(records, descent_rate=rate))
 

@@ -162,6 +162,7 @@ def test_gymnasium_vector_envs(records):
         envs.close()
 
 
+@pytest.mark.slow
 def test_sb3_vec_envs(records):
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -529,6 +530,19 @@ def test_an_abort_climbs_back_to_the_hover_by_hand_then_the_budget_times_out():
     assert outcomes(steps) == ["aborted", "timeout"]
     assert infos[-1]["elapsed_s"] == pytest.approx(30.0) and steps[-1][2]
     assert steps[-1][1] == -1.0 and infos[-1]["hover_time_left"] == 0.0
+
+
+def test_an_abort_back_at_the_hover_after_the_budget_ends_the_episode_with_a_timeout():
+    # the same abort, back at the hover 5.001 s after the first hover moment, but a 4 s
+    # budget: the episode ends there, charged the abort and the timeout together
+    env = make_env(make_record(), hover_budget_s=4.0)
+    steps = run(env, abort_after(2.0))
+    assert outcomes(steps) == ["aborted"]
+    obs, r, term, trunc, info = steps[-1]
+    rw = env.unwrapped.rewards
+    assert term and not trunc and info["aborts"] == 1 and info["hover_time_left"] == 0.0
+    assert r == pytest.approx(rw.abort + rw.timeout) and r == pytest.approx(-1.05)
+    assert info["time_s"] == pytest.approx(T_HOVER + 5.5)  # the first step after t_back
 
 
 def test_an_abort_too_late_still_touches_down():

@@ -111,6 +111,7 @@ def kernel_runs() -> dict[str, dict]:
 COLD_RTOL = 1e-6
 
 
+@pytest.mark.slow
 def test_startup_fits_agree_across_kernels(kernel_runs) -> None:
     a, b = (np.array(kernel_runs[k]["cold"]) for k in KERNELS)
     scale = kernel_runs[KERNELS[0]]["scale"]
