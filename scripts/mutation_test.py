@@ -1,14 +1,15 @@
-"""Mutation testing of the core numerics: plant small plausible bugs one at a time in a temporary
+"""Mutation testing: plant small plausible bugs one at a time in a temporary
 copy of the repository, run the tests that should catch each, and write docs/testing.md.
 
-The mutated modules: the short-crested sea's synthesis, spreading and roll-damping
-linearisation (``deck_env/motion/synthesis.py``, ``seas.py``, ``response.py``); the touchdown
-solver and classifier, the wave-off manoeuvre's path, the approach as flown and the aircraft's
-tracking error (``deck_env/touchdown.py``, ``flight.py``, ``approach.py``); the forecast cache
-key and its code version (``deck_env/forecasts/``); the interval and verdict rules
-(``predictor/_lib/intervals.py``, ``verdicts.py``), conformal intervals, per-lead shrinkage, the
-long-memory AR's stabilisation and the sine engine's update path (``predictor/``); the
-evaluation summary and the threshold agents (``agents/``).
+The mutated modules: every module with behaviour a user relies on. In deck_env, the sea's
+synthesis, spreading and roll damping; the touchdown solver and classifier, the wave-off, the
+approach as flown and its dispersion; the env's step, the observer and observation, the decision
+grid and table keys, the replay, the records and their splits, the rotorcraft's physics and env,
+the motion-file loaders, the forecast sources and the cache key. In predictor, the interval and
+verdict rules, conformal intervals (their use check and adaptive scale), per-lead shrinkage, the
+AR and the sine engine. In agents, the evaluation and its pairing, the statistics, the threshold,
+risk-aware, Energy Index and oracle agents, the registry, policy and SB3 training and selection,
+the safe SB3 loader, the Ray engine, the report verdicts and the CLI's argument checks.
 
     python scripts/mutation_test.py                    # every mutation, writes docs/testing.md
     python scripts/mutation_test.py --list             # the mutations, nothing run
@@ -33,8 +34,8 @@ shared); ``--jobs N`` runs N at once, each on its own copy of the tree, its base
 measured the same way. Every selection runs in one pytest process (``-p no:xdist``) and
 includes the tests marked slow (``DECK_LANDING_RUN_SLOW=1``).
 
-Not in CI (about 15 minutes); ``tests/test_mutation_harness.py`` tests the mutation-application
-logic and that every snippet below still applies.
+Not in CI (about an hour serially, less with ``--jobs 2``); ``tests/test_mutation_harness.py``
+tests the mutation-application logic and that every snippet below still applies.
 """
 
 from __future__ import annotations
@@ -1211,6 +1212,37 @@ MUTATIONS: tuple[Mutation, ...] = (
        "grid = t[0] + k * s", DE_SNAP_TESTS,
        "loader: snapped timestamps anchored at the first (jittered) sample, not the median "
        "offset"),
+    # -- predictor/conformal: the use a calibration holds for, the adaptive scale (issue 24) ---
+    _m("conf-use-cadence-longer-only", "predictor/conformal/_use.py", "        if n != step:",
+       "        if n > step:", ("tests/predictor/conformal/test_use.py::"
+                               "test_another_cadence_warns_once_naming_both",),
+       "use check: updates shorter than the calibrated step not reported"),
+    _m("conf-use-fresh-update-unseen", "predictor/conformal/_use.py",
+       "            if self.updates_since_fit:", "            if False:",
+       ("tests/predictor/conformal/test_use.py::"
+        "test_a_fresh_calibration_warns_after_an_update_not_after_refits",),
+       "use check: a fresh-fit calibration used in real time not reported"),
+    _m("conf-fresh-residuals-updated", "predictor/conformal/_fitting.py",
+       'mode="update" if use == "realtime" else "refit")', 'mode="update")',
+       ("tests/predictor/conformal/test_use.py::"
+        "test_fresh_residuals_are_fresh_fits_and_differ_from_real_time_ones",),
+       "calibrate(use='fresh') collects real-time residuals"),
+    _m("conf-adapt-miss-sign", "predictor/conformal/_adaptive.py",
+       "err_sum[idx] += miss - self.alpha", "err_sum[idx] += self.alpha - miss",
+       ("tests/predictor/conformal/test_adaptive.py::"
+        "test_factor_rises_on_misses_and_falls_on_hits_at_the_stated_rate",),
+       "adaptive scale: narrows after a miss, widens after a hit"),
+    _m("conf-adapt-stale-target-scored", "predictor/conformal/_adaptive.py",
+       "seen = pos >= 0", "seen = pos >= -np.inf",
+       ("tests/predictor/conformal/test_adaptive.py::"
+        "test_a_target_older_than_the_window_is_not_scored",),
+       "adaptive scale: a target that left the window scored against the window's first sample"),
+    _m("conf-adapt-factor-unused", "predictor/conformal/__init__.py",
+       "        return self.scale_ if a is None else self.scale_ * a.factor(flat)",
+       "        return self.scale_", ("tests/predictor/conformal/test_adaptive.py::"
+                                     "test_without_adapt_rate_nothing_is_learned_and_intervals_"
+                                     "are_unchanged",),
+       "adaptive scale: learned but not applied to the intervals"),
     # -- agents: policy and SB3 selection, the SB3 loader, the Ray engine, reports and verdicts
     # (issue 26; helper B adds here) ----------------------------------------------------------
     # policy_training.py: the checkpoint selection on validation, the splits, the owned settings
