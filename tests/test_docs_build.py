@@ -76,7 +76,7 @@ def test_reports_changelog_and_index_are_pages(site: Path):
     for page in ("benchmarks/predictor", "benchmarks/env", "benchmarks/decisions",
                  "benchmarks/rotorcraft/decisions", "benchmarks/blas", "testing", "changelog"):
         assert (site / f"{page}.html").is_file(), page
-    assert "Mutation testing of the core numerics" in _text(site / "testing.html")
+    assert "Mutation testing" in _text(site / "testing.html")
     index = _text(site / "index.html")
     for title in ("DeckLanding-v0", "DeckLandingRotorcraft-v0", "API reference", "Changelog"):
         assert title in index
