@@ -576,6 +576,24 @@ def is_plain(value: Any) -> bool:
     return False
 
 
+def _best_keeper() -> Any:
+    """A ``callback_on_new_best`` of SB3's ``EvalCallback``: a copy of the policy's parameters
+    at each new best validation evaluation (``state``, at ``timestep``), so :func:`train`
+    returns the model the evaluation selected, not the last one."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class KeepBest(BaseCallback):
+        state: dict[str, Any] | None = None
+        timestep: int | None = None
+
+        def _on_step(self) -> bool:
+            self.state = copy.deepcopy(self.model.policy.state_dict())
+            self.timestep = int(self.model.num_timesteps)
+            return True
+
+    return KeepBest()
+
+
 def train(
     algo: str = "ppo",
     env_kwargs: Mapping[str, Any] | None = None,
@@ -593,7 +611,9 @@ def train(
     verbose: int = 0,
     log_dir: str | os.PathLike | None = None,
 ) -> SB3Agent:
-    """Train ``algo`` ("ppo" or "dqn") and return it as an :class:`SB3Agent`.
+    """Train ``algo`` ("ppo" or "dqn") and return it as an :class:`SB3Agent`: the model at
+    the best validation evaluation (``EvalCallback``, every ``eval_freq`` timesteps; its
+    timestep is ``config["selected_timestep"]``), or the last one when ``eval_freq=0``.
 
     Args:
         env_kwargs: ``gymnasium.make`` kwargs; for this project's envs the training envs use
@@ -658,6 +678,7 @@ def train(
     show_bar = bool(progress) and sys.stderr.isatty()
     callbacks = []
     eval_cb = None
+    keeper = _best_keeper()
     if eval_freq > 0:
         eval_cb = EvalCallback(
             eval_env,
@@ -667,6 +688,7 @@ def train(
             log_path=None if eval_folder is None else str(eval_folder),
             deterministic=True,
             verbose=0,
+            callback_on_new_best=keeper,
             callback_after_eval=(_evaluation_logger(int(n_eval_episodes))
                                  if progress and not show_bar else None),
         )
@@ -681,6 +703,8 @@ def train(
             warnings.simplefilter("ignore", TqdmExperimentalWarning)
         model.learn(total_timesteps=total, callback=callbacks, progress_bar=show_bar)
     wall = time.perf_counter() - t0
+    if keeper.state is not None:  # the selected model, not the last
+        model.policy.load_state_dict(keeper.state)
     config = training_config(
         algo, env_id, train_kwargs, total=total, n_envs=n_envs, seed=seed, policy=policy,
         params=params, torch_threads=torch_threads, wall=wall,
@@ -689,7 +713,8 @@ def train(
         result={"last_eval_mean_reward": None if eval_cb is None
                 else float(eval_cb.last_mean_reward),
                 "best_eval_mean_reward": None if eval_cb is None
-                else float(eval_cb.best_mean_reward)})
+                else float(eval_cb.best_mean_reward),
+                "selected_timestep": keeper.timestep})
     agent = SB3Agent(model, config=config, path=zip_path)
     if zip_path is not None:
         save_model(model, zip_path, config)

@@ -268,6 +268,7 @@ _CONFIG_TYPES: dict[str, tuple[str, tuple[type, ...]]] = {
     "timesteps_per_s": ("a number or null", (int, float, type(None))),
     "last_eval_mean_reward": ("a number or null", (int, float, type(None))),
     "best_eval_mean_reward": ("a number or null", (int, float, type(None))),
+    "selected_timestep": ("an integer or null", (int, type(None))),
     "versions": ("an object", (dict,)),
 }
 

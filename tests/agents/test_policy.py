@@ -266,6 +266,22 @@ def test_sb3_train_evaluates_on_the_validation_split(monkeypatch, cache_dir, tmp
     assert timesteps == [32, 64] and results.tolist() == [2.0, 1.0]
     assert (agent.config["best_eval_mean_reward"], agent.config["last_eval_mean_reward"]) == \
         (2.0, 1.0)
+    # the returned (and saved) model is the one selected at 32 timesteps, not the last one
+    assert agent.config["selected_timestep"] == 32
+    import torch
+    from stable_baselines3 import PPO
+
+    best = PPO.load(eval_dir(tmp_path / "m.zip") / "best_model.zip", device="cpu")
+    saved = sb3.load(tmp_path / "m.zip")
+    for model in (agent.model, saved.model):
+        mine, theirs = model.policy.state_dict(), best.policy.state_dict()
+        assert mine.keys() == theirs.keys()
+        assert all(torch.equal(mine[k], theirs[k]) for k in mine)
+    final = train("ppo", env_kwargs=kw, total_timesteps=64, n_envs=2, seed=3, eval_freq=0,
+                  progress=False, hyperparams={"n_steps": 32, "batch_size": 32, "n_epochs": 1})
+    assert final.config["selected_timestep"] is None  # no evaluation: the last model
+    assert not all(torch.equal(v, best.policy.state_dict()[k])
+                   for k, v in final.model.policy.state_dict().items())
     # a split the caller gives is the training envs'; the selection stays on validation
     seen.clear()
     train("ppo", env_kwargs=dict(kw, split="train"), total_timesteps=32, n_envs=1,
