@@ -225,6 +225,30 @@ def plot_reliability(res: dict[str, Any], path: Any, metadata: Any = None) -> An
     return path
 
 
+def coverage_verdict(nominal: float, leads: Any, low: Any, high: Any) -> str:
+    """The coverage sentence of one nominal level: the leads whose Wilson interval
+    ``[low, high]`` lies wholly below the nominal (under-covers) or wholly above it
+    (over-covers); an interval that reaches the nominal is neither."""
+    under = [f"{x:g} s" for x, hi in zip(leads, high, strict=True) if hi < nominal]
+    over = [f"{x:g} s" for x, lo in zip(leads, low, strict=True) if lo > nominal]
+    return (f"{100 * nominal:g} %: under-covers (interval below the nominal) at "
+            f"{', '.join(under) or 'no lead'}; over-covers at {', '.join(over) or 'no lead'}")
+
+
+def reliability_verdict(name: str, ttg: float, bins: list[dict[str, Any]]) -> str:
+    """The reliability sentence of one run at one time to go: the non-empty bins whose mean
+    prediction lies outside its observed frequency's 95 % interval ``[low, high]`` (an edge
+    counts as inside), each called under- or over-predicting."""
+    off = [b for b in bins if b["n"] and not b["low"] <= b["mean_p"] <= b["high"]]
+    return f"{name} at {float(ttg):g} s: " + (
+        "every bin's mean prediction inside its observed frequency's 95 % interval"
+        if not off else f"{len(off)} of {sum(1 for b in bins if b['n'])} bins "
+        "outside (" + ", ".join(
+            f"{b['mean_p']:.3f} predicted, {b['observed']:.3f} observed: "
+            + ("under" if b["mean_p"] < b["low"] else "over") + "-predicts"
+            for b in off) + ")")
+
+
 def interval_lines(res: dict[str, Any], plot: str) -> list[str]:
     """The report section (every met / not met computed from the numbers)."""
     L = ["## Deck-height intervals in the env (issue 14)", "",
@@ -255,14 +279,8 @@ def interval_lines(res: dict[str, Any], plot: str) -> list[str]:
                            ("crps", "CRPS [m]"), ("rmse", "RMSE [m]")):
             L.append(f"| {label} | " + " | ".join(f"{x:.3f}" for x in e[key]) + " |")
         L.append("")
-        verdicts = []
-        for c in COVERAGES:
-            v = e["coverage"][c]
-            under = [f"{x:g} s" for x, hi in zip(leads, v["high"], strict=True) if hi < c]
-            over = [f"{x:g} s" for x, lo in zip(leads, v["low"], strict=True) if lo > c]
-            verdicts.append(f"{100 * c:g} %: under-covers (interval below the nominal) at "
-                            f"{', '.join(under) or 'no lead'}; over-covers at "
-                            f"{', '.join(over) or 'no lead'}")
+        verdicts = [coverage_verdict(c, leads, e["coverage"][c]["low"],
+                                     e["coverage"][c]["high"]) for c in COVERAGES]
         L += ["Coverage against the nominal (computed): " + "; ".join(verdicts) + ".", ""]
     L += ["**Calibration of `p_unsafe`.** Always-land approaches on the test records (one per "
           "seed, each with its own aircraft dispersion): the observed `p_unsafe` at the stated "
@@ -279,17 +297,8 @@ def interval_lines(res: dict[str, Any], plot: str) -> list[str]:
                      f"{100 * r['mean_p']:.1f} % | {r['brier']:.4f} | {r['brier_skill']:.2f} "
                      f"| {bins} |")
     L.append("")
-    verdicts = []
-    for name, e in res["runs"].items():
-        for t, r in e["reliability"].items():
-            off = [b for b in r["bins"] if b["n"] and not b["low"] <= b["mean_p"] <= b["high"]]
-            verdicts.append(f"{name} at {float(t):g} s: " + (
-                "every bin's mean prediction inside its observed frequency's 95 % interval"
-                if not off else f"{len(off)} of {sum(1 for b in r['bins'] if b['n'])} bins "
-                "outside (" + ", ".join(
-                    f"{b['mean_p']:.3f} predicted, {b['observed']:.3f} observed: "
-                    + ("under" if b["mean_p"] < b["low"] else "over") + "-predicts"
-                    for b in off) + ")"))
+    verdicts = [reliability_verdict(name, t, r["bins"])
+                for name, e in res["runs"].items() for t, r in e["reliability"].items()]
     L += ["Reliability (computed): " + "; ".join(verdicts) + ".", "",
           f"![p_unsafe reliability]({plot})", ""]
     c = res["cost"]

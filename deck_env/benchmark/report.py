@@ -43,6 +43,20 @@ def _met(ok: bool) -> str:
     return "met" if ok else "**not met**"
 
 
+def speed_targets_met(s: dict[str, Any]) -> dict[str, bool]:
+    """Each speed target measured in ``s`` (:func:`deck_env.benchmark.speed` results) against its
+    threshold, by name: the precompute, synthesis and CLI start-up times are met at or under
+    their targets, the step rates at or over theirs (the wall-clock medians decide)."""
+    met = {"precompute": s["precompute_sine_s"][0] <= sp.TARGET_PRECOMPUTE_S,
+           "cached_steps": s["cached_steps_s_p0.05"][0] >= sp.TARGET_CACHED_STEPS_S,
+           "live_steps": s["live_steps_s_p0.05"][0] >= sp.TARGET_LIVE_STEPS_S}
+    if "synthesis_short-crested_s" in s:
+        met["synthesis"] = s["synthesis_short-crested_s"][0] <= sp.TARGET_SYNTHESIS_S
+    if "cli_startup_s" in s:
+        met["cli_startup"] = s["cli_startup_s"] <= TARGET_CLI_STARTUP_S
+    return met
+
+
 def header_lines(res: dict[str, Any]) -> list[str]:
     return [
         "# DeckLanding-v0 benchmark",
@@ -70,15 +84,13 @@ TARGET_CLI_STARTUP_S = 0.5
 
 def speed_lines(s: dict[str, Any]) -> list[str]:
     dur = s["record_duration_s"] / 60
-    pre = s["precompute_sine_s"][0]
-    cached = s["cached_steps_s_p0.05"][0]
-    live = s["live_steps_s_p0.05"][0]
+    met = speed_targets_met(s)
     L = ["## Speed", "",
          "| What | Measured | Target (issue 10) | |", "|---|---|---|---|",
          f"| precompute one {dur:.0f}-minute record, `sine` (3 channels, updated every decision "
          f"step; shrinkage weights from the cache; median of {s.get('precompute_repeats', 1)} "
          f"run(s)) | {_wc(s['precompute_sine_s'], 2, 's')} | "
-         f"<= {sp.TARGET_PRECOMPUTE_S:g} s | {_met(pre <= sp.TARGET_PRECOMPUTE_S)} |",
+         f"<= {sp.TARGET_PRECOMPUTE_S:g} s | {_met(met['precompute'])} |",
          f"| the same, `ar` | {_wc(s['precompute_ar_s'], 2, 's')} | | |",
          f"| the same, `sine-raw` | {_wc(s['precompute_sine-raw_s'], 2, 's')} | | |",
          f"| the same, `sine` updated every 2 s | {_wc(s['precompute_sine_update_2s_s'], 2, 's')}"
@@ -91,27 +103,26 @@ def speed_lines(s: dict[str, Any]) -> list[str]:
          f"{_wc(s['precompute_paper_est_s'], 0, 's')} per record (once; then cached) | | |",
          f"| single env, cached forecasts, `gymnasium.make` (all wrappers), 5 % wave-offs | "
          f"{_wc(s['cached_steps_s_p0.05'], 0, 'steps/s')} | >= "
-         f"{sp.TARGET_CACHED_STEPS_S:,.0f} | {_met(cached >= sp.TARGET_CACHED_STEPS_S)} |",
+         f"{sp.TARGET_CACHED_STEPS_S:,.0f} | {_met(met['cached_steps'])} |",
          f"| the same, never waving off | {_wc(s['cached_steps_s_p0'], 0, 'steps/s')} | | |",
          f"| single env, cached, `env.unwrapped`, 5 % wave-offs | "
          f"{_wc(s['cached_steps_s_unwrapped_p0.05'], 0, 'steps/s')} | | |",
          f"| single env, live `sine`, 5 % wave-offs | {_wc(s['live_steps_s_p0.05'], 0, 'steps/s')}"
-         f" | >= {sp.TARGET_LIVE_STEPS_S:,.0f} | {_met(live >= sp.TARGET_LIVE_STEPS_S)} |",
+         f" | >= {sp.TARGET_LIVE_STEPS_S:,.0f} | {_met(met['live_steps'])} |",
          f"| the same, never waving off | {_wc(s['live_steps_s_p0'], 0, 'steps/s')} | | |"]
     if "synthesis_short-crested_s" in s:
-        syn = s["synthesis_short-crested_s"][0]
         L.append(f"| synthesise one {dur:.0f}-minute 20 Hz record, short-crested (the default; "
                  f"median of 5 realizations) | {_wc(s['synthesis_short-crested_s'], 2, 's')} | "
                  f"<= {sp.TARGET_SYNTHESIS_S:g} s (issue 19) | "
-                 f"{_met(syn <= sp.TARGET_SYNTHESIS_S)} |")
+                 f"{_met(met['synthesis'])} |")
         L.append(f"| the same, long-crested (`sea=\"long-crested\"`) | "
                  f"{_wc(s['synthesis_long-crested_s'], 2, 's')} | | |")
     for name, v in s["vector"].items():
         L.append(f"| {name}, cached `sine` | {_fmt(v, 0)} env steps/s | | |")
     if "cli_startup_s" in s:  # added by agents.benchmark.vec_speed (deck_env has no CLI)
-        t, target = s["cli_startup_s"], TARGET_CLI_STARTUP_S
-        L.append(f"| `deck-landing --help` start-up (fresh interpreter, median) | {_fmt(t, 2)} s "
-                 f"| <= {target:g} s (issue 20) | {_met(t <= target)} |")
+        L.append(f"| `deck-landing --help` start-up (fresh interpreter, median) | "
+                 f"{_fmt(s['cli_startup_s'], 2)} s | <= {TARGET_CLI_STARTUP_S:g} s (issue 20) | "
+                 f"{_met(met['cli_startup'])} |")
     L += ["",
           "Steps/s include resets (each reset flies a new approach: its dispersion and touchdown "
           "solve are the per-approach cost that dominates the cached figures). The random policy "

@@ -29,8 +29,10 @@ from predictor.benchmark.settings import (
 __all__ = [
     "BANDS_S",
     "BOUND_FRACTION_LEADS",
+    "ar_vs_fast",
     "band_status",
     "band_verdict",
+    "below_mean_verdict",
     "bound_fractions",
     "calibration_reason",
     "calibration_targets",
@@ -42,6 +44,7 @@ __all__ = [
     "longmem_targets",
     "longmem_verdicts",
     "paper_vs_fast_target",
+    "paper_vs_fast_verdicts",
     "predictability_targets",
     "realtime_target",
     "startup_targets",
@@ -93,14 +96,21 @@ def _skill_verdicts(sk: Mapping[str, Any]) -> list[str]:
             out.append(band_verdict(ch, lo, hi, means))
         s = sk["skill"].get((ch, "sine fast"))
         if s is not None:
-            x = first_below(leads, s)
-            out.append(f"{ch}: sine fast is worse than the window mean from "
-                       + (f"{x:g} s on." if x is not None else "no lead up to 20 s."))
+            out.append(below_mean_verdict(ch, leads, s))
     return out
 
 
-def _ar_vs_fast(sk: Mapping[str, Any]) -> str:
-    """At how many (channel, lead) points AR's skill exceeds sine fast's."""
+def below_mean_verdict(channel: str, leads: np.ndarray, skill: np.ndarray) -> str:
+    """From which lead sine fast's skill is below 0 (worse than the window mean; a skill of
+    exactly 0 is not worse), by :func:`first_below`."""
+    x = first_below(leads, skill)
+    return (f"{channel}: sine fast is worse than the window mean from "
+            + (f"{x:g} s on." if x is not None else "no lead up to 20 s."))
+
+
+def ar_vs_fast(sk: Mapping[str, Any]) -> str:
+    """At how many (channel, lead) points AR's skill exceeds sine fast's (an equal skill is not
+    a win), and on how many windows per channel (the most any row was scored on)."""
     leads = sk["leads"]
     n_full = max(sk["n_windows"].values())
     pairs = [(ch, x) for ch in SKILL_CHANNELS for x in range(leads.size)
@@ -110,10 +120,13 @@ def _ar_vs_fast(sk: Mapping[str, Any]) -> str:
             f"({n_full} windows per channel).")
 
 
-def _paper_vs_fast(sk: Mapping[str, Any]) -> list[str]:
+def paper_vs_fast_verdicts(sk: Mapping[str, Any]) -> list[str]:
+    """Per (channel, paper-mode row): is the fast mode's median RMSE lower or higher than the
+    row's, on the same windows (``sk["paper_vs_fast"]``: fast median, row median)."""
     out = []
     for (ch, name), (fast_m, paper_m) in sk["paper_vs_fast"].items():
-        rel = "lower than" if fast_m < paper_m else "HIGHER than"
+        rel = ("lower than" if fast_m < paper_m else "equal to (a tie with)" if fast_m == paper_m
+               else "HIGHER than")
         out.append(f"{ch}: on the same {sk['n_windows'][(ch, name)]} windows the fast mode's "
                    f"median RMSE over 1-15 s ({fast_m:.3g}) is {rel} {name}'s ({paper_m:.3g}).")
     return out
@@ -147,7 +160,7 @@ def _hakusan(hk: Mapping[str, Any]) -> list[str]:
 def verdicts(res: Mapping[str, Any]) -> list[str]:
     """Plain statements computed from the measured numbers."""
     sk = res["skill"]
-    return (_skill_verdicts(sk) + [_ar_vs_fast(sk)] + _paper_vs_fast(sk)
+    return (_skill_verdicts(sk) + [ar_vs_fast(sk)] + paper_vs_fast_verdicts(sk)
             + _warm_vs_fresh(res["realtime"]) + _hakusan(res.get("hakusan", {}))
             + longmem_verdicts(res.get("longmem", {"skipped": "not measured"}))
             + calibration_verdicts(res.get("calibration", {"skipped": "not measured"})))

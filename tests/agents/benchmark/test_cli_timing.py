@@ -38,8 +38,10 @@ def test_cold_runs_get_fresh_caches_and_warm_runs_reuse_them(tmp_path, monkeypat
         "deck-landing evaluate"]
     data = summary(timings)
     assert data["target_met"] is False and data["target_s"] == TARGET_S  # 700 s > 600 s
-    text = markdown(data)
-    assert "| `deck-landing evaluate` | cold | 700 | 11.7 |" in text and "**not met**" in text
+    text = markdown(data)  # the verdict's rule: test_the_target_at_its_threshold
+    assert text.startswith("# How long `deck-landing evaluate` takes")
+    assert "| `deck-landing evaluate` | cold | 700 | 11.7 |" in text
+    assert "Target: `deck-landing evaluate` (defaults) within " in text
     paths = write(data, tmp_path / "report")
     stored = json.loads(paths["json"].read_text())
     assert [r["wall_s"] for r in stored["runs"]] == [200.0, 60.0, 700.0]

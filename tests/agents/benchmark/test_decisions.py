@@ -139,7 +139,7 @@ def test_the_report_carries_power_targets_and_provenance(bench_run, tmp_path):
 
     from agents.benchmark.decisions import rerun_check
     from agents.benchmark.reports import write_report
-    from agents.benchmark.resolution_report import targets
+    from agents.benchmark.resolution_report import target_lines, targets
 
     b = bench_run()
     det = rerun_check(b, "oracle", n=5, progress=False)
@@ -158,7 +158,8 @@ def test_the_report_carries_power_targets_and_provenance(bench_run, tmp_path):
     for heading in ("## Per 1,000 approaches", "## Does the benchmark resolve",
                     "### Targets (issue 22, computed)"):
         assert heading in md
-    assert "`truncated_share`: **met**" in md and "`n_episodes`: **not met**" in md
+    # the targets' verdicts as target_lines writes them (each rule: test_resolution_report.py)
+    assert all(line in md.splitlines() for line in target_lines(b) if line)
     assert "On 40 first approaches per agent: the 16 headline episodes' and 24 more" in md
     # the MDD target reads the approach-level comparison when there is one
     import copy

@@ -12,9 +12,11 @@ from deck_env.benchmark.common import make_env
 from deck_env.benchmark.intervals import (
     COVERAGES,
     RELIABILITY_TTG,
+    coverage_verdict,
     interval_lines,
     p_unsafe_reliability,
     plot_reliability,
+    reliability_verdict,
     score_intervals,
 )
 from deck_env.motion import scone_like_set
@@ -74,14 +76,39 @@ def fake(rate90=0.9, low90=0.85, high90=0.95, mean_p=0.5, low_p=0.4, high_p=0.6)
                      "cached_steps_s_intervals": (7000.0, 7000.0)}}
 
 
-def test_interval_verdicts_are_computed_from_the_numbers(tmp_path):
+def test_coverage_verdict_at_the_nominal():
+    leads = [1.0, 5.0, 10.0]
+    # upper ends below / at / above 0.9: only the one wholly below under-covers
+    assert coverage_verdict(0.9, leads, [0.80, 0.85, 0.88], [0.899, 0.90, 0.95]) == (
+        "90 %: under-covers (interval below the nominal) at 1 s; over-covers at no lead")
+    # lower ends above / at / below 0.9: only the one wholly above over-covers
+    assert coverage_verdict(0.9, leads, [0.901, 0.90, 0.85], [0.95, 0.95, 0.95]) == (
+        "90 %: under-covers (interval below the nominal) at no lead; over-covers at 1 s")
+    assert coverage_verdict(0.5, leads, [0.6, 0.2, 0.3], [0.7, 0.4, 0.6]) == (
+        "50 %: under-covers (interval below the nominal) at 5 s; over-covers at 1 s")
+
+
+def test_reliability_verdict_at_the_interval_edges():
+    def b(mean_p, low=0.4, high=0.6, n=20, observed=0.5):
+        return {"bin": [0.0, 1.0], "n": n, "mean_p": mean_p, "observed": observed,
+                "low": low, "high": high}
+
+    inside = ("moderate/sine at 3 s: every bin's mean prediction inside its observed "
+              "frequency's 95 % interval")
+    # on either edge of the interval is inside; an empty bin is never judged
+    assert reliability_verdict("moderate/sine", 3.0, [b(0.4), b(0.6), b(0.9, n=0)]) == inside
+    assert reliability_verdict("moderate/sine", 5, [b(0.61), b(0.5), b(0.39, observed=0.45)]) == (
+        "moderate/sine at 5 s: 2 of 3 bins outside (0.610 predicted, 0.500 observed: "
+        "over-predicts, 0.390 predicted, 0.450 observed: under-predicts)")
+
+
+def test_interval_lines_render_their_sections(tmp_path):
     text = "\n".join(interval_lines(fake(), "p.png"))
-    assert "90 %: under-covers (interval below the nominal) at no lead" in text
-    assert "every bin's mean prediction inside" in text
+    for part in ("**moderate/sine** (10 test origins", "| coverage 90 % | 90 [85, 95] (50) |",
+                 "Coverage against the nominal (computed): 50 %: ",
+                 "Reliability (computed): moderate/sine at 3 s: ", "![p_unsafe reliability](p.png)",
+                 "**What the fields cost**"):
+        assert part in text, part
     assert "+0.50 s" in text and "7,000 /s with" in text
-    under = "\n".join(interval_lines(fake(rate90=0.8, low90=0.75, high90=0.86), "p.png"))
-    assert "90 %: under-covers (interval below the nominal) at 1 s, 5 s" in under
-    over = "\n".join(interval_lines(fake(mean_p=0.7), "p.png"))
-    assert "over-predicts" in over
     res = copy.deepcopy(fake())
     assert plot_reliability(res, tmp_path / "r.png").stat().st_size > 1000

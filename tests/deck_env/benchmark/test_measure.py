@@ -3,8 +3,6 @@ the verdicts on constructed numbers, and the report's met / not-met against the 
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import pytest
 
@@ -19,7 +17,7 @@ from deck_env.benchmark.forecasts import (
     rmse_of,
     shrinkage_verdicts,
 )
-from deck_env.benchmark.report import render
+from deck_env.benchmark.report import TARGET_CLI_STARTUP_S, render, speed_targets_met
 from deck_env.motion import scone_like_set
 from deck_env.touchdown import UNSAFE_OUTCOMES
 
@@ -141,23 +139,51 @@ def _fake_results(short_records):
             "date": "today", "run_time_s": 1.0}
 
 
-def test_report_states_each_speed_target_met_or_not(short_records):
+def test_speed_targets_at_their_thresholds():
+    at = {"precompute_sine_s": (sp.TARGET_PRECOMPUTE_S, 9.0),  # CPU time never decides
+          "cached_steps_s_p0.05": (sp.TARGET_CACHED_STEPS_S, 1.0),
+          "live_steps_s_p0.05": (sp.TARGET_LIVE_STEPS_S, 1.0),
+          "synthesis_short-crested_s": (sp.TARGET_SYNTHESIS_S, 9.0),
+          "cli_startup_s": TARGET_CLI_STARTUP_S}
+    keys = {"precompute", "cached_steps", "live_steps", "synthesis", "cli_startup"}
+    assert speed_targets_met(at) == dict.fromkeys(keys, True)  # a target equalled is met
+    beyond = {"precompute_sine_s": (sp.TARGET_PRECOMPUTE_S + 0.01, 1.0),
+              "cached_steps_s_p0.05": (sp.TARGET_CACHED_STEPS_S - 1, 1e9),
+              "live_steps_s_p0.05": (sp.TARGET_LIVE_STEPS_S - 1, 1e9),
+              "synthesis_short-crested_s": (sp.TARGET_SYNTHESIS_S + 0.01, 0.1),
+              "cli_startup_s": TARGET_CLI_STARTUP_S + 0.01}
+    assert speed_targets_met(beyond) == dict.fromkeys(keys, False)
+    for k in ("precompute_sine_s", "cached_steps_s_p0.05", "live_steps_s_p0.05"):  # one at a time
+        one = {**at, k: beyond[k]}
+        assert [n for n, ok in speed_targets_met(one).items() if not ok] == [
+            {"precompute_sine_s": "precompute", "cached_steps_s_p0.05": "cached_steps",
+             "live_steps_s_p0.05": "live_steps"}[k]]
+    # the optional rows are judged only when measured
+    assert set(speed_targets_met({k: at[k] for k in list(at)[:3]})) == {
+        "precompute", "cached_steps", "live_steps"}
+
+
+def test_report_renders_its_sections_with_the_computed_verdicts(short_records):
     res = _fake_results(short_records)
     text = render(res)
+    for heading in ("# DeckLanding-v0 benchmark", "## Speed", "## Forecast quality in the env",
+                    "**Which predictor is best at the leads the decision needs.**",
+                    "**Where the sine-summation forecasts lose**",
+                    "## Calibration of the default physics"):
+        assert heading in text, heading
+    # each target row carries speed_targets_met's verdict (the rule is tested above)
     rows = {line.split("|")[1].strip(): line for line in text.splitlines()
             if line.startswith("| ") and "target" not in line.lower()}
-    pre = next(v for k, v in rows.items() if k.startswith("precompute one 30-minute"))
-    cached = next(v for k, v in rows.items() if k.startswith("single env, cached forecasts"))
-    live = next(v for k, v in rows.items() if k.startswith("single env, live"))
-    assert pre.rstrip(" |").endswith("met") and "not met" not in pre
-    assert "not met" not in cached
-    assert "not met" in live
-    slow = copy.deepcopy(res)
-    slow["speed"]["precompute_sine_s"] = (sp.TARGET_PRECOMPUTE_S + 0.5,) * 2
-    slow["speed"]["cached_steps_s_p0.05"] = (sp.TARGET_CACHED_STEPS_S - 1,) * 2
-    text = render(slow)
-    assert text.count("**not met**") == 3
-    assert "at 5 s: moderate: " in text  # the best predictor at a decision lead is named
+    met = speed_targets_met(res["speed"])
+    for start, key in (("precompute one 30-minute", "precompute"),
+                       ("single env, cached forecasts", "cached_steps"),
+                       ("single env, live", "live_steps")):
+        row = next(v for k, v in rows.items() if k.startswith(start))
+        assert row.rstrip(" |").endswith("**not met**" if not met[key] else "| met"), row
+    assert list(met.values()) == [True, True, False]
+    # the best predictor at each decision lead, from best_at (tested above)
+    for lead in res["decision_leads"]:
+        assert f"- at {lead:g} s: " + "; ".join(best_at(res["forecast"], lead)) in text
 
 
 def test_run_steps_takes_every_step_in_chunks_and_resets_at_episode_ends():

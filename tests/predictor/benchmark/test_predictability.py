@@ -22,7 +22,12 @@ from predictor.benchmark.predictability import (
     sample_at,
 )
 from predictor.benchmark.report import section_predictability
-from predictor.benchmark.settings import PredictabilityProtocol
+from predictor.benchmark.settings import (
+    PREDICTABILITY_AR_BAND,
+    PREDICTABILITY_HAKUSAN_TOLERANCE,
+    PREDICTABILITY_MIN_BANDWIDTH,
+    PredictabilityProtocol,
+)
 from predictor.benchmark.verdicts import band_status, predictability_targets, tolerance_status
 
 #: A short protocol for short series (the report's is 1 Hz, 500 s history, 10 s lead).
@@ -186,6 +191,51 @@ def test_band_and_tolerance_statuses():
                            {"low": (0.1, 0.4), "high": (0.0, 0.15)})
     assert got == ("NOT met (beyond +-0.2 by 0.05 at low); within sampling error of +-0.2 at "
                    "low (the 95 % interval of the difference crosses it)")
+
+
+def test_statuses_at_their_edges():
+    lo, hi = PREDICTABILITY_AR_BAND
+    # the band's edges are inside, for the value and for its interval
+    assert band_status(lo, lo, hi) == band_status(hi, lo, hi) == "met"
+    assert band_status(hi + 1e-9, lo, hi) == band_status(lo - 1e-9, lo, hi) == "NOT met"
+    assert band_status(0.5, lo, hi, (lo, hi)) == "met"
+    assert band_status(0.5, lo, hi, (lo - 1e-9, hi)) == (
+        "met (the 95 % interval crosses the band's edge)")
+    # outside: the interval agrees only when it lies wholly beyond an edge
+    assert band_status(0.7, lo, hi, (hi + 1e-9, 0.8)) == "NOT met"
+    assert band_status(0.7, lo, hi, (hi, 0.8)) == (
+        "NOT met (the 95 % interval crosses the band's edge)")
+    assert band_status(0.2, lo, hi, (0.1, lo - 1e-9)) == "NOT met"
+    tol = PREDICTABILITY_HAKUSAN_TOLERANCE
+    assert tolerance_status({"a": tol, "b": -tol}, tol) == "met"  # |diff| == tol is within
+    assert tolerance_status({"a": 0.25, "b": -0.2}, 0.2) == (
+        "NOT met (beyond +-0.2 by 0.05 at a)")
+    assert tolerance_status({"a": 0.1}, 0.2, {"a": (-0.2, 0.2)}) == "met"
+    assert tolerance_status({"a": 0.1}, 0.2, {"a": (-0.2, 0.2001)}) == (
+        "met; within sampling error of +-0.2 at a (the 95 % interval of the difference "
+        "crosses it)")
+    assert tolerance_status({"a": 0.3}, 0.2, {"a": (0.2001, 0.4)}) == (
+        "NOT met (beyond +-0.2 by 0.10 at a)")
+    assert tolerance_status({"a": -0.3}, 0.2, {"a": (-0.4, -0.2)}).endswith(
+        "within sampling error of +-0.2 at a (the 95 % interval of the difference crosses it)")
+
+
+def test_bandwidth_target_at_its_threshold():
+    thr = PREDICTABILITY_MIN_BANDWIDTH
+
+    def pr(nu_r3, nu_r4):
+        rows = {ch: {"nu": [nu_r3, nu_r4]} for ch in ("heave", "roll", "pitch", "deck_z")}
+        rows["roll"]["nu"] = [0.0, 0.0]  # not one of the target's channels
+        return {"protocol": PredictabilityProtocol(), "measured_channels": [],
+                "synthetic": {"moderate": {"records": ["moderate r3", "moderate r4"],
+                                           "rows": rows}},
+                "measured": {"skipped": "no file"}, "main": {"skipped": "not measured"}}
+
+    row = next(r for r in predictability_targets(pr(thr, 0.5)) if "bandwidth" in r[0])
+    assert row[2] == "met"  # nu equal to the threshold is enough
+    row = next(r for r in predictability_targets(pr(thr - 1e-3, 0.5)) if "bandwidth" in r[0])
+    assert row[2] == ("NOT met (below at heave moderate r3 0.25, pitch moderate r3 0.25, "
+                      "deck_z moderate r3 0.25)")
 
 
 def _row(nu, best, ar, boot_width=0.05):

@@ -29,11 +29,14 @@ from predictor.benchmark.longmem import pooled_block_skill
 from predictor.benchmark.report import render
 from predictor.benchmark.settings import BOUND, SHRINK_LEADS, PredictabilityProtocol
 from predictor.benchmark.verdicts import (
+    ar_vs_fast,
+    below_mean_verdict,
     interval,
     lead_ranges,
     longmem_targets,
     longmem_verdicts,
     paper_vs_fast_target,
+    paper_vs_fast_verdicts,
     realtime_target,
     startup_targets,
     targets,
@@ -155,8 +158,43 @@ def test_band_verdict_without_positive_skill_says_nothing_beats_the_mean():
 def test_first_below():
     leads = np.array([1.0, 2.0, 3.0, 4.0])
     assert first_below(leads, np.array([0.5, 0.1, -0.2, 0.3])) == 3.0
+    assert first_below(leads, np.array([0.5, 0.0, -1e-9, 0.3])) == 3.0  # 0 is not below
     assert first_below(leads, np.array([0.5, 0.4, 0.3, 0.2])) is None
     assert first_below(leads, np.array([0.5, 0.4, 0.3, 0.2]), level=0.35) == 3.0
+
+
+def test_below_mean_verdict_from_the_first_negative_skill():
+    leads = np.array([1.0, 2.0, 7.0])
+    assert below_mean_verdict("heave", leads, np.array([0.9, 0.0, -0.01])) == (
+        "heave: sine fast is worse than the window mean from 7 s on.")
+    assert below_mean_verdict("roll", leads, np.array([0.9, 0.0, 0.0])) == (
+        "roll: sine fast is worse than the window mean from no lead up to 20 s.")
+
+
+def test_ar_vs_fast_counts_strict_wins_only():
+    sk = {"leads": np.array([1.0, 2.0, 3.0]),
+          "skill": {("heave", "AR"): np.array([0.5, 0.4, 0.3]),
+                    ("heave", "sine fast"): np.array([0.4, 0.4, 0.31]),  # win, tie, loss
+                    ("roll", "AR"): np.array([0.2, 0.2, 0.2])},  # no sine fast: not compared
+          "n_windows": {("heave", "AR"): 12, ("heave", "sine fast"): 12, ("roll", "AR"): 3}}
+    assert ar_vs_fast(sk) == ("AR beats sine fast at 1 of 3 (channel, lead) points "
+                              "(12 windows per channel).")
+
+
+def test_paper_vs_fast_verdicts_name_the_lower_rmse():
+    sk = {"n_windows": {("heave", "sine paper"): 3, ("roll", "sine paper corrected"): 4},
+          "paper_vs_fast": {("heave", "sine paper"): (0.2999, 0.3),
+                            ("roll", "sine paper corrected"): (0.31, 0.3)}}
+    assert paper_vs_fast_verdicts(sk) == [
+        "heave: on the same 3 windows the fast mode's median RMSE over 1-15 s (0.3) is lower "
+        "than sine paper's (0.3).",
+        "roll: on the same 4 windows the fast mode's median RMSE over 1-15 s (0.31) is HIGHER "
+        "than sine paper corrected's (0.3)."]
+    tie = {"n_windows": {("pitch", "sine paper"): 5},
+           "paper_vs_fast": {("pitch", "sine paper"): (0.25, 0.25)}}
+    assert paper_vs_fast_verdicts(tie) == [
+        "pitch: on the same 5 windows the fast mode's median RMSE over 1-15 s (0.25) is equal to "
+        "(a tie with) sine paper's (0.25)."]
 
 
 def _constructed_result(ar_skill: float, fast_skill: float) -> dict:
@@ -206,6 +244,31 @@ def test_targets_decide_from_the_numbers():
     assert paper_vs_fast_target(pv)[0][2] == "met"
     pv[("pitch", "sine paper")] = (0.5, 0.4)
     assert paper_vs_fast_target(pv)[0][2] == "NOT met"
+
+
+def test_targets_at_their_thresholds():
+    def timing(fast_ms, paper_ms, corrected_ms=None):
+        t = {"fast": {10: {"startup_s": fast_ms / 1e3, "startup_cpu_s": fast_ms / 1e3}},
+             "paper": {10: {"startup_s": paper_ms / 1e3}}}
+        if corrected_ms is not None:
+            t["paper corrected"] = {10: {"startup_s": corrected_ms / 1e3}}
+        return t
+
+    # < 10 ms is strict; >= 50x includes 50x (0.5 s / 10 ms, in binary floats, is 50 exactly)
+    assert [r[2] for r in startup_targets(timing(10.0, 500.0, 500.0))] == [
+        "NOT met", "met", "met"]
+    assert [r[2] for r in startup_targets(timing(9.0, 449.0, 451.0))] == [
+        "met", "NOT met", "met"]
+    med = {("heave", "sine fast"): (2.0, 2.0, 2.0, 2.0, 2.0)}  # < 2 ms is strict
+    assert realtime_target(med)[0][2] == "NOT met"
+    med[("heave", "sine fast")] = (1.99, 3.0, 9.0, 9.0, 1.9)  # the median decides
+    assert realtime_target(med)[0][2] == "met (median)"
+    # no worse is met; only the paper mode as written is judged
+    assert paper_vs_fast_target({("heave", "sine paper"): (0.3, 0.3),
+                                 ("heave", "sine paper corrected"): (0.5, 0.1)})[0] == (
+        "fast forecast error no worse than paper mode (median over windows)",
+        "heave: 0.3 vs 0.3", "met")
+    assert paper_vs_fast_target({("heave", "sine paper"): (0.3001, 0.3)})[0][2] == "NOT met"
 
 
 # ------------------------------------------------------------------------------- a tiny run
