@@ -95,6 +95,7 @@ def test_verdicts(mt):
         "survived", "killed", "killed", "error", "error", "timeout"]
 
 
+@pytest.mark.slow
 def test_run_all_on_a_toy_repository(mt, tmp_path):
     src = _toy_repo(tmp_path / "src")
     mutations = [
@@ -121,6 +122,7 @@ def test_run_all_on_a_toy_repository(mt, tmp_path):
     assert "2000-01-01" in report and "`python scripts/mutation_test.py`" in report
 
 
+@pytest.mark.slow
 def test_jobs_run_mutations_on_their_own_copies_with_the_serial_verdicts(mt, tmp_path):
     src = _toy_repo(tmp_path / "src")
     mutations = [

@@ -267,6 +267,7 @@ def test_bad_input(env_kwargs) -> None:
         threshold_sweep(("none",), (0.0, 0.0, 0.1), env_kwargs=env_kwargs, n_episodes=2)
 
 
+@pytest.mark.slow
 def test_long_evaluations_log_progress_lines_off_a_terminal(env_kwargs, monkeypatch,
                                                             capsys) -> None:
     """Off a terminal (pytest's captured stderr) run_many writes progress lines; here the

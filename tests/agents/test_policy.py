@@ -41,6 +41,7 @@ def _env(cache_dir, **kw):
     return gymnasium.make("DeckLanding-v0", predictor="none", cache_dir=cache_dir, **kw)
 
 
+@pytest.mark.slow
 def test_wave_off_is_masked_exactly_when_the_env_would_ignore_it(cache_dir) -> None:
     env = _env(cache_dir, split="validation")
     rng = np.random.default_rng(0)

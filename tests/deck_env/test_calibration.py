@@ -47,12 +47,14 @@ def test_always_land_is_unsafe_on_10_to_40_percent_in_the_default_condition(defa
     assert default_stats["rates"]["touch_and_go"] == 0.0  # only a wave-off can touch and go
 
 
+@pytest.mark.slow
 def test_5_to_35_percent_of_default_passes_are_under_10_ft(default_stats):
     assert 0.05 <= default_stats["below_10ft"] <= 0.35, default_stats["rates"]
     # the 10 ft rule is its own outcome, distinct from a strike, and the commoner of the two
     assert default_stats["rates"]["low_ramp_clearance"] > default_stats["rates"]["ramp_strike"]
 
 
+@pytest.mark.slow
 def test_default_ramp_motion_is_fleet_like_and_the_ddg_proxy_moves_more(default_stats):
     assert 0.5 <= default_stats["ramp_rms_m"] <= 2.5
     ddg = gym.make("DeckLanding-v0", split="test", hull="ddg51", predictor="none",
@@ -60,21 +62,25 @@ def test_default_ramp_motion_is_fleet_like_and_the_ddg_proxy_moves_more(default_
     assert always_land(ddg.unwrapped)["ramp_rms_m"] > default_stats["ramp_rms_m"]
 
 
+@pytest.mark.slow
 def test_unsafe_rates_rise_with_the_condition(stats):
     rates = {c: s["unsafe"] for c, s in stats.items()}
     assert rates["low"] < rates["moderate"] < rates["high"] < 0.6, rates
 
 
+@pytest.mark.slow
 def test_every_deck_contact_class_occurs_in_some_condition(stats):
     rates = {c: s["rates"] for c, s in stats.items()}
     for outcome in ("trap", "bolter", "ramp_strike", "low_ramp_clearance"):
         assert max(r[outcome] for r in rates.values()) >= 0.005, (outcome, rates)
 
 
+@pytest.mark.slow
 def test_median_realised_ramp_clearance_in_low_seas_is_the_nominal_4_3_m(stats):
     assert 3.9 <= stats["low"]["median_ramp_clearance_m"] <= 4.6
 
 
+@pytest.mark.slow
 def test_oracle_is_unsafe_on_at_most_1_percent_of_its_landings(envs):
     o = oracle_episodes(envs["moderate"], 200)
     assert o["landings"] > 150

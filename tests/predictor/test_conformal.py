@@ -72,6 +72,7 @@ def test_coverage_on_white_noise_is_the_nominal_one():
         np.testing.assert_allclose(cov, c, atol=0.02)
 
 
+@pytest.mark.slow
 def test_coverage_of_ar_forecasts_on_an_independent_realization():
     """AR(2) seas, the AR predictor in real-time mode: calibrate on one realization, 90 % of
     the other realization's truths inside the 90 % interval (correlated origins: wider bounds)."""

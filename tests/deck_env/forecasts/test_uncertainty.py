@@ -188,6 +188,7 @@ def test_interval_fields_are_finite_ordered_and_in_the_layout(interval_env):
     assert len(set(np.round(seen_p, 6))) > 5  # not a constant
 
 
+@pytest.mark.slow
 def test_calibration_is_on_validation_cached_as_json_and_keys_the_tables(interval_env):
     env, cache = interval_env
     u = env.unwrapped

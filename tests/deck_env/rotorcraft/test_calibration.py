@@ -65,6 +65,7 @@ def test_short_crested_default_first_hover_unsafe_share_rises_with_the_condition
     assert share["high"] > 0.05, share
 
 
+@pytest.mark.slow
 def test_the_oracle_is_unsafe_on_at_most_2_percent_of_its_landings(envs):
     env = envs["moderate"]
     u = env.unwrapped
@@ -84,6 +85,7 @@ def test_the_oracle_is_unsafe_on_at_most_2_percent_of_its_landings(envs):
     assert unsafe / landings <= 0.02, (landings, unsafe)
 
 
+@pytest.mark.slow
 def test_every_unsafe_outcome_occurs_in_some_condition(envs):
     codes = {c: np.concatenate([e.unwrapped.land_now_outcomes(i)[1]
                                 for i in range(len(e.unwrapped.records))])

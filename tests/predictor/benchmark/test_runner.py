@@ -318,6 +318,7 @@ def tiny_run(tmp_path_factory):
     return res, out
 
 
+@pytest.mark.slow
 def test_tiny_run_writes_the_report_and_figures(tiny_run):
     res, out = tiny_run
     text = (out / "predictor.md").read_text()
@@ -343,6 +344,7 @@ def test_tiny_run_writes_the_report_and_figures(tiny_run):
     assert res["hakusan"]["n_windows"][("roll", "AR")] == 17  # (200 - 100 - 20) / 5 + 1
 
 
+@pytest.mark.slow
 def test_measurements_are_reproducible_and_skipped_sections_say_why(tiny_run):
     a, _ = tiny_run
     b = measure(_tiny_series(), TINY, hakusan=None, hakusan_skipped="no file here",
@@ -412,6 +414,7 @@ def test_imports_without_matplotlib():
 
 
 # ------------------------------------------------------------------------------- section 7
+@pytest.mark.slow
 def test_section7_fits_on_train_scores_on_test_and_reports_weights(tiny_run):
     res, out = tiny_run
     lm = res["longmem"]
@@ -509,6 +512,7 @@ def test_budgets_ask_for_the_validation_records():
     assert QUICK.record_realizations == (0, 3, 5)
 
 
+@pytest.mark.slow
 def test_section8_calibrates_on_validation_and_scores_on_test(tiny_run):
     res, out = tiny_run
     cs = res["calibration"]

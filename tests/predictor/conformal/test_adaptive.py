@@ -59,6 +59,7 @@ def _coverage(cp: ConformalPredictor, y: np.ndarray, lead: float, n_window: int)
     return float(np.mean(hits[len(hits) // 3:]))  # after the adaptation's first third
 
 
+@pytest.mark.slow
 def test_adaptive_intervals_recover_coverage_on_another_sea():
     calib = [_ar2(s, 6000, 20.0, 0.995) for s in (1, 2)]  # a slow, narrow-band sea
     other = _ar2(3, 12000, 5.0, 0.98)  # a faster one: persistence errs far more per window std
