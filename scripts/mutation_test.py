@@ -620,8 +620,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        "z = r / rs.spreads[:, None]", CONFORMAL_TESTS,
        "calibration: the spread floor not applied to the calibration windows"),
     _m("conf-prediction-floor", CF,
-       "return max(window_spread(check_series(window, \"window\", 1)), self.min_spread)",
-       "return window_spread(check_series(window, \"window\", 1))", CONFORMAL_TESTS,
+       "return max(float(spread), self.min_spread)", "return float(spread)", CONFORMAL_TESTS,
        "scale_for: the spread floor not applied at prediction (a calm window gets a zero "
        "interval)"),
     _m("conf-residual-sign", CFF, "        return self.truth - self.predictions\n",

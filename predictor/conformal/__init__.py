@@ -320,7 +320,7 @@ class ConformalPredictor(WrappedPredictor):
     def _remember_forecast(self, a: AdaptiveScale) -> None:
         cal = self.calibration_
         leads = cal.lead_times_s
-        hw = cal.halfwidth(leads, float(self.adapt_coverage)) * cal.scale_for(self.window_)
+        hw = cal.halfwidth(leads, float(self.adapt_coverage)) * cal.scale_for_spread(self.spread_)
         a.remember(self._point(leads), hw * a.factor(leads))
 
     def _scales(self, flat: np.ndarray) -> np.ndarray:
@@ -363,7 +363,7 @@ class ConformalPredictor(WrappedPredictor):
         if not any(abs(self.fs_ - f) <= 1e-9 * f for f in cal.fs):
             raise ValueError(f"the calibration was made at {', '.join(f'{f:g}' for f in cal.fs)} "
                              f"Hz; this predictor was fitted at {self.fs_:g} Hz")
-        self.scale_ = cal.scale_for(self.window_)
+        self.scale_ = cal.scale_for_spread(self.spread_)  # spread_: this window's (_refresh)
         self._use.check(cal.use, cal.step_s, self.fs_, self.check_use, self)
         return cal
 

@@ -224,7 +224,13 @@ class ConformalCalibration:
         spread floored at ``min_spread`` (``scale="window_std"``), else 1."""
         if self.scale != "window_std":
             return 1.0
-        return max(window_spread(check_series(window, "window", 1)), self.min_spread)
+        return self.scale_for_spread(window_spread(check_series(window, "window", 1)))
+
+    def scale_for_spread(self, spread: float) -> float:
+        """:meth:`scale_for` of a window whose spread (:func:`window_spread`) is known."""
+        if self.scale != "window_std":
+            return 1.0
+        return max(float(spread), self.min_spread)
 
     def check_leads(self, lead_times_s: Any) -> np.ndarray:
         """Leads as a flat array, or ``ValueError`` if any lies outside the calibrated range."""
