@@ -16,8 +16,9 @@ so the long-run miss rate at each lead tends to ``1 - coverage`` whatever the se
 guarantee of ACI: the average miss rate over ``T`` matured forecasts is within
 ``(max|log theta| + rate) / (rate T)`` of the target, for any sequence). Between calibrated leads
 the factor is interpolated in ``log theta``. ``rate`` trades tracking speed against the
-factor's noise (*assumed* default 0.01 per matured forecast: at one forecast every 0.5 s the
-factor can double in about 70 s of steady misses); ``|log theta|`` is bounded by
+factor's noise (*assumed* default 0.01 per matured forecast: each miss at the 90 % target adds
+0.01 x 0.9 to ``log theta``, so at one forecast every 0.5 s the factor doubles after
+ln 2 / 0.009 = 77 misses in a row, about 39 s); ``|log theta|`` is bounded by
 :data:`MAX_LOG_FACTOR`.
 """
 
