@@ -13,9 +13,10 @@ Why these choices:
 * History (``history_s``, default 600 s): the window length this predictor asks for. It is only a
   request: the environment reads ``getattr(predictor, "history_s", None)`` and hands over that
   many seconds (predictors without the attribute get its 50 s window). Whatever window ``fit`` is
-  given is used whole; a window shorter than the memory caps the order at ``(n_d - 1) // 3``
-  (``n_d`` decimated samples, so at least two equations per coefficient remain) and still
-  forecasts, it never raises for that.
+  given is used whole; a short window caps the order at ``n_d // 8`` (``ORDER_CAP_DIVISOR``,
+  ``n_d`` decimated samples; issue 24: the earlier cap ``(n_d - 1) // 3``, 41 on a 50 s window,
+  over-fitted, measured below) and still forecasts, it never raises for that. 600 s gives 187,
+  so the default window keeps the memory's 150. A fixed ``order`` needs ``3 order + 1``.
 * Decimation: block means of ``D = round(fs / fit_rate_hz)`` samples (a simple anti-alias filter),
   aligned so that the last block ends at the window's last sample. Ship motion has periods of
   3-20 s, far above the 0.8 s Nyquist period at 2.5 Hz.
@@ -49,6 +50,32 @@ Why these choices:
   and records why in ``fallback_`` (as the sine summation does). Forecasts are always finite.
 * ``fit_rmse_``: RMS one-step-ahead residual on the decimated window at the last refit (units of
   the data).
+
+Guards against running away (issue 24; the helpers are in the private ``predictor._ar_guard``):
+
+* Bounded forecast (``bound_factor``, 1.5): the forecast nodes' deviation from the level may not
+  exceed ``bound_ = bound_factor x`` the window's largest deviation from its level (at the last
+  refit). From the first node beyond it every node is scaled by ``(bound_ / running max)^2``:
+  a forecast that strays a little is pulled back inside, one that diverges falls back toward
+  the level. Whole nodes are scaled before the spline is laid through them, so values and
+  analytic derivatives stay one smooth curve, and the rule is causal (a longer forecast leaves
+  earlier leads alone). It never fired on 600 s windows of the train records (measured below).
+* Level shifts (``shift_threshold``, 1.0, in window standard deviations; ``shift_window_s``,
+  20 s), in ``update`` only: a long-memory AR fitted before a step sees the step in its state
+  and forecasts nonsense for a minute (issue 24: 258 std within 5 s). At every update the step
+  test asks the model (the generalised likelihood ratio of an additive step over the last
+  ``shift_window_s`` seconds of the one-step residuals; the recent mean against the level when
+  there is no model) where a step began and how big it is; a step beyond ``shift_threshold``
+  window stds is a shift, recorded in ``level_shifts_``. Until the part of the window after it
+  is ``SHIFT_REFIT_MIN_S`` (50 s) long the old coefficients forecast around the new level, the
+  samples before the shift raised by its size in the state (the step taken out), and the size
+  is re-estimated at every update; from then on each refit uses only the part after the shift
+  (the short-window order rule), until the shift leaves the window. A refit on that part
+  equals a fresh ``fit`` on it.
+* Detrending (``detrend``, off): a straight line fitted to the block means is the level (``mean_``
+  its value at the last refit's cutoff, ``slope_`` its slope); the AR forecasts the rest and
+  the line's extrapolation is added back (its slope to the first derivative). Off by default:
+  it cost skill on the stationary train records (measured below).
 """
 
 from __future__ import annotations
@@ -60,6 +87,13 @@ from numpy.lib.stride_tricks import sliding_window_view
 from scipy.linalg import solve_banded
 from scipy.signal import deconvolve, lfilter
 
+from predictor._ar_guard import (
+    bound_deviation,
+    shift_start,
+    shift_start_ar,
+    step_responses,
+    step_size_ar,
+)
 from predictor.base import MAX_LEAD_S as MAX_LEAD_S  # the one lead rule (re-exported)
 from predictor.base import BasePredictor
 
@@ -74,6 +108,13 @@ TAIL_NODES = 10
 #: Forecast nodes are computed in multiples of this many decimated steps.
 HORIZON_CHUNK = 32
 STABILIZE_MODES = ("outside", "scale")
+#: The order rule's cap: at most one coefficient per this many decimated samples (``n_d // 8``;
+#: 600 s at 2.5 Hz gives 187, so the 60 s memory's 150 still holds there). Measured below.
+ORDER_CAP_DIVISOR = 8
+#: After a level shift the coefficients are refitted on the part of the window after it once
+#: that part is this long [s] (the paper's short window, where the cap above was measured);
+#: before, the old coefficients forecast around the new level.
+SHIFT_REFIT_MIN_S = 50.0
 
 # The defaults' measurements (TRAIN split only: SCONE-like records of deck_env.motion, conditions
 # low/moderate/high, realizations 0-2, channels heave/roll/pitch/deck_z at 20 Hz; the test
@@ -123,6 +164,61 @@ STABILIZE_MODES = ("outside", "scale")
 # refitting scored higher on these records, which are stationary by construction (one spectrum
 # per record); it cannot follow a sea that changes, so it is not the default (an assumption:
 # measured data long enough to show drift were not available). Default: 10 s.
+#
+# Issue 24 (the guards; the TRAIN series regenerated today: 9 records x heave/roll/pitch/deck_z,
+# 20 Hz, 1800 s). The absolute skills are lower than in the tables above (made earlier; the
+# records or the code changed since, not investigated here), so every comparison below is made
+# in one run on the same series and origins.
+#
+# Short-window order cap, fresh fits, 12 windows per series; mean skill 1-20 s:
+#
+#   window  cap        heave  roll   pitch  deck_z  (AICc/BIC: the review's 5-20, lost .1-.3)
+#   50 s    n_d/3      .069   .215   .093   .037    (order 41; 10 s skill -.135/.067/-.063/-.120)
+#           n_d/4      .118   .262   .144   .133
+#           n_d/6      .171   .256   .167   .177
+#           n_d/8      .171   .283   .189   .221    (order 15; 10 s skill -.050/.112/.053/.043)
+#           n_d/10     .147   .294   .217   .232
+#   100 s   n_d/3      .079   .266   .148   .113
+#           n_d/6      .227   .311   .248   .231
+#           n_d/8      .241   .328   .275   .232
+#           n_d/10     .241   .353   .282   .255
+#   200 s   n_d/3      .279   .361   .262   .176
+#           n_d/6      .342   .372   .321   .270
+#           n_d/8      .350   .387   .317   .310
+#           n_d/10     .344   .397   .329   .288
+#   400 s   n_d/3      .408   .408   .377   .367    (n_d/3 and n_d/6: the memory's 150)
+#           n_d/8      .382   .439   .391   .376
+#           n_d/10     .373   .453   .390   .371
+#
+# n_d/8 and n_d/10 tie (means over the four windows and channels .306 / .311); n_d/8 is the cap:
+# it leaves 600 s at the memory's 150 with a margin (187; n_d/10 gives exactly 150 there and
+# 149 one sample shorter), and 400 s windows lose on heave (.408 -> .382) but gain elsewhere.
+#
+# Default 600 s window, fresh fits (bound 1.5 against no bound, i.e. today's code, 12 windows
+# per series): mean skill 1-20 s .3860 / .4635 / .4005 / .3897 both (difference 0 on every
+# channel); detrend .3792 / .4570 / .4014 / .3918 (-.007 / -.007 / +.001 / +.002). On 50 s
+# windows detrend loses .067 / .029 / .023 / .047 and on 200 s .041 / .018 / .020 / .033: off.
+#
+# How often the bound fires (forecasts 0-20 s deviating from the mean beyond the factor x the
+# window's largest deviation, fresh fits, 432 windows): 600 s: factor 1.0 8, 1.25 0, 1.5 0, 2.0 0;
+# 50 s: 61, 15, 3, 1. Default 1.5: never on 600 s windows, 0.7 % of 50 s windows (where it
+# moves the mean 1-20 s skill by -.0001 / 0 / -.002 / 0).
+#
+# Real time (600 s fit, updates every 0.5 s for 600 s, 36 series, refit every 10 s): the step test
+# found no shift in the 43,200 updates (nor on 50 s windows: 0 in 43,200, skill unchanged);
+# skill equal to the unguarded predictor's to 4 decimals (.4083 / .5012 / .3680 / .3513); CPU
+# per update, median 0.10 -> 0.31 ms (the step test; mean 0.55 -> 0.77 ms with the refits; the
+# machine was shared). After a 2-std level step at 620 s
+# (the same series, origins 620-670 s): RMS error at 5 / 10 / 20 s in pre-step stds, median over
+# the series, unguarded 10.4 / 14.9 / 6.2 (worst lead 29 std, every series above 3 std), guarded
+# 2.0 / 1.7 / 1.4 (worst 3.5 std; 6 of 36 series above 3 std at their worst lead). The model's
+# step test found one shift per series, placed within 0.1 s of the step (619.9-620.0 s), about
+# 1.5 s after it; the recent-mean test alone (the fallback) needed about 10 s and placed it up to
+# 4 s off (worst lead 5.2 std, 10 of 36 above 3 std).
+# A trend of 1 std per 100 s (heave / roll / pitch, same real-time run): 10 s skill unguarded
+# .340 / .482 / .339, default the same (the step test sees no step in a ramp: no shift found),
+# detrend .408 / .512 / .385 (mean 1-20 s +.032 / +.015 / +.038). Detrend helps under a steep
+# trend and costs skill on stationary motion (above), so it stays an option.
 
 
 class ARPredictor(BasePredictor):
@@ -140,12 +236,27 @@ class ARPredictor(BasePredictor):
     refit_every_s : during ``update``, refit the coefficients once this many seconds of new data
         have arrived (0 = at every update, ``None`` = never; the state always follows the data).
     ridge : relative ridge on the least-squares normal equations.
+    bound_factor : the forecast's deviation from the level is bounded by this multiple of the
+        window's largest deviation from its level (at the last refit); a forecast beyond it
+        falls back toward the level (module docstring). ``None``: no bound. Default 1.5.
+    shift_threshold : during ``update``, a level shift is detected when the step the model
+        finds in the last ``shift_window_s`` seconds (or, without a model, their mean's offset
+        from the level) exceeds this many window standard deviations (module docstring).
+        ``None``: no detection. Default 1.0.
+    shift_window_s : the recent stretch the shift test looks at [s] (20 s).
+    detrend : remove a straight line fitted to the window, forecast the rest with the AR and
+        add the line's extrapolation back (default ``False``: measured, module comment).
 
     Fitted attributes: ``coef_`` (``a_1..a_p`` of ``x_t = sum a_k x_{t-k} + e_t`` on the de-meaned
     decimated series), ``order_``, ``mean_``, ``decimation_``, ``stabilized_`` (True if roots were
     moved), ``max_root_`` (largest root modulus before stabilisation; NaN when the cheap stability
     test made computing the roots unnecessary), ``fallback_`` (``None`` or why the window mean is
-    forecast), ``n_refits_``, ``fit_rmse_``, ``cutoff_``.
+    forecast), ``n_refits_``, ``fit_rmse_``, ``cutoff_``; ``mean_`` is the level: the window's
+    mean, or with ``detrend`` the line's value at the last refit's cutoff, ``slope_`` the line's
+    slope [units/s] (0 without ``detrend``); ``bound_`` the bound on the forecast's deviation
+    from the level (data units; ``inf`` without one); ``level_shifts_``, the shifts detected
+    since ``fit``: ``(time_s, size)`` pairs, the time of the first sample after the shift (the
+    ``cutoff_`` time base) and the step in data units.
     """
 
     def __init__(
@@ -158,6 +269,10 @@ class ARPredictor(BasePredictor):
         stabilize: str = "outside",
         refit_every_s: float | None = 10.0,
         ridge: float = 1e-6,
+        bound_factor: float | None = 1.5,
+        shift_threshold: float | None = 1.0,
+        shift_window_s: float = 20.0,
+        detrend: bool = False,
     ) -> None:
         self.order = order
         self.memory_s = memory_s
@@ -167,6 +282,10 @@ class ARPredictor(BasePredictor):
         self.stabilize = stabilize
         self.refit_every_s = refit_every_s
         self.ridge = ridge
+        self.bound_factor = bound_factor
+        self.shift_threshold = shift_threshold
+        self.shift_window_s = shift_window_s
+        self.detrend = detrend
 
     def _validate_params(self) -> None:
         if self.order is not None and (isinstance(self.order, bool) or int(self.order) < 1):
@@ -185,6 +304,12 @@ class ARPredictor(BasePredictor):
             raise ValueError(f"refit_every_s must be None or >= 0, got {self.refit_every_s!r}")
         if _number("ridge", self.ridge) < 0:
             raise ValueError(f"ridge must be >= 0, got {self.ridge!r}")
+        for name in ("bound_factor", "shift_threshold"):
+            if getattr(self, name) is not None:
+                _positive(name, getattr(self, name))
+        _positive("shift_window_s", self.shift_window_s)
+        if not isinstance(self.detrend, (bool, np.bool_)):
+            raise ValueError(f"detrend must be True or False, got {self.detrend!r}")
 
     # ----------------------------------------------------------------------------- fitting
     def _choose_order(self, n_d: int, fd: float) -> int:
@@ -200,35 +325,66 @@ class ARPredictor(BasePredictor):
             raise ValueError(
                 f"the window gives only {n_d} samples at {fd:g} Hz; the AR fit needs at least 4"
             )
-        return max(1, min(int(round(float(self.memory_s) * fd)), cap))
+        return max(1, min(int(round(float(self.memory_s) * fd)), cap, n_d // ORDER_CAP_DIVISOR))
+
+    def _can_hold(self, n: int) -> bool:
+        """Whether ``n`` samples are long enough for a refit after a level shift."""
+        n_d = n // self.decimation_
+        if n < SHIFT_REFIT_MIN_S * self.fs_ or n_d < 4:
+            return False
+        return self.order is None or int(self.order) <= (n_d - 1) // 3
 
     def _refit(self, y: np.ndarray) -> None:
-        """Coefficients, mean and state from the whole window ``y`` (also a fresh ``fit``)."""
+        """Order, coefficients, level and state from ``y``: the whole window (also a fresh
+        ``fit``), or the part of it after a level shift."""
         d = self.decimation_
         self.n_refits_ = getattr(self, "n_refits_", 0) + 1
         self._since_refit = 0
         self._curve = None
+        self._corrections: list[list[float]] = []
+        self._responses: tuple[np.ndarray, np.ndarray] | None = None  # of the step test
+        nb = y.size // d
+        self.order_ = self._choose_order(nb, self.fs_ / d)
+        self._n_state = min(max(self.order_, HISTORY_NODES), nb)
         big = float(np.max(np.abs(y)))
         if not big <= HUGE_DATA:
             self._set_flat(y, f"window magnitude {big:.3g} exceeds HUGE_DATA={HUGE_DATA:g} "
                            "(its squares overflow the normal equations)")
             return
-        nb = y.size // d
         x_raw = y[y.size - nb * d :].reshape(nb, d).mean(axis=1)
-        mean = float(np.mean(x_raw))
+        mean, slope = float(np.mean(x_raw)), 0.0
+        if self.detrend and nb >= 2:
+            age = np.arange(nb - 1, -1, -1) * d + (d - 1) / 2.0  # block centres, samples
+            t = -age / self.fs_
+            tc = t - np.mean(t)
+            slope = float(np.dot(tc, x_raw - mean) / np.dot(tc, tc))
+            mean = mean - slope * float(np.mean(t))  # the line's value at the cutoff
+        self.mean_, self.slope_ = mean, slope
+        level = self._level(np.arange(nb - 1, -1, -1) * d + (d - 1) / 2.0)
         try:
-            coef, rmse, moved, max_root = self._solve(x_raw - mean)
+            coef, rmse, moved, max_root = self._solve(x_raw - level)
         except (np.linalg.LinAlgError, ValueError, FloatingPointError, ArithmeticError) as exc:
             self._set_flat(y, f"fit failed ({type(exc).__name__}: {exc})")
             return
         if not (np.all(np.isfinite(coef)) and math.isfinite(rmse)):
             self._set_flat(y, "fit produced non-finite coefficients")
             return
-        self.mean_, self.coef_, self.fit_rmse_ = mean, coef, rmse
+        self.coef_, self.fit_rmse_ = coef, rmse
         self.stabilized_, self.max_root_ = moved, max_root
         self.fallback_ = None
         self._den = np.concatenate([[1.0], -coef])
-        self._state = x_raw[-self._n_state :] - mean
+        self._state = (x_raw - level)[-self._n_state :]
+        dev = y - self._level(np.arange(y.size - 1, -1, -1, dtype=np.float64))
+        self._scale = float(np.sqrt(np.mean(dev * dev)))
+        self.bound_ = (math.inf if self.bound_factor is None
+                       else float(self.bound_factor) * float(np.max(np.abs(dev))))
+
+    def _level(self, age: np.ndarray | float) -> np.ndarray | float:
+        """The level of the samples ``age`` samples before the window's end: the mean, or with
+        ``detrend`` the line through the last refit's window."""
+        if not self.slope_:
+            return self.mean_
+        return self.mean_ + self.slope_ * ((self._since_refit - age) / self.fs_)
 
     def _solve(self, x: np.ndarray) -> tuple[np.ndarray, float, bool, float]:
         p = self.order_
@@ -244,21 +400,21 @@ class ARPredictor(BasePredictor):
 
     def _set_flat(self, y: np.ndarray, reason: str) -> None:
         p = self.order_
-        self.mean_ = _safe_mean(y)
+        self.mean_, self.slope_ = _safe_mean(y), 0.0
         self.coef_ = np.zeros(p)
         self._den = np.concatenate([[1.0], self.coef_])
         self.fit_rmse_ = _safe_std(y, self.mean_)
         self.stabilized_, self.max_root_ = False, float("nan")
         self.fallback_ = reason
         self._state = np.zeros(self._n_state)
+        self._scale, self.bound_ = self.fit_rmse_, math.inf
 
     # ----------------------------------------------------------------------------- protocol
     def _fit(self, y: np.ndarray, fs: float) -> None:
         self.decimation_ = max(1, int(round(fs / float(self.fit_rate_hz))))
-        n_d = y.size // self.decimation_
-        self.order_ = self._choose_order(n_d, fs / self.decimation_)
-        self._n_state = min(max(self.order_, HISTORY_NODES), n_d)
         self.n_refits_ = 0
+        self.level_shifts_: list[tuple[float, float]] = []
+        self._shift_age: int | None = None  # age of the first sample after the last shift
         self._refit(y)
 
     def _refit_due(self, n_new: int, n: int) -> bool:
@@ -269,17 +425,112 @@ class ARPredictor(BasePredictor):
 
     def _update(self, y: np.ndarray, n_new: int) -> None:
         self._since_refit += n_new
-        if self._refit_due(n_new, y.size):
+        for c in self._corrections:
+            c[0] += n_new
+        if self._shift_age is not None:
+            self._shift_age += n_new
+            if self._shift_age >= y.size - 1 or n_new >= y.size:  # the shift left the window
+                self._shift_age, self._corrections = None, []
+        shifted = self._detect_shift(y, n_new)
+        due = self._refit_due(n_new, y.size)
+        if self._shift_age is not None and (due or shifted or self._corrections):
+            if due and self._can_hold(self._shift_age + 1):  # refit on the part after it
+                self._refit(y[y.size - self._shift_age - 1 :])
+                return
+            if self._corrections:  # too short yet: the old coefficients, the new level
+                self._centre(y)
+                return
+        if due:
             self._refit(y)
             return
         d, s = self.decimation_, self._n_state
         self._curve = None
-        if n_new % d == 0 and n_new // d < s:
+        if n_new % d == 0 and n_new // d < s and not self._corrections:
             k = n_new // d
-            new = y[y.size - k * d :].reshape(k, d).mean(axis=1) - self.mean_
-            self._state = np.concatenate([self._state[k:], new])
+            new = y[y.size - k * d :].reshape(k, d).mean(axis=1)
+            self._state = np.concatenate([self._state[k:], new - self._block_level(k)])
         else:  # the block grid moved with the window's end: recompute the tail's block means
-            self._state = y[y.size - s * d :].reshape(s, d).mean(axis=1) - self.mean_
+            self._state = self._tail_state(y)
+
+    def _block_level(self, k: int) -> np.ndarray | float:
+        """The level of the last ``k`` end-aligned blocks."""
+        d = self.decimation_
+        return self._level(np.arange(k - 1, -1, -1) * d + (d - 1) / 2.0)
+
+    def _tail_state(self, y: np.ndarray) -> np.ndarray:
+        """The state from scratch (the last ``_n_state`` blocks, :meth:`_blocks`)."""
+        return self._blocks(y, self._n_state)
+
+    def _blocks(self, y: np.ndarray, nb: int) -> np.ndarray:
+        """The last ``nb`` end-aligned block means of ``y`` minus their level, the samples
+        before a shift the old coefficients still see raised by its size."""
+        d = self.decimation_
+        tail = y[y.size - nb * d :]
+        if self._corrections:
+            age = np.arange(tail.size - 1, -1, -1)
+            tail = tail + sum(h * (age > a) for a, h in self._corrections)
+        return tail.reshape(nb, d).mean(axis=1) - self._block_level(nb)
+
+    def _ar_blocks(self, y: np.ndarray, k: int) -> bool:
+        """Whether the AR model can judge a step over the last ``k`` blocks of ``y``."""
+        return bool(np.any(self.coef_)) and k >= 1 and (self.order_ + k) * self.decimation_ \
+            <= y.size
+
+    # ----------------------------------------------------------------------------- level shifts
+    def _detect_shift(self, y: np.ndarray, n_new: int) -> bool:
+        """Test the last ``shift_window_s`` seconds (after the last shift) for a step from the
+        level; on a shift, record it, raise the level and mark the samples before it (True)."""
+        m = int(round(float(self.shift_window_s) * self.fs_))
+        if (self.shift_threshold is None or self.fallback_ is not None or n_new >= y.size
+                or m > y.size or not 0.0 < self._scale < math.inf
+                or (self._shift_age is not None and self._shift_age + 1 < m)):
+            return False
+        limit = float(self.shift_threshold) * self._scale
+        d, k = self.decimation_, m // self.decimation_
+        if k >= 2 and self._ar_blocks(y, k):  # the model's step test (module docstring)
+            if self._responses is None or self._responses[1].size != k:
+                self._responses = step_responses(self.coef_, k)
+            x = self._blocks(y, self.order_ + k)
+            j, h = shift_start_ar(x, self.coef_, self._responses,
+                                  max(1, int(round(self.fs_ / d))))
+            j *= d
+        else:  # no model to judge by: the recent mean against the level
+            age = np.arange(m - 1, -1, -1, dtype=np.float64)
+            if not abs(float(np.mean(y[y.size - m :] - self._level(age)))) > limit:
+                return False
+            span = min(2 * m, y.size if self._shift_age is None else self._shift_age + 1)
+            age = np.arange(span - 1, -1, -1, dtype=np.float64)
+            j, h = shift_start(y[y.size - span :] - self._level(age), int(round(self.fs_)))
+        if not abs(h) > limit:
+            return False
+        self.level_shifts_.append((self.cutoff_ + (n_new - j + 1) / self.fs_, h))
+        self._shift_age = j - 1
+        self.mean_ += h
+        self._corrections.append([float(j - 1), h])
+        return True
+
+    def _centre(self, y: np.ndarray) -> None:
+        """Keep the coefficients; re-estimate the size of the last shift from the samples
+        after it (with the model while they are fewer than ``shift_window_s`` seconds, then
+        their mean) and recompute the state around the new level."""
+        n, d = self._shift_age + 1, self.decimation_
+        k = -(-n // d)  # blocks holding samples after the shift
+        delta = math.nan
+        if n < float(self.shift_window_s) * self.fs_ and self._ar_blocks(y, k):
+            nb = self.order_ + k
+            step = (np.arange(nb * d - 1, -1, -1) < n).reshape(nb, d).mean(axis=1)
+            delta = step_size_ar(self._blocks(y, nb), step, self.coef_, k)
+        if not math.isfinite(delta):
+            age = np.arange(n - 1, -1, -1, dtype=np.float64)
+            delta = float(np.mean(y[y.size - n :] - self._level(age)))
+        self.mean_ += delta
+        last = self._corrections[-1]
+        last[1] += delta
+        self.level_shifts_[-1] = (self.level_shifts_[-1][0], last[1])  # the size, refined
+        self._curve = None
+        self._state = self._tail_state(y)
+        span = self._n_state * d  # earlier shifts no state sample sees: dropped
+        self._corrections = [c for c in self._corrections[:-1] if c[0] < span - 1] + [last]
 
     # ----------------------------------------------------------------------------- forecasting
     def _nodes(self, horizon_s: float) -> tuple[np.ndarray, float]:
@@ -299,6 +550,7 @@ class ARPredictor(BasePredictor):
         if np.any(self.coef_):
             zi = np.correlate(self.coef_, past, "full")[p - 1 :]
             fc = lfilter([1.0], self._den, np.zeros(n_fc), zi=zi)[0]
+            fc = bound_deviation(fc, self.bound_)[0]
         else:
             fc = np.zeros(n_fc)
         nodes = np.concatenate([hist, fc])
@@ -317,7 +569,9 @@ class ARPredictor(BasePredictor):
         table, t0 = self._nodes(hi)
         dt = self.decimation_ / self.fs_
         out = _spline_eval(table, (lead_times_s - t0) / dt, dt, derivative)
-        return out + self.mean_ if derivative == 0 else out
+        if derivative == 0:
+            return out + self._level(-lead_times_s * self.fs_)
+        return out + self.slope_ if derivative == 1 else out
 
 
 # --------------------------------------------------------------------------------- helpers

@@ -1,4 +1,5 @@
-"""ARPredictor's long memory: the order rule, stabilisation, real-time state updates, bad input.
+"""ARPredictor's long memory: the order rule, stabilisation, real-time state updates, bad input,
+and its guards (issue 24): the bounded forecast, level shifts, detrending.
 
 Also here:
 
@@ -12,6 +13,7 @@ import json
 import numpy as np
 import pytest
 
+import predictor.ar as ar_module
 from predictor import (
     ARPredictor,
     clone,
@@ -47,6 +49,8 @@ def test_defaults_and_params_are_plain_values():
     assert params["memory_s"] == 60.0 and params["history_s"] == 600.0
     assert params["stable_radius"] == 0.999 and params["stabilize"] == "outside"
     assert params["refit_every_s"] == 10.0
+    assert params["bound_factor"] == 1.5 and params["shift_threshold"] == 1.0
+    assert params["shift_window_s"] == 20.0 and params["detrend"] is False
     json.dumps(params)
     assert clone(p).get_params() == params
     assert p.history_s == 600.0  # the attribute the environment reads
@@ -64,7 +68,7 @@ def test_short_window_caps_the_order_and_still_forecasts(window_s):
     y = _sea(int(window_s * FS))
     p = ARPredictor().fit(y, FS)  # 60 s of memory asked for, never raises
     n_d = y.size // p.decimation_
-    assert p.order_ == (n_d - 1) // 3 < 150
+    assert p.order_ == max(1, n_d // 8) < 150  # one coefficient per 8 decimated samples
     out = p.predict(np.linspace(0, 30, 61))
     assert np.all(np.isfinite(out)) and p.fallback_ is None
     p.update(_sea(30, seed=1))
@@ -355,3 +359,172 @@ def test_ar_bad_input():
         ARPredictor().fit(np.ones(10), FS)
     with pytest.raises(ValueError, match="one-dimensional"):
         ARPredictor().fit(np.ones((10, 10)), FS)
+
+
+# ------------------------------------------------------------------------------- guards (issue 24)
+def _swell(n, seed=0, k=8, noise=0.05):
+    """``k`` sines of 8-14 s periods (Rayleigh amplitudes) plus seeded noise."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / FS
+    periods, amps = rng.uniform(8, 14, k), rng.rayleigh(1, k)
+    y = sum(a * np.sin(2 * np.pi * t / T + rng.uniform(0, 6)) for a, T in zip(amps, periods,
+                                                                              strict=True))
+    return y + noise * rng.standard_normal(n)
+
+
+def _resonant(n, seed=0, period=10.0, zeta=0.05):
+    """White noise through a resonance of ``period`` and damping ``zeta`` (a continuous
+    spectrum, unlike the sums of sines), unit variance."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(seed)
+    w = 2 * np.pi / period / FS
+    r = np.exp(-zeta * w)
+    den = [1.0, -2 * r * np.cos(w * np.sqrt(1 - zeta**2)), r * r]
+    x = lfilter([1.0], den, rng.standard_normal(n + 4000))[4000:]
+    return x / np.std(x)
+
+
+def _skill_10s(make, y, window_s, origins_s):
+    """10 s skill of fresh fits against the 50 s window mean at the same origins."""
+    w, err, ref = int(window_s * FS), [], []
+    for o in (origins_s * FS).astype(int):
+        truth = y[o + int(10 * FS)]
+        err.append(make().fit(y[o - w + 1 : o + 1], FS).predict([10.0])[0] - truth)
+        ref.append(np.mean(y[o - int(50 * FS) + 1 : o + 1]) - truth)
+    return 1.0 - rmse(np.array(err), 0.0) / rmse(np.array(ref), 0.0)
+
+
+def _through_a_step(make, step_s=620.0, size=2.0, after_s=50.0, seed=0):
+    """Fit on 600 s, then ``update`` every 0.5 s through a ``size``-std level step at
+    ``step_s`` and ``after_s`` beyond: RMS error / std per lead 1..20 s over the origins after
+    the step, whether every forecast was finite, the predictor and the pre-step std."""
+    n = int((step_s + after_s + 21) * FS)
+    y = _swell(n, seed)
+    sig = np.std(y[: int(step_s * FS)])
+    y = y + size * sig * (np.arange(n) / FS >= step_s)
+    leads = np.arange(1.0, 21.0)
+    end = int(600 * FS)
+    p = make().fit(y[:end], FS)
+    errs, finite = [], True
+    while end <= int((step_s + after_s) * FS):
+        p.update(y[end : end + 10])
+        end += 10
+        if end - 1 >= step_s * FS:
+            f = p.predict(leads)
+            finite &= bool(np.all(np.isfinite(f)) and np.all(np.isfinite(p.predict(leads, 1))))
+            errs.append(f - y[end - 1 + (leads * FS).astype(int)])
+    return np.sqrt(np.mean(np.array(errs) ** 2, axis=0)) / sig, finite, p, sig
+
+
+@pytest.mark.parametrize("step", [2.0, -2.0])
+def test_forecast_error_stays_bounded_through_a_level_step(step):
+    rel, finite, p, sig = _through_a_step(ARPredictor, size=step)
+    assert finite
+    assert np.all(rel < 3.0), rel  # at every lead 1..20 s (without the guards: up to 9 std)
+    assert rel[0] < 0.5  # found within about 2 s, so the 1 s lead is soon right again
+    ((t_shift, size),) = p.level_shifts_  # one shift, found where it was, of about its size
+    assert 619.0 <= t_shift <= 620.5 and size == pytest.approx(step * sig, rel=0.2)
+
+
+def test_refit_after_a_level_shift_equals_a_fresh_fit_on_the_part_after_it():
+    y = _swell(int(700 * FS), seed=1)
+    y = y + 2.0 * np.std(y) * (np.arange(y.size) / FS >= 610.0)
+    p = ARPredictor().fit(y[: int(600 * FS)], FS)
+    end, refits = int(600 * FS), p.n_refits_
+    while p.order_ == 150 and end < int(680 * FS):  # to the refit on the part after the shift
+        refits = p.n_refits_
+        p.update(y[end : end + 10])
+        end += 10
+    assert p.order_ < 150 and p.n_refits_ == refits + 1 and len(p.level_shifts_) == 1
+    since = int(round((p.cutoff_ - p.level_shifts_[0][0]) * FS)) + 1
+    assert since >= ar_module.SHIFT_REFIT_MIN_S * FS
+    fresh = ARPredictor().fit(p.window_[-since:], FS)
+    assert fresh.order_ == p.order_ == (since // 8) // 8
+    leads = np.linspace(0, 20, 41)
+    for deriv in (0, 1):
+        np.testing.assert_array_equal(p.predict(leads, deriv), fresh.predict(leads, deriv))
+
+
+def test_stationary_motion_in_real_time_detects_no_shift_and_is_unbounded():
+    y = _sea(int(700 * FS), seed=11)
+    n = int(600 * FS)
+    a = ARPredictor(refit_every_s=25.0).fit(y[:n], FS)
+    b = ARPredictor(refit_every_s=25.0, bound_factor=None, shift_threshold=None).fit(y[:n], FS)
+    leads = np.linspace(0, 30, 61)
+    for k in range(0, int(100 * FS), 10):
+        a.update(y[n + k : n + k + 10])
+        b.update(y[n + k : n + k + 10])
+        if k % 100 == 0:
+            np.testing.assert_array_equal(a.predict(leads), b.predict(leads))
+    assert a.level_shifts_ == [] and a.n_refits_ == b.n_refits_
+
+
+def test_a_runaway_forecast_falls_back_toward_the_level_on_one_smooth_curve():
+    n = int(600 * FS)
+    y = _swell(n + int(6 * FS), seed=2)
+    y[n:] += 2.0 * np.std(y[:n])  # a step the coefficients never saw, 6 s before the cutoff
+    free = ARPredictor(refit_every_s=None, bound_factor=None, shift_threshold=None).fit(y[:n], FS)
+    p = ARPredictor(refit_every_s=None, shift_threshold=None).fit(y[:n], FS)
+    free.update(y[n:])
+    p.update(y[n:])
+    assert p.bound_ == pytest.approx(1.5 * np.max(np.abs(y[:n] - np.mean(y[:n]))))
+    lt = np.linspace(0.0, 200.0, 2001)
+    dev_free = np.abs(free.predict(lt) - free.mean_)
+    dev = np.abs(p.predict(lt) - p.mean_)
+    assert dev_free.max() > 3.0 * p.bound_  # the runaway the bound is for
+    assert dev.max() <= 1.02 * p.bound_  # within the bound (up to the spline between nodes)
+    assert dev[lt > 100.0].max() < 0.25 * p.bound_  # and back toward the level
+    h, mid = 1e-4, np.linspace(0.3, 150.0, 200)
+    np.testing.assert_allclose(p.predict(mid, 1),
+                               (p.predict(mid + h) - p.predict(mid - h)) / (2 * h), atol=1e-5)
+
+
+def test_short_window_order_keeps_skill_on_a_continuous_spectrum():
+    y = _resonant(int(400 * FS), seed=3)
+    org = np.arange(60.0, 380.0, 4.0)
+    assert _skill_10s(ARPredictor, y, 50.0, org) >= 0.0  # +0.12; order (n_d - 1) // 3: -0.08
+
+
+def test_trend_keeps_the_skill_positive_on_a_short_window():
+    y = _resonant(int(400 * FS), seed=3)
+    y = y + np.std(y) * np.arange(y.size) / FS / 100.0  # 1 std per 100 s
+    org = np.arange(60.0, 380.0, 4.0)
+    assert _skill_10s(ARPredictor, y, 50.0, org) >= 0.0  # default: +0.17; was -0.06
+    assert _skill_10s(lambda: ARPredictor(detrend=True), y, 50.0, org) >= 0.0
+
+
+def test_detrend_extrapolates_the_line_with_consistent_derivatives():
+    t = np.arange(int(600 * FS)) / FS
+    line = 0.02 * t - 3.0
+    y = _swell(t.size, seed=4) + line
+    p = ARPredictor(detrend=True, refit_every_s=None).fit(y, FS)
+    assert p.slope_ == pytest.approx(0.02, abs=2e-3)
+    assert p.mean_ == pytest.approx(line[-1], abs=0.3)  # the line's value at the cutoff
+    lt = np.linspace(0.5, 25.0, 40)
+    h = 1e-4
+    np.testing.assert_allclose(p.predict(lt, 1), (p.predict(lt + h) - p.predict(lt - h)) / (2 * h),
+                               atol=1e-5)
+    np.testing.assert_allclose(p.predict(lt, 2),
+                               (p.predict(lt + h, 1) - p.predict(lt - h, 1)) / (2 * h), atol=1e-4)
+    # real time: shifted and recomputed states agree bit for bit, the line moves with the cutoff
+    q = ARPredictor(detrend=True, refit_every_s=None).fit(y, FS)
+    extra = _swell(32, seed=5) + 0.02 * (t[-1] + np.arange(1, 33) / FS) - 3.0
+    p.update(extra[:16]).update(extra[16:])
+    q.update(extra[:10]).update(extra[10:])
+    np.testing.assert_array_equal(p.predict(lt), q.predict(lt))
+    assert p.predict([0.0])[0] == pytest.approx(extra[-1], abs=0.3)
+
+
+def test_guard_hyperparameters_are_validated():
+    y = _sea(2000)
+    for kw, name in (({"bound_factor": 0.0}, "bound_factor"),
+                     ({"bound_factor": "big"}, "bound_factor"),
+                     ({"shift_threshold": -1.0}, "shift_threshold"),
+                     ({"shift_threshold": float("inf")}, "shift_threshold"),
+                     ({"shift_window_s": 0}, "shift_window_s"),
+                     ({"detrend": "yes"}, "detrend"), ({"detrend": 1}, "detrend")):
+        with pytest.raises(ValueError, match=name):
+            ARPredictor(**kw).fit(y, FS)
+    p = ARPredictor(bound_factor=None, shift_threshold=None).fit(y, FS)
+    assert p.bound_ == np.inf and p.level_shifts_ == [] and p.slope_ == 0.0
