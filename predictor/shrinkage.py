@@ -10,7 +10,13 @@ fitted on, never worse than the mean (``w = 0``) nor than the base (``w = 1``).
 * :class:`ShrunkPredictor` forecasts ``m + w(L) (f(L) - m)`` with ``w`` linear in the lead ``L``
   between given points;
 * :func:`fit_shrinkage` fits the weights from the base predictor run in real-time mode along
-  training series.
+  training series (offline: the weights come from records other than the one forecast, and
+  transfer only as far as those records resemble it);
+* ``ShrunkPredictor(..., online=True)`` learns the weights from the record's own past forecasts
+  as it goes by (no training records): every fit or update is an origin whose forecast at the
+  weight points is kept until the truth at each point has arrived; the matured pairs give the
+  same least-squares estimate as :func:`fit_shrinkage`, averaged with the given weights (the
+  prior) by evidence, ``w = (n w_ls + n0 w_prior) / (n + n0)``, clipped to ``[0, 1]``.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ from predictor.base import (
     check_derivatives,
     check_fs,
     check_lead_times,
+    check_nonneg,
+    check_positive,
     check_predictor,
     check_series,
 )
@@ -71,18 +79,34 @@ class ShrunkPredictor(WrappedPredictor):
     ----------
     base : the predictor to shrink (cloned, unfitted, at ``fit``).
     lead_times_s : strictly increasing leads [s] >= 0 of the weights (stored as a tuple).
-    weights : one finite weight per lead (stored as a tuple; 1 = the base, 0 = the mean).
+    weights : one finite weight per lead (stored as a tuple; 1 = the base, 0 = the mean); with
+        ``online=True`` the prior the learned weights start from, in ``[0, 1]``.
+    online : learn the weights from this record's own matured forecasts (module docstring).
+        Each origin (``fit``, every ``update``) records the base's forecast at
+        ``lead_times_s``; when the truth at ``origin + L`` has arrived (the nearest sample),
+        ``(f - m)(y - m)`` and ``(f - m)^2`` join the sums of lead ``L`` (``m``: that origin's
+        window mean); every forecast is scored, however long the updates.
+    prior_origins : with ``online``, how many matured origins the prior ``weights`` are worth
+        (20: 10 s of evidence at 0.5 s updates; *assumed*, large values trust the prior longer).
+    online_memory_s : with ``online``, time constant [s] of exponential forgetting of the sums
+        (``None``: no forgetting; a sea that changes is followed by a finite memory).
 
     ``history_s`` is the base's (the window the caller should give ``fit``). Fitted attributes:
     ``base_`` (the fitted clone), ``mean_`` (the window mean), ``fit_rmse_`` (the base's),
-    ``fallback_`` (the base's, if it has one), ``cutoff_``.
+    ``fallback_`` (the base's, if it has one), ``cutoff_``; with ``online``: ``weights_`` (the
+    weights in use since the last origin) and ``n_matured_`` (matured origins per lead, after
+    forgetting).
     """
 
     def __init__(self, base: Any, lead_times_s: Iterable[float] = (0.0,),
-                 weights: Iterable[float] = (1.0,)) -> None:
+                 weights: Iterable[float] = (1.0,), online: bool = False,
+                 prior_origins: float = 20.0, online_memory_s: float | None = None) -> None:
         self.base = base
         self.lead_times_s = _float_tuple(lead_times_s)
         self.weights = _float_tuple(weights)
+        self.online = online
+        self.prior_origins = prior_origins
+        self.online_memory_s = online_memory_s
 
     @property
     def history_s(self) -> float | None:
@@ -103,6 +127,16 @@ class ShrunkPredictor(WrappedPredictor):
                              f"{len(lt)} and {len(w)}")
         if lt[0] < 0 or any(b <= a for a, b in zip(lt, lt[1:], strict=False)):
             raise ValueError(f"lead_times_s must be >= 0 and strictly increasing, got {lt!r}")
+        if not isinstance(self.online, bool | np.bool_):
+            raise ValueError(f"online must be True or False, got {self.online!r}")
+        if not self.online:
+            return
+        if not all(0.0 <= x <= 1.0 for x in w):
+            raise ValueError(f"weights must lie in [0, 1] with online=True (the prior of the "
+                             f"learned weights), got {w!r}")
+        check_nonneg("prior_origins", self.prior_origins)
+        if self.online_memory_s is not None:
+            check_positive("online_memory_s", self.online_memory_s)
 
     # ----------------------------------------------------------------------------- protocol
     def _fit(self, y: np.ndarray, fs: float) -> None:
@@ -110,16 +144,40 @@ class ShrunkPredictor(WrappedPredictor):
         self._w = np.asarray(self.weights, dtype=np.float64)
         self._slope = np.diff(self._w) / np.diff(self._lt) if self._lt.size > 1 else np.empty(0)
         self._weights_at = None  # (leads, w, w') of the last predict_many
+        if self.online:
+            self._learner = _OnlineWeights(self._lt, self._w, fs, float(self.prior_origins),
+                                           self.online_memory_s)
         super()._fit(y, fs)
+
+    def update(self, y_new: Any) -> ShrunkPredictor:
+        """Pass ``y_new`` to the base and append it to the window; online, first score the
+        forecasts whose truth it brings."""
+        if self.online and self.is_fitted:
+            new = check_series(y_new, "y_new", 0)
+            if new.size:
+                self._learner.mature(new)
+            y_new = new
+        super().update(y_new)
+        return self
 
     def _refresh(self, y: np.ndarray) -> None:
         self._last = None  # (leads, base forecast) of the last request since the last change
         self.mean_ = float(np.mean(y))
         super()._refresh(y)
+        if self.online:
+            self._w = self._learner.weights()
+            self._slope = (np.diff(self._w) / np.diff(self._lt) if self._lt.size > 1
+                           else np.empty(0))
+            self._weights_at = None
+            self.weights_ = tuple(float(x) for x in self._w)
+            self.n_matured_ = tuple(float(x) for x in self._learner.n)
+            self._learner.record(y, self.mean_, self.base_.predict(self._lt, 0) - self.mean_)
 
     # ----------------------------------------------------------------------------- forecasting
     def weight(self, lead_times_s: Any, derivative: int = 0) -> np.ndarray:
-        """``w(L)`` (``derivative=0``) or its slope ``w'(L)`` (1; right-hand at the points)."""
+        """``w(L)`` (``derivative=0``) or its slope ``w'(L)`` (1; right-hand at the points) of the
+        ``weights`` hyperparameter (with ``online``, the prior; the learned weights are
+        ``weights_``)."""
         self._validate_params()
         lt = np.asarray(self.lead_times_s, dtype=np.float64)
         w = np.asarray(self.weights, dtype=np.float64)
@@ -207,6 +265,82 @@ class ShrunkPredictor(WrappedPredictor):
         w1 = _weight(self._lt, self._w, self._slope, q, 1)
         self._weights_at = (q.copy(), w, w1)
         return w, w1
+
+
+class _OnlineWeights:
+    """The sums behind online weights: pending forecasts at the weight points and, per lead,
+    ``sum (f - m)(y - m)``, ``sum (f - m)^2`` and the number of matured origins."""
+
+    def __init__(self, leads: np.ndarray, prior: np.ndarray, fs: float, prior_origins: float,
+                 memory_s: float | None) -> None:
+        self.offsets = np.rint(leads * fs).astype(np.int64)  # samples after the origin
+        self.prior = prior.copy()
+        self.prior_origins = prior_origins
+        self.decay_per_sample = 0.0 if memory_s is None else 1.0 / (float(memory_s) * fs)
+        self.num = np.zeros(leads.size)
+        self.den = np.zeros(leads.size)
+        self.n = np.zeros(leads.size)
+        self.end = -1  # absolute index of the last sample seen
+        #: pending origins, one row each: absolute index of the origin, window mean, ``f - m``
+        #: at the leads, which leads are still to mature
+        self.origin = np.empty(0, dtype=np.int64)
+        self.mean = np.empty(0)
+        self.g = np.empty((0, leads.size))
+        self.todo = np.empty((0, leads.size), dtype=bool)
+
+    def record(self, window: np.ndarray, mean: float, g: np.ndarray) -> None:
+        """An origin at the end of ``window`` (its forecast ``g = f - m`` at the leads); a lead
+        that rounds to no sample is scored at once on the window's last sample."""
+        if self.end < 0:
+            self.end = window.size - 1
+        g = np.asarray(g, dtype=np.float64)
+        now = self.offsets == 0
+        if np.any(now):
+            self._add(now[None, :], g[None, :], float(window[-1]) - mean)
+        if not np.all(now):
+            self.origin = np.append(self.origin, self.end)
+            self.mean = np.append(self.mean, mean)
+            self.g = np.vstack([self.g, g])
+            self.todo = np.vstack([self.todo, ~now])
+
+    def _add(self, ready: np.ndarray, g: np.ndarray, dev: Any) -> None:
+        """Add the matured pairs ``ready`` (a ``(origins, leads)`` mask) of the forecasts ``g``
+        and the truth's deviations ``dev`` from their window means (broadcast to ``g``)."""
+        self.num += np.sum(np.where(ready, g * dev, 0.0), axis=0)
+        self.den += np.sum(np.where(ready, g * g, 0.0), axis=0)
+        self.n += np.sum(ready, axis=0)
+
+    def mature(self, new: np.ndarray) -> None:
+        """Score the pending forecasts whose truth the samples ``new`` bring (a pending target
+        lies after the last sample seen, so its truth is always in ``new``); forget by the
+        time they span."""
+        before = self.end
+        self.end += new.size
+        if self.decay_per_sample:
+            f = math.exp(-self.decay_per_sample * new.size)
+            self.num *= f
+            self.den *= f
+            self.n *= f
+        if not self.origin.size:
+            return
+        target = self.origin[:, None] + self.offsets[None, :]
+        ready = self.todo & (target <= self.end)
+        if np.any(ready):
+            truth = new[np.where(ready, target - before - 1, 0)]
+            self._add(ready, self.g, truth - self.mean[:, None])
+            self.todo = self.todo & ~ready
+            live = np.any(self.todo, axis=1)
+            self.origin, self.mean = self.origin[live], self.mean[live]
+            self.g, self.todo = self.g[live], self.todo[live]
+
+    def weights(self) -> np.ndarray:
+        """``(n w_ls + n0 w_prior) / (n + n0)`` per lead, clipped to ``[0, 1]`` (the prior
+        where nothing has matured or the base never left the mean)."""
+        n, n0 = self.n, self.prior_origins
+        ls = np.divide(self.num, self.den, out=self.prior.copy(), where=self.den > 0)
+        total = n + n0
+        w = np.divide(n * ls + n0 * self.prior, total, out=self.prior.copy(), where=total > 0)
+        return np.clip(w, 0.0, 1.0)
 
 
 def _weight(lt: np.ndarray, w: np.ndarray, slope: np.ndarray, x: np.ndarray,

@@ -267,3 +267,83 @@ def test_shrunk_predict_many_other_bases_subclasses_and_errors(ship_record):
         ShrunkPredictor.predict_many([ShrunkPredictor(ARPredictor())], leads)
     with pytest.raises(ValueError, match="at least one"):
         ShrunkPredictor.predict_many(ps, leads, ())
+
+
+# ------------------------------------------------------------------------------- online
+def _run_online(p, s, win, step):
+    """Fit ``p`` on the first ``win`` samples of ``s``, then update every ``step`` samples to
+    the end; returns ``p``."""
+    p.fit(s[:win], FS)
+    for a in range(win, s.size - step + 1, step):
+        p.update(s[a : a + step])
+    return p
+
+
+def test_online_weights_equal_the_offline_fit_on_the_same_origins():
+    """Without a prior the online weight at the longest lead is fit_shrinkage's on the
+    record's own origins (the same pairs, summed in another order)."""
+    s = np.random.default_rng(5).standard_normal(3000)
+    leads = (0.0, 1.0, 5.0)
+    win, step = 400, 10
+    offline = fit_shrinkage(_NoisyOracle(s, scale=2.0, noise=1.0), [s], FS, leads,
+                            window_s=win / FS, step_s=step / FS, details=True)
+    padded = np.concatenate([s, np.zeros(200)])  # the oracle forecasts past the record's end
+    p = _run_online(ShrunkPredictor(_NoisyOracle(padded, scale=2.0, noise=1.0), leads,
+                                    (1.0,) * 3, online=True, prior_origins=0.0), s, win, step)
+    n_org = offline["n_origins"]  # origins whose 5 s truth lies inside the series
+    assert p.n_matured_[2] == n_org
+    # shorter leads mature later origins too: every origin whose truth had arrived when the
+    # last origin's weights were computed (the evidence behind weights_)
+    earlier = np.arange(win - 1, s.size, step)[:-1]
+    for j, lead in enumerate(leads):
+        assert p.n_matured_[j] == np.sum(earlier + round(lead * FS) <= s.size - 1)
+    assert p.weights_[2] == pytest.approx(offline["weights"][2], rel=1e-12, abs=1e-15)
+    assert p.weights_[2] == pytest.approx(0.25, abs=0.03)
+
+
+def test_online_weights_start_at_the_prior_and_move_by_evidence():
+    s = np.random.default_rng(6).standard_normal(2000)
+    leads, prior = (1.0, 2.0), (0.9, 0.8)
+    base = _NoisyOracle(s, scale=0.5, noise=0.0)  # least-squares weight exactly 2 -> clipped 1
+    p = ShrunkPredictor(base, leads, prior, online=True, prior_origins=30.0).fit(s[:400], FS)
+    assert p.weights_ == prior and p.n_matured_ == (0.0, 0.0)
+    for a in range(400, 400 + 10 * 60, 10):  # 30 s of updates every 0.5 s
+        p.update(s[a : a + 10])
+    n = np.array(p.n_matured_)
+    np.testing.assert_array_equal(n, [60 - 2 + 1, 60 - 4 + 1])
+    np.testing.assert_allclose(p.weights_, np.minimum(1.0, (n * 2.0 + 30.0 * np.array(prior))
+                                                      / (n + 30.0)), rtol=1e-12)
+    # the forecast blends with the learned weights, not the prior
+    g = p.base_.predict([1.0, 2.0]) - p.mean_
+    np.testing.assert_allclose(p.predict([1.0, 2.0]), p.mean_ + np.array(p.weights_) * g,
+                               rtol=1e-12)
+    offline = ShrunkPredictor(base, leads, prior).fit(p.window_, FS)
+    assert not hasattr(offline, "weights_")
+
+
+def test_online_forgetting_bounds_the_evidence():
+    s = np.random.default_rng(7).standard_normal(6000)
+    padded = np.concatenate([s, np.zeros(100)])
+
+    def mk(mem):
+        return ShrunkPredictor(_NoisyOracle(padded, scale=2.0, noise=1.0), (1.0,), (1.0,),
+                               online=True, online_memory_s=mem)
+
+    kept = _run_online(mk(None), s, 400, 10)
+    short = _run_online(mk(10.0), s, 400, 10)
+    assert kept.n_matured_[0] == (6000 - 400) // 10 - 2 + 1
+    # geometric sum of one origin per 0.5 s with a 10 s memory: 1 / (1 - exp(-0.05)) ~ 20.5
+    assert short.n_matured_[0] == pytest.approx(1.0 / (1.0 - np.exp(-0.05)), rel=0.01)
+
+
+def test_online_parameters_are_validated():
+    s = _signal(1000)
+    for kw, match in [({"online": "yes"}, "online must be True or False"),
+                      ({"online": True, "weights": (1.5,)}, r"weights must lie in \[0, 1\]"),
+                      ({"online": True, "prior_origins": -1.0}, "prior_origins"),
+                      ({"online": True, "online_memory_s": 0.0}, "online_memory_s")]:
+        with pytest.raises(ValueError, match=match):
+            ShrunkPredictor(ARPredictor(history_s=None), (1.0,), **{"weights": (1.0,), **kw}
+                            ).fit(s, FS)
+    # offline weights outside [0, 1] stay allowed (an explicit extrapolating blend)
+    ShrunkPredictor(ARPredictor(history_s=None), (1.0,), (1.5,)).fit(s, FS)
