@@ -368,8 +368,9 @@ class ScenarioBuilder:
                                       sea=cfg.sea, cache=self.cache) if conditions else []
         elif not (isinstance(cfg.records, Mapping) and split in cfg.records):
             if not self._told_unshrunk:  # only "train": the config checks "validation"
-                _log.info("predictor %r runs unshrunk: the records have no train split "
-                          "(pass records={'train': [...], ...} to fit shrinkage weights)",
+                _log.info("the records have no train split: a shrunk predictor (%r) learns "
+                          "its shrinkage weights online from each record (pass records="
+                          "{'train': [...], ...} to fit them on train records)",
                           self.source.name)
                 self._told_unshrunk = True
             found = []

@@ -7,7 +7,8 @@ from typing import Any
 
 def make_env(**kw: Any) -> Any:
     """``gymnasium.make("DeckLanding-v0", **kw)``; ``records={"test": [...], "train": []}`` is
-    turned into a plain list of the test records (no train split: unshrunk predictors)."""
+    turned into a plain list of the test records (no train split: shrunk predictors learn
+    their weights online)."""
     import gymnasium as gym
 
     import deck_env  # noqa: F401

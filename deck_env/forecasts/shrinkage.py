@@ -10,9 +10,11 @@ channel, condition, train records, settings, code version) and cached as JSON in
 cache (:class:`~deck_env.forecasts.cache.ForecastCache`: no pickle, atomic writes, ``deck-landing
 cache clear``), so the env's forecast cache key holds the weights themselves.
 
-Where no train records exist (a plain ``records=[...]`` list has no splits) the predictors run
-unshrunk and the env logs it; pass ``records={"train": [...], ...}`` to fit weights on your own
-train records.
+Where no train records exist (a plain ``records=[...]`` list of the user's has no splits) the
+predictors learn their weights *online* from each record's own matured forecasts as the record
+goes by (``ShrunkPredictor(..., online=True)``), starting from the unshrunk forecast
+(:data:`ONLINE_PRIOR_WEIGHT`, worth :data:`ONLINE_PRIOR_ORIGINS` origins), and the env logs it;
+pass ``records={"train": [...], ...}`` to fit weights on your own train records instead.
 """
 
 from __future__ import annotations
@@ -27,17 +29,23 @@ from typing import Any
 from deck_env.motion.record import MotionRecord
 from predictor._lib.jsonable import to_jsonable
 from predictor._lib.progress import log_steps
-from predictor.shrinkage import fit_shrinkage
+from predictor.shrinkage import ShrunkPredictor, fit_shrinkage
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CODE_ROOTS", "SHRINK_LEADS_S", "Shrinkage"]
+__all__ = ["CODE_ROOTS", "ONLINE_PRIOR_ORIGINS", "ONLINE_PRIOR_WEIGHT", "SHRINK_LEADS_S",
+           "Shrinkage"]
 
 #: Leads [s] at which the weights are fitted (linear in between, constant beyond 20 s): the
 #: observation's leads and the touchdown horizon of the groove.
 SHRINK_LEADS_S: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0,
                                      20.0)
 
+
+#: Online weights (records without a train split) start at the unshrunk forecast, a prior worth
+#: this many matured origins (10 s of updates at 0.5 s; *assumed*, ``predictor.ShrunkPredictor``).
+ONLINE_PRIOR_WEIGHT = 1.0
+ONLINE_PRIOR_ORIGINS = 20.0
 
 #: Modules whose source decides the weights (with the base predictor's: the cache's code
 #: version, :meth:`deck_env.forecasts.cache.ForecastCache.path`).
@@ -100,6 +108,17 @@ class Shrinkage:
                 self.cache.save_json(path, key_json, "weights", found)
         self._memo[memo] = found
         return found
+
+    def online(self, base: Any) -> ShrunkPredictor:
+        """``base`` shrunk with weights learned online from the record it follows (no train
+        records)."""
+        return ShrunkPredictor(base, self.leads_s, (ONLINE_PRIOR_WEIGHT,) * len(self.leads_s),
+                               online=True, prior_origins=ONLINE_PRIOR_ORIGINS)
+
+    def online_identity(self) -> dict[str, Any]:
+        """What determines online weights (part of the tables' key)."""
+        return {"leads_s": list(self.leads_s), "online": {
+            "prior_weight": ONLINE_PRIOR_WEIGHT, "prior_origins": ONLINE_PRIOR_ORIGINS}}
 
     @staticmethod
     def _valid(path: Path | None, stored: Any, n_leads: int

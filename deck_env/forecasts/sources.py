@@ -17,7 +17,8 @@ computes its tables, :meth:`ForecastSource.identity` its cache identity and
 
 Built-in names (:data:`PREDICTOR_NAMES`): ``"sine"`` (fast sine summation) and ``"ar"``
 (long-memory AR), both shrunk per lead toward the window mean with weights fitted on the train
-split (:data:`SHRUNK_NAMES`; ``"sine-raw"``/``"ar-raw"`` unshrunk), ``"sine-paper"`` (the paper's
+split, or learned online from each record where there is none (:data:`SHRUNK_NAMES`;
+``"sine-raw"``/``"ar-raw"`` unshrunk), ``"sine-paper"`` (the paper's
 procedure as written, unshrunk), ``"mean"`` (window mean), ``"persistence"``, ``"oracle"`` and
 ``"none"``.
 """
@@ -215,13 +216,18 @@ class PredictorForecasts(ForecastSource):
             w = self.channel_weights(record, spec)
             if w is not None:
                 out["shrinkage"] = {"leads_s": list(self.shrinkage.leads_s), "weights": w}
+            elif self.shrinkage is not None:
+                out["shrinkage"] = self.shrinkage.online_identity()
         return out
 
     def channel_predictors(self, record: Any, spec: Any, channels: tuple[str, ...]
                            ) -> Any:
         """Unfitted predictors for the channels on ``record``: the prototype, or a
-        ``{channel: ShrunkPredictor}`` mapping when shrinkage applies."""
+        ``{channel: ShrunkPredictor}`` mapping when shrinkage applies (weights from the train
+        split, or learned online where there is none)."""
         w = self.channel_weights(record, spec)
+        if w is None and self.shrinkage is not None:
+            return {c: self.shrinkage.online(self.new_predictor()) for c in channels}
         if w is None:
             return self.new_predictor()
         leads = self.shrinkage.leads_s

@@ -473,8 +473,16 @@ def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_pa
                    cache_dir=str(tmp_path)).unwrapped
     assert raw.forecast_source.channel_weights(test[0], raw.forecast_spec) is None
     plain = gym.make("DeckLanding-v0", records=test, predictor="ar", cache_dir=str(tmp_path))
-    assert plain.unwrapped.forecast_source.channel_weights(
-        test[0], plain.unwrapped.forecast_spec) is None
+    pu = plain.unwrapped
+    assert pu.forecast_source.channel_weights(test[0], pu.forecast_spec) is None
+    # ... so its channels learn their weights online from the record itself, and say so
+    online = pu.forecast_source.channel_predictors(test[0], pu.forecast_spec,
+                                                   ("heave", "roll", "pitch"))
+    assert all(isinstance(m, ShrunkPredictor) and m.online for m in online.values())
+    ident = pu.forecast_source.identity(test[0], pu.forecast_spec)["shrinkage"]
+    assert ident["online"]["prior_weight"] == 1.0 and "weights" not in ident
+    assert raw.forecast_source.channel_predictors(test[0], raw.forecast_spec,
+                                                  ("heave",)).__class__ is not dict
 
 
 def test_a_first_reset_that_computes_says_what_off_a_terminal(tmp_path, capfd):
