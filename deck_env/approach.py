@@ -310,12 +310,12 @@ class AircraftDispersion:
         x0 = u[:, 0] * math.sqrt(var)
         x1 = rho1 * x0 + u[:, 1] * math.sqrt(var * (1.0 - rho1 * rho1))
         # continue the recursion from (x0, x1): lfilter's initial state for those two outputs
-        zi = np.stack([a1 * x1 + a2 * x0, a2 * x1], axis=1)
+        zi = np.array([a1 * x1 + a2 * x0, a2 * x1]).T  # (m, 2); np.stack costs more
         x = np.empty((m, n + 1))
         x[:, 0], x[:, 1] = x0, x1
         x[:, 2:] = lfilter([1.0], [1.0, -a1, -a2], u[:, 2:], axis=1, zi=zi)[0]
         x *= self.glidepath_sd_m / math.sqrt(var)
-        return x[:, 1:], np.diff(x, axis=1) * fs
+        return x[:, 1:], (x[:, 1:] - x[:, :-1]) * fs  # np.diff's subtraction, fewer calls
 
     @functools.lru_cache(maxsize=8)  # noqa: B019 - frozen, hashable, a handful of rates
     def _ar2(self, fs: float) -> tuple[float, float, float]:

@@ -39,6 +39,8 @@ def check_action(action: Any) -> int:
     """The agent's action as 0 or 1: a Python ``int`` (not ``bool``), a numpy integer, or a 0-d
     or shape-``(1,)`` integer array (what SB3's ``model.predict`` returns); anything else
     (floats, strings, bools, other shapes or values) is a ``ValueError``."""
+    if action.__class__ is int and (action == 0 or action == 1):  # the common case first
+        return action
     a = action
     if isinstance(a, np.ndarray) and a.shape in ((), (1,)) and a.dtype.kind in "iu":
         a = a.reshape(()).item()
@@ -57,8 +59,29 @@ def approach_rng(stream: int, number: int) -> np.random.Generator:
     (drawn once from the env's ``np_random`` at ``reset``): the approach's aircraft dispersion
     and the pattern time before it come from it alone, so approach ``number`` of a seed meets
     the same deck window with the same tracking error whatever was decided before (common
-    random numbers across agents)."""
-    return np.random.default_rng([int(stream), int(number)])
+    random numbers across agents). It is ``np.random.default_rng([stream, number])``, its seed
+    sequence given the 32-bit words numpy makes of that list (:func:`_seed_words`), which
+    skips numpy's slower conversion of Python integers (the same stream, bit for bit)."""
+    words = _seed_words(int(stream), int(number))
+    if words is None:
+        return np.random.default_rng([int(stream), int(number)])
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(words)))
+
+
+def _seed_words(*values: int) -> np.ndarray | None:
+    """The ``uint32`` entropy numpy's ``SeedSequence`` assembles from a list of non-negative
+    integers (each little-endian 32-bit words, ``[0]`` for 0); ``None`` for a negative one
+    (numpy's own error then)."""
+    words = []
+    for v in values:
+        if v < 0:
+            return None
+        if v == 0:
+            words.append(0)
+        while v > 0:
+            words.append(v & 0xFFFFFFFF)
+            v >>= 32
+    return np.array(words, dtype=np.uint32)
 
 
 def next_approach_start(k_start: int, groove_steps: int, pattern_steps: int, first_start: int,
@@ -411,6 +434,7 @@ class DeckLandingEnv(ReplayEnv):
                   else None),
         )
         self._ttg = spec.ttg
+        self._ttg_floats: list[float] = self._ttg.tolist()  # the same values, for the infos
         self.layout: ObservationLayout = build_layout(
             groove_time_s=cfg.groove_time_s,
             late_s=cfg.touchdown_search_s,
@@ -618,7 +642,7 @@ class DeckLandingEnv(ReplayEnv):
             "wave_off_touched_deck": bool(touched),
             "time_s": t,
             "elapsed_s": elapsed,
-            "time_to_go": float(self._ttg[ep.j]),
+            "time_to_go": self._ttg_floats[ep.j],
             "record_index": int(ep.scenario.index),
             "condition": ep.scenario.condition,
         }

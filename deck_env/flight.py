@@ -12,6 +12,7 @@ the aircraft's parameters come as one :class:`deck_env.approach.Aircraft`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from typing import Any
 
 import numpy as np
@@ -132,8 +133,17 @@ def _row(deck: np.ndarray, t0: float, fs: float, t_nominal: float, groove_time_s
     if i_start < 0 or i_start + n > deck.shape[1]:
         d2, rows2 = sample_rows(deck, t0, fs, np.array([t_nominal]), groove_time_s, late_s)
         return d2[0], tuple(r[0] for r in rows2)
-    d = t0 + np.arange(i_start, i_start + n) / fs - t_nominal
-    return d, tuple(deck[i, i_start:i_start + n] for i in range(5))
+    d = _sample_times(t0, fs, deck.shape[1])[i_start:i_start + n] - t_nominal
+    return d, tuple(deck[:5, i_start:i_start + n])
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_times(t0: float, fs: float, n: int) -> np.ndarray:
+    """``t0 + i / fs`` for the samples ``i < n`` of a record (read-only; each element the same
+    double whichever slice of the record it is computed for)."""
+    t = t0 + np.arange(n) / fs
+    t.flags.writeable = False
+    return t
 
 
 def wave_off(flight: ApproachFlight, d_call: float, aircraft: Aircraft) -> WaveOffResult:

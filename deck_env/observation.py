@@ -60,6 +60,8 @@ class ObservationLayout:
         self.low = np.concatenate([np.full(f.size, f.low) for f in self.fields])
         self.high = np.concatenate([np.full(f.size, f.high) for f in self.fields])
         self._by_name = {f.name: f for f in self.fields}
+        #: (low, high, scales) of the blocks :meth:`scale_clip` has been asked for
+        self._bounds: dict[tuple[Any, Any, Any] | None, tuple[np.ndarray, ...]] = {}
 
     def __repr__(self) -> str:
         return f"ObservationLayout(size={self.size}, names={self.names})"
@@ -112,8 +114,12 @@ class ObservationLayout:
 
         With ``sl`` (e.g. :meth:`block`), ``physical`` holds only those elements (last axis).
         """
-        sl = slice(None) if sl is None else sl
-        low, high, scales = self.low[sl], self.high[sl], self.scales[sl]
+        key = None if sl is None else (sl.start, sl.stop, sl.step)
+        bounds = self._bounds.get(key)
+        if bounds is None:  # the bounds of a block, sliced once
+            sl = slice(None) if sl is None else sl
+            bounds = self._bounds[key] = (self.low[sl], self.high[sl], self.scales[sl])
+        low, high, scales = bounds
         return (np.minimum(np.maximum(physical, low), high) / scales).astype(np.float32)
 
     def encode(self, values: Mapping[str, Any]) -> np.ndarray:

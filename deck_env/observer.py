@@ -1,7 +1,8 @@
 """Observations of DeckLanding, assembled from a scenario, the approach flown and its position.
 
-:class:`TableObserver` reads the scenario's precomputed observation blocks (cached mode: a few
-array lookups per step). :class:`LiveObserver` forecasts at each step instead
+:class:`TableObserver` reads the scenario's precomputed observation blocks (cached mode: an
+approach's observations are assembled from them once, when it starts, and each step hands out a
+copy of its row). :class:`LiveObserver` forecasts at each step instead
 (``forecast_mode="live"``) with the same arithmetic as the tables, from the same measured record
 (``scenario.measured``: the ship's sensor, :mod:`deck_env.motion.sensor`). Both return the
 flat, scaled float32 observation of :class:`deck_env.observation.ObservationLayout`, and both
@@ -58,7 +59,12 @@ class TableObserver:
         self._aircraft = layout.block("glidepath_dev", "glidepath_dev_rate")
         self._clearance = layout.slices["pred_ramp_clearance"]
         self._i_clearance = self._clearance.start
+        #: per decision step, whether the hook has passed the ramp
         self._ramp_passed = spec.ramp_passed()
+        #: the current approach's observations, every step (:meth:`_approach_rows`), and
+        #: what they were assembled for
+        self._rows: np.ndarray | None = None
+        self._rows_for: tuple[object, int, int, object] | None = None
 
     def head(self, j: int, used: int) -> np.ndarray:
         """The scaled ``time_to_go`` and ``approaches_used`` fields."""
@@ -68,10 +74,12 @@ class TableObserver:
         """The approach's own observation fields, for every decision step."""
         d = -np.asarray(self.ttg, dtype=np.float64)
         dev = np.interp(d, flight.d, flight.deviation)
-        rate = np.interp(d, flight.d, flight.deviation_rate)
+        pair = np.empty((d.shape[0], 2))  # (deviation, rate) per step
+        pair[:, 0] = dev
+        pair[:, 1] = np.interp(d, flight.d, flight.deviation_rate)
         clr = float(flight.touchdown.ramp_clearance[0])
         return ApproachView(
-            aircraft=self.layout.scale_clip(np.stack([dev, rate], axis=-1), self._aircraft),
+            aircraft=self.layout.scale_clip(pair, self._aircraft),
             clearance=self.layout.scale_clip(np.array([clr]), self._clearance)[0],
             deviation=dev,
         )
@@ -95,16 +103,40 @@ class TableObserver:
 
     def observe(self, scenario: Scenario, k_start: int, j: int, used: int,
                 view: ApproachView) -> np.ndarray:
-        """The observation at decision step ``j`` of the approach starting at ``k_start``."""
-        t = scenario.observed
-        i = k_start + j - scenario.grid.k_first
-        parts = (self.head(j, used), t.current[i], view.aircraft[j], t.fc_td[i, j], t.fc_lead[i],
-                 t.pred[i, j], t.wave_off[i, j], t.fit_rmse[i])
+        """The observation at decision step ``j`` of the approach starting at ``k_start`` (a
+        new array: the caller may keep it). Every step's table part is assembled once per
+        approach and count (:meth:`_approach_rows`); the risk fields are evaluated per step."""
+        key = self._rows_for
+        if (key is None or key[0] is not view or key[1] != k_start or key[2] != used
+                or key[3] is not scenario):
+            self._rows = self._approach_rows(scenario, k_start, used, view)
+            self._rows_for = (view, k_start, used, scenario)
         if self.intervals:
+            i = k_start + j - scenario.grid.k_first
             f = scenario.forecasts
-            parts += self._risk(scenario, i, j, view, f.unsafe_lo[i, j], f.unsafe_hi[i, j],
-                                f.wave_off_x[i, j])
-        return self._finish(np.concatenate(parts), j, view)
+            return np.concatenate((self._rows[j], *self._risk(
+                scenario, i, j, view, f.unsafe_lo[i, j], f.unsafe_hi[i, j], f.wave_off_x[i, j])))
+        return self._rows[j].copy()
+
+    def _approach_rows(self, scenario: Scenario, k_start: int, used: int,
+                       view: ApproachView) -> np.ndarray:
+        """``(J, n)``: the observations of every decision step ``j`` of the approach starting
+        at ``k_start`` with ``used`` approaches used, without the risk fields: step ``j`` reads
+        table row ``k_start + j - k_first`` (and, in the per-step tables, its step ``j``)."""
+        t = scenario.observed
+        i0 = k_start - scenario.grid.k_first
+        rows = slice(i0, i0 + len(self._ramp_passed))
+        parts = (self._heads[:, used], t.current[rows], view.aircraft, _diagonal(t.fc_td[rows]),
+                 t.fc_lead[rows], _diagonal(t.pred[rows]), _diagonal(t.wave_off[rows]),
+                 t.fit_rmse[rows])
+        obs = np.concatenate(parts, axis=-1)
+        obs[self._ramp_passed, self._i_clearance] = view.clearance  # the realised clearance
+        return obs
+
+
+def _diagonal(a: np.ndarray) -> np.ndarray:
+    """``(J, c)`` of a ``(J, J, c)`` block: row ``j`` is ``a[j, j]`` (a view)."""
+    return np.diagonal(a, axis1=0, axis2=1).T
 
 
 class LiveObserver(TableObserver):
@@ -120,6 +152,11 @@ class LiveObserver(TableObserver):
         self._blocks = (lay.block("fc_td_z", "fc_td_pitch"), lay.slices["fc_z_lead"],
                         lay.block("pred_sink_rate", "pred_pitch"),
                         lay.slices["pred_wave_off_clearance"], lay.slices["fit_rmse"])
+        #: the forecast fields, adjacent in the layout: scaled together (elementwise, so the
+        #: same numbers as block by block)
+        self._forecast = lay.block("fc_td_z", "fit_rmse")
+        b = self._blocks
+        assert [x.stop for x in b[:-1]] == [x.start for x in b[1:]], lay
 
     def start(self, scenario: Scenario) -> None:
         f = self.forecaster
@@ -135,12 +172,11 @@ class LiveObserver(TableObserver):
         if self._ramp_passed[j]:  # NaN in the row; the approach's own value is patched in
             pred[2] = 0.0
         i = k_start + j - scenario.grid.k_first
-        b = self._blocks
         lay = self.layout
+        forecast = np.concatenate((row.fc_td[0], row.fc_lead, pred, row.wave_off[0:1],
+                                   row.fit_rmse.reshape(1)))
         parts = (self.head(j, used), scenario.observed.current[i], view.aircraft[j],
-                 lay.scale_clip(row.fc_td[0], b[0]), lay.scale_clip(row.fc_lead, b[1]),
-                 lay.scale_clip(pred, b[2]), lay.scale_clip(row.wave_off[0:1], b[3]),
-                 lay.scale_clip(row.fit_rmse.reshape(1), b[4]))
+                 lay.scale_clip(forecast, self._forecast))
         if self.intervals:
             parts += self._risk(scenario, i, j, view, row.unsafe_lo[0], row.unsafe_hi[0],
                                 row.wave_off_x[0])

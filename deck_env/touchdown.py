@@ -348,13 +348,17 @@ def solve_touchdown(
     )
 
 
+_F64 = np.dtype(np.float64)
+
+
 def _one_row(*arrays: Any) -> bool:
     """True when every given array is a 1-D float64 array of one length (one approach)."""
     n = None
     for a in arrays:
         if a is None:
             continue
-        if not (isinstance(a, np.ndarray) and a.ndim == 1 and a.dtype == np.float64):
+        if not (isinstance(a, np.ndarray) and a.ndim == 1
+                and (a.dtype is _F64 or a.dtype == np.float64)):
             return False
         if n is None:
             n = a.shape[0]
@@ -381,17 +385,19 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
     b = max(hi, a + 1)
     gap = touchdown_gap(height[a:b], z[a:b], speed * d[a:b], pitch[a:b])
     seg = gap[lo - a : hi - a] if hi > lo else gap[:0]
-    hits = np.flatnonzero(seg <= 0.0)
-    contact = hits.size > 0
-    i1 = lo + int(hits[0]) if contact else last
+    hit = seg <= 0.0
+    first = int(hit.argmax()) if seg.size else 0  # the first contact, if any
+    contact = bool(seg.size and hit[first])
+    i1 = lo + first if contact else last
     i0 = max(i1 - 1, 0)
-    g0, g1 = gap[i0 - a], gap[i1 - a]
+    g0, g1 = gap.item(i0 - a), gap.item(i1 - a)
     denom = g0 - g1
     frac = g0 / denom if (contact and i1 > i0 and denom > 0) else 1.0
     frac = min(max(frac, 0.0), 1.0)
 
-    def at(a: np.ndarray) -> Any:
-        return a[i0] + frac * (a[i1] - a[i0])
+    def at(a: np.ndarray) -> Any:  # Python floats: the same doubles, cheaper arithmetic
+        a0 = a.item(i0)
+        return a0 + frac * (a.item(i1) - a0)
 
     d_td = at(d)
     x_td = speed * d_td
@@ -400,11 +406,12 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
                              p_td, at(prate))
     fi = (d_r - d[0]) / (d[1] - d[0])
     if 0.0 <= fi <= n - 1:
-        j0 = min(max(int(np.floor(fi)), 0), n - 2)
+        j0 = min(max(math.floor(fi), 0), n - 2)
         w = min(max(fi - j0, 0.0), 1.0)
 
         def at_ramp(a: np.ndarray) -> Any:
-            return a[j0] + w * (a[j0 + 1] - a[j0])
+            a0 = a.item(j0)
+            return a0 + w * (a.item(j0 + 1) - a0)
 
         clearance = touchdown_gap(at_ramp(height), at_ramp(z), ramp_dx, at_ramp(pitch))
     else:
@@ -414,13 +421,12 @@ def _solve_one_row(d, z, vz, roll, pitch, prate, approach, ramp_dx, d_max, heigh
         min_gap = min(min_gap, 0.0)
     min_clearance = min_gap if np.isnan(clearance) else min(min_gap, clearance)
 
-    def one(v: Any) -> np.ndarray:
-        return np.array([v], dtype=np.float64)
-
+    # the seven quantities in one array, each field a batch of one (a view of it)
+    v = np.array([d_td, x_td, sink_td, at(roll), p_td, clearance, min_clearance],
+                 dtype=np.float64)
     return TouchdownBatch(
-        d=one(d_td), touchdown_x=one(x_td), sink_rate=one(sink_td), roll=one(at(roll)),
-        pitch=one(p_td), ramp_clearance=one(clearance), contact=np.array([contact]),
-        min_clearance=one(min_clearance),
+        d=v[0:1], touchdown_x=v[1:2], sink_rate=v[2:3], roll=v[3:4], pitch=v[4:5],
+        ramp_clearance=v[5:6], contact=np.array([contact]), min_clearance=v[6:7],
     )
 
 

@@ -513,10 +513,10 @@ MUTATIONS: tuple[Mutation, ...] = (
        "rotorcraft classify: an attitude exceedance beats a hard landing (the precedence "
        "reversed)"),
     _m("obs-realised-clearance-early", "deck_env/observer.py",
-       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
-       "        if self._ramp_passed[j]:\n",
-       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
-       "        if True:\n", ENV_OUTCOME_TESTS,
+       "obs[self._ramp_passed, self._i_clearance] = view.clearance",
+       "obs[:, self._i_clearance] = view.clearance",
+       ("tests/deck_env/test_env.py::"
+        "test_the_realised_ramp_clearance_is_observed_only_once_the_ramp_is_passed",),
        "observer: the true future ramp clearance shown before the hook has passed the ramp "
        "(the truth leaks into the observation)"),
     _m("fly-dispersion-fixed-generator", FL,
@@ -543,7 +543,7 @@ MUTATIONS: tuple[Mutation, ...] = (
        "x1 = u[:, 1] * math.sqrt(var)", DISPERSION_TESTS,
        "dispersion: the second start sample drawn independently of the first (non-stationary "
        "start)"),
-    _m("disp-start-zero-state", AP, "zi = np.stack([a1 * x1 + a2 * x0, a2 * x1], axis=1)",
+    _m("disp-start-zero-state", AP, "zi = np.array([a1 * x1 + a2 * x0, a2 * x1]).T",
        "zi = np.zeros((m, 2))", DISPERSION_TESTS,
        "dispersion: the recursion after the start restarted from rest (forgets x0, x1)"),
     _m("disp-variance", AP,
@@ -551,8 +551,8 @@ MUTATIONS: tuple[Mutation, ...] = (
        "var = (1.0 + a2) / ((1.0 - a2) * ((1.0 - a2) ** 2 - a1 * a1))", DISPERSION_TESTS,
        "dispersion: the AR(2)'s stationary variance with 1 + a2 and 1 - a2 swapped (the start "
        "far calmer than the process)"),
-    _m("disp-rate-unscaled", AP, "return x[:, 1:], np.diff(x, axis=1) * fs",
-       "return x[:, 1:], np.diff(x, axis=1)", DISPERSION_TESTS,
+    _m("disp-rate-unscaled", AP, "return x[:, 1:], (x[:, 1:] - x[:, :-1]) * fs",
+       "return x[:, 1:], (x[:, 1:] - x[:, :-1])", DISPERSION_TESTS,
        "dispersion: the rate is the per-sample difference, not per second"),
     _m("disp-undamped-frequency", AP, "theta = w * math.sqrt(1.0 - z * z) * dt",
        "theta = w * dt", DISPERSION_TESTS,
@@ -1111,14 +1111,26 @@ MUTATIONS: tuple[Mutation, ...] = (
        "d = np.asarray(self.ttg, dtype=np.float64)", DE_DEVIATION_TESTS,
        "observer: the glidepath deviation read at +time-to-go (the wrong side of touchdown)"),
     _m("de-obs-next-row", DE_OBSERVER,
-       "        i = k_start + j - scenario.grid.k_first\n        parts = (self.head(j, used), "
-       "t.current[i],",
-       "        i = k_start + j + 1 - scenario.grid.k_first\n        parts = (self.head(j, used), "
-       "t.current[i],", DE_DECK_NOW_TESTS,
+       "        i0 = k_start - scenario.grid.k_first\n",
+       "        i0 = k_start + 1 - scenario.grid.k_first\n", DE_DECK_NOW_TESTS,
        "observer: the table row of the next decision step observed (the future leaks)"),
     _m("de-obs-approaches-used-zero", DE_OBSERVER,
-       "parts = (self.head(j, used), t.current[i]", "parts = (self.head(j, 0), t.current[i]",
+       "parts = (self._heads[:, used], t.current[rows]",
+       "parts = (self._heads[:, 0], t.current[rows]",
        DE_PATTERN_TESTS, "observer: approaches_used always observed as 0"),
+    _m("de-obs-row-shared", DE_OBSERVER, "return self._rows[j].copy()", "return self._rows[j]",
+       ("tests/deck_env/test_observer.py::"
+        "test_each_observation_is_a_new_array_the_caller_may_keep_or_write",),
+       "observer: the approach's precomputed row handed out (a kept observation changes)"),
+    _m("de-live-clearance-early", DE_OBSERVER,
+       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
+       "        if self._ramp_passed[j]:\n",
+       "    def _finish(self, obs: np.ndarray, j: int, view: ApproachView) -> np.ndarray:\n"
+       "        if True:\n", DE_LIVE_TESTS,
+       "live observer: the true future ramp clearance shown before the ramp is passed"),
+    _m("de-seed-words-shift", "deck_env/env.py", "            v >>= 32", "            v >>= 31",
+       ("tests/deck_env/test_env.py::test_approach_rng_is_default_rng_of_the_stream_and_number",),
+       "approach_rng: the seed words split wrongly (another stream than default_rng's)"),
     _m("de-live-forecasts-the-truth", DE_OBSERVER,
        "self.forecaster = LiveForecaster(scenario.measured, self.source, self.spec,",
        "self.forecaster = LiveForecaster(scenario.record, self.source, self.spec,",

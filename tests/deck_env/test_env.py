@@ -1005,3 +1005,18 @@ def test_the_deck_state_observed_is_the_measured_one_at_the_step():
     for t, v in seen:
         assert v["deck_z"] == pytest.approx(0.01 * t, abs=1e-6)
         assert v["deck_vz"] == pytest.approx(0.01, abs=1e-6)
+
+
+@pytest.mark.parametrize("stream", [0, 1, 2**32 - 1, 2**32, 2**32 + 7, 2**63 - 1,
+                                    5361874512378451234])
+def test_approach_rng_is_default_rng_of_the_stream_and_number(stream):
+    # the generator of approach n is np.random.default_rng([stream, n]), bit for bit (its
+    # seed words are built by hand for speed: one 32-bit word or two, and [0] for zero)
+    from deck_env.env import approach_rng
+
+    for number in (0, 1, 2, 5, 2**32, 2**40 + 3):
+        rng, want = approach_rng(stream, number), np.random.default_rng([stream, number])
+        assert rng.bit_generator.state == want.bit_generator.state
+        assert rng.standard_normal(4).tobytes() == want.standard_normal(4).tobytes()
+    with pytest.raises(ValueError, match="non-negative"):
+        approach_rng(-1, 1)

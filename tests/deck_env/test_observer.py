@@ -85,3 +85,30 @@ def test_the_head_fields_at_every_step_and_approach_count(env):
         for used in range(budget + 1):
             np.testing.assert_allclose(obs.head(j, used) * lay.scales[block], [ttg[j], used],
                                        atol=1e-6)
+
+
+def test_each_observation_is_a_new_array_the_caller_may_keep_or_write(env):
+    # cached mode assembles an approach's observations once and hands out a copy of a row:
+    # an observation owns its memory, and writing into one (or keeping it) changes no other
+    def run(scribble):
+        e = gym.make("DeckLanding-v0", records=env.records, predictor="none", use_cache=False,
+                     history_s=50.0)
+        obs, _ = e.reset(seed=3)
+        kept, seen = [obs], [obs.copy()]
+        for n in range(90):
+            if scribble:
+                obs[:] = 99.0
+            obs, _, term, trunc, _ = e.step(int(n % 30 == 29))  # a wave-off now and then
+            kept.append(obs)
+            seen.append(obs.copy())
+            if term or trunc:
+                obs, _ = e.reset()
+                kept.append(obs)
+                seen.append(obs.copy())
+        return kept, seen
+
+    kept, seen = run(scribble=False)
+    assert all(o.flags.owndata for o in kept)
+    assert all(np.array_equal(a, b) for a, b in zip(kept, seen, strict=True))
+    _, seen_scribbled = run(scribble=True)
+    assert all(np.array_equal(a, b) for a, b in zip(seen, seen_scribbled, strict=True))
