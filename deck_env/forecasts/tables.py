@@ -42,6 +42,7 @@ Forecast channels (``channels``):
 
 from __future__ import annotations
 
+import bisect
 import copy
 import dataclasses
 import math
@@ -118,6 +119,40 @@ def deck_from_channels(
     channels: str, geometry: LandingGeometry, val: np.ndarray, der: np.ndarray
 ) -> np.ndarray:
     """``(3, n)`` channel values and first derivatives -> ``(5, n)`` deck quantities."""
+    roll, pitch = val[1], val[2]
+    if not (val.dtype == der.dtype == np.float64 and val.ndim == der.ndim == 2):
+        return _deck_from_channels_any(channels, geometry, val, der)
+    out = np.empty((5, val.shape[-1]))
+    if channels == "dof":
+        # z = val[0] + y sin(r) - x sin(p), vz = der[0] + y cos(r) r' - x cos(p) p' (r, p, r',
+        # p' in radians), evaluated in that order into the output rows (live mode's per-step
+        # cost: no temporaries, no stacking; the same doubles as _deck_from_channels_any)
+        x, y = geometry.target_x, geometry.target_y
+        r, p = np.deg2rad(roll), np.deg2rad(pitch)
+        z, vz = out[0], out[1]
+        t = np.sin(p)
+        np.multiply(x, t, out=t)
+        np.sin(r, out=z)
+        np.multiply(y, z, out=z)
+        np.add(val[0], z, out=z)
+        np.subtract(z, t, out=z)
+        np.cos(r, out=vz)
+        np.multiply(y, vz, out=vz)
+        np.multiply(vz, np.deg2rad(der[1]), out=vz)
+        np.add(der[0], vz, out=vz)
+        np.cos(p, out=t)
+        np.multiply(x, t, out=t)
+        np.multiply(t, np.deg2rad(der[2]), out=t)
+        np.subtract(vz, t, out=vz)
+    else:
+        out[0], out[1] = val[0], der[0]
+    out[2], out[3], out[4] = roll, pitch, der[2]
+    return out
+
+
+def _deck_from_channels_any(channels: str, geometry: LandingGeometry, val: np.ndarray,
+                            der: np.ndarray) -> np.ndarray:
+    """:func:`deck_from_channels` of any shape and dtype, by whole-array expressions."""
     roll, pitch = val[1], val[2]
     if channels == "dof":
         x, y = geometry.target_x, geometry.target_y
@@ -233,11 +268,16 @@ class RiskForecastTables(ForecastTables):
 
 def interp_rows(a: np.ndarray, grid_dt: float, leads: np.ndarray) -> np.ndarray:
     """Interpolate ``a[..., n]`` sampled at ``grid_dt * i`` at ``leads`` (clamped to the grid)."""
-    n = a.shape[-1]
+    i0, w = _interp_weights(a.shape[-1], grid_dt, leads)
+    return a[..., i0] * (1.0 - w) + a[..., i0 + 1] * w
+
+
+def _interp_weights(n: int, grid_dt: float, leads: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(i0, w)`` of :func:`interp_rows` on ``n`` samples: the value at each lead is
+    ``a[i0] * (1 - w) + a[i0 + 1] * w``."""
     f = np.clip(np.asarray(leads) / grid_dt, 0.0, n - 1)
     i0 = np.minimum(np.floor(f).astype(np.int64), n - 2)
-    w = f - i0
-    return a[..., i0] * (1.0 - w) + a[..., i0 + 1] * w
+    return i0, f - i0
 
 
 def derive_tables(deck: np.ndarray, spec: _Spec, steps: np.ndarray | None = None,
@@ -246,6 +286,8 @@ def derive_tables(deck: np.ndarray, spec: _Spec, steps: np.ndarray | None = None
     for every decision step of an approach or only ``steps`` (indices into ``spec.ttg``: live
     mode needs one; every row is computed by the same per-row arithmetic either way), with the
     risk arrays when ``risk`` is given."""
+    if steps is not None and deck.shape[0] == 1 and np.shape(steps) == (1,):
+        return _derive_one_row(deck[0], spec, int(steps[0]), risk)
     ttg = spec.ttg if steps is None else spec.ttg[steps]
     J = len(ttg)
     m = deck.shape[0]
@@ -275,6 +317,98 @@ def derive_tables(deck: np.ndarray, spec: _Spec, steps: np.ndarray | None = None
         out.update(unsafe_lo=r["unsafe_lo"].reshape(m, J, -1),
                    unsafe_hi=r["unsafe_hi"].reshape(m, J, -1),
                    wave_off_x=r["wave_off_x"].reshape(m, J))
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class _RowPlan:
+    """What :func:`derive_tables` computes for decision step ``j`` of one deck forecast that
+    does not depend on the forecast (live mode asks for one row per step): the interpolation
+    points and weights of ``fc_td`` and ``fc_lead`` (``lo``, ``hi`` columns, ``w_lo = 1 - w``,
+    ``w``), the touchdown solve's columns ``idx``, times ``dd`` and the wave-off path over
+    them, ``d_call`` and ``allowed``. Every array is the one the batch path computes (the same
+    calls on the same inputs), read-only."""
+
+    td_cols: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    lead_cols: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    idx: np.ndarray
+    dd: np.ndarray
+    height: np.ndarray
+    sink: np.ndarray
+    allowed: np.ndarray
+
+
+#: :class:`_RowPlan` per spec (by identity; the spec is kept, so its id stays its own) and
+#: step: ``{id(spec): (spec, {j: plan})}``, the latest :data:`_PLAN_SPECS` specs.
+_ROW_PLANS: dict[int, tuple[Any, dict[int, _RowPlan]]] = {}
+_PLAN_SPECS = 8
+
+
+def _row_plan(spec: _Spec, j: int) -> _RowPlan:
+    """The :class:`_RowPlan` of step ``j`` of ``spec`` (computed once)."""
+    entry = _ROW_PLANS.get(id(spec))
+    if entry is None or entry[0] is not spec:
+        while len(_ROW_PLANS) >= _PLAN_SPECS:
+            del _ROW_PLANS[next(iter(_ROW_PLANS))]
+        entry = _ROW_PLANS[id(spec)] = (spec, {})
+    plan = entry[1].get(j)
+    if plan is None:
+        plan = entry[1][j] = _make_row_plan(spec, j)
+    return plan
+
+
+def _make_row_plan(spec: _Spec, j: int) -> _RowPlan:
+    steps = np.array([j])
+    ttg = spec.ttg[steps]
+    n_f = len(spec.lead_grid)
+    fdt = spec.forecast_dt
+
+    def cols(leads: Any) -> tuple[np.ndarray, ...]:
+        i0, w = _interp_weights(n_f, fdt, leads)
+        return i0, i0 + 1, 1.0 - w, w
+
+    idx = spec.solve_rows()[steps]  # (1, W)
+    dd = np.ascontiguousarray((spec.lead_grid[idx] - ttg[:, None])[0])
+    ap, mano = spec.approach, spec.manoeuvre
+    d_call = np.broadcast_to(-ttg[None, :], (1, 1)).reshape(1)
+    w0 = ap.sink_rate
+    t0 = d_call + mano.delay_s
+    height, sink = wave_off_path(dd, float(d_call[0]), -w0 * dd, np.full(dd.shape, w0), mano,
+                                 start=(-w0 * t0, np.full(t0.shape, -w0)))
+    plan = _RowPlan(td_cols=cols(np.maximum(ttg, 0.0)),
+                    lead_cols=cols(np.asarray(spec.lead_times_s)), idx=idx[0], dd=dd,
+                    height=height, sink=sink,
+                    allowed=d_call < spec.geometry.ramp_dx / ap.closure_speed)
+    for a in (*plan.td_cols, *plan.lead_cols, plan.idx, dd, height, sink, plan.allowed):
+        a.setflags(write=False)
+    return plan
+
+
+def _derive_one_row(deck: np.ndarray, spec: _Spec, j: int, risk: RiskSpec | None
+                    ) -> dict[str, np.ndarray]:
+    """:func:`derive_tables` of one deck forecast ``deck (5, n_f)`` at step ``j``: the batch
+    path's arithmetic on the same values, with what does not depend on the forecast taken from
+    the step's :class:`_RowPlan`."""
+    p = _row_plan(spec, j)
+    lo, hi, w_lo, w = p.td_cols
+    fc_td = (deck[:4, lo] * w_lo + deck[:4, hi] * w).reshape(1, 1, 4)
+    lo, hi, w_lo, w = p.lead_cols
+    fc_lead = (deck[0, lo] * w_lo + deck[0, hi] * w).reshape(1, -1)
+    g = deck[:, p.idx]  # (5, W)
+    rows = [g[0], g[1], g[2], g[3], g[4]]
+    dd, ap, ramp_dx = p.dd, spec.approach, spec.geometry.ramp_dx
+    td = solve_touchdown(dd, *rows, approach=ap, ramp_dx=ramp_dx, d_max=spec.late_s)
+    pred = np.concatenate([td.sink_rate, td.touchdown_x, td.ramp_clearance, td.roll,
+                           td.pitch]).reshape(1, 1, 5)
+    wo_td = solve_touchdown(dd, *rows, approach=ap, ramp_dx=ramp_dx, d_max=spec.late_s,
+                            height=p.height, sink=p.sink)
+    wave_off = np.where(p.allowed, wo_td.min_clearance, 0.0).reshape(1, 1)
+    out = {"fc_td": fc_td, "fc_lead": fc_lead, "pred": pred, "wave_off": wave_off}
+    if risk is not None:
+        r = risk_tables(dd, rows, td, wo_td, p.allowed, spec, risk)
+        out.update(unsafe_lo=r["unsafe_lo"].reshape(1, 1, -1),
+                   unsafe_hi=r["unsafe_hi"].reshape(1, 1, -1),
+                   wave_off_x=r["wave_off_x"].reshape(1, 1))
     return out
 
 
@@ -465,7 +599,10 @@ class LiveForecaster:
     scheduled update of the grid, so a record keeps at most ``n_k / snapshot_every`` of them
     however long the run (each one holds the channels' windows and fit state). A smaller
     ``snapshot_every`` replays fewer updates on revisits and holds proportionally more memory;
-    :attr:`snapshot_indices` lists them.
+    :attr:`snapshot_indices` lists them. The tracker restores a snapshot whenever one lies
+    between it and the target, forward too: a restore (one deep copy) costs less than the
+    update it saves (measured on a loaded 2-core machine: persistence about 0.18 against
+    0.34 ms, the paper's sine summation about 0.7 against 4.2 ms).
     """
 
     def __init__(self, record: MotionRecord, source: _Source, spec: _Spec,
@@ -474,18 +611,24 @@ class LiveForecaster:
         self.tracker = DeckTracker(record, source, spec, grid)
         self.snapshot_every = max(1, int(snapshot_every))
         self._snapshots: dict[int, Any] = {}
+        self._snapshot_keys: list[int] = []  # the snapshots' grid indices, sorted (bisected)
         self._last: tuple[tuple[int, int | None], Any] | None = None
+        #: the spec's lead grid and tables' class (properties that build them on each call)
+        self._leads = spec.lead_grid
+        self._leads.setflags(write=False)
+        self._tables_type = spec.tables_type
 
     @property
     def snapshot_indices(self) -> tuple[int, ...]:
         """The grid indices at which the tracker has a snapshot, in order."""
-        return tuple(sorted(self._snapshots))
+        return tuple(self._snapshot_keys)
 
     def _on_update(self, ku: int) -> None:
         # at fixed grid indices, so a long run keeps at most n_k / snapshot_every snapshots
         # (counting updates instead let every revisit add new ones, up to one per update)
         if (ku // self.tracker.every) % self.snapshot_every == 0 and ku not in self._snapshots:
             self._snapshots[ku] = self.tracker.state()
+            bisect.insort(self._snapshot_keys, ku)
 
     def _seek(self, k: int) -> float:
         """Bring the tracker to grid time ``k``: from the latest snapshot at or before it when
@@ -493,8 +636,9 @@ class LiveForecaster:
         t = self.tracker
         target = t.update_time(k)
         here = -1 if t.ku is None or target < t.ku else t.ku
-        best = max((s for s in self._snapshots if here < s <= target), default=None)
-        if best is not None:
+        i = bisect.bisect_right(self._snapshot_keys, target) - 1  # the latest at or before it
+        best = self._snapshot_keys[i] if i >= 0 else -1
+        if best > here:
             t.restore(self._snapshots[best])
         elif here < 0:
             t.reset()
@@ -509,10 +653,10 @@ class LiveForecaster:
         if self._last is not None and self._last[0] == key:
             return self._last[1]
         offset = self._seek(k)
-        deck = self.tracker.deck(self.spec.lead_grid + offset)
+        deck = self.tracker.deck(self._leads + offset)
         t = (self.spec.derive(deck[None]) if j is None
              else self.spec.derive(deck[None], steps=np.array([j])))
-        row = self.spec.tables_type(
+        row = self._tables_type(
             **{name: v[0].astype(np.float32) for name, v in t.items()},
             fit_rmse=np.float32(self.tracker.rmse()),
         )

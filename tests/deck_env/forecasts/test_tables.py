@@ -500,3 +500,115 @@ def test_a_first_reset_that_computes_says_what_off_a_terminal(tmp_path, capfd):
     assert "forecasts (ar, record moderate-0): started (" in err  # the default split: train
     env.reset(seed=1)  # the tables are cached: nothing more to say
     assert "started" not in capfd.readouterr().err
+
+
+def synthetic_decks(spec, n=6, seed=3):
+    """``(n, 5, n_f)`` smooth deck forecasts on the spec's lead grid (z, vz, roll, pitch, pitch
+    rate), amplitudes from calm to ramp strikes and early contacts."""
+    rng = np.random.default_rng(seed)
+    t = spec.lead_grid
+    out = []
+    for a in np.linspace(0.2, 3.0, n):
+        w, ph = rng.uniform(0.4, 0.9, 3), rng.uniform(0, 6.28, 3)
+        z, vz = a * np.sin(w[0] * t + ph[0]), a * w[0] * np.cos(w[0] * t + ph[0])
+        roll = 2 * a * np.sin(w[1] * t + ph[1])
+        pitch = a * np.sin(w[2] * t + ph[2])
+        out.append(np.stack([z, vz, roll, pitch, a * w[2] * np.cos(w[2] * t + ph[2])]))
+    return np.stack(out)
+
+
+@pytest.mark.parametrize("intervals", [False, True])
+def test_one_row_derive_equals_the_batch_rows_bit_for_bit(intervals):
+    """Live mode derives one decision step of one forecast (the one-row path, with what does
+    not depend on the forecast computed once per spec and step): every array equals that step
+    of the batch path's tables, bit for bit, with and without the risk arrays."""
+    import dataclasses
+
+    from deck_env.forecasts.tables import derive_tables
+    from deck_env.forecasts.uncertainty import RiskSpec
+
+    u = gym.make("DeckLanding-v0", records=[sine_record()], predictor="persistence",
+                 forecast_mode="live", use_cache=False).unwrapped
+    spec = u.forecast_spec
+    if intervals:
+        spec = dataclasses.replace(spec, risk=RiskSpec(3.9, 10.0, 8.0, 3.05, 0.5))
+    decks = synthetic_decks(spec)
+    batch = derive_tables(decks, spec, risk=spec.risk)
+    assert np.isnan(batch["pred"][..., 2]).any() and (batch["wave_off"] < 0).any()
+    for i, deck in enumerate(decks):
+        for j in range(len(spec.ttg)):
+            for _ in range(2):  # the step's plan computed, then reused
+                one = derive_tables(deck[None], spec, steps=np.array([j]), risk=spec.risk)
+                assert sorted(one) == sorted(batch)
+                for name, v in one.items():
+                    ref = batch[name][i : i + 1, j : j + 1]
+                    if name == "fc_lead":
+                        ref = batch[name][i : i + 1]
+                    assert v.dtype == ref.dtype and v.shape == ref.shape, name
+                    np.testing.assert_array_equal(v, ref, err_msg=f"{name} step {j}")
+    # another spec (another approach speed) gets its own plans, not the first one's
+    slow = dataclasses.replace(spec, approach=dataclasses.replace(
+        spec.approach, approach_speed_kn=110.0))
+    j = len(spec.ttg) // 2
+    one = derive_tables(decks[:1], slow, steps=np.array([j]), risk=slow.risk)
+    ref = derive_tables(decks[:1], slow, risk=slow.risk)
+    np.testing.assert_array_equal(one["pred"][0, 0], ref["pred"][0, j])
+
+
+@pytest.mark.parametrize("channels", ["dof", "deck_point"])
+def test_deck_from_channels_in_place_equals_the_whole_array_formulas(channels):
+    """The deck quantities are evaluated into the output rows (live mode's per-step cost): the
+    same doubles as the whole-array expressions, and other dtypes or shapes take those."""
+    from deck_env.approach import LandingGeometry
+    from deck_env.forecasts.tables import _deck_from_channels_any, deck_from_channels
+
+    geometry = LandingGeometry(-4.5, 1.3, -60.0, -5.0, 20.0)
+    rng = np.random.default_rng(5)
+    for n in (2, 7, 204, 1001):
+        val = rng.normal(size=(3, n)) * np.array([[1.5], [4.0], [2.0]])
+        der = rng.normal(size=(3, n))
+        got, ref = deck_from_channels(channels, geometry, val, der), \
+            _deck_from_channels_any(channels, geometry, val, der)
+        assert got.dtype == ref.dtype == np.float64 and got.shape == ref.shape == (5, n)
+        assert got.tobytes() == ref.tobytes()
+        if channels == "dof":
+            z = val[0] + 1.3 * np.sin(np.deg2rad(val[1])) + 4.5 * np.sin(np.deg2rad(val[2]))
+            np.testing.assert_allclose(got[0], z, rtol=1e-12, atol=1e-12)
+    f32 = deck_from_channels(channels, geometry, val.astype(np.float32), der.astype(np.float32))
+    assert f32.dtype == np.float32
+    one = deck_from_channels(channels, geometry, val[:, 0], der[:, 0])  # one lead
+    assert one.shape == (5,)
+    np.testing.assert_allclose(one, ref[:, 0], rtol=1e-14, atol=1e-14)
+
+
+def test_live_seek_restores_the_latest_snapshot_at_or_before_the_target():
+    """Live mode moves its tracker from the latest snapshot at or before the target whenever
+    one lies ahead of the tracker (a restore costs less than an update), replaying only the
+    updates after it: counted with the Spy's log."""
+    from deck_env.forecasts import LiveForecaster
+
+    rec = clock_record()
+    u = gym.make("DeckLanding-v0", records=[rec], predictor=Spy(), use_cache=False,
+                 forecast_mode="live", sensor_noise=0).unwrapped
+    grid = u.scenario(0).grid
+    f = LiveForecaster(rec, u.forecast_source, u.forecast_spec, grid, snapshot_every=4)
+    k0 = grid.k_first
+    Spy.log.clear()
+    for k in range(k0, k0 + 30):  # the first pass: one fit, one update per step
+        f.row(k, 0)
+    assert [e[0] for e in heave_log()] == ["fit"] + ["update"] * 29
+    snaps = f.snapshot_indices
+    assert list(snaps) == sorted(snaps) and len(snaps) >= 6
+
+    def updates(k):
+        Spy.log.clear()
+        f.row(k, 0)
+        return len(heave_log())
+
+    s = snaps[3]
+    assert updates(s) == 0  # back onto a snapshot: restored, nothing replayed
+    assert updates(s + 2) == 2  # forward, no snapshot between: replayed
+    assert updates(snaps[4]) == 0  # forward onto the next snapshot: restored
+    assert updates(snaps[2] + 3) == 3  # back: the latest snapshot before it, not an earlier one
+    assert updates(snaps[-1] + 1) == 1  # far ahead: from the latest snapshot, not replaying all
+    assert f.snapshot_indices == snaps  # revisits add none
