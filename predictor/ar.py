@@ -36,7 +36,10 @@ Why these choices:
   tail's block means are recomputed from the raw samples. Either way the state equals the
   end-aligned decimation of the current window bit for bit, so the forecasts are exactly those
   of the last refit's coefficients applied to a from-scratch decimation, and a refit equals a
-  fresh ``fit`` on the same window. Everything is deterministic given the same calls.
+  fresh ``fit`` on the same window. Everything is deterministic given the same calls. Block
+  means and the step test's one-step residuals computed at an earlier update on the same block
+  grid (the window's end the same modulo ``D``) are reused, only the newer ones computed: the
+  same numbers row by row, so the same bits (tested against from-scratch computation).
 * Forecast and derivatives: the AR recursion (``scipy.signal.lfilter`` with its initial state
   set from the last ``order`` values) gives the decimated forecast; a natural cubic spline
   through the last ``HISTORY_NODES`` decimated values and the forecast nodes gives values and
@@ -66,12 +69,15 @@ Guards against running away (issue 24; the helpers are in the private ``predicto
   test asks the model (the generalised likelihood ratio of an additive step over the last
   ``shift_window_s`` seconds of the one-step residuals; the recent mean against the level when
   there is no model) where a step began and how big it is; a step beyond ``shift_threshold``
-  window stds is a shift, recorded in ``level_shifts_``. Until the part of the window after it
-  is ``SHIFT_REFIT_MIN_S`` (50 s) long the old coefficients forecast around the new level, the
-  samples before the shift raised by its size in the state (the step taken out), and the size
-  is re-estimated at every update; from then on each refit uses only the part after the shift
-  (the short-window order rule), until the shift leaves the window. A refit on that part
-  equals a fresh ``fit`` on it.
+  window stds is a shift, recorded in ``level_shifts_``. The test is skipped when
+  Cauchy-Schwarz proves no step it could find exceeds the threshold (``|h| <= |r| / sqrt(den)``,
+  :func:`predictor._ar_guard.no_step_beyond`; on the train records the bound is about 1 % of
+  the threshold), which leaves every decision and number unchanged. Until the part of the
+  window after it is ``SHIFT_REFIT_MIN_S`` (50 s) long the old coefficients forecast around
+  the new level, the samples before the shift raised by its size in the state (the step taken
+  out), and the size is re-estimated at every update; from then on each refit uses only the
+  part after the shift (the short-window order rule), until the shift leaves the window. A
+  refit on that part equals a fresh ``fit`` on it.
 * Detrending (``detrend``, off): a straight line fitted to the block means is the level (``mean_``
   its value at the last refit's cutoff, ``slope_`` its slope); the AR forecasts the rest and
   the line's extrapolation is added back (its slope to the first derivative). Off by default:
@@ -89,8 +95,10 @@ from scipy.signal import deconvolve, lfilter
 
 from predictor._ar_guard import (
     bound_deviation,
+    no_step_beyond,
+    one_step_residuals,
     shift_start,
-    shift_start_ar,
+    shift_start_residuals,
     step_responses,
     step_size_ar,
 )
@@ -415,6 +423,11 @@ class ARPredictor(BasePredictor):
         self.n_refits_ = 0
         self.level_shifts_: list[tuple[float, float]] = []
         self._shift_age: int | None = None  # age of the first sample after the last shift
+        # reuse between updates (_raw_blocks, _step_residuals): the samples seen since fit,
+        # and per phase of the block grid (end mod D) the last block means and residuals
+        self._end = y.size
+        self._block_memo: dict[int, tuple[int, np.ndarray]] = {}
+        self._resid_memo: dict[int, tuple[int, np.ndarray, np.ndarray, float, float]] = {}
         self._refit(y)
 
     def _refit_due(self, n_new: int, n: int) -> bool:
@@ -425,6 +438,7 @@ class ARPredictor(BasePredictor):
 
     def _update(self, y: np.ndarray, n_new: int) -> None:
         self._since_refit += n_new
+        self._end += n_new
         for c in self._corrections:
             c[0] += n_new
         if self._shift_age is not None:
@@ -454,6 +468,8 @@ class ARPredictor(BasePredictor):
 
     def _block_level(self, k: int) -> np.ndarray | float:
         """The level of the last ``k`` end-aligned blocks."""
+        if not self.slope_:
+            return self.mean_
         d = self.decimation_
         return self._level(np.arange(k - 1, -1, -1) * d + (d - 1) / 2.0)
 
@@ -464,16 +480,59 @@ class ARPredictor(BasePredictor):
     def _blocks(self, y: np.ndarray, nb: int) -> np.ndarray:
         """The last ``nb`` end-aligned block means of ``y`` minus their level, the samples
         before a shift the old coefficients still see raised by its size."""
+        if not self._corrections:
+            return self._raw_blocks(y, nb) - self._block_level(nb)
         d = self.decimation_
         tail = y[y.size - nb * d :]
-        if self._corrections:
-            age = np.arange(tail.size - 1, -1, -1)
-            tail = tail + sum(h * (age > a) for a, h in self._corrections)
+        age = np.arange(tail.size - 1, -1, -1)
+        tail = tail + sum(h * (age > a) for a, h in self._corrections)
         return tail.reshape(nb, d).mean(axis=1) - self._block_level(nb)
+
+    def _raw_blocks(self, y: np.ndarray, nb: int) -> np.ndarray:
+        """The last ``nb`` end-aligned block means of ``y`` (no level subtracted; read only).
+
+        The blocks of an earlier call on the same block grid (the window's end the same modulo
+        ``D``) are reused and only the newer ones computed: a block's mean is the same number
+        whichever call computes it (row by row one reduction; measured for every block count up
+        to 260), so this equals the from-scratch decimation bit for bit."""
+        d, end = self.decimation_, self._end
+        memo = self._block_memo.get(end % d)
+        q = nb if memo is None else (end - memo[0]) // d  # blocks newer than the memo's
+        if q == 0 and memo[1].size >= nb:
+            return memo[1][memo[1].size - nb :]
+        if q >= nb or memo[1].size < nb - q:
+            raw = y[y.size - nb * d :].reshape(nb, d).mean(axis=1)
+        else:
+            old = memo[1]
+            # the mean's own arithmetic (numpy's mean is this sum, then this division)
+            new = np.add.reduce(y[y.size - q * d :].reshape(q, d), axis=1) / d
+            raw = np.concatenate([old[old.size - (nb - q) :], new])
+        self._block_memo[end % d] = (end, raw)
+        return raw
+
+    def _step_residuals(self, x: np.ndarray, k: int) -> np.ndarray:
+        """The one-step residuals of the last ``k`` values of ``x`` (:meth:`_blocks` of the
+        current window), those of an earlier update on the same block grid reused while the
+        model and level are the same and no shift is corrected (row by row the same numbers,
+        :func:`predictor._ar_guard.one_step_residuals`)."""
+        if self._corrections:
+            return one_step_residuals(x, self.coef_, k)
+        d, end = self.decimation_, self._end
+        memo = self._resid_memo.get(end % d)
+        q = k
+        if (memo is not None and memo[2] is self.coef_ and memo[3] == self.mean_
+                and memo[4] == self.slope_ and memo[1].size == k):
+            q = min(k, (end - memo[0]) // d)  # residuals newer than the memo's
+        if q == 0:
+            return memo[1]
+        new = one_step_residuals(x[x.size - self.order_ - q :], self.coef_, q)
+        r = new if q == k else np.concatenate([memo[1][q:], new])
+        self._resid_memo[end % d] = (end, r, self.coef_, self.mean_, self.slope_)
+        return r
 
     def _ar_blocks(self, y: np.ndarray, k: int) -> bool:
         """Whether the AR model can judge a step over the last ``k`` blocks of ``y``."""
-        return bool(np.any(self.coef_)) and k >= 1 and (self.order_ + k) * self.decimation_ \
+        return bool(self.coef_.any()) and k >= 1 and (self.order_ + k) * self.decimation_ \
             <= y.size
 
     # ----------------------------------------------------------------------------- level shifts
@@ -490,9 +549,11 @@ class ARPredictor(BasePredictor):
         if k >= 2 and self._ar_blocks(y, k):  # the model's step test (module docstring)
             if self._responses is None or self._responses[1].size != k:
                 self._responses = step_responses(self.coef_, k)
-            x = self._blocks(y, self.order_ + k)
-            j, h = shift_start_ar(x, self.coef_, self._responses,
-                                  max(1, int(round(self.fs_ / d))))
+            r = self._step_residuals(self._blocks(y, self.order_ + k), k)
+            min_len = max(1, int(round(self.fs_ / d)))
+            if no_step_beyond(r, self._responses[1], min_len, limit):
+                return False  # no step the test can find exceeds the limit
+            j, h = shift_start_residuals(r, self._responses, min_len)
             j *= d
         else:  # no model to judge by: the recent mean against the level
             age = np.arange(m - 1, -1, -1, dtype=np.float64)
@@ -547,7 +608,7 @@ class ARPredictor(BasePredictor):
         p = self.order_
         past = self._state[::-1][:p]  # most recent first
         hist = self._state[-HISTORY_NODES:]
-        if np.any(self.coef_):
+        if self.coef_.any():
             zi = np.correlate(self.coef_, past, "full")[p - 1 :]
             fc = lfilter([1.0], self._den, np.zeros(n_fc), zi=zi)[0]
             fc = bound_deviation(fc, self.bound_)[0]
@@ -562,7 +623,7 @@ class ARPredictor(BasePredictor):
     def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
         if lead_times_s.size == 0:
             return np.empty(0)
-        hi = float(np.max(lead_times_s))  # in [0, MAX_LEAD_S]: predictor.base.check_lead_times
+        hi = float(lead_times_s.max())  # in [0, MAX_LEAD_S]: predictor.base.check_lead_times
         if self.fallback_ is not None:
             value = self.mean_ if derivative == 0 else 0.0
             return np.full(lead_times_s.shape, value)
@@ -570,7 +631,7 @@ class ARPredictor(BasePredictor):
         dt = self.decimation_ / self.fs_
         out = _spline_eval(table, (lead_times_s - t0) / dt, dt, derivative)
         if derivative == 0:
-            return out + self._level(-lead_times_s * self.fs_)
+            return out + (self._level(-lead_times_s * self.fs_) if self.slope_ else self.mean_)
         return out + self.slope_ if derivative == 1 else out
 
 
@@ -697,20 +758,24 @@ def _natural_moments(y: np.ndarray, h: float) -> np.ndarray:
 
 def _spline_table(y: np.ndarray, m: np.ndarray, h: float) -> np.ndarray:
     """Per-interval cubic coefficients ``c0 + c1 u + c2 u^2 + c3 u^3`` (``u`` in [0, 1] across
-    the interval) of the natural spline with nodes ``y`` and moments ``m``."""
+    the interval) of the natural spline with nodes ``y`` and moments ``m``: row ``j`` holds
+    ``c_j`` of every interval (shape ``(4, n - 1)``)."""
     k = h * h / 6.0
     y0, y1, m0, m1 = y[:-1], y[1:], m[:-1], m[1:]
-    return np.stack([y0, (y1 - y0) - k * (2.0 * m0 + m1), 3.0 * k * m0, k * (m1 - m0)], axis=1)
+    table = np.empty((4, y0.size))
+    table[0], table[1] = y0, (y1 - y0) - k * (2.0 * m0 + m1)
+    table[2], table[3] = 3.0 * k * m0, k * (m1 - m0)
+    return table
 
 
 def _spline_eval(table: np.ndarray, s: np.ndarray, h: float, derivative: int) -> np.ndarray:
     """The spline of ``table`` or its time derivative at ``s`` in node units (node ``i`` at
     ``s = i``, ``s >= 0``; beyond the last node the last cubic is continued)."""
-    i = np.minimum(s.astype(np.int64), table.shape[0] - 1)
+    i = np.minimum(s.astype(np.int64), table.shape[1] - 1)
     u = s - i
-    c = table[i]
+    c0, c1, c2, c3 = table[:, i]
     if derivative == 0:
-        return ((c[:, 3] * u + c[:, 2]) * u + c[:, 1]) * u + c[:, 0]
+        return ((c3 * u + c2) * u + c1) * u + c0
     if derivative == 1:
-        return ((3.0 * c[:, 3] * u + 2.0 * c[:, 2]) * u + c[:, 1]) / h
-    return (6.0 * c[:, 3] * u + 2.0 * c[:, 2]) / (h * h)
+        return ((3.0 * c3 * u + 2.0 * c2) * u + c1) / h
+    return (6.0 * c3 * u + 2.0 * c2) / (h * h)

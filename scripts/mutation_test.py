@@ -721,6 +721,57 @@ MUTATIONS: tuple[Mutation, ...] = (
        "order rule: the short-window cap back at n_d/3 (over-fits a 50 s window)"),
     _m("ar-bound-off", ARF, "            fc = bound_deviation(fc, self.bound_)[0]\n", "",
        AR_TESTS, "bounded forecast: the bound never applied"),
+    # deck_env/forecasts/tables.py: the live mode's one-row path ----------------------------------
+    _m("tab-row-weights-swapped", "deck_env/forecasts/tables.py",
+       "fc_td = (deck[:4, lo] * w_lo + deck[:4, hi] * w)",
+       "fc_td = (deck[:4, lo] * w + deck[:4, hi] * w_lo)",
+       ("tests/deck_env/forecasts/test_tables.py::"
+        "test_one_row_derive_equals_the_batch_rows_bit_for_bit",),
+       "live one-row tables: the interpolation weights of the touchdown forecast swapped"),
+    _m("tab-row-plan-one-key", "deck_env/forecasts/tables.py",
+       "    entry = _ROW_PLANS.get(id(spec))\n    if entry is None or entry[0] is not spec:\n"
+       "        while len(_ROW_PLANS) >= _PLAN_SPECS:\n"
+       "            del _ROW_PLANS[next(iter(_ROW_PLANS))]\n"
+       "        entry = _ROW_PLANS[id(spec)] = (spec, {})\n",
+       "    entry = _ROW_PLANS.get(0)\n    if entry is None:\n"
+       "        while len(_ROW_PLANS) >= _PLAN_SPECS:\n"
+       "            del _ROW_PLANS[next(iter(_ROW_PLANS))]\n"
+       "        entry = _ROW_PLANS[0] = (spec, {})\n",
+       ("tests/deck_env/forecasts/test_tables.py::"
+        "test_one_row_derive_equals_the_batch_rows_bit_for_bit",),
+       "live one-row tables: the plans cached under one key (another spec's plan reused)"),
+    _m("tab-deck-add-sign", "deck_env/forecasts/tables.py", "        np.subtract(z, t, out=z)",
+       "        np.add(z, t, out=z)",
+       ("tests/deck_env/forecasts/test_tables.py::"
+        "test_deck_from_channels_in_place_equals_the_whole_array_formulas",),
+       "deck_from_channels: the pitch term's sign flipped in the in-place path"),
+    _m("tab-live-restore-only-back", "deck_env/forecasts/tables.py", "        if best > here:",
+       "        if best > here and here < 0:",
+       ("tests/deck_env/forecasts/test_tables.py::"
+        "test_live_seek_restores_the_latest_snapshot_at_or_before_the_target",),
+       "live forecaster: snapshots restored only when going back (every update run again)"),
+    _m("tab-live-seek-left", "deck_env/forecasts/tables.py",
+       "bisect.bisect_right(self._snapshot_keys, target)",
+       "bisect.bisect_left(self._snapshot_keys, target)",
+       ("tests/deck_env/forecasts/test_tables.py::"
+        "test_live_seek_restores_the_latest_snapshot_at_or_before_the_target",),
+       "live forecaster: the snapshot at the target itself skipped"),
+    _m("ar-gate-limit-unsquared", ARG,
+       "return rr < limit * limit * den_min * (1.0 - GATE_MARGIN)",
+       "return rr < limit * den_min * (1.0 - GATE_MARGIN)", AR_TESTS,
+       "step-test gate: the bound compared with the limit, not its square (skips real steps)"),
+    _m("ar-gate-off", ARF,
+       "            if no_step_beyond(r, self._responses[1], min_len, limit):",
+       "            if False:", AR_TESTS, "step-test gate: never skips (the cost, not the bits)"),
+    _m("ar-block-memo-phase", ARF, "memo = self._block_memo.get(end % d)",
+       "memo = self._block_memo.get(0)", AR_TESTS,
+       "AR state: block means reused across a shifted block grid"),
+    _m("ar-residual-memo-wrong-end", ARF,
+       "r = new if q == k else np.concatenate([memo[1][q:], new])",
+       "r = new if q == k else np.concatenate([memo[1][: k - q], new])", AR_TESTS,
+       "step test: the reused residuals taken from the wrong end"),
+    _m("ar-spline-c2-c3", ARF, "c0, c1, c2, c3 = table[:, i]", "c0, c1, c3, c2 = table[:, i]",
+       AR_TESTS, "forecast spline: the quadratic and cubic coefficients swapped"),
     # predictor/_lib/intervals.py -----------------------------------------------------------------
     _m("boot-level-90", IV, "    alpha = (1 - level) / 2\n", "    alpha = 1 - level\n",
        INTERVAL_TESTS,

@@ -528,3 +528,124 @@ def test_guard_hyperparameters_are_validated():
             ARPredictor(**kw).fit(y, FS)
     p = ARPredictor(bound_factor=None, shift_threshold=None).fit(y, FS)
     assert p.bound_ == np.inf and p.level_shifts_ == [] and p.slope_ == 0.0
+
+
+# ------------------------------------------------------------------- cheaper updates, same bits
+def test_step_gate_proves_no_step_beyond_the_limit_and_is_tight():
+    from predictor._ar_guard import no_step_beyond, shift_start_residuals, step_responses
+
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        p, k = int(rng.integers(1, 30)), int(rng.integers(2, 60))
+        coef = rng.normal(0, 0.3, p) / np.sqrt(p)
+        g, den = step_responses(coef, k)
+        min_len = int(rng.integers(1, k + 1))
+        last = k - min_len
+        r = rng.standard_normal(k) * 10.0 ** rng.uniform(-3, 3)  # limits below and above 1
+        r[rng.integers(0, last + 1) :] += rng.normal(0, 5) * float(np.std(r))  # a step
+        sizes = np.abs(g @ r)[: last + 1] / den[: last + 1]
+        bound = float(np.sqrt(r @ r / den[: last + 1].min()))
+        assert sizes.max() <= bound * (1 + 1e-12)  # Cauchy-Schwarz
+        for limit in (0.5 * sizes.max(), 0.999 * sizes.max(), sizes.max(), 0.999 * bound):
+            if no_step_beyond(r, den, min_len, limit):  # never claims what the test disproves
+                assert not abs(shift_start_residuals(r, (g, den), min_len)[1]) > limit
+        # tight: proved just above the bound (the min over the starts the test may choose)
+        assert no_step_beyond(r, den, min_len, 1.001 * bound)
+        assert not no_step_beyond(r, den, min_len, 0.999 * bound)
+
+
+def test_the_gate_skips_the_step_test_on_stationary_motion_but_not_through_a_step(monkeypatch):
+    calls = []
+    real = ar_module.shift_start_residuals
+    monkeypatch.setattr(ar_module, "shift_start_residuals",
+                        lambda *a: calls.append(1) or real(*a))
+    y = _swell(int(300 * FS), seed=3)
+    n = int(200 * FS)
+    p = ARPredictor(history_s=200.0).fit(y[:n], FS)
+    for end in range(n, n + int(30 * FS), 10):
+        p.update(y[end : end + 10])
+    assert calls == [] and p.level_shifts_ == []  # 60 updates, each proved step-free
+    y = y + 2.0 * np.std(y[:n]) * (np.arange(y.size) / FS >= 240.0)
+    for end in range(n + int(30 * FS), n + int(50 * FS), 10):
+        p.update(y[end : end + 10])
+    assert calls and len(p.level_shifts_) == 1  # the step reached the test and was found
+
+
+def _scratch_blocks(self, y, nb):
+    d = self.decimation_
+    return y[y.size - nb * d :].reshape(nb, d).mean(axis=1)
+
+
+def _scratch_residuals(self, x, k):
+    from predictor._ar_guard import one_step_residuals
+
+    return one_step_residuals(x, self.coef_, k)
+
+
+@pytest.mark.parametrize("params", [{"refit_every_s": 2.0, "history_s": 200.0},
+                                    {"detrend": True, "history_s": 200.0},
+                                    {"history_s": 50.0}])
+def test_reused_blocks_and_residuals_equal_from_scratch_ones_bit_for_bit(params, monkeypatch):
+    y = _swell(int(700 * FS), seed=4)
+    y = y + 2.0 * np.std(y) * (np.arange(y.size) / FS >= 625.0)  # shift tests, corrections
+    n = int(params.get("history_s", 600.0) * FS)
+    sizes = [10, 10, 7, 8, 16, 10, 3, 10, 24, 1]
+    leads = np.linspace(0, 20, 41)
+
+    def run():
+        start = int(600 * FS) - n  # every window ends at 600 s: forecasts over 600-640 s
+        p = ARPredictor(**params).fit(y[start : start + n], FS)
+        out, end = [], start + n
+        for i in range(int(40 * FS) // 10):
+            m = sizes[i % len(sizes)]
+            p.update(y[end : end + m])
+            end += m
+            out += [p.predict(leads, 0), p.predict(leads, 1)]
+        return np.concatenate(out), p.level_shifts_
+
+    seen = []  # every residual vector the step test is given
+    real = ar_module.no_step_beyond
+    monkeypatch.setattr(ar_module, "no_step_beyond", lambda r, *a: seen.append(r.copy())
+                        or real(r, *a))
+    memo_out, memo_shifts = run()
+    memo_seen, seen[:] = list(seen), []
+    monkeypatch.setattr(ARPredictor, "_raw_blocks", _scratch_blocks)
+    monkeypatch.setattr(ARPredictor, "_step_residuals", _scratch_residuals)
+    scratch_out, scratch_shifts = run()
+    np.testing.assert_array_equal(memo_out, scratch_out)
+    assert memo_shifts == scratch_shifts and len(memo_shifts) == 1
+    assert len(memo_seen) == len(seen) > 20
+    for a, b in zip(memo_seen, seen, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_the_bound_scales_a_forecast_just_beyond_it_and_leaves_one_within_it():
+    from predictor._ar_guard import bound_deviation
+
+    dev = np.array([0.5, -1.2, 0.3, 2.0])
+    out, moved = bound_deviation(dev, 1.0)
+    assert moved and out[0] == 0.5
+    np.testing.assert_allclose(out[1:], dev[1:] * np.array([1 / 1.44, 1 / 1.44, 1 / 4.0]))
+    out, moved = bound_deviation(dev, 2.0)  # within the bound (at it): returned as is
+    assert out is dev and not moved
+
+
+def test_the_spline_between_the_nodes_is_the_natural_cubic_spline_through_them():
+    from scipy.interpolate import CubicSpline
+
+    y = _sea(int(200 * FS), seed=12)
+    p = ARPredictor(history_s=200.0).fit(y, FS)
+    d, dt = p.decimation_, p.decimation_ / FS
+    lag = (d - 1) / (2 * FS)
+    hist = y[y.size - 16 * d :].reshape(16, d).mean(axis=1)  # the history nodes
+    j = np.arange(1, 40)
+    leads = np.concatenate([j * dt - lag, [20.0]])  # the forecast nodes (one call: one curve)
+    nodes = np.concatenate([hist, p.predict(leads)[:-1]])
+    t = np.concatenate([(np.arange(16) - 15) * dt - lag, j * dt - lag])
+    mid = (j[:30] - 0.37) * dt - lag
+    spline = CubicSpline(t, nodes, bc_type="natural")
+    # the model's curve continues beyond the 39 nodes used here; the natural end's influence
+    # decays by 0.268 per node, so 9 nodes from the end it is below 1e-5 of the curve
+    for deriv in (0, 1):
+        np.testing.assert_allclose(p.predict(np.concatenate([mid, [20.0]]), deriv)[:-1],
+                                   spline(mid, deriv), rtol=0, atol=1e-4 * np.std(y))
