@@ -142,7 +142,7 @@ class ShrunkPredictor(WrappedPredictor):
     def _fit(self, y: np.ndarray, fs: float) -> None:
         self._lt = np.asarray(self.lead_times_s, dtype=np.float64)
         self._w = np.asarray(self.weights, dtype=np.float64)
-        self._slope = np.diff(self._w) / np.diff(self._lt) if self._lt.size > 1 else np.empty(0)
+        self._slope = _slopes(self._lt, self._w)
         self._weights_at = None  # (leads, w, w') of the last predict_many
         if self.online:
             self._learner = _OnlineWeights(self._lt, self._w, fs, float(self.prior_origins),
@@ -166,8 +166,7 @@ class ShrunkPredictor(WrappedPredictor):
         super()._refresh(y)
         if self.online:
             self._w = self._learner.weights()
-            self._slope = (np.diff(self._w) / np.diff(self._lt) if self._lt.size > 1
-                           else np.empty(0))
+            self._slope = _slopes(self._lt, self._w)
             self._weights_at = None
             self.weights_ = tuple(float(x) for x in self._w)
             self.n_matured_ = tuple(float(x) for x in self._learner.n)
@@ -181,7 +180,7 @@ class ShrunkPredictor(WrappedPredictor):
         self._validate_params()
         lt = np.asarray(self.lead_times_s, dtype=np.float64)
         w = np.asarray(self.weights, dtype=np.float64)
-        return _weight(lt, w, np.diff(w) / np.diff(lt) if lt.size > 1 else np.empty(0),
+        return _weight(lt, w, _slopes(lt, w),
                        np.asarray(lead_times_s, dtype=np.float64), derivative)
 
     def _base_values(self, lead_times_s: np.ndarray) -> np.ndarray:
@@ -341,6 +340,11 @@ class _OnlineWeights:
         total = n + n0
         w = np.divide(n * ls + n0 * self.prior, total, out=self.prior.copy(), where=total > 0)
         return np.clip(w, 0.0, 1.0)
+
+
+def _slopes(lt: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The slope of each segment of the weights ``w`` at the points ``lt``."""
+    return np.diff(w) / np.diff(lt) if lt.size > 1 else np.empty(0)
 
 
 def _weight(lt: np.ndarray, w: np.ndarray, slope: np.ndarray, x: np.ndarray,
