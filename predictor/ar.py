@@ -216,7 +216,9 @@ SHIFT_REFIT_MIN_S = 50.0
 # found no shift in the 43,200 updates (nor on 50 s windows: 0 in 43,200, skill unchanged);
 # skill equal to the unguarded predictor's to 4 decimals (.4083 / .5012 / .3680 / .3513); CPU
 # per update, median 0.10 -> 0.31 ms (the step test; mean 0.55 -> 0.77 ms with the refits; the
-# machine was shared). After a 2-std level step at 620 s
+# machine was shared; measured before the gate and the reused block means, which a later
+# paired measurement on another series set put at a median 0.38 -> 0.21 ms with the same
+# bits). After a 2-std level step at 620 s
 # (the same series, origins 620-670 s): RMS error at 5 / 10 / 20 s in pre-step stds, median over
 # the series, unguarded 10.4 / 14.9 / 6.2 (worst lead 29 std, every series above 3 std), guarded
 # 2.0 / 1.7 / 1.4 (worst 3.5 std; 6 of 36 series above 3 std at their worst lead). The model's
