@@ -39,6 +39,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "agents.commands.predictor",
     "agents.commands.env",
     "agents.commands.decisions",
+    "agents.commands.tune",
     "agents.commands.cache",
 )
 #: The packages whose log lines the command shows.

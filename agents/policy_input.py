@@ -129,7 +129,8 @@ class PolicyInput:
             base.bind(env)
         self.n_flags = 0 if base is None else (2 if mode == "commit" else 1)
         self.size = self.view.size + self.n_flags
-        self._used = u.layout.index("approaches_used")
+        # the approach counter: a residual base's "committed" lasts one approach
+        self._used = None if base is None else u.layout.index("approaches_used")
         self.base_action = 0
         self.offer = False
         self.committed = False

@@ -15,7 +15,15 @@ import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from agents.evaluation import VALIDATION_SEEDS, Costs, make_env, run_episode, summarize
+from agents.evaluation import (
+    VALIDATION_SEEDS,
+    Costs,
+    check_env_id,
+    default_costs,
+    make_env,
+    run_episode,
+    summarize,
+)
 from agents.policy_agent import ALGO, PolicyAgent
 from agents.policy_input import ObsNormalizer, PolicyInput, PolicyObservation, base_agent
 from agents.sb3 import (
@@ -28,6 +36,7 @@ from agents.sb3 import (
     training_config,
     training_params,
 )
+from deck_env import ROTORCRAFT_ENV_ID
 from predictor._lib.blas import single_threaded_blas
 from predictor.base import check_in_range
 
@@ -78,13 +87,22 @@ POLICY_SETTINGS: dict[str, Any] = {
 }
 
 
-def cost_rewards(costs: Costs | None = None) -> dict[str, float]:
+def cost_rewards(costs: Costs | None = None, env_id: str = ENV_ID) -> dict[str, float]:
     """The env's ``reward_*`` settings for which an episode's return is ``-cost`` under
     ``costs`` (:meth:`agents.evaluation.EpisodeRecord.cost`): trap 0, wave-off ``-c_waveoff``,
-    bolter ``-c_bolter``, unsafe ``-c_unsafe``, budget exhausted ``-c_budget``.
+    bolter ``-c_bolter``, unsafe ``-c_unsafe``, budget exhausted ``-c_budget``. For
+    ``DeckLandingRotorcraft-v0``: secured 0, abort ``-c_waveoff``, unsafe ``-c_unsafe``,
+    timeout ``-c_budget`` and ``-c_time`` per second (``costs`` default: the env's
+    :func:`agents.evaluation.default_costs`).
 
-    Raises ``ValueError`` for ``c_time > 0``: the env has no per-second reward to mirror it.
+    Raises ``ValueError`` for ``c_time > 0`` on ``DeckLanding-v0``: that env has no per-second
+    reward to mirror it.
     """
+    if check_env_id(env_id) == ROTORCRAFT_ENV_ID:
+        costs = costs or default_costs(env_id)
+        return {"reward_secured": 0.0, "reward_abort": -costs.c_waveoff,
+                "reward_unsafe": -costs.c_unsafe, "reward_timeout": -costs.c_budget,
+                "reward_per_second": -costs.c_time}
     costs = costs or Costs()
     if costs.c_time != 0:
         raise ValueError(f"cost c_time={costs.c_time} has no env reward to mirror it (the env "
@@ -102,7 +120,7 @@ SELECTION_RULES: tuple[str, ...] = ("upper", "mean")
 
 def validation_callback(agent_at: Any, env_kwargs: Mapping[str, Any], seeds: Sequence[int],
                          eval_freq: int, costs: Costs, report: str | None,
-                         select: str = "upper") -> Any:
+                         select: str = "upper", env_id: str = ENV_ID) -> Any:
     """An SB3 callback: every ``eval_freq`` calls (and at the start and the end of training) the
     policy of ``agent_at()`` on the validation ``seeds``; keeps the curve and the best
     checkpoint by ``select`` (:data:`SELECTION_RULES`; ties: the earlier), its policy weights
@@ -119,7 +137,7 @@ def validation_callback(agent_at: Any, env_kwargs: Mapping[str, Any], seeds: Seq
             self.env = None
 
         def _on_training_start(self) -> None:
-            self.env = make_env(env_kwargs)
+            self.env = make_env(env_kwargs, env_id=env_id)
             self._evaluate()
 
         def _on_step(self) -> bool:
@@ -196,6 +214,7 @@ def train_policy(
     torch_threads: int = 1,
     verbose: int = 0,
     log_dir: str | os.PathLike | None = None,
+    env_id: str = ENV_ID,
 ) -> PolicyAgent:
     """Train ``MaskablePPO`` on the train split and return the validation-selected checkpoint.
 
@@ -216,12 +235,16 @@ def train_policy(
         progress: one line per validation evaluation (stderr on a terminal, else logging).
         log_dir: SB3's training log (``progress.csv``, TensorBoard files when tensorboard is
             installed), as :func:`agents.sb3.train`'s; checked before training.
+        env_id: ``"DeckLandingRotorcraft-v0"`` trains there (rewards from the rotorcraft's
+            costs, :func:`cost_rewards`); its env has no action masks (trained unmasked) and no
+            threshold base here: give ``settings={"base": None}`` (a policy from scratch).
     """
     import torch
     from sb3_contrib import MaskablePPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    costs = costs or Costs()
+    env_id = check_env_id(env_id)
+    costs = costs or default_costs(env_id)
     opts = dict(POLICY_SETTINGS)
     unknown = sorted(set(settings or {}) - set(opts))
     if unknown:
@@ -243,7 +266,7 @@ def train_policy(
                          f"{n_eval}")
 
     env_kwargs = dict(env_kwargs or {})
-    reward_kw = cost_rewards(costs)
+    reward_kw = cost_rewards(costs, env_id)
     clash = sorted(k for k in env_kwargs if k == "split" or k.startswith("reward_"))
     if clash:
         raise ValueError(f"env_kwargs {clash} are set by train_policy (train split for "
@@ -254,12 +277,16 @@ def train_policy(
         raise ValueError("train_policy needs a predictor name (env_kwargs['predictor']), not an "
                          "object: the saved config names it")
     base, mode = opts["base"], opts["residual"]
+    if base is not None and env_id == ROTORCRAFT_ENV_ID:
+        raise ValueError("settings['base']: a residual policy's base is the DeckLanding-v0 "
+                         f"threshold agent; on {env_id} give settings={{'base': None}}")
     obs_kwargs = dict(env_kwargs, split="train")
     val_kwargs = dict(env_kwargs, split="validation")
     fields, stack = opts["fields"], opts["frame_stack"]
-    probe = make_env(obs_kwargs)  # the env settings, view and base checked before the work
+    probe = make_env(obs_kwargs, env_id=env_id)  # settings, view and base checked first
     try:
         PolicyInput(probe, fields, stack, base_agent(predictor, base, "settings['base']"), mode)
+        masked = callable(getattr(probe.unwrapped, "action_masks", None))
     finally:
         probe.close()
 
@@ -267,7 +294,7 @@ def train_policy(
     log_folder = check_log_dir(log_dir)
 
     torch.set_num_threads(int(torch_threads))
-    venv = make_training_env(ENV_ID, dict(obs_kwargs, **reward_kw), n_envs, seed,
+    venv = make_training_env(env_id, dict(obs_kwargs, **reward_kw), n_envs, seed,
                              wrapper_class=PolicyObservation,
                              wrapper_kwargs={"fields": fields, "frame_stack": stack, "base": base,
                                              "predictor": predictor, "mode": mode})
@@ -287,16 +314,16 @@ def train_policy(
     report = None if not progress else ("print" if sys.stderr.isatty() else "log")
     seeds = list(VALIDATION_SEEDS[:n_eval])
     callback = validation_callback(agent_at, val_kwargs, seeds, max(0, eval_freq // n_envs),
-                                   costs, report, select)
+                                   costs, report, select, env_id)
     t0 = time.perf_counter()
     with single_threaded_blas():
-        model.learn(total_timesteps=total, callback=callback)
+        model.learn(total_timesteps=total, callback=callback, use_masking=masked)
     wall = time.perf_counter() - t0
     best_score, best_steps, best_state, best_norm, best_cost = callback.best
     model.policy.load_state_dict(best_state)
     venv.close()
     config = training_config(
-        ALGO, ENV_ID, obs_kwargs, total=total, n_envs=n_envs, seed=seed, policy=policy,
+        ALGO, env_id, obs_kwargs, total=total, n_envs=n_envs, seed=seed, policy=policy,
         params=params, torch_threads=torch_threads, wall=wall,
         env={"reward_kwargs": reward_kw, "costs": costs},
         setup={
