@@ -436,7 +436,8 @@ class DeckLandingConfig(ReplayConfig):
             content, so every record has its own noise and the same settings give the same
             measured record bit for bit).
     Predictor in the loop
-        :predictor: ``"sine"`` (fast sine summation), ``"sine-paper"``, ``"ar"``, ``"mean"``,
+        :predictor: ``"sine"`` (fast sine summation), ``"sine-long"`` (its long-window
+            configuration), ``"sine-paper"``, ``"ar"``, ``"mean"``,
             ``"persistence"``, ``"oracle"`` (true future), ``"none"`` (zeros), or an object with
             the predictor interface (cloned per record and channel).
         :predictor_window_s: 50 s (the paper's window, facts "The seed paper"): the window of

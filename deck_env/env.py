@@ -311,8 +311,8 @@ class DeckLandingEnv(ReplayEnv):
     | `sensor_noise` | `"mru"` | MRU error of what is seen (`"none"`/0: off; a mapping) |
     | `sensor_seed` | 0 | seed of the sensor noise (mixed with each record's content) |
     | `geometry` | `"carrier"` | landing deck preset (`"carrier"`, `"ddg51"`) |
-    | `predictor` | `"sine"` | `sine`, `sine-paper`, `ar`, `mean`, `persistence`, `oracle`, |
-    |  |  | `none`, or a predictor object |
+    | `predictor` | `"sine"` | `sine`, `sine-long`, `sine-paper`, `ar`, `mean`, `persistence`, |
+    |  |  | `oracle`, `none`, or a predictor object |
     | `predictor_window_s` | 50 | the window of predictors without their own (the paper's) |
     | `history_s` | `None` | record time before the first decision (built-ins' longest) |
     | `forecast_channels` | `"dof"` | `dof` (heave, roll, pitch) or `deck_point` |

@@ -20,7 +20,8 @@ predictor falls back to the window mean and records why in ``fallback_``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,9 @@ from predictor.base import (
 )
 
 MODES = ("fast", "paper")
+#: Where the fast mode's real-time update starts its Levenberg-Marquardt iteration
+#: (``warm_start``): the previous update's frequencies, or those of the last full fit.
+WARM_STARTS = ("previous", "last_refit")
 
 #: Most sines a fit may hold (``n_sines``): the paper uses up to 10-15 (Table I, Fig. 10, its
 #: 15-sine timing); 100 is far past any deck-motion use (*assumed*) and bounds the fit's cost
@@ -50,6 +54,59 @@ MAX_SINES = 100
 #: quarter of a Rayleigh bin; 64x (*assumed*) pads a 600 s window at 20 Hz to 768 000 points
 #: (6 MB), where ``zero_pad=10**7`` asked for terabytes.
 MAX_ZERO_PAD = 64
+
+#: The long-window configuration (``SineSummationPredictor(**LONG_WINDOW)``; the env's
+#: ``"sine-long"``), issue 24 item 3. Chosen with
+#: :func:`predictor.benchmark.tuning.realtime_sweep` on the VALIDATION realization 5 (low,
+#: moderate and high; heave, roll, pitch, deck height; real-time updates every 0.5 s over 300 s
+#: from the 300 s mark, the same origins for every row; skill against the 50 s window mean,
+#: pooled over the 12 series). Mean skill at 5 / 10 s and mean over 1-10 s, in stages (each
+#: "..." row changes one thing from the row above it; the stages' scripts call
+#: :func:`predictor.benchmark.tuning.realtime_sweep`), median CPU per update (a loaded machine).
+#: Rows marked (b) come from a stage scored from the 600 s mark (it held 600 s windows and the
+#: AR); its 300 s, 20-sine baseline scored +.524 / -.236 / +.317 there:
+#:
+#: ============================================  ===========================  ==================
+#: configuration                                 5 s / 10 s / 1-10 s          update ms (median)
+#: ============================================  ===========================  ==================
+#: default: 50 s, 10 sines, recency 20 s, chain  +.473 / -.430 / +.235         0.75
+#: 300 s, 20 sines, from the last refit (5 s)    +.534 / -.257 / +.319         2.2
+#: ... 100 s / 150 s window                      +.473 / +.496 at 5 s          1.9 / 2.2
+#: ... 30 sines / 600 s, 30 sines (b)            +.565 / +.575 at 5 s          5.5 / 6.9
+#: ... recency 40 / 80 s / uniform (b)           +.348 / +.192 / +.031 at 5 s
+#: ... rmse_tol 1e-4 or 0 (b); zero_pad 8        no change (within .005)
+#: ... recency 10 s                              +.579 / -.267 / +.352         2.8
+#: ... recency 5 / 7.5 / 15 s                    +.504 / +.559 / +.581 at 5 s
+#: ... recency 10 s, ridge 1e-6                  +.597 / -.190 / +.384         2.4
+#: ... ridge 1e-5 / 1e-4 / 1e-3 / 1e-2            +.638 / +.648 / +.584 / +.464 at 5 s
+#: ... ridge 1e-4 (10 s: +.077, 1-10 s: +.498)   +.648 / +.077 / +.498         3.4
+#: ... the same on a 150 s window: CHOSEN        +.652 / +.068 / +.498         2.7
+#: ... 150 s, 10 / 30 sines; ridge 3e-5 / 3e-4   +.524 / +.651; +.641 / +.627 at 5 s
+#: ... 150 s, recency 15 s; refit every 10 s     +.646; +.643 at 5 s
+#: ... 300 s, ridge 1e-4, the default chain      +.637 / +.052 / +.483         2.8
+#: 50 s, 10 sines, recency 10 s, ridge 1e-4      +.534 / -.105 / +.378         1.2
+#: ============================================  ===========================  ==================
+#:
+#: The levers are the recency weighting (a 10-15 s time constant: the forecast depends on the
+#: last few periods, and a long window then only sharpens the frequencies: 150 s and 300 s tie)
+#: and the ridge (1e-4 of the weights' sum: it damps the weak, poorly determined sines whose
+#: projection goes wrong first); more sines, finer FFT padding and the stopping tolerance
+#: barely move it. ``warm_start="last_refit"`` with a full fit every 5 s makes every forecast a
+#: function of its window and the last refit's: the same forecasts under two OpenBLAS kernels
+#: to 1e-7 of the range and the same decisions, where the default chain ends on other sine
+#: sets (``tests/predictor/_lib/test_blas.py``, ``tests/deck_env/forecasts/test_sources.py``).
+#: With the ridge this costs no skill (the chain: +.637 against +.648 at 300 s); without it the
+#: chain is ahead (+.547 against +.524 at 300 s; at 50 s +.487 against +.384 in another stage
+#: at the 50 s mark), which is why the paper-window default ``SineSummationPredictor()`` keeps
+#: the chain. A 50 s window with the recency and ridge chosen here scores +.534 / -.105 (the
+#: default +.473 / -.430): a candidate for the default, not switched here (every paper-window
+#: measurement would move). Against the AR (+.794 / +.375 at 5 / 10 s in stage (b)):
+#: ``docs/benchmarks/predictor.md`` (section 7) reports where and why the sum of sines falls
+#: short.
+LONG_WINDOW: Mapping[str, Any] = MappingProxyType({
+    "history_s": 150.0, "n_sines": 20, "recency_s": 10.0, "ridge": 1e-4,
+    "warm_start": "last_refit", "refit_interval_s": 5.0,
+})
 
 #: Default real-time iteration caps: BFGS iterations (paper; "drastically reduced" relative to the
 #: start-up, Real-Time Implementation) and Levenberg-Marquardt iterations (fast).
@@ -107,6 +164,16 @@ class SineSummationPredictor(BasePredictor):
     recency_s : fast mode: least-squares weights ``exp((t - t_end) / recency_s)`` emphasise the
         end of the window, which a forecast depends on most (default 20 s, measured to raise skill
         at 1-10 s leads on SCONE-like records); ``None`` = the paper's uniform RMSE (eq. 12).
+    warm_start : fast mode: a real-time update starts from the frequencies of the previous update
+        (``"previous"``, default: a chain of warm starts) or of the last full fit
+        (``"last_refit"``). The chain amplifies each update's rounding into the next (10-30x per
+        update, ``docs/benchmarks/blas.md``), so another BLAS kernel ends on another sine set
+        within ~10 updates; from the last full fit every update is a function of its own window
+        and that fit's, and the rounding is not carried. Use it with ``refit_interval_s`` (the
+        anchor then is at most that old): :data:`LONG_WINDOW` does.
+    history_s : the window length [s] this predictor asks its caller for (the environment reads it,
+        as it does the AR's), or ``None`` (default: the caller's window, the environment's 50 s,
+        the paper's). The predictor fits whatever window it is given.
 
     Fitted attributes
     -----------------
@@ -139,6 +206,8 @@ class SineSummationPredictor(BasePredictor):
         paper_downsample: str = "upfront",
         paper_guess: str = "as_written",
         recency_s: float | None = 20.0,
+        warm_start: str = "previous",
+        history_s: float | None = None,
     ) -> None:
         self.n_sines = n_sines
         self.mode = mode
@@ -159,6 +228,8 @@ class SineSummationPredictor(BasePredictor):
         self.paper_downsample = paper_downsample
         self.paper_guess = paper_guess
         self.recency_s = recency_s
+        self.warm_start = warm_start
+        self.history_s = history_s
 
     # ----------------------------------------------------------------------------- checks
     def _validate_params(self) -> None:
@@ -192,6 +263,10 @@ class SineSummationPredictor(BasePredictor):
             )
         if self.recency_s is not None:
             check_positive("recency_s", self.recency_s)
+        if self.history_s is not None:
+            check_positive("history_s", self.history_s)
+        if self.warm_start not in WARM_STARTS:
+            raise ValueError(f"warm_start must be one of {WARM_STARTS}, got {self.warm_start!r}")
         if self.paper_guess not in GUESS_RULES:
             raise ValueError(f"paper_guess must be one of {GUESS_RULES}, got {self.paper_guess!r}")
 
@@ -252,6 +327,8 @@ class SineSummationPredictor(BasePredictor):
                 settings = self._settings()
                 ff = fast_startup(y, fs, int(self.n_sines), settings)
                 self._set_fast(ff, settings)
+                # the start of every update until the next full fit (warm_start="last_refit")
+                self._anchor = (self.frequencies_, self._basis)
                 self.rmse_history_ = list(ff.rmse_history)
                 self.stop_reason_ = ff.stop_reason
                 self.rejected_ = list(ff.rejected)
@@ -288,11 +365,14 @@ class SineSummationPredictor(BasePredictor):
             self._full_fit(y, fs)
             return
         settings = self._settings()
+        start, basis = self.frequencies_, self._basis
+        if self.warm_start == "last_refit":
+            start, basis = self._anchor
         # the last fit's basis is also this shifted window's (times are window-relative)
-        basis = self._basis[1] if self._basis is not None and self._basis[0] == settings else None
+        basis = basis[1] if basis is not None and basis[0] == settings else None
         try:
             ff = fast_realtime(
-                y, fs, self.frequencies_, settings, self._update_iter(), int(self.n_sines), basis
+                y, fs, start, settings, self._update_iter(), int(self.n_sines), basis
             )
         except (LinAlgError, FloatingPointError, ArithmeticError):
             ff = None

@@ -907,8 +907,8 @@ MUTATIONS: tuple[Mutation, ...] = (
     _m("sine-since-not-counted", SS, "        self._since_refit += n_new\n", "", SINE_TESTS,
        "update: new samples not counted towards refit_interval_s"),
     _m("sine-basis-any-settings", SS,
-       "self._basis is not None and self._basis[0] == settings else None",
-       "self._basis is not None else None", SINE_TESTS,
+       "basis[1] if basis is not None and basis[0] == settings else None",
+       "basis[1] if basis is not None else None", SINE_TESTS,
        "update: the carried basis reused after the settings changed"),
     _m("sine-paper-shift", SS, "y, fs, self._params, n_new / fs, self._stride",
        "y, fs, self._params, n_new * fs, self._stride", SINE_TESTS,
@@ -1563,6 +1563,56 @@ MUTATIONS: tuple[Mutation, ...] = (
        "    if value is not None and value < least:\n",
        "    if value is not None and value <= least:\n", AG_CLI_CHECKS,
        "evaluate: --episodes 1 / --jobs 1 refused"),
+    # issue 24 (session 29): the long-window sine, the report's new rows, issue 27's machinery
+    _m("sine-anchor-ignored", SS, "            start, basis = self._anchor\n",
+       "            start, basis = self.frequencies_, self._basis\n",
+       ("tests/predictor/test_sine_summation.py::"
+        "test_updates_start_from_the_last_refit_only_when_asked",),
+       "warm_start='last_refit': updates start from the previous update (the kernel-unstable "
+       "chain)"),
+    _m("sweep-origins-own-window", "predictor/benchmark/tuning.py",
+       "org = _sweep_origins(s, longest, lt, duration_s, step_s)",
+       "org = _sweep_origins(s, longest / 2, lt, duration_s, step_s)",
+       ("tests/predictor/benchmark/test_tuning.py::"
+        "test_realtime_sweep_scores_every_window_at_the_same_origins",),
+       "realtime_sweep: origins not left room for the longest window (configurations unpaired)"),
+    _m("sine-long-target-sign", "predictor/benchmark/verdicts.py",
+       "        if a - s > SINE_LONG_GAP:", "        if s - a > SINE_LONG_GAP:",
+       ("tests/predictor/benchmark/test_longmem.py::"
+        "test_the_best_sine_target_compares_sine_long_with_the_ar_at_5_s",),
+       "best-sine target: the gap to the AR taken with the wrong sign"),
+    _m("online-rows-maturity", "predictor/benchmark/longmem.py",
+       'side="right"), before)', 'side="left"), before)',
+       ("tests/predictor/benchmark/test_longmem.py::"
+        "test_online_rows_equal_the_online_shrunk_predictor",),
+       "section 7's online rows: an origin's forecast counted matured one step early"),
+    _m("ar-guard-step-limit", "predictor/benchmark/verdicts.py",
+       '"met" if w["worst"] < AR_STEP_LIMIT_STD else "NOT met")]',
+       '"met" if w["worst"] <= AR_STEP_LIMIT_STD else "NOT met")]',
+       ("tests/predictor/benchmark/test_ar_guards.py",),
+       "AR step target: an error of exactly the limit called met"),
+    _m("noise-futures-swapped", "predictor/benchmark/noise.py",
+       '"true": {n: f - fut_t for n, f in forecasts.items()},',
+       '"true": {n: f - fut_m for n, f in forecasts.items()},',
+       ("tests/predictor/benchmark/test_noise.py",),
+       "section 10: skill against the true future scored against the measured one"),
+    _m("adaptive-off", "predictor/benchmark/calibration_use.py",
+       "adapt_rate=adapt_rate, adapt_coverage=COVERAGE,",
+       "adapt_rate=None, adapt_coverage=COVERAGE,",
+       ("tests/predictor/benchmark/test_calibration_use.py",),
+       "section 8: the adaptive rows run without the adaptive option"),
+    _m("policy-seed-max", "agents/benchmark/policies.py",
+       "best = min(range(len(runs)), key=lambda i: (runs[i].validation_score, i))",
+       "best = max(range(len(runs)), key=lambda i: (runs[i].validation_score, i))",
+       ("tests/agents/benchmark/test_policies.py::"
+        "test_each_variants_seed_is_selected_on_validation",),
+       "policy benchmark: the worst seed on validation selected"),
+    _m("policy-search-max", "agents/benchmark/policy_search.py",
+       "i = min(range(len(scored)), key=lambda k: (scored[k][1], k))",
+       "i = max(range(len(scored)), key=lambda k: (scored[k][1], k))",
+       ("tests/agents/benchmark/test_policy_search.py::"
+        "test_serial_search_picks_the_lowest_mean_validation_score",),
+       "policy search: the worst grid point selected"),
 )
 
 

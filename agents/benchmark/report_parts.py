@@ -16,6 +16,7 @@ PREDICTOR_LABELS: dict[str, str] = {
     "sine": "sine (fast, shrunk)",
     "sine-raw": "sine (fast)",
     "sine-paper": "sine (paper, as written)",
+    "sine-long": "sine (long window, shrunk)",
     "ar": "AR (shrunk)",
     "ar-raw": "AR",
     "mean": "window mean",

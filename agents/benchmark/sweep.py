@@ -44,7 +44,8 @@ from agents.thresholds import threshold_agent
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 #: Predictors compared in sweeps (names of ``DeckLandingConfig.predictor``).
-PREDICTORS: tuple[str, ...] = ("sine", "sine-paper", "ar", "persistence", "none", "oracle")
+PREDICTORS: tuple[str, ...] = ("sine", "sine-long", "sine-paper", "ar", "persistence", "none",
+                               "oracle")
 #: Default margins: from loosened limits (-0.2) to limits shrunk by 60 %.
 DEFAULT_MARGINS: tuple[float, ...] = (-0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
 #: Parameters a sweep can vary: the margin or one per-limit threshold of ThresholdAgent.

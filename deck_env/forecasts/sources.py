@@ -15,10 +15,12 @@ computes its tables, :meth:`ForecastSource.identity` its cache identity and
   memory, never cached, and it has no real-time computation to run live;
 * :class:`NoForecasts` is no forecast at all (every forecast slot 0).
 
-Built-in names (:data:`PREDICTOR_NAMES`): ``"sine"`` (fast sine summation) and ``"ar"``
-(long-memory AR), both shrunk per lead toward the window mean with weights fitted on the train
-split, or learned online from each record where there is none (:data:`SHRUNK_NAMES`;
-``"sine-raw"``/``"ar-raw"`` unshrunk), ``"sine-paper"`` (the paper's
+Built-in names (:data:`PREDICTOR_NAMES`): ``"sine"`` (fast sine summation on the paper's 50 s
+window), ``"sine-long"`` (the long-window configuration
+:data:`predictor.sine_summation.LONG_WINDOW`: 300 s, the same forecasts under any BLAS kernel)
+and ``"ar"`` (long-memory AR), each shrunk per lead toward the window mean with weights fitted
+on the train split, or learned online from each record where there is none
+(:data:`SHRUNK_NAMES`; ``"sine-raw"``/``"ar-raw"`` unshrunk), ``"sine-paper"`` (the paper's
 procedure as written, unshrunk), ``"mean"`` (window mean), ``"persistence"``, ``"oracle"`` and
 ``"none"``.
 """
@@ -49,7 +51,7 @@ from predictor.ar import ARPredictor
 from predictor.base import check_predictor, clone
 from predictor.naive import PersistencePredictor, WindowMeanPredictor
 from predictor.shrinkage import ShrunkPredictor
-from predictor.sine_summation import SineSummationPredictor
+from predictor.sine_summation import LONG_WINDOW, SineSummationPredictor
 
 log = logging.getLogger(__name__)
 
@@ -75,6 +77,7 @@ _NAMED_PREDICTORS: dict[str, tuple[type, dict[str, Any]]] = {
     "sine": (SineSummationPredictor, {"mode": "fast"}),
     "sine-raw": (SineSummationPredictor, {"mode": "fast"}),
     "sine-paper": (SineSummationPredictor, {"mode": "paper"}),
+    "sine-long": (SineSummationPredictor, dict(LONG_WINDOW)),
     "ar": (ARPredictor, {}),
     "ar-raw": (ARPredictor, {}),
     "mean": (WindowMeanPredictor, {}),
@@ -83,7 +86,7 @@ _NAMED_PREDICTORS: dict[str, tuple[type, dict[str, Any]]] = {
 #: Built-in names whose channels are shrunk toward the window mean (weights from the train
 #: split, :mod:`deck_env.forecasts.shrinkage`); ``"-raw"`` are the same predictors unshrunk and
 #: ``"sine-paper"`` stays the paper's method as written.
-SHRUNK_NAMES: frozenset[str] = frozenset({"sine", "ar"})
+SHRUNK_NAMES: frozenset[str] = frozenset({"sine", "sine-long", "ar"})
 PREDICTOR_NAMES: tuple[str, ...] = (*_NAMED_PREDICTORS, "oracle", "none")
 
 

@@ -9,7 +9,10 @@ predictor whatever window it is given.
 * :func:`variant_sweep`: fresh fits of each variant on ``window_s`` windows spread over every
   series (stabilisation radius and mode, memory);
 * :func:`refit_sweep`: the real-time mode (``update`` every ``step_s``) along every series for
-  several ``refit_every_s``: skill and CPU time per update.
+  several ``refit_every_s``: skill and CPU time per update;
+* :func:`realtime_sweep`: the real-time mode for configurations that each have their own
+  window (the long-window sine summation, ``predictor.sine_summation.LONG_WINDOW``, was chosen
+  with it on the VALIDATION realizations), all scored at the same origins.
 """
 
 from __future__ import annotations
@@ -20,12 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from predictor._lib.progress import bar
+from predictor._lib.progress import Progress, bar
 from predictor._lib.rolling_origin import rolling_origin, spread_origins
 from predictor.benchmark.series import BenchmarkSeries
 from predictor.benchmark.settings import SKILL_LEADS
 
-__all__ = ["mean_reference_errors", "pooled_skill", "refit_sweep", "variant_sweep"]
+__all__ = ["mean_reference_errors", "pooled_skill", "realtime_sweep", "refit_sweep",
+           "variant_sweep"]
 
 
 def mean_reference_errors(y: np.ndarray, fs: float, origins: np.ndarray, leads: np.ndarray,
@@ -115,3 +119,61 @@ def refit_sweep(series: Sequence[BenchmarkSeries], factory: Callable[[float | No
                                  for v, c in cpu.items()},
             "n_updates": {v: int(sum(x.size for x in c)) for v, c in cpu.items()},
             "channels": _channels(series)}
+
+
+def realtime_sweep(series: Sequence[BenchmarkSeries],
+                   configs: Mapping[str, tuple[Callable[[], Any], float]], *,
+                   reference_window_s: float = 50.0, duration_s: float | None = None,
+                   step_s: float = 0.5, leads: Sequence[float] = SKILL_LEADS,
+                   progress: bool = False) -> dict[str, Any]:
+    """The real-time mode of each ``configs[name] = (factory, window_s)``: fitted on the window
+    ending at the first origin, then updated every ``step_s`` for ``duration_s`` (``None``: to
+    the series' end). Every configuration is scored at the same origins (the first one leaves
+    room for the longest window), so their skills are paired. Returns skill per ``(channel,
+    name)``, CPU ms per start-up fit and mean / median CPU ms per update per ``name``."""
+    if not configs:
+        raise ValueError("configs is empty: give at least one (factory, window_s)")
+    lt = np.asarray(leads, dtype=np.float64)
+    longest = max(float(w) for _, w in configs.values())
+    errs: dict[tuple[str, str], list[np.ndarray]] = {}
+    refs: dict[str, list[np.ndarray]] = {}
+    cpu: dict[str, list[np.ndarray]] = {}
+    fit: dict[str, list[float]] = {}
+    with Progress(len(series) * len(configs), "real-time sweep", progress, unit="runs",
+                  every_s=30.0) as shown:
+        for s in series:
+            org = _sweep_origins(s, longest, lt, duration_s, step_s)
+            refs.setdefault(s.channel, []).append(
+                mean_reference_errors(s.values, s.fs, org, lt, reference_window_s))
+            for name, (factory, window_s) in configs.items():
+                r = rolling_origin(factory(), s.values, s.fs, float(window_s), lt, origins=org,
+                                   mode="update")
+                errs.setdefault((s.channel, name), []).append(r.errors)
+                fit.setdefault(name, []).append(float(r.cpu_time_s[0]))
+                cpu.setdefault(name, []).append(r.cpu_time_s[1:])
+                shown.update()
+    return {"leads": lt,
+            "skill": {k: pooled_skill(e, refs[k[0]]) for k, e in errs.items()},
+            "fit_ms_median": {v: float(np.median(c)) * 1e3 for v, c in fit.items()},
+            "update_ms_mean": {v: float(np.mean(np.concatenate(c))) * 1e3
+                               for v, c in cpu.items()},
+            "update_ms_median": {v: float(np.median(np.concatenate(c))) * 1e3
+                                 for v, c in cpu.items()},
+            "n_updates": {v: int(sum(x.size for x in c)) for v, c in cpu.items()},
+            "channels": _channels(series)}
+
+
+def _sweep_origins(s: BenchmarkSeries, window_s: float, lt: np.ndarray,
+                   duration_s: float | None, step_s: float) -> np.ndarray:
+    """Origins ``step_s`` apart from the end of the first ``window_s`` window of ``s``, for
+    ``duration_s`` (``None``: as far as the longest lead allows)."""
+    step = max(1, int(round(step_s * s.fs)))
+    first = int(round(window_s * s.fs)) - 1
+    last = s.n_samples - 1 - int(math.ceil(lt[-1] * s.fs))
+    if duration_s is not None:
+        last = min(last, first + int(round(duration_s * s.fs)))
+    if last < first:
+        raise ValueError(f"series {s.condition}/{s.realization}/{s.channel} ({s.n_samples} "
+                         f"samples at {s.fs:g} Hz) is too short for a {window_s:g} s window "
+                         f"and {lt[-1]:g} s of lead")
+    return np.arange(first, last + 1, step)

@@ -369,6 +369,29 @@ def test_refit_interval_counts_new_samples():
 
 
 @pytest.mark.pinned
+@pytest.mark.parametrize("warm_start", ["previous", "last_refit"])
+def test_updates_start_from_the_last_refit_only_when_asked(warm_start):
+    # from the last full fit, an update is a function of its window and that fit alone: two
+    # updates of 10 samples end where one of 20 does; the default chain starts the second update
+    # from the first's frequencies, which moves the result
+    two = _run(STATIONARY, 2, warm_start=warm_start)
+    one = _run(STATIONARY, 1, step=20, warm_start=warm_start)
+    assert (two.n_full_fits_, one.n_full_fits_) == (1, 1)
+    lead = np.linspace(0.0, 10.0, 21)
+    diff = np.abs(two.predict(lead) - one.predict(lead)).max()
+    if warm_start == "last_refit":
+        assert diff < 1e-12
+        np.testing.assert_array_equal(two.frequencies_, one.frequencies_)
+    else:
+        assert diff > 1e-9
+
+
+def test_warm_start_is_validated():
+    with pytest.raises(ValueError, match="warm_start must be one of"):
+        SineSummationPredictor(warm_start="chain").fit(STATIONARY[:N], FS)
+
+
+@pytest.mark.pinned
 def test_large_update_is_a_full_fit():
     # a quarter of the window or more of new data: start up again (no warm start)
     p = _run(STATIONARY, 1, step=N // 4)

@@ -90,3 +90,63 @@ def test_a_user_predictors_identity_holds_its_class_and_parameters():
     assert io["class"] == f"{__name__}.Other" and io != ia
     assert {k: v for k, v in io.items() if k != "class"} == {
         k: v for k, v in ia.items() if k != "class"}
+
+
+# -- "sine-long" under two OpenBLAS kernels (issue 24 item 3: the same decisions) -------------
+_KERNEL_CHILD = """
+import json
+import numpy as np
+from agents.evaluation import EnvCache, evaluate
+from agents.thresholds import threshold_agent
+from deck_env.motion import synthesize
+from predictor._lib.blas import blas_info, single_threaded_blas
+
+with single_threaded_blas(), EnvCache() as envs:
+    kwargs = {"records": {"test": [synthesize("moderate", 3, duration=240.0)]},
+              "predictor": "sine-long", "history_s": 80.0, "use_cache": False}
+    env = envs.get(kwargs)  # the env evaluate() uses: its tables computed once
+    tables = {k: np.asarray(v, float).tolist()
+              for k, v in env.unwrapped.scenario(0).forecasts.arrays().items()}
+    res = evaluate(threshold_agent("sine-long"), kwargs, n_episodes=40, progress=False,
+                   envs=envs)
+    print(json.dumps({"core": blas_info()["core_type"], "tables": tables,
+                      "episodes": [e.to_dict() for e in res.episodes]}))
+"""
+
+
+@pytest.mark.slow
+def test_sine_long_decisions_do_not_depend_on_the_blas_kernel():
+    """The env's ``"sine-long"`` (``warm_start="last_refit"``): its forecast tables agree under
+    two OpenBLAS kernels to far below any decision's resolution, and the same 40 episodes of
+    the threshold agent (every decision, outcome and step) are identical. The default
+    ``"sine"`` chain splits on the same test (docs/benchmarks/blas.md)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from predictor._lib.blas import CORETYPE_VARIABLE, blas_info
+
+    if blas_info()["vendor"] != "openblas":
+        pytest.skip("numpy's BLAS is not OpenBLAS: OPENBLAS_CORETYPE does not apply")
+    root = Path(__file__).resolve().parents[3]
+    procs = {k: subprocess.Popen([sys.executable, "-c", _KERNEL_CHILD], cwd=root, text=True,
+                                 env=dict(os.environ, **{CORETYPE_VARIABLE: k}),
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             for k in ("Haswell", "Nehalem")}
+    runs = {}
+    for k, p in procs.items():
+        out, err = p.communicate(timeout=600)
+        assert p.returncode == 0, f"{CORETYPE_VARIABLE}={k}: {err.strip()[-500:]}"
+        runs[k] = json.loads(out)
+        if runs[k]["core"] != k:
+            pytest.skip(f"{CORETYPE_VARIABLE}={k} not honoured (kernel {runs[k]['core']})")
+    a, b = runs["Haswell"], runs["Nehalem"]
+    assert a["episodes"] == b["episodes"]
+    assert len(a["episodes"]) == 40
+    for name, x in a["tables"].items():
+        x, y = np.asarray(x, float), np.asarray(b["tables"][name], float)
+        np.testing.assert_array_equal(np.isnan(x), np.isnan(y), err_msg=name)
+        scale = max(1.0, float(np.nanmax(np.abs(x))))
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-6 * scale, equal_nan=True, err_msg=name)

@@ -74,7 +74,14 @@ _CHILD = textwrap.dedent("""
         warm = [p.predict(leads).tolist()]
         for k in range(window, y.size - step + 1, step):
             warm.append(p.update(y[k:k + step]).predict(leads).tolist())
-    print(json.dumps({"blas": info, "cold": cold, "warm": warm, "scale": float(np.ptp(y))}))
+        q = SineSummationPredictor(warm_start="last_refit", refit_interval_s=5.0)
+        q.fit(y[:window], fs)
+        anchored, refits = [q.predict(leads).tolist()], []
+        for k in range(window, y.size - step + 1, step):
+            anchored.append(q.update(y[k:k + step]).predict(leads).tolist())
+            refits.append(q.n_full_fits_)
+    print(json.dumps({"blas": info, "cold": cold, "warm": warm, "anchored": anchored,
+                      "refits": refits, "scale": float(np.ptp(y))}))
 """)
 
 
@@ -136,6 +143,21 @@ def test_warm_updates_diverge_across_kernels_within_the_forecast_envelope(kernel
     assert diff.max() > 1e-3, "the warm updates now agree across kernels: tighten this test"
     for f in (a, b):
         assert np.all(np.isfinite(f)) and np.abs(f).max() <= 5 * scale
+
+
+def test_updates_from_the_last_refit_agree_across_kernels(kernel_runs) -> None:
+    """``warm_start="last_refit"`` (issue 24 item 3: the same decisions under two kernels):
+    every update starts from the last full fit's frequencies, so no update's rounding is carried
+    into the next; with a full fit every 5 s the forecasts of the whole sequence agree to the
+    start-up tolerance, and the two trackers refit at the same updates (the same discrete
+    path). The default chain (the test above) diverges on the same series."""
+    a, b = (np.array(kernel_runs[k]["anchored"]) for k in KERNELS)
+    scale = kernel_runs[KERNELS[0]]["scale"]
+    assert a.shape == b.shape and a.shape[0] > 20
+    np.testing.assert_allclose(a, b, rtol=0, atol=COLD_RTOL * scale)
+    refits = [kernel_runs[k]["refits"] for k in KERNELS]
+    assert refits[0] == refits[1]
+    assert refits[0][-1] >= 5  # the refit interval was honoured (a full fit every 5 s)
 
 
 def test_blas_line_names_vendor_kernel_threads_and_override():

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from predictor import ARPredictor, WindowMeanPredictor, rolling_origin
 from predictor._lib.blas import single_threaded_blas
 from predictor.benchmark import BenchmarkSeries
-from predictor.benchmark.tuning import mean_reference_errors, refit_sweep, variant_sweep
+from predictor.benchmark.tuning import (
+    mean_reference_errors,
+    realtime_sweep,
+    refit_sweep,
+    variant_sweep,
+)
 
 FS = 4.0
 
@@ -42,3 +48,28 @@ def test_sweeps_give_skill_per_channel_and_variant():
     assert all(np.all(s > 0.5) for s in v["skill"].values())  # two clean sines
     assert set(r["skill"]) == {(c, e) for c in ("heave", "roll") for e in (0.0, None)}
     assert r["n_updates"][None] == 3 * 40
+
+
+def test_realtime_sweep_scores_every_window_at_the_same_origins():
+    # the 200 s configuration sets the first origin for both: the 100 s mean is scored from
+    # there too, so its skill equals the skill computed by hand at those origins
+    series = [_series(0), _series(1, "roll")]
+    leads = (1.0, 5.0)
+    configs = {"mean 100 s": (lambda: WindowMeanPredictor(), 100.0),
+               "AR 200 s": (lambda: ARPredictor(memory_s=20.0), 200.0)}
+    with single_threaded_blas():
+        r = realtime_sweep(series, configs, duration_s=20.0, leads=leads)
+    org = np.arange(int(200 * FS) - 1, int(220 * FS), int(0.5 * FS))
+    assert r["n_updates"]["mean 100 s"] == 2 * (org.size - 1)
+    lt = np.asarray(leads)
+    s = series[0]
+    mine = mean_reference_errors(s.values, FS, org, lt, 100.0)
+    ref = mean_reference_errors(s.values, FS, org, lt, 50.0)
+    expect = 1 - np.sqrt(np.mean(mine**2, 0)) / np.sqrt(np.mean(ref**2, 0))
+    np.testing.assert_allclose(r["skill"][("heave", "mean 100 s")], expect, rtol=0, atol=1e-12)
+    assert np.all(r["skill"][("roll", "AR 200 s")] > 0.5)
+    assert set(r["fit_ms_median"]) == set(configs)
+    with pytest.raises(ValueError, match="too short for a 500 s window"):
+        realtime_sweep(series, {"x": (lambda: WindowMeanPredictor(), 500.0)}, leads=leads)
+    with pytest.raises(ValueError, match="configs is empty"):
+        realtime_sweep(series, {}, leads=leads)
