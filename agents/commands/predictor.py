@@ -3,7 +3,9 @@
 The benchmark lives in :mod:`predictor.benchmark` and takes series; this module parses the
 arguments, loads the records with :mod:`deck_env.motion` (SCONE-like synthetic set, HAKUSAN),
 turns them into series (:func:`deck_env.motion.benchmark_series`) and hands them over, as
-``scripts/benchmark_predictor.py`` does.
+``scripts/benchmark_predictor.py`` does; section 10's measured (noisy) copies of test records
+come from the environment's sensor model (:func:`deck_env.motion.measure`, :data:`SENSOR_NOISE`,
+:data:`SENSOR_SEED`).
 """
 
 from __future__ import annotations
@@ -13,6 +15,10 @@ import os
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
+#: Section 10's sensor model: the environment's defaults (``deck_env.config``: ``sensor_noise``
+#: ``"mru"``, ``sensor_seed`` 0).
+SENSOR_NOISE = "mru"
+SENSOR_SEED = 0
 
 
 def register(subparsers) -> None:
@@ -56,9 +62,10 @@ def run_predictor_benchmark(output_dir: str | os.PathLike[str], quick: bool = Fa
         benchmark_series,
         default_hakusan_path,
         load_hakusan,
+        measure,
         scone_like_set,
     )
-    from predictor.benchmark import FULL, QUICK, check_output_dir, run
+    from predictor.benchmark import FULL, QUICK, SKILL_CHANNELS, check_output_dir, run
 
     budget = QUICK if quick else FULL
     check_output_dir(output_dir)  # before the records are made
@@ -66,6 +73,15 @@ def run_predictor_benchmark(output_dir: str | os.PathLike[str], quick: bool = Fa
     records = scone_like_set(budget.conditions, budget.record_realizations, progress=False)
     series = benchmark_series(records, DOFS + (DECK_Z,), ("displacement", "acceleration"),
                               source="SCONE-like synthetic (`deck_env.motion.synthesize`)")
+    # section 10: the test records of budget.noise_realizations as the env's sensor measures them
+    noisy_records = [measure(r, SENSOR_NOISE, SENSOR_SEED) for r in records
+                     if r.metadata.realization in budget.noise_realizations
+                     and r.metadata.realization in budget.test_realizations]
+    noisy = benchmark_series(noisy_records, SKILL_CHANNELS, ("displacement",),
+                             source=f"`deck_env.motion.measure(record, {SENSOR_NOISE!r}, "
+                             f"seed={SENSOR_SEED})` of the synthetic test records") or None
+    noisy_skipped = None if noisy else (f"no test record of the realizations "
+                                        f"{budget.noise_realizations} was made")
     path = Path(hakusan) if hakusan else default_hakusan_path()
     hak, skipped = None, None
     if path.is_file():
@@ -75,7 +91,8 @@ def run_predictor_benchmark(output_dir: str | os.PathLike[str], quick: bool = Fa
         skipped = (f"the HAKUSAN file {path} was not found (pass --hakusan PATH or set "
                    "$DECK_LANDING_SHARED_DATA)")
     return run(series, budget=budget, output_dir=output_dir, hakusan=hak,
-               hakusan_skipped=skipped, progress=progress)
+               hakusan_skipped=skipped, progress=progress, noisy=noisy,
+               noisy_skipped=noisy_skipped)
 
 
 def _benchmark_predictor(args: argparse.Namespace) -> int:

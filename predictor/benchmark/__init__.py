@@ -13,18 +13,25 @@ and measures where the sine summation wins and loses against AR, the window mean
 5. skill ``1 - RMSE / RMSE(window mean)`` against lead (1-20 s) of every predictor on heave,
    roll, pitch and a deck point's height, also in real-time (``update``) operation;
 6. the same predictors on measured roll and pitch (HAKUSAN);
-7. the long-memory AR and per-lead shrinkage (sine fast, AR) in real-time mode, weights fitted on
-   the train realizations (HAKUSAN: its first half) and scored on the test ones (its second
-   half), against the best achievable linear predictor with 60 s of memory;
+7. the long-memory AR, the long-window sine summation (``sine long``,
+   ``predictor.sine_summation.LONG_WINDOW``) and per-lead shrinkage (offline weights fitted on
+   the train realizations, HAKUSAN: its first half; online weights learned from the scored
+   record itself, the env's mode for user records) in real-time mode, scored on the test ones
+   (its second half) against the best achievable linear predictor with 60 s of memory, with the
+   CPU cost of each; the AR through a level step and under a trend (:mod:`.ar_guards`);
 8. calibrated forecast intervals (split conformal, ``predictor.ConformalPredictor``) of sine
    fast and AR (and their shrunk variants) in real-time mode: calibrated on the VALIDATION
    realizations (``Budget.calibration_realizations``, 5-6; kept out of sections 1-7), scored on
    the test ones (HAKUSAN: its first half / second half): coverage of the 50/80/90/95 %
    intervals at leads 1-15 s with Wilson intervals, width, interval score, CRPS, reliability;
+   coverage for each supported use (real-time, fresh fits) and the adaptive option across seas
+   (calibrated on one condition, used on another; :mod:`.calibration_use`);
 9. predictability (issue 19, item 7): the synthetic test records against HAKUSAN under one
    protocol (1 Hz, 500 s history, 10 s lead, held-out origins): spectral bandwidth ``nu``, the
    10 s skill of the best linear predictor and of the default AR, the records' drawn sea, and
-   the targets on them.
+   the targets on them;
+10. measured (noisy) motion (:mod:`.noise`): section 7's predictors fed the test records as the
+   env's sensor model measures them, scored against the true and the measured future.
 
 It takes *series*, never motion records: :class:`BenchmarkSeries` (values, sample rate,
 channel, quantity, record) grouped by :class:`SeriesSet`. ``deck_env.motion.benchmark_series``

@@ -18,6 +18,11 @@ autocorrelation of each lead's miss indicator, :func:`predictor._lib.calibration
 effective_sample_size`; the scaled residuals' where a series has no miss: misses from origins
 0.5 s apart come in runs), mean width, the interval
 score (Gneiting & Raftery 2007) and the CRPS of the quantile forecast on :data:`CRPS_LEVELS`.
+
+The intervals for each use (fresh fits besides real time) and across seas (split conformal
+against the adaptive option) are measured in the same run by
+:mod:`predictor.benchmark.calibration_use`, from the same calibration records (results
+``uses`` and ``shifts``).
 """
 
 from __future__ import annotations
@@ -31,12 +36,15 @@ from predictor import ShrunkPredictor, preferred_window_s
 from predictor._lib.calibration_stats import (
     crps_from_quantiles,
     effective_sample_size,
-    interval_coverage,
-    interval_score,
-    mean_width,
     reliability_curve,
 )
 from predictor._lib.progress import bar
+from predictor.benchmark.calibration_use import (
+    section_records,
+    shift_section,
+    split_scores,
+    use_section,
+)
 from predictor.benchmark.series import SeriesSet, record_label
 from predictor.benchmark.settings import (
     CALIBRATION_COVERAGES,
@@ -78,12 +86,13 @@ def method_names(shrunk: bool = True) -> list[str]:
     return names + [f"{base}, unscaled" for base in calibration_set()]
 
 
-def _run_length(miss: np.ndarray, groups: np.ndarray) -> float:
-    """Mean length [origins] of the runs of consecutive misses (NaN without a miss)."""
-    runs, total = 0, 0
+def _run_length(miss: np.ndarray, groups: np.ndarray, spacing_s: Sequence[float]) -> float:
+    """Mean length [s] of the runs of consecutive misses (NaN without a miss); the origins of
+    series ``g`` are ``spacing_s[g]`` seconds apart."""
+    runs, total = 0, 0.0
     for g in np.unique(groups):
         m = miss[groups == g].astype(int)
-        total += int(m.sum())
+        total += float(m.sum()) * spacing_s[int(g)]
         runs += int(np.sum(np.diff(np.r_[0, m]) == 1))
     return total / runs if runs else float("nan")
 
@@ -100,18 +109,11 @@ def evaluate(cal: ConformalCalibration, rs: ResidualSet) -> dict[str, Any]:
     out: dict[str, Any] = {"coverage": {}, "n_origins": rs.n_origins,
                            "n_calibration": cal.n_residuals}
     for c in CALIBRATION_COVERAGES:
-        hw = cal.halfwidth(leads, c)[None, :] * s
-        low, high = p - hw, p + hw
-        miss = (y < low) | (y > high)
-        n_eff = np.array([effective_sample_size(miss[:, j], rs.series_index, z[:, j])
-                          for j in range(leads.size)])
-        cov = interval_coverage(y, low, high, n_effective=n_eff)
-        out["coverage"][c] = {"rate": cov.rate, "low": cov.low, "high": cov.high,
-                              "n_eff": cov.n_effective, "width": mean_width(low, high),
-                              "score": np.mean(interval_score(y, low, high, c), axis=0)}
+        out["coverage"][c], miss = split_scores(cal, rs, c)
         if c == 0.9:
             j = int(np.argmin(np.abs(leads - RUN_LEAD_S)))
-            out["miss_run"] = _run_length(miss[:, j], rs.series_index) * STEP_S
+            spacing = [max(1, int(round(rs.step_s * f))) / f for f in rs.fs]
+            out["miss_run"] = _run_length(miss[:, j], rs.series_index, spacing)
     qs = cal.quantiles(leads, CRPS_LEVELS)
     out["crps"] = np.array([np.mean(crps_from_quantiles(
         y[:, j], p[None, :, j] + qs[:, j][:, None] * s[None, :, 0], CRPS_LEVELS))
@@ -149,9 +151,13 @@ def _part(label: str, fit_label: str, channels: Sequence[str],
           calib: list[list[tuple[np.ndarray, float]]],
           scored: list[list[tuple[np.ndarray, float, float | None]]],
           windows: Mapping[str, float], weights: Mapping[tuple[str, str], Sequence[float]],
-          budget: Budget | None, progress: bool, desc: str) -> dict[str, Any]:
+          budget: Budget | None, progress: bool, desc: str,
+          realtime: dict[tuple[str, str], tuple[ResidualSet, ConformalCalibration]] | None = None
+          ) -> dict[str, Any]:
     """Calibrate on ``calib[i]`` (series, fs) and score on ``scored[i]`` (series, fs, start_s)
-    for channel ``channels[i]``."""
+    for channel ``channels[i]``; ``realtime``, if given, receives each (channel, base)'s
+    calibration residuals and tables (what :mod:`~predictor.benchmark.calibration_use` builds
+    on)."""
     cal_d = None if budget is None else budget.calibration_duration_s
     test_d = None if budget is None else budget.calibration_test_duration_s
     out: dict[str, Any] = {"label": label, "fit_label": fit_label, "channels": list(channels),
@@ -175,6 +181,8 @@ def _part(label: str, fit_label: str, channels: Sequence[str],
         variants.append((f"{base}, unscaled", rc, rt, None))
         for name, c_rs, t_rs, scale in variants:
             cal = calibration_from_residuals(c_rs, scale)
+            if realtime is not None and name == base:
+                realtime[(ch, base)] = (c_rs, cal)
             row = evaluate(cal, t_rs)
             row["fingerprint"] = cal.fingerprint()[:12]
             row["fallbacks"] = int(c_rs.fallbacks + t_rs.fallbacks)
@@ -183,10 +191,10 @@ def _part(label: str, fit_label: str, channels: Sequence[str],
 
 
 def _synthetic_part(data: SeriesSet, validation: SeriesSet | None, budget: Budget,
-                    progress: bool, longmem: Mapping[str, Any] | None) -> dict[str, Any]:
-    test = [r for r in data.records if r[1] in budget.test_realizations]
-    cal = [] if validation is None else [r for r in validation.records
-                                         if r[1] in budget.calibration_realizations]
+                    progress: bool, longmem: Mapping[str, Any] | None,
+                    realtime: dict[tuple[str, str], tuple[ResidualSet, ConformalCalibration]]
+                    ) -> dict[str, Any]:
+    test, cal = section_records(data, validation, budget)
     if not test or not cal:
         given = ", ".join(record_label(r) for r in data.records + (
             validation.records if validation is not None else ()))
@@ -206,7 +214,7 @@ def _synthetic_part(data: SeriesSet, validation: SeriesSet | None, budget: Budge
     scored = [[(data.get(r, ch), data.fs(r), None) for r in test] for ch in SKILL_CHANNELS]
     out = _part(f"synthetic test split ({', '.join(record_label(r) for r in test)})",
                 ", ".join(record_label(r) for r in cal), SKILL_CHANNELS, calib, scored, windows,
-                weights, budget, progress, "section 8")
+                weights, budget, progress, "section 8", realtime)
     out["records"] = [record_label(r) for r in test]
     out["calibration_records"] = [record_label(r) for r in cal]
     return out
@@ -239,15 +247,21 @@ def calibration_section(data: SeriesSet, validation: SeriesSet | None, budget: B
                         progress: bool, measured: SeriesSet | None = None,
                         measured_skipped: str | None = None,
                         longmem: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Section 8's measurements: ``{"test": part, "hakusan": part, ...}``; a part is
-    ``{"skipped": reason}`` when its records are missing. ``longmem`` is section 7's result
-    (its windows and shrinkage weights are reused; without it there are no shrunk rows)."""
+    """Section 8's measurements: ``{"test": part, "hakusan": part, "uses": ..., "shifts": ...,
+    ...}``; a part is ``{"skipped": reason}`` when its records are missing. ``longmem`` is
+    section 7's result (its windows and shrinkage weights are reused; without it there are no
+    shrunk rows). ``uses`` and ``shifts``: :func:`~predictor.benchmark.calibration_use.
+    use_section` and :func:`~predictor.benchmark.calibration_use.shift_section`."""
     res: dict[str, Any] = {"leads": np.asarray(CALIBRATION_LEADS),
                            "coverages": CALIBRATION_COVERAGES, "step_s": STEP_S,
                            "crps_levels": len(CRPS_LEVELS), "env_window_s": ENV_WINDOW_S,
                            "run_lead_s": RUN_LEAD_S}
-    res["test"] = _synthetic_part(data, validation, budget, progress, longmem)
+    realtime: dict[tuple[str, str], tuple[ResidualSet, ConformalCalibration]] = {}
+    res["test"] = _synthetic_part(data, validation, budget, progress, longmem, realtime)
     res["hakusan"] = (_hakusan_part(measured, progress, longmem) if measured is not None
                       else {"skipped": measured_skipped or "no HAKUSAN series were given"})
+    res["uses"] = use_section(data, validation, budget, progress, res["test"], realtime)
+    res["shifts"] = shift_section(data, validation, budget, progress, res["test"], realtime,
+                                  measured, res["hakusan"])
     res["methods"] = method_names()
     return res

@@ -11,6 +11,11 @@ mean of the environment's 50 s window at the same origins, the one reference of 
   their windows may reach back, which uses only past data).
 * The shrunk rows are computed from the base run: ``m + w(L) (f - m)`` with ``m`` the mean of the
   base's window, exactly :class:`predictor.ShrunkPredictor`'s forecast (tested there).
+* The ``shrunk X, online`` rows: the weights ``ShrunkPredictor(X, ONLINE_SHRINK_LEADS, prior,
+  online=True, prior_origins=ONLINE_PRIOR_ORIGINS)`` would use at each origin, the environment's
+  configuration for records without a train split (settings), learned from the scored record's
+  own matured forecasts from its first scored origin on, computed from the same base run
+  (:func:`online_shrunk_forecast`; equal to the predictor's forecasts, tested).
 * "bound": the optimal linear predictor with 60 s of memory from each scored record's own sample
   autocovariance (:mod:`predictor.benchmark.bound`), pooled over the records like the RMSEs.
 * Intervals: a percentile bootstrap over blocks of :data:`BLOCK_S` seconds of consecutive origins
@@ -40,6 +45,10 @@ from predictor.benchmark.settings import (
     ENV_WINDOW_S,
     HAKUSAN_HISTORY_S,
     LONG_MEAN,
+    ONLINE_PRIOR_ORIGINS,
+    ONLINE_PRIOR_WEIGHT,
+    ONLINE_SHRINK_LEADS,
+    ONLINE_SUFFIX,
     SHRINK_LEADS,
     SHRUNK_BASES,
     SKILL_CHANNELS,
@@ -49,8 +58,9 @@ from predictor.benchmark.settings import (
 )
 from predictor.benchmark.tuning import mean_reference_errors
 
-__all__ = ["BLOCK_S", "N_BOOT", "STEP_S", "block_starts", "block_sums", "longmem_section",
-           "method_names", "pooled_block_skill"]
+__all__ = ["BLOCK_S", "N_BOOT", "RUN_LEADS", "STEP_S", "block_starts", "block_sums",
+           "longmem_section", "method_names", "online_shrunk_forecast", "online_weights",
+           "pooled_block_skill", "scoring_origins", "section_forecasts", "sine_long_timing"]
 
 #: Bootstrap unit: this many seconds of consecutive origins.
 BLOCK_S = 60.0
@@ -59,6 +69,8 @@ N_BOOT = 1000
 STEP_S = 0.5
 #: Leads [s] and CPU timing of the env's forecast request: 300 leads, 0.1 s apart.
 TIMING_LEADS = np.arange(300) * 0.1
+#: Leads [s] of every base run: the skill leads and the online weights' points.
+RUN_LEADS = tuple(sorted(set(SKILL_LEADS) | set(ONLINE_SHRINK_LEADS)))
 
 
 def method_names() -> list[str]:
@@ -67,8 +79,68 @@ def method_names() -> list[str]:
     for name in longmem_set():
         names.append(name)
         if name in SHRUNK_BASES:
-            names.append(f"shrunk {name}")
+            names += [f"shrunk {name}", f"shrunk {name}{ONLINE_SUFFIX}"]
     return names + [LONG_MEAN, BOUND]
+
+
+def online_weights(g: np.ndarray, dev: np.ndarray, origins: np.ndarray,
+                   offsets: np.ndarray, prior: np.ndarray, prior_origins: float) -> np.ndarray:
+    """The weights ``(origins, leads)`` an online :class:`predictor.ShrunkPredictor` uses at each
+    origin of a real-time run, from that run's forecasts: ``g`` = forecast minus window mean at
+    the weight points, ``dev`` = truth (the sample ``offsets`` after the origin) minus the window
+    mean, ``origins`` increasing sample indices (the run's fit and updates). At origin ``k`` the
+    pairs of the origins ``j < k`` whose target has arrived (``origins[j] + offset <=
+    origins[k]``) have matured: ``w = (n w_ls + n0 w_prior) / (n + n0)`` with ``w_ls = sum g dev
+    / sum g^2`` (the prior where ``sum g^2 = 0``), clipped to [0, 1] (the predictor's rule, no
+    forgetting: the environment's ``online_memory_s=None``)."""
+    o = np.asarray(origins, dtype=np.int64)
+    num_c = np.cumsum(g * dev, axis=0)
+    den_c = np.cumsum(g * g, axis=0)
+    out = np.empty(g.shape)
+    before = np.arange(o.size)
+    for j, d in enumerate(np.asarray(offsets, dtype=np.int64)):
+        n = np.minimum(np.searchsorted(o, o - d, side="right"), before)
+        last = np.maximum(n - 1, 0)
+        num = np.where(n > 0, num_c[last, j], 0.0)
+        den = np.where(n > 0, den_c[last, j], 0.0)
+        p = np.full(o.size, float(prior[j]))
+        ls = np.divide(num, den, out=p.copy(), where=den > 0)
+        total = n + prior_origins
+        w = np.divide(n * ls + prior_origins * p, total, out=p.copy(), where=total > 0)
+        out[:, j] = np.clip(w, 0.0, 1.0)
+    return out
+
+
+def online_shrunk_forecast(predictions: np.ndarray, window_mean: np.ndarray, y: np.ndarray,
+                           fs: float, origins: np.ndarray, run_leads: Sequence[float],
+                           leads: Sequence[float],
+                           weight_leads: Sequence[float] = ONLINE_SHRINK_LEADS,
+                           prior: Sequence[float] | None = None,
+                           prior_origins: float = ONLINE_PRIOR_ORIGINS
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """``ShrunkPredictor(base, weight_leads, prior, online=True, prior_origins)``'s forecasts
+    ``(origins, leads)`` along a real-time run of ``base`` on ``y`` (its ``predictions`` at
+    ``run_leads``, which must hold ``weight_leads``, and its ``window_mean``), and the weights in
+    use at each origin ``(origins, weight_leads)`` (:func:`online_weights`; the truth of a weight
+    point is the nearest sample, as the predictor's). ``prior``: :data:`ONLINE_PRIOR_WEIGHT` at
+    every point by default."""
+    rl = [float(x) for x in run_leads]
+    wl = np.asarray(weight_leads, dtype=np.float64)
+    missing = [x for x in wl if float(x) not in rl]
+    if missing:
+        raise ValueError(f"online shrinkage: the run's leads lack the weight points {missing}")
+    cols = [rl.index(float(x)) for x in wl]
+    pri = (np.full(wl.size, ONLINE_PRIOR_WEIGHT) if prior is None
+           else np.asarray(prior, dtype=np.float64))
+    o = np.asarray(origins, dtype=np.int64)
+    m = np.asarray(window_mean)[:, None]
+    offsets = np.rint(wl * fs).astype(np.int64)
+    dev = y[np.minimum(o[:, None] + offsets[None, :], y.size - 1)] - m
+    w = online_weights(predictions[:, cols] - m, dev, o, offsets, pri, float(prior_origins))
+    out_leads = np.asarray(leads, dtype=np.float64)
+    interp = np.array([np.interp(out_leads, wl, e) for e in np.eye(wl.size)])
+    f = predictions[:, [rl.index(float(x)) for x in out_leads]]
+    return m + (w @ interp) * (f - m), w
 
 
 def _windows(cap_s: float) -> dict[str, float]:
@@ -80,8 +152,11 @@ def _windows(cap_s: float) -> dict[str, float]:
     return out
 
 
-def _origins(n: int, fs: float, window_s: float, start: int | None,
-             duration_s: float | None) -> np.ndarray:
+def scoring_origins(n: int, fs: float, window_s: float, start: int | None,
+                    duration_s: float | None) -> np.ndarray:
+    """Section 7's origins on a series of ``n`` samples: every :data:`STEP_S` from the end of
+    the first ``window_s`` window (or ``start``, if later) to the last that leaves the longest
+    lead, at most ``duration_s`` seconds of them."""
     step = max(1, int(round(STEP_S * fs)))
     first = int(round(window_s * fs)) - 1 if start is None else max(start,
                                                                     int(round(window_s * fs)) - 1)
@@ -106,28 +181,46 @@ def block_sums(errors: np.ndarray, origins: np.ndarray, fs: float) -> np.ndarray
     return np.add.reduceat(errors * errors, block_starts(origins, fs), axis=0)
 
 
-def _score_series(y: np.ndarray, fs: float, origins: np.ndarray, windows: dict[str, float],
-                  weights: dict[str, tuple[float, ...]]) -> dict[str, np.ndarray]:
-    """Per-block sums of squared errors ``(blocks, leads)`` of every row on one series, and the
-    50 s window mean's under ``"reference"``."""
+def section_forecasts(y: np.ndarray, fs: float, origins: np.ndarray,
+                      windows: dict[str, float], weights: dict[str, tuple[float, ...]]
+                      ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Every row's real-time forecasts ``(origins, SKILL_LEADS)`` on the series ``y`` (what
+    the predictors see), and the online rows' final weights at :data:`ONLINE_SHRINK_LEADS`
+    (``{base: weights}``)."""
     leads = np.asarray(SKILL_LEADS)
-    sums: dict[str, np.ndarray] = {}
-
-    def add(name: str, err: np.ndarray) -> None:
-        sums[name] = block_sums(err, origins, fs)
-
+    cols = [RUN_LEADS.index(float(x)) for x in leads]
+    out: dict[str, np.ndarray] = {}
+    final: dict[str, np.ndarray] = {}
     for name, (factory, _) in longmem_set().items():
-        r = rolling_origin(factory(), y, fs, windows[name], leads, origins=origins,
+        r = rolling_origin(factory(), y, fs, windows[name], RUN_LEADS, origins=origins,
                            mode="update")
-        add(name, r.errors)
+        f = r.predictions[:, cols]
+        out[name] = f
         m = r.window_mean[:, None]
         if name in SHRUNK_BASES:
             w = ShrunkPredictor(factory(), SHRINK_LEADS, weights[name]).weight(leads)
-            add(f"shrunk {name}", m + w * (r.predictions - m) - r.truth)
+            out[f"shrunk {name}"] = m + w * (f - m)
+            out[f"shrunk {name}{ONLINE_SUFFIX}"], w_on = online_shrunk_forecast(
+                r.predictions, r.window_mean, y, fs, origins, RUN_LEADS, leads)
+            final[name] = w_on[-1]
         if name == "AR":
-            add(LONG_MEAN, m - r.truth)
-    add("reference", mean_reference_errors(y, fs, origins, leads, ENV_WINDOW_S))
-    return sums
+            out[LONG_MEAN] = np.broadcast_to(m, f.shape)
+    return out, final
+
+
+def _score_series(y: np.ndarray, fs: float, origins: np.ndarray, windows: dict[str, float],
+                  weights: dict[str, tuple[float, ...]]
+                  ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Per-block sums of squared errors ``(blocks, leads)`` of every row on one series, and the
+    50 s window mean's under ``"reference"``; the online rows' final weights."""
+    leads = np.asarray(SKILL_LEADS)
+    t_all = np.arange(y.size) / fs
+    truth = np.interp(t_all[origins][:, None] + leads[None, :], t_all, y)
+    forecasts, final = section_forecasts(y, fs, origins, windows, weights)
+    sums = {name: block_sums(f - truth, origins, fs) for name, f in forecasts.items()}
+    sums["reference"] = block_sums(mean_reference_errors(y, fs, origins, leads, ENV_WINDOW_S),
+                                   origins, fs)
+    return sums, final
 
 
 def _bound_sums(y: np.ndarray, fs: float, origins: np.ndarray) -> np.ndarray:
@@ -168,7 +261,7 @@ def _part(label: str, scored: list[tuple[str, np.ndarray, float, np.ndarray, np.
     out: dict[str, Any] = {"label": label, "channels": list(channels), "windows": windows,
                            "skill": {}, "boot": {}, "weights": {}, "raw_weights": {},
                            "weight_origins": {}, "n_origins": {}, "n_blocks": {},
-                           "record_sums": {},
+                           "record_sums": {}, "online_weights": {},
                            "records": sorted({e[0] for e in scored}),
                            "fit_records": sorted({r for r, _, _ in fitting})}
     per_ch = len(channels)
@@ -187,8 +280,11 @@ def _part(label: str, scored: list[tuple[str, np.ndarray, float, np.ndarray, np.
         sums: dict[str, list[np.ndarray]] = {}
         for rec, y, fs, org, y_bound in scored[i::per_ch]:
             w = {b: out["weights"][(ch, b)] for b in SHRUNK_BASES}
-            one = {**_score_series(y, fs, org, windows, w), BOUND: _bound_sums(y_bound, fs, org)}
+            one, final = _score_series(y, fs, org, windows, w)
+            one[BOUND] = _bound_sums(y_bound, fs, org)
             out["record_sums"][(rec, ch)] = one
+            for base, w_end in final.items():
+                out["online_weights"][(rec, ch, base)] = tuple(float(x) for x in w_end)
             for name, s in one.items():
                 sums.setdefault(name, []).append(s)
         ref = np.concatenate(sums.pop("reference"))
@@ -218,7 +314,7 @@ def _synthetic_part(data: SeriesSet, budget: Budget, progress: bool) -> dict[str
     for r in test:
         for ch in SKILL_CHANNELS:
             y, fs = data.get(r, ch), data.fs(r)
-            org = _origins(y.size, fs, w_max, None, budget.longmem_duration_s)
+            org = scoring_origins(y.size, fs, w_max, None, budget.longmem_duration_s)
             scored.append((record_label(r), y, fs, org, y))
     realz = ", ".join(str(x) for x in budget.test_realizations)
     return _part(f"synthetic test split (realizations {realz})", scored, fitting, windows,
@@ -237,7 +333,7 @@ def _hakusan_part(measured: SeriesSet, progress: bool) -> dict[str, Any]:
     scored = []
     for ch in channels:
         y = measured.get(rec, ch)
-        org = _origins(y.size, fs, max(windows.values()), half, None)
+        org = scoring_origins(y.size, fs, max(windows.values()), half, None)
         scored.append((f"{label} second half", y, fs, org, y[half:]))  # bound: scored half
     return _part(f"HAKUSAN second half (weights fitted on its first {half / fs:g} s)", scored,
                  fitting, windows, channels, None, progress, "section 7 HAKUSAN")
@@ -286,6 +382,40 @@ def _timing(data: SeriesSet, budget: Budget) -> dict[str, dict[str, float]]:
     return out
 
 
+def sine_long_timing(data: SeriesSet, budget: Budget) -> dict[str, dict[str, float]]:
+    """CPU ms of the long-window sine summation (``longmem_set()["sine long"]``, on its own
+    history): its start-up fit, its ``update`` (0.5 s of data; every tenth is a full refit,
+    ``refit_interval_s``) and its forecast request, on the first test record, per channel."""
+    test = [r for r in data.records if r[1] in budget.test_realizations] or list(data.records)
+    rec = test[0]
+    fs = data.fs(rec)
+    step = max(1, int(round(STEP_S * fs)))
+    factory = longmem_set()["sine long"][0]
+    out: dict[str, dict[str, float]] = {}
+    for ch in SKILL_CHANNELS:
+        y = data.get(rec, ch)
+        p = factory()
+        n_win = min(int(round(preferred_window_s(p) * fs)), y.size // 2)
+        c0 = time.process_time()
+        p.fit(y[:n_win], fs)
+        fit_ms = (time.process_time() - c0) * 1e3
+        upd, pred = [], []
+        for k in range(min(budget.longmem_timing_updates, (y.size - n_win) // step)):
+            c0 = time.process_time()
+            p.update(y[n_win + k * step : n_win + (k + 1) * step])
+            c1 = time.process_time()
+            p.predict(TIMING_LEADS)
+            p.predict(TIMING_LEADS, 1)
+            upd.append(c1 - c0)
+            pred.append(time.process_time() - c1)
+        u, q = (np.array(v) * 1e3 for v in (upd, pred))
+        out[ch] = {"n": int(u.size), "window_s": n_win / fs, "fit": fit_ms,
+                   "update_median": float(np.median(u)), "update_mean": float(np.mean(u)),
+                   "update_max": float(np.max(u)), "predict_median": float(np.median(q)),
+                   "full_fits": int(p.n_full_fits_), "n_sines": int(p.n_sines_)}
+    return out
+
+
 def longmem_section(data: SeriesSet, budget: Budget, progress: bool,
                     measured: SeriesSet | None = None,
                     measured_skipped: str | None = None) -> dict[str, Any]:
@@ -298,4 +428,5 @@ def longmem_section(data: SeriesSet, budget: Budget, progress: bool,
     res["hakusan"] = (_hakusan_part(measured, progress) if measured is not None
                       else {"skipped": measured_skipped or "no HAKUSAN series were given"})
     res["timing"] = _timing(data, budget)
+    res["sine_long_timing"] = sine_long_timing(data, budget)
     return res

@@ -12,9 +12,19 @@ from typing import Any
 
 import numpy as np
 
-from predictor.benchmark.settings import BOUND, CALIBRATION_TARGET, measured_parts
+from predictor.benchmark.settings import (
+    AR_STEP_LIMIT_STD,
+    BOUND,
+    CALIBRATION_TARGET,
+    ONLINE_PRIOR_ORIGINS,
+    ONLINE_PRIOR_WEIGHT,
+    ONLINE_SHRINK_LEADS,
+    ONLINE_SUFFIX,
+    measured_parts,
+)
 from predictor.benchmark.verdicts import (
     BOUND_FRACTION_LEADS,
+    ar_guard_targets,
     bound_fractions,
     interval,
     predictability_targets,
@@ -25,12 +35,14 @@ from predictor.benchmark.verdicts import (
 __all__ = [
     "fmt",
     "render",
+    "section_ar_guards",
     "section_calibration",
     "section_fig10",
     "section_fig11",
     "section_hakusan",
     "section_header",
     "section_longmem",
+    "section_noise",
     "section_polish",
     "section_predictability",
     "section_realtime",
@@ -342,6 +354,17 @@ def _weights_table(lm: Res) -> list[str]:
         for (ch, base), w in part["weights"].items():
             lines.append(f"| {where} | {ch} | {base} | " + " | ".join(f"{w[i]:.2f}" for i in cols)
                          + f" | {part['weight_origins'][(ch, base)]} |")
+    ol = list(ONLINE_SHRINK_LEADS)
+    for _, _, part in measured_parts(lm):
+        by: dict[tuple[str, str], list[Any]] = {}
+        for (_, ch, base), w in part.get("online_weights", {}).items():
+            by.setdefault((ch, base), []).append(w)
+        for (ch, base), ws in by.items():
+            w = np.mean(np.asarray(ws), axis=0)
+            cells = [f"{w[ol.index(wl[i])]:.2f}" if wl[i] in ol else "" for i in cols]
+            lines.append(f"| online, at the last origin of each of {', '.join(part['records'])} "
+                         f"(mean) | {ch} | {base} | " + " | ".join(cells)
+                         + f" | {part['n_origins'][ch]} (scored) |")
     return lines
 
 
@@ -375,7 +398,7 @@ def _longmem_table(lm: Res, part: Res) -> list[str]:
         for n in names:
             s = part["skill"][(ch, n)]
             lo, hi = interval(part["boot"][(ch, n)][:, i10])
-            base = n.removeprefix("shrunk ")
+            base = n.removeprefix("shrunk ").removesuffix(ONLINE_SUFFIX)
             win = part["windows"].get(base)
             label = f"{n} ({win:g} s)" if win is not None else n
             cell = (" / ".join("n/a" if not np.isfinite(v) else f"{v:.2f}" for v in fr[n])
@@ -401,13 +424,34 @@ def section_longmem(res: Res, fig_rel: str) -> list[str]:
         "shrinkage falls back on. `shrunk X` = `ShrunkPredictor(X, lead_times_s, weights)`: "
         "`m + w(L) (X(L) - m)`, computed from X's run with `m` X's window mean; weights by "
         "`fit_shrinkage` (least squares per lead, clipped to [0, 1]) on the train split, for "
-        "HAKUSAN on its first half. `bound` = the optimal linear predictor with 60 s of block "
+        "HAKUSAN on its first half. `shrunk X, online` = `ShrunkPredictor(X, lead_times_s, "
+        f"weights, online=True, prior_origins={ONLINE_PRIOR_ORIGINS:g})` with the prior weight "
+        f"{ONLINE_PRIOR_WEIGHT:g} at the leads "
+        f"{', '.join(f'{x:g}' for x in ONLINE_SHRINK_LEADS)} s, the "
+        "environment's configuration for records without a train split "
+        "(`deck_env/forecasts/shrinkage.py`): its weights are learned from the scored record's "
+        "own matured forecasts from its first scored origin on (no train records), computed "
+        "from X's run (equal to the predictor's forecasts, tested); the weights table shows "
+        "them at each scored record's last origin, averaged over the records. `bound` = the "
+        "optimal linear predictor with "
+        "60 s of block "
         "means at the AR's rate, estimated on each scored record itself (least squares of the "
         "future on those block means over the whole record, `predictor.benchmark.bound`; an "
         "in-sample oracle with the mean known). Intervals: "
         f"95 % percentile bootstrap over blocks of {lm['block_s']:g} s of origins "
         f"({lm['n_boot']} resamples, seed 0); a difference counts only when its interval "
         "excludes 0, otherwise it is called a tie.",
+        "",
+        "`sine long` is the sine summation's long-window configuration "
+        "(`predictor.sine_summation.LONG_WINDOW`, the env's `\"sine-long\"`: a recency-weighted, "
+        "ridged fit of its own history, refitted every 5 s, each update starting from the last "
+        "refit so that no update's rounding is carried into the next; chosen on the validation "
+        "realization with `predictor.benchmark.tuning.realtime_sweep`, the stages in the "
+        "constant's comment). Why a sum of sines stays behind the AR however it is tuned: it "
+        "models the motion as a few fixed lines, while the seas' spectra are continuous "
+        "(section 9's bandwidths), so the phases of the fitted lines drift from the motion's "
+        "within a few periods; the AR is a linear predictor of a stationary process and "
+        "approaches the linear bound (the fractions of the bound below).",
         "",
         "### Shrinkage weights",
         "",
@@ -429,7 +473,64 @@ def section_longmem(res: Res, fig_rel: str) -> list[str]:
                      f"{v['update_median']:.3f} / {v['update_mean']:.3f} / {v['update_max']:.3f} | "
                      f"{v['predict_median']:.3f} / {v['predict_p99']:.3f} | "
                      f"{v['shrunk_predict_median']:.3f} |")
-    return lines + ["", f"![section 7]({fig_rel}/longmem_skill.png)", ""]
+    lines += _sine_long_cost(lm.get("sine_long_timing") or {})
+    return (lines + ["", f"![section 7]({fig_rel}/longmem_skill.png)", ""]
+            + section_ar_guards(res.get("ar_guards", {"skipped": "not measured"})))
+
+
+def _sine_long_cost(tm: Res) -> list[str]:
+    """Section 7's table of the long-window sine summation's CPU cost (``sine_long_timing``)."""
+    if not tm:
+        return []
+    lines = ["", "Cost of `sine long` (`SineSummationPredictor(**LONG_WINDOW)`: a full fit every "
+             "5 s, the updates in between start from it; CPU time):", "",
+             "| channel | window [s] | start-up fit [ms] | updates (full fits) | update median / "
+             "mean / max [ms] | predict + derivative, 300 leads, median [ms] |",
+             "|---|---|---|---|---|---|"]
+    for ch, v in tm.items():
+        lines.append(f"| {ch} | {v['window_s']:g} | {v['fit']:.1f} | {v['n']} "
+                     f"({v['full_fits']}) | {v['update_median']:.2f} / {v['update_mean']:.2f} / "
+                     f"{v['update_max']:.2f} | {v['predict_median']:.3f} |")
+    return lines
+
+
+def section_ar_guards(ag: Res) -> list[str]:
+    """Section 7's AR step and trend rows (:mod:`predictor.benchmark.ar_guards`)."""
+    lines = ["### The AR through a level step and under a trend (issue 24, item 1)", ""]
+    if "skipped" in ag:
+        return lines + [f"Skipped: {ag['skipped']}", ""]
+    short = ("" if ag["window_s"] == ag["default_window_s"] else
+             f"; its {ag['default_window_s']:g} s history does not fit these series")
+    leads = np.asarray(ag["leads"])
+    idx = [int(np.flatnonzero(leads == x)[0]) for x in SHOW_LEADS]
+    lines += [
+        f"The default `ARPredictor()` in real time (fitted once on a {ag['window_s']:g} s window"
+        f"{short}, updated every 0.5 s) on the first {ag['window_s'] + ag['span_s']:g} s of the "
+        f"test series {', '.join(ag['records'])}. Step: {ag['step_std']:g} standard deviations "
+        f"(of the series before it; both signs) added from {ag['step_at_s']:g} s on; RMS "
+        f"forecast error over the {ag['step_score_s']:g} s of origins from the step on, in those "
+        "standard deviations, per lead, the worst over the series and the signs (target: under "
+        f"{AR_STEP_LIMIT_STD:g} at every lead). Trend: {ag['trend_std_per_100s']:g} standard "
+        "deviation per 100 s added along the series; skill at "
+        f"{ag['trend_lead_s']:g} s against the 50 s window mean over the "
+        f"{ag['trend_score_s']:g} s of origins after the fit window, pooled over the series, "
+        "and the same origins without the trend (target: at least 0).",
+        "",
+        "| channel | step: worst RMS error [std] at " + " / ".join(f"{x}" for x in SHOW_LEADS)
+        + " s | worst (lead, step, record) | trend: 10 s skill (per record) | without the "
+        "trend |",
+        "|---|---|---|---|---|",
+    ]
+    for ch, st in ag["step"].items():
+        tr = ag["trend"][ch]
+        per = ", ".join(f"{r} {v:+.2f}" for r, v in tr["by_record"].items())
+        lines.append(f"| {ch} | " + " / ".join(f"{st['worst_per_lead'][i]:.2f}" for i in idx)
+                     + f" | {st['worst']:.2f} ({st['worst_lead']:g} s, {st['worst_size']:+g} "
+                     f"std, {st['worst_record']}) | {tr['skill']:+.2f} ({per}) | "
+                     f"{tr['skill_no_trend']:+.2f} |")
+    lines += ["", "| target | measured | |", "|---|---|---|"]
+    lines += [f"| {t} | {v} | {ok} |" for t, v, ok in ar_guard_targets(ag)]
+    return lines + [""]
 
 
 CAL_SHOW_LEADS = (1, 5, 10, 15)
@@ -465,6 +566,13 @@ def _calibration_summary(cs: Res, part: Res) -> list[str]:
     return lines
 
 
+def _calibration_cells(row: Res) -> str:
+    """A row's 90 % coverage per lead: ``rate [Wilson low, high]`` cells in %."""
+    c = row["coverage"][0.9]
+    return " | ".join(f"{_pc(r)} [{_pc(a)}, {_pc(b)}]"
+                      for r, a, b in zip(c["rate"], c["low"], c["high"], strict=True))
+
+
 def _calibration_leads(cs: Res, part: Res) -> list[str]:
     leads = np.asarray(cs["leads"])
     lines = ["| channel | predictor | " + " | ".join(f"{x:g} s" for x in leads) + " |",
@@ -474,11 +582,89 @@ def _calibration_leads(cs: Res, part: Res) -> list[str]:
             row = part["rows"].get((ch, n))
             if row is None or "unscaled" in n:
                 continue
-            c = row["coverage"][0.9]
-            lines.append(f"| {ch} | {n} | " + " | ".join(
-                f"{_pc(r)} [{_pc(a)}, {_pc(b)}]" for r, a, b in zip(c["rate"], c["low"],
-                                                                    c["high"], strict=True))
-                + " |")
+            lines.append(f"| {ch} | {n} | {_calibration_cells(row)} |")
+    return lines
+
+
+def _seconds_of_origins(duration_s: float | None) -> str:
+    return ("all origins of each series" if duration_s is None else
+            f"at most {duration_s:g} s of origins per series (from an offset drawn with seed 0)")
+
+
+def _calibration_uses(cs: Res) -> list[str]:
+    """Section 8's coverage for each use (``calibration_use.use_section``)."""
+    uses = cs.get("uses", {"skipped": "not measured"})
+    lines = ["### Coverage for each use (test split)", ""]
+    if "skipped" in uses:
+        return lines + [f"Skipped: {uses['skipped']}", ""]
+    leads = np.asarray(cs["leads"])
+    rt, fr = uses["realtime_step_s"], uses["fresh_step_s"]
+    lines += [
+        "Each use calibrated its own way on the validation split and scored the same way on "
+        f"the test split: `real-time` (fitted once, updated every {rt:g} s: the rows above, "
+        "not recomputed), `fresh` (`calibrate(..., use=\"fresh\")`: a fresh fit on the window "
+        f"at origins {fr:g} s apart, calibration and scoring; "
+        + _seconds_of_origins(uses["duration_s"]) + "), and the mismatch `real-time on "
+        "fresh` (the real-time calibration's intervals around the same fresh fits: not a "
+        "supported use). A `ConformalPredictor` holding the real-time calibration, fitted "
+        "afresh on a second window and asked for an interval, says: "
+        + "; ".join(f"{b}: \"{m}\"" if m else f"{b}: nothing (NO warning)"
+                    for b, m in uses["warnings"].items()) + ".",
+        "",
+        "90 % interval coverage per lead in % [95 % Wilson interval on the effective origins] "
+        "(origins scored, calibration residuals in the last column):", "",
+        "| channel | predictor | use | " + " | ".join(f"{x:g} s" for x in leads)
+        + " | origins (calibration) |", "|---|---|---|" + "---|" * (leads.size + 1)]
+    for ch in uses["channels"]:
+        for base in cs["methods"]:
+            for u in ("real-time", "fresh", "real-time on fresh"):
+                row = uses["rows"].get((ch, base, u))
+                if row is not None:
+                    lines.append(f"| {ch} | {base} | {u} | {_calibration_cells(row)} | "
+                                 f"{row['n_origins']} ({row['n_calibration']}) |")
+    return lines + [""]
+
+
+def _calibration_shifts(cs: Res) -> list[str]:
+    """Section 8's adaptive intervals across seas (``calibration_use.shift_section``)."""
+    sh = cs.get("shifts", {"skipped": "not measured"})
+    lines = ["### Adaptive intervals across seas", ""]
+    if "skipped" in sh:
+        return lines + [f"Skipped: {sh['skipped']}", ""]
+    leads = np.asarray(cs["leads"])
+    dur = sh["duration_s"]
+    lines += [
+        "A real-time calibration made on one sea used on another, in real time (fitted once, "
+        f"updated every {cs['step_s']:g} s): `split` is the calibration's split-conformal "
+        "interval, `adaptive` the same predictor with `ConformalPredictor(adapt_rate="
+        f"{sh['adapt_rate']:g})` (the factor per lead learned from the record's own matured "
+        "errors, from 1 at the record's first origin), both around the same forecasts. "
+        + "A" + _seconds_of_origins(dur)[1:] + " (scored, and HAKUSAN's calibration on the "
+        "synthetic records); the windows are section 8's. "
+        + (" ".join(f"Not measured: {m}." for m in sh["not_measured"])), ""]
+    if not sh["parts"]:
+        return lines
+    lines += ["90 % interval coverage per lead in % [95 % Wilson interval on the effective "
+              "origins]; target 85-95 %; the last column is the adaptive factor at the last "
+              "origin at 1 / 15 s (median over the series):", "",
+              "| calibrated on -> used on | channel | predictor | intervals | "
+              + " | ".join(f"{x:g} s" for x in leads) + " | factor |",
+              "|---|---|---|---|" + "---|" * (leads.size + 1)]
+    for part in sh["parts"]:
+        for ch in part["channels"]:
+            for base in cs["methods"]:
+                for m in ("split", "adaptive"):
+                    row = part["rows"].get((ch, base, m))
+                    if row is None:
+                        continue
+                    f = row.get("factor")
+                    lines.append(f"| {part['label']} | {ch} | {base} | {m} | "
+                                 f"{_calibration_cells(row)} | "
+                                 + ("1 / 1" if f is None else f"{f[0]:.2f} / {f[-1]:.2f}")
+                                 + " |")
+    lines += ["", "Records: " + "; ".join(f"{p['label']}: calibrated on {p['calibrated_on']}, "
+                                          f"used on {p['used_on']}" for p in sh["parts"]) + ".",
+              ""]
     return lines
 
 
@@ -513,7 +699,8 @@ def section_calibration(res: Res, fig_rel: str) -> list[str]:
                   f"{_pc(nominal)} % interval coverage per lead in % [95 % Wilson interval on "
                   f"the effective origins]; target {_pc(lo)}-{_pc(hi)} %:", "",
                   *_calibration_leads(cs, part), ""]
-    return lines + [f"![section 8]({fig_rel}/calibration_reliability.png)", ""]
+    return lines + [f"![section 8]({fig_rel}/calibration_reliability.png)", "",
+                    *_calibration_uses(cs), *_calibration_shifts(cs)]
 
 
 def _ci(value: float, boot: Any) -> str:
@@ -634,6 +821,58 @@ def section_predictability(res: Res) -> list[str]:
     return lines + [""]
 
 
+NOISE_SHOW_LEADS = (1, 5, 10, 20)
+
+
+def section_noise(res: Res) -> list[str]:
+    """Section 10: section 7's rows on measured (noisy) motion
+    (:mod:`predictor.benchmark.noise`)."""
+    nz = res.get("noise")
+    lines = ["## 10. Measured (noisy) motion: skill against the true and the measured future", ""]
+    if nz is None or "skipped" in nz:
+        return lines + [f"Skipped: {(nz or {}).get('skipped', 'not measured')}", ""]
+    leads = np.asarray(nz["leads"])
+    idx = [int(np.flatnonzero(leads == x)[0]) for x in NOISE_SHOW_LEADS]
+    ci = [int(np.flatnonzero(leads == x)[0]) for x in BOUND_FRACTION_LEADS]
+    dur = ("all origins" if nz["duration_s"] is None
+           else f"the first {nz['duration_s']:g} s of origins")
+    sd = "; ".join(f"{r} {ch} {v:.3g}" for (r, ch), v in nz["noise_rms"].items())
+    lines += [
+        f"Records {', '.join(nz['records'])} ({'; '.join(nz['sources']) or 'measured series'}): "
+        "every row of section 7 runs as there (real time, the same windows; `shrunk X` with "
+        "section 7's weights, fitted on TRUE train motion, while the environment fits them on "
+        "its measured train records; `shrunk X, online` learning from the measured record) on "
+        f"the MEASURED series, {dur} per series, and is scored against the TRUE future (what "
+        "the aircraft meets) and against the MEASURED future; the reference is the mean of the "
+        "measured 50 s window in both. `noise-free`: the same row on the true series at the same "
+        "origins, against the true future. Intervals at "
+        f"{' and '.join(f'{x:g}' for x in BOUND_FRACTION_LEADS)} s: 95 % block "
+        f"bootstrap ({nz['block_s']:g} s blocks, {nz['n_boot']} resamples, seed 0). RMS of "
+        f"the measurement error (measured - true, bias included; m, deg): {sd}.",
+        "",
+        "| channel | predictor | future | " + " | ".join(f"{x} s" for x in NOISE_SHOW_LEADS)
+        + " | " + " | ".join(f"{x:g} s interval" for x in BOUND_FRACTION_LEADS) + " |",
+        "|---|---|---|" + "---|" * (len(NOISE_SHOW_LEADS) + len(ci)),
+    ]
+    for ch in nz["channels"]:
+        for n in nz["methods"]:
+            for fut in nz["futures"]:
+                s = nz["skill"][(ch, n, fut)]
+                b = nz["boot"][(ch, n, fut)]
+                ints = []
+                for i in ci:
+                    lo, hi = interval(b[:, i])
+                    ints.append(f"[{_signed(lo)}, {_signed(hi)}]")
+                lines.append(f"| {ch} | {n} | {fut} | " + " | ".join(_signed(s[i]) for i in idx)
+                             + " | " + " | ".join(ints) + " |")
+    origins = ", ".join(f"{ch} {k}" for ch, k in nz["n_origins"].items())
+    extra = nz.get("not_scored") or []
+    return lines + ["", f"Origins per channel: {origins}."
+                    + (f" Measured records given but not scored (not among the test "
+                       f"realizations of `Budget.noise_realizations`): {', '.join(extra)}."
+                       if extra else ""), ""]
+
+
 def render(res: Res, fig_rel: str = "predictor") -> str:
     """The whole report; figures are linked as ``<fig_rel>/<name>.png``."""
     parts = [
@@ -642,6 +881,6 @@ def render(res: Res, fig_rel: str = "predictor") -> str:
         section_timing(res, fig_rel), section_realtime(res), section_polish(res),
         section_skill(res, fig_rel), section_hakusan(res, fig_rel),
         section_longmem(res, fig_rel), section_calibration(res, fig_rel),
-        section_predictability(res),
+        section_predictability(res), section_noise(res),
     ]
     return "\n".join(line for part in parts for line in part) + "\n"

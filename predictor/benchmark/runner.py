@@ -21,8 +21,10 @@ import predictor.benchmark.compute as m
 from predictor._lib.atomic_io import ReportSet, check_writable_dir
 from predictor._lib.blas import blas_threads, single_threaded_blas
 from predictor._lib.progress import log_steps
+from predictor.benchmark.ar_guards import ar_guards_section
 from predictor.benchmark.calibration import calibration_section
 from predictor.benchmark.longmem import longmem_section
+from predictor.benchmark.noise import noise_section
 from predictor.benchmark.predictability import predictability_section
 from predictor.benchmark.report import render
 from predictor.benchmark.series import BenchmarkSeries, SeriesSet
@@ -30,6 +32,7 @@ from predictor.benchmark.settings import (
     FULL,
     MEASURED_CHANNELS,
     QUICK,
+    SKILL_CHANNELS,
     SYNTHETIC_CHANNELS,
     Budget,
 )
@@ -103,7 +106,9 @@ def split_validation(data: SeriesSet, budget: Budget) -> tuple[SeriesSet, Series
 
 def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUICK, *,
             hakusan: SeriesSet | Sequence[BenchmarkSeries] | None = None,
-            hakusan_skipped: str | None = None, progress: bool = True) -> dict[str, Any]:
+            hakusan_skipped: str | None = None, progress: bool = True,
+            noisy: SeriesSet | Sequence[BenchmarkSeries] | None = None,
+            noisy_skipped: str | None = None) -> dict[str, Any]:
     """Every section's measurements, under single-threaded BLAS (``run_time_s``: how long).
 
     ``series`` are the synthetic records' series (every record must provide
@@ -112,7 +117,10 @@ def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUIC
     (:func:`split_validation`; without them section 8's synthetic part says it was skipped);
     ``hakusan`` the measured record's
     (:data:`~predictor.benchmark.settings.MEASURED_CHANNELS`), or ``None`` with the reason in
-    ``hakusan_skipped`` (the report says the section was skipped and why).
+    ``hakusan_skipped`` (the report says the section was skipped and why). ``noisy``: test
+    records' series as the ship's sensor measures them (the same records, channels
+    :data:`~predictor.benchmark.settings.SKILL_CHANNELS`, samples and rates as their true
+    series in ``series``; section 10), or ``None`` with the reason in ``noisy_skipped``.
     """
     t0 = time.perf_counter()
     data, validation = split_validation(
@@ -124,6 +132,8 @@ def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUIC
                          f"{len(measured.records)}")
     if measured is None and not hakusan_skipped:
         hakusan_skipped = "no HAKUSAN series were given"
+    sensor = None if noisy is None else _as_set(
+        noisy, [(ch, "displacement") for ch in SKILL_CHANNELS], "measured (noisy) series")
     res: dict[str, Any] = {"quick": budget != FULL, "budget": budget, "machine": machine_info(),
                            "data": {**_data_info(data), "validation_realizations": (
                                [] if validation is None else validation.realizations())},
@@ -144,6 +154,9 @@ def measure(series: SeriesSet | Sequence[BenchmarkSeries], budget: Budget = QUIC
                                                     hakusan_skipped, res.get("longmem"))),
         ("predictability", lambda: predictability_section(data, budget, progress, measured,
                                                           hakusan_skipped, res.get("longmem"))),
+        ("ar_guards", lambda: ar_guards_section(data, budget, progress)),
+        ("noise", lambda: noise_section(sensor, data, budget, progress, res.get("longmem"),
+                                        noisy_skipped)),
     ]
     with single_threaded_blas():
         res["machine"]["blas_threads"] = blas_threads()
@@ -184,7 +197,9 @@ def check_output_dir(output_dir: str | os.PathLike[str]) -> Path:
 def run(series: SeriesSet | Sequence[BenchmarkSeries], *, quick: bool = False,
         budget: Budget | None = None, output_dir: str | os.PathLike[str] = "docs/benchmarks",
         hakusan: SeriesSet | Sequence[BenchmarkSeries] | None = None,
-        hakusan_skipped: str | None = None, progress: bool = True) -> dict[str, Any]:
+        hakusan_skipped: str | None = None, progress: bool = True,
+        noisy: SeriesSet | Sequence[BenchmarkSeries] | None = None,
+        noisy_skipped: str | None = None) -> dict[str, Any]:
     """Measure (``budget``, default ``QUICK`` if ``quick`` else ``FULL``) and write the report.
 
     Returns the measurements (:func:`measure`) with ``report``, the Markdown path, added.
@@ -192,6 +207,6 @@ def run(series: SeriesSet | Sequence[BenchmarkSeries], *, quick: bool = False,
     out = check_output_dir(output_dir)
     budget = budget if budget is not None else (QUICK if quick else FULL)
     res = measure(series, budget, hakusan=hakusan, hakusan_skipped=hakusan_skipped,
-                  progress=progress)
+                  progress=progress, noisy=noisy, noisy_skipped=noisy_skipped)
     res["report"] = write_report(res, out)
     return res

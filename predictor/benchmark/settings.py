@@ -19,6 +19,7 @@ from predictor import (
     SineSummationPredictor,
     WindowMeanPredictor,
 )
+from predictor.sine_summation import LONG_WINDOW
 
 __all__ = [
     "BOUND",
@@ -26,7 +27,9 @@ __all__ = [
     "CALIBRATED_BASES",
     "CALIBRATION_COVERAGES",
     "CALIBRATION_LEADS",
+    "CALIBRATION_SHIFTS",
     "CALIBRATION_TARGET",
+    "ADAPTIVE_TARGET",
     "CONDITIONS",
     "DOFS",
     "ENV_WINDOW_S",
@@ -47,6 +50,17 @@ __all__ = [
     "SYNTHETIC_CHANNELS",
     "RELIABILITY_NOMINAL",
     "WINDOWS_S",
+    "AR_STEP_AFTER_S",
+    "AR_STEP_LIMIT_STD",
+    "AR_STEP_SCORE_S",
+    "AR_STEP_STD",
+    "AR_TREND_LEAD_S",
+    "AR_TREND_SCORE_S",
+    "AR_TREND_STD_PER_100S",
+    "ONLINE_PRIOR_ORIGINS",
+    "ONLINE_PRIOR_WEIGHT",
+    "ONLINE_SHRINK_LEADS",
+    "ONLINE_SUFFIX",
     "Budget",
     "PredictabilityProtocol",
     "calibration_set",
@@ -155,6 +169,21 @@ class Budget:
     calibration_test_duration_s: float | None = None
     #: Section 9 (predictability, synthetic test records against HAKUSAN): its protocol.
     predictability: PredictabilityProtocol = PredictabilityProtocol()
+    #: Section 8, intervals for each use and across seas (``calibration_use``): seconds between
+    #: the origins of the fresh fits (calibration and scoring); seconds of origins per series of
+    #: the fresh fits and of the across-seas real-time runs, calibration and scoring (``None``:
+    #: all).
+    calibration_fresh_step_s: float = 5.0
+    calibration_fresh_duration_s: float | None = 900.0
+    calibration_shift_duration_s: float | None = 900.0
+    #: Section 7's AR step and trend rows: how many TEST series per channel (the first test
+    #: records, in the order given) the step and the trend are added to.
+    ar_guard_series: int = 3
+    #: Section 10 (measured motion): the test realizations the caller measures (through the
+    #: env's sensor model) and seconds of real-time origins per series (at most
+    #: ``longmem_duration_s`` when that is set; ``None``: all).
+    noise_realizations: tuple[int, ...] = (3,)
+    noise_duration_s: float | None = 600.0
 
     @property
     def record_realizations(self) -> tuple[int, ...]:
@@ -187,13 +216,14 @@ QUICK = Budget(
     calibration_realizations=(5,), calibration_duration_s=300.0,
     calibration_test_duration_s=300.0,
     predictability=PredictabilityProtocol(stride_s=20.0, measured_stride_s=2.0),
+    calibration_fresh_duration_s=300.0, calibration_shift_duration_s=300.0,
 )
 
 
 #: Section 7: shrinkage weights are fitted at these leads [s] (constant beyond the last).
 SHRINK_LEADS = tuple(float(x) for x in range(0, 21))
 #: Section 7: the predictors whose shrunk variants are scored.
-SHRUNK_BASES = ("sine fast", "AR")
+SHRUNK_BASES = ("sine fast", "sine long", "AR")
 #: Section 7 on HAKUSAN (1000 s at 1 Hz; weights fitted on its first 500 s): the window of a
 #: predictor that asks for a longer history (assumed: leaves 230 s of fitting origins).
 HAKUSAN_HISTORY_S = 250.0
@@ -247,6 +277,8 @@ def longmem_set() -> dict[str, tuple[Callable[[], Any], float | None]]:
     """Section 7's predictors and the window each gets [s] (``None``: its ``history_s``)."""
     return {
         "sine fast": (lambda: SineSummationPredictor(), ENV_WINDOW_S),
+        # the long-window configuration on its own history (issue 24 item 3; env "sine-long")
+        "sine long": (lambda: SineSummationPredictor(**LONG_WINDOW), None),
         "AR, 50 s window": (lambda: ARPredictor(), ENV_WINDOW_S),
         "AR": (lambda: ARPredictor(), None),
     }
@@ -275,3 +307,37 @@ def predictor_set() -> dict[str, Callable[[], Any]]:
         "window mean": lambda: WindowMeanPredictor(),
         "persistence": lambda: PersistencePredictor(),
     }
+
+
+#: Section 7's online shrinkage rows (``shrunk X, online``): ``ShrunkPredictor(X, leads,
+#: prior, online=True, prior_origins=...)`` as the environment configures it for records without
+#: a train split (``deck_env/forecasts/shrinkage.py``: ``SHRINK_LEADS_S``,
+#: ``ONLINE_PRIOR_WEIGHT``, ``ONLINE_PRIOR_ORIGINS``; ``Shrinkage.online``). ``predictor/`` does
+#: not import ``deck_env``, so the numbers are repeated here; a test checks they agree.
+ONLINE_SHRINK_LEADS = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)
+ONLINE_PRIOR_WEIGHT = 1.0
+ONLINE_PRIOR_ORIGINS = 20.0
+#: How section 7 names a shrunk row with online weights: ``f"shrunk {base}{ONLINE_SUFFIX}"``.
+ONLINE_SUFFIX = ", online"
+
+#: Section 7's AR step and trend rows (issue 24, item 1): a level step of ``AR_STEP_STD`` pre-step
+#: standard deviations (both signs) ``AR_STEP_AFTER_S`` after the fit window ends, the forecast
+#: error scored over the ``AR_STEP_SCORE_S`` seconds of origins from the step on, the target
+#: ``AR_STEP_LIMIT_STD`` at every lead; a trend of ``AR_TREND_STD_PER_100S`` standard deviations
+#: per 100 s, the skill at ``AR_TREND_LEAD_S`` over ``AR_TREND_SCORE_S`` seconds of origins after
+#: the fit window (the issue's targets; the scored spans are *assumed*, as in
+#: ``tests/predictor/test_ar.py``).
+AR_STEP_STD = 2.0
+AR_STEP_AFTER_S = 20.0
+AR_STEP_SCORE_S = 50.0
+AR_STEP_LIMIT_STD = 3.0
+AR_TREND_STD_PER_100S = 1.0
+AR_TREND_LEAD_S = 10.0
+AR_TREND_SCORE_S = 100.0
+
+
+#: Section 8, adaptive intervals across seas (issue 24): ``(calibrated on, used on)`` conditions
+#: (a calibration on the first's validation records used on the second's test records), and the
+#: target (nominal, lowest and highest acceptable coverage at every lead).
+CALIBRATION_SHIFTS: tuple[tuple[str, str], ...] = (("low", "high"), ("high", "low"))
+ADAPTIVE_TARGET = (0.9, 0.85, 0.95)

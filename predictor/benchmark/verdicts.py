@@ -14,10 +14,13 @@ from typing import Any
 import numpy as np
 
 from predictor.benchmark.settings import (
+    ADAPTIVE_TARGET,
+    AR_STEP_LIMIT_STD,
     BOUND,
     CALIBRATED_BASES,
     CALIBRATION_TARGET,
     LONG_MEAN,
+    ONLINE_SUFFIX,
     PREDICTABILITY_AR_BAND,
     PREDICTABILITY_HAKUSAN_TOLERANCE,
     PREDICTABILITY_MIN_BANDWIDTH,
@@ -29,6 +32,7 @@ from predictor.benchmark.settings import (
 __all__ = [
     "BANDS_S",
     "BOUND_FRACTION_LEADS",
+    "ar_guard_targets",
     "ar_vs_fast",
     "band_status",
     "band_verdict",
@@ -38,18 +42,24 @@ __all__ = [
     "calibration_targets",
     "calibration_verdicts",
     "chance_outside",
+    "coverage_outside",
     "first_below",
     "interval",
     "lead_ranges",
     "longmem_targets",
     "longmem_verdicts",
+    "noise_verdicts",
     "paper_vs_fast_target",
     "paper_vs_fast_verdicts",
     "predictability_targets",
     "realtime_target",
+    "shift_targets",
+    "shift_verdicts",
     "startup_targets",
     "targets",
     "tolerance_status",
+    "use_targets",
+    "use_verdicts",
     "verdicts",
     "worse_than",
 ]
@@ -163,7 +173,8 @@ def verdicts(res: Mapping[str, Any]) -> list[str]:
     return (_skill_verdicts(sk) + [ar_vs_fast(sk)] + paper_vs_fast_verdicts(sk)
             + _warm_vs_fresh(res["realtime"]) + _hakusan(res.get("hakusan", {}))
             + longmem_verdicts(res.get("longmem", {"skipped": "not measured"}))
-            + calibration_verdicts(res.get("calibration", {"skipped": "not measured"})))
+            + calibration_verdicts(res.get("calibration", {"skipped": "not measured"}))
+            + noise_verdicts(res.get("noise", {"skipped": "not measured"})))
 
 
 # ------------------------------------------------------------------------------- targets
@@ -227,6 +238,7 @@ def targets(res: Mapping[str, Any]) -> list[Target]:
             + realtime_target(res["realtime"]["update_ms"])
             + paper_vs_fast_target(res["skill"]["paper_vs_fast"])
             + longmem_targets(res.get("longmem", {"skipped": "not measured"}))
+            + ar_guard_targets(res.get("ar_guards", {"skipped": "not measured"}))
             + calibration_targets(res.get("calibration", {"skipped": "not measured"}))
             + predictability_targets(res.get("predictability", {"skipped": "not measured"})))
 
@@ -353,31 +365,36 @@ def longmem_verdicts(lm: Mapping[str, Any]) -> list[str]:
 
 
 def longmem_targets(lm: Mapping[str, Any]) -> list[Target]:
-    """No shrunk predictor significantly worse than the window mean at any lead; the AR's
-    forecast request under 0.2 ms CPU per channel."""
+    """No shrunk predictor significantly worse than the window mean at any lead, those with
+    train-split weights and (a row of their own, where measured) those with online weights; the
+    AR's forecast request under 0.2 ms CPU per channel."""
     if "skipped" in lm:
         return []
     rows: list[Target] = []
     leads = np.asarray(lm["leads"])
-    worst, n_sig, n_pts, parts = None, 0, 0, []
-    for key, label, part in measured_parts(lm):
-        parts.append(label)
-        for (ch, n), s in part["skill"].items():
-            if not n.startswith("shrunk "):
-                continue
-            worse, _ = worse_than(part["boot"][(ch, n)], s, leads)
-            n_sig += int(worse.size)
-            n_pts += int(s.size)
-            i = int(np.argmin(s))
-            if worst is None or s[i] < worst[0]:
-                worst = (float(s[i]), key, ch, n, float(leads[i]))
-    if worst is not None:
-        rows.append(("no shrunk predictor worse than the 50 s window mean at any lead ("
-                     + " and ".join(parts)
-                     + "; worse = the 95 % interval of skill below 0)",
-                     f"{n_sig} of {n_pts} (predictor, channel, lead) points worse; lowest skill "
-                     f"{worst[0]:+.3f} ({worst[3]}, {worst[2]}, {worst[1]}, {worst[4]:g} s)",
-                     "met" if n_sig == 0 else "NOT met"))
+    for online, what, how in ((False, "shrunk predictor", "train-split weights; "),
+                              (True, "shrunk predictor with online weights", "the env's "
+                               "weights for records without a train split; ")):
+        worst, n_sig, n_pts, parts = None, 0, 0, []
+        for key, label, part in measured_parts(lm):
+            parts.append(label)
+            for (ch, n), s in part["skill"].items():
+                if not n.startswith("shrunk ") or n.endswith(ONLINE_SUFFIX) != online:
+                    continue
+                worse, _ = worse_than(part["boot"][(ch, n)], s, leads)
+                n_sig += int(worse.size)
+                n_pts += int(s.size)
+                i = int(np.argmin(s))
+                if worst is None or s[i] < worst[0]:
+                    worst = (float(s[i]), key, ch, n, float(leads[i]))
+        if worst is not None:
+            rows.append((f"no {what} worse than the 50 s window mean at any lead ({how}"
+                         + " and ".join(parts)
+                         + "; worse = the 95 % interval of skill below 0)",
+                         f"{n_sig} of {n_pts} (predictor, channel, lead) points worse; lowest "
+                         f"skill {worst[0]:+.3f} ({worst[3]}, {worst[2]}, {worst[1]}, "
+                         f"{worst[4]:g} s)", "met" if n_sig == 0 else "NOT met"))
+    rows += sine_long_target(lm)
     tm = lm.get("timing") or {}
     if tm:
         ms = max(v["predict_median"] for v in tm.values())
@@ -385,6 +402,73 @@ def longmem_targets(lm: Mapping[str, Any]) -> list[Target]:
                      "0.5 s update < 0.2 ms CPU per channel",
                      f"median {ms:.3f} ms CPU, worst channel",
                      "met" if ms < 0.2 else "NOT met"))
+    return rows
+
+
+#: Issue 24's target for the best sine summation: within this much of the AR's 5 s skill.
+SINE_LONG_GAP = 0.1
+
+
+def sine_long_target(lm: Mapping[str, Any], lead: float = 5.0) -> list[Target]:
+    """The long-window sine summation within :data:`SINE_LONG_GAP` of the AR's skill at
+    ``lead`` on the test split (each channel, section 7's real-time rows); when it falls short,
+    by how much, with the 95 % interval of the paired difference (the block bootstrap's
+    resamples are the same blocks for every row) and each one's fraction of the linear bound."""
+    part = lm.get("test") or {}
+    if "skipped" in part or "skill" not in part:
+        return []
+    names = {n for _, n in part["skill"]}
+    if not {"sine long", "AR"} <= names:
+        return []
+    leads = np.asarray(lm["leads"])
+    i = int(np.flatnonzero(np.isclose(leads, lead))[0])
+    cells, short = [], []
+    for ch in part["channels"]:
+        s, a = part["skill"][(ch, "sine long")][i], part["skill"][(ch, "AR")][i]
+        d = part["boot"][(ch, "sine long")][:, i] - part["boot"][(ch, "AR")][:, i]
+        lo, hi = np.percentile(d, [2.5, 97.5])
+        cell = f"{ch} {s:+.2f} vs {a:+.2f} (difference {s - a:+.2f} [{lo:+.2f}, {hi:+.2f}])"
+        cells.append(cell)
+        if a - s > SINE_LONG_GAP:
+            short.append(f"{ch} by {a - s - SINE_LONG_GAP:.2f}")
+    status = "met" if not short else ("NOT met (short of AR - 0.1 at " + ", ".join(short)
+                                      + "; why: section 7's text)")
+    return [(f"best sine summation (`sine long`) within {SINE_LONG_GAP:g} of the AR's "
+             f"{lead:g} s skill, test split (section 7, real time, each on its own history)",
+             "; ".join(cells), status)]
+
+
+def ar_guard_targets(ag: Mapping[str, Any]) -> list[Target]:
+    """Issue 24's item-1 targets from section 7's step and trend rows: after the level step the
+    default AR's RMS error stays under :data:`AR_STEP_LIMIT_STD` standard deviations at every
+    lead (worst over series and signs, every channel); under the trend its skill at the trend's
+    lead is at least 0 on every channel (pooled over the channel's series). Deterministic figures
+    of the stated runs (no interval); ``"not decided"`` rows when the rows were skipped."""
+    step_text = (f"after a {ag.get('step_std', 2.0):g}-std level step (both signs) the default "
+                 f"AR's forecast error stays under {AR_STEP_LIMIT_STD:g} std at every lead "
+                 "1-20 s (RMS over the "
+                 f"{ag.get('step_score_s', 50.0):g} s after it, real time, test records)")
+    trend_text = (f"under a {ag.get('trend_std_per_100s', 1.0):g} std / 100 s trend the "
+                  f"default AR's {ag.get('trend_lead_s', 10.0):g} s skill is at least 0 (real "
+                  "time, test records, each channel)")
+    if "skipped" in ag:
+        why = f"not measured: {ag['skipped']}"
+        return [(step_text, why, "not decided"), (trend_text, why, "not decided")]
+    step = ag["step"]
+    worst_ch = max(step, key=lambda c: step[c]["worst"])
+    w = step[worst_ch]
+    cells = "; ".join(f"{c} {v['worst']:.2f}" for c, v in step.items())
+    rows: list[Target] = [(
+        step_text,
+        f"worst {w['worst']:.2f} std ({worst_ch}, {w['worst_lead']:g} s lead, step "
+        f"{w['worst_size']:+g} std, {w['worst_record']}); worst per channel: {cells}",
+        "met" if w["worst"] < AR_STEP_LIMIT_STD else "NOT met")]
+    tr = ag["trend"]
+    low = min(tr, key=lambda c: tr[c]["skill"])
+    cells = "; ".join(f"{c} {v['skill']:+.2f} (without the trend {v['skill_no_trend']:+.2f})"
+                      for c, v in tr.items())
+    rows.append((trend_text, f"{cells}; lowest {low} {tr[low]['skill']:+.2f}",
+                 "met" if tr[low]["skill"] >= 0 else "NOT met"))
     return rows
 
 
@@ -499,7 +583,7 @@ def calibration_verdicts(cs: Mapping[str, Any]) -> list[str]:
                            f"{leads[0]:g}-{leads[-1]:g} s: {best} ({vals[best]:.3g}; "
                            + ", ".join(f"{n} {v:.3g}" for n, v in vals.items() if n != best)
                            + ").")
-    return out
+    return out + use_verdicts(cs) + shift_verdicts(cs)
 
 
 def calibration_targets(cs: Mapping[str, Any]) -> list[Target]:
@@ -528,7 +612,174 @@ def calibration_targets(cs: Mapping[str, Any]) -> list[Target]:
                      f"{leads.size} leads; outside at {n_off} of {allr.size} points"
                      + (f" ({where})" if where else ""),
                      "met" if n_off == 0 else "NOT met"))
+    return rows + use_targets(cs) + shift_targets(cs)
+
+
+def coverage_outside(rates: Mapping[str, Any], leads: np.ndarray, lo: float,
+                     hi: float) -> tuple[int, int, str]:
+    """``(points outside [lo, hi], points, where)`` of coverage rates per lead, one array per
+    name (e.g. a channel); ``where`` names each name's leads outside (``"roll 1-3 s; pitch
+    7 s"``, empty when none)."""
+    off = {k: leads[(np.asarray(r) < lo) | (np.asarray(r) > hi)] for k, r in rates.items()}
+    n = sum(np.asarray(r).size for r in rates.values())
+    return (sum(v.size for v in off.values()), n,
+            "; ".join(f"{k} {lead_ranges(v)}" for k, v in off.items() if v.size))
+
+
+def _range(rates: Mapping[str, Any]) -> str:
+    allr = np.concatenate([np.asarray(r) for r in rates.values()])
+    return f"{_pct(allr.min())}-{_pct(allr.max())}"
+
+
+def _use_rates(uses: Mapping[str, Any], base: str, use: str) -> dict[str, np.ndarray]:
+    """The 90 % coverage per lead of ``base``'s ``use`` row on each channel measured."""
+    return {ch: np.asarray(uses["rows"][(ch, base, use)]["coverage"][0.9]["rate"])
+            for ch in uses["channels"] if (ch, base, use) in uses["rows"]}
+
+
+def _use_names(uses: Mapping[str, Any]) -> dict[str, str]:
+    return {"real-time": f"real-time (updated every {uses['realtime_step_s']:g} s)",
+            "fresh": f"fresh fits ({uses['fresh_step_s']:g} s apart)",
+            "real-time on fresh": "a real-time calibration used on fresh fits"}
+
+
+def use_targets(cs: Mapping[str, Any]) -> list[Target]:
+    """Issue 24: the 90 % interval's coverage within 87-93 % at every lead for each supported
+    use (real-time at its cadence, fresh fits, each calibrated its own way), test split, per
+    calibrated base; the mismatched use is not a supported one and is not judged."""
+    uses = cs.get("uses", {"skipped": "absent"})
+    if "skipped" in uses:
+        return []
+    nominal, lo, hi = CALIBRATION_TARGET
+    leads = np.asarray(cs["leads"])
+    names = _use_names(uses)
+    rows: list[Target] = []
+    for base in CALIBRATED_BASES:
+        per = {u: _use_rates(uses, base, u) for u in ("real-time", "fresh")}
+        if not all(per.values()):
+            continue
+        n_off, n, where = 0, 0, []
+        for u, rates in per.items():
+            a, b, w = coverage_outside(rates, leads, lo, hi)
+            n_off, n = n_off + a, n + b
+            if w:
+                where.append(f"{u}: {w}")
+        rows.append((f"{_pct(nominal, 0)} coverage {_pct(lo, 0)}-{_pct(hi, 0)} at every lead "
+                     f"{leads[0]:g}-{leads[-1]:g} s for each supported use ({names['real-time']}"
+                     f", {names['fresh']}; each calibrated its own way on the validation "
+                     f"split), test split, {base}",
+                     "; ".join(f"{u} {_range(r)}" for u, r in per.items())
+                     + f" over {len(per['fresh'])} channels x {leads.size} leads each; outside "
+                     f"at {n_off} of {n} points" + (f" ({'; '.join(where)})" if where else ""),
+                     "met" if n_off == 0 else "NOT met"))
     return rows
+
+
+def use_verdicts(cs: Mapping[str, Any]) -> list[str]:
+    """Per calibrated base and use, the 90 % coverage range on the test split and where it
+    leaves 87-93 %; the mismatched row against the fresh calibration, with what the interval
+    methods say about the mismatch."""
+    uses = cs.get("uses", {"skipped": "absent"})
+    if "skipped" in uses:
+        return []
+    nominal, lo, hi = CALIBRATION_TARGET
+    leads = np.asarray(cs["leads"])
+    names = _use_names(uses)
+    out: list[str] = []
+    for base in CALIBRATED_BASES:
+        for u in ("real-time", "fresh"):
+            rates = _use_rates(uses, base, u)
+            if not rates:
+                continue
+            n_off, n, where = coverage_outside(rates, leads, lo, hi)
+            out.append(f"{base}, {names[u]}, calibrated the same way (test split): "
+                       f"{_pct(nominal, 0)} coverage {_range(rates)} over {len(rates)} channels "
+                       f"x {leads.size} leads; "
+                       + (f"outside {_pct(lo, 0)}-{_pct(hi, 0)} at {n_off} of {n} points "
+                          f"({where})." if n_off else
+                          f"inside {_pct(lo, 0)}-{_pct(hi, 0)} at every point."))
+        bad = _use_rates(uses, base, "real-time on fresh")
+        if not bad:
+            continue
+        fresh = _use_rates(uses, base, "fresh")
+        n_off, n, where = coverage_outside(bad, leads, lo, hi)
+        msg = uses["warnings"].get(base, "")
+        out.append(f"{base}: {names['real-time on fresh']} covers {_range(bad)} "
+                   f"(outside {_pct(lo, 0)}-{_pct(hi, 0)} at {n_off} of {n} points; the fresh "
+                   f"calibration on the same fits: {_range(fresh)}); "
+                   + (f"asked for an interval after a fresh fit, the predictor warns "
+                      f"(CalibrationUseWarning): \"{msg}\"" if msg else
+                      "asked for an interval after a fresh fit, the predictor gave NO warning")
+                   + ".")
+    return out
+
+
+def _shift_rates(part: Mapping[str, Any], base: str, method: str) -> dict[str, np.ndarray]:
+    return {ch: np.asarray(part["rows"][(ch, base, method)]["coverage"][0.9]["rate"])
+            for ch in part["channels"] if (ch, base, method) in part["rows"]}
+
+
+def shift_targets(cs: Mapping[str, Any]) -> list[Target]:
+    """Issue 24: adaptive 90 % intervals within 85-95 % at every lead when calibrated on one
+    condition and used on another (every shift measured, HAKUSAN included), per calibrated base;
+    the split-conformal range on the same forecasts is quoted beside it."""
+    sh = cs.get("shifts", {"skipped": "absent"})
+    if "skipped" in sh or not sh["parts"]:
+        return []
+    nominal, lo, hi = ADAPTIVE_TARGET
+    leads = np.asarray(cs["leads"])
+    labels = [p["label"] for p in sh["parts"]]
+    missing = "; ".join(sh["not_measured"])
+    rows: list[Target] = []
+    for base in CALIBRATED_BASES:
+        adaptive = {f"{p['label']} {ch}": r for p in sh["parts"]
+                    for ch, r in _shift_rates(p, base, "adaptive").items()}
+        split = {f"{p['label']} {ch}": r for p in sh["parts"]
+                 for ch, r in _shift_rates(p, base, "split").items()}
+        if not adaptive:
+            continue
+        n_off, n, where = coverage_outside(adaptive, leads, lo, hi)
+        s_off, _, _ = coverage_outside(split, leads, lo, hi)
+        rows.append((f"adaptive intervals (adapt_rate {sh['adapt_rate']:g}) "
+                     f"{_pct(lo, 0)}-{_pct(hi, 0)} {_pct(nominal, 0)} coverage at every lead "
+                     f"{leads[0]:g}-{leads[-1]:g} s when calibrated on one condition and used on "
+                     f"another ({', '.join(labels)}), {base}",
+                     f"adaptive {_range(adaptive)} (split conformal {_range(split)}, outside at "
+                     f"{s_off} of {n}) over {len(adaptive)} (shift, channel) pairs x "
+                     f"{leads.size} leads; outside at {n_off} of {n} points"
+                     + (f" ({where})" if where else "")
+                     + (f"; not measured: {missing}" if missing else ""),
+                     "met" if n_off == 0 else "NOT met"))
+    return rows
+
+
+def shift_verdicts(cs: Mapping[str, Any]) -> list[str]:
+    """Per shift and calibrated base: the split-conformal and the adaptive 90 % coverage range,
+    where each leaves 85-95 %, and the adaptive intervals' width against the split ones."""
+    sh = cs.get("shifts", {"skipped": "absent"})
+    if "skipped" in sh:
+        return []
+    nominal, lo, hi = ADAPTIVE_TARGET
+    leads = np.asarray(cs["leads"])
+    out: list[str] = []
+    for part in sh["parts"]:
+        for base in CALIBRATED_BASES:
+            split, adaptive = (_shift_rates(part, base, m) for m in ("split", "adaptive"))
+            if not split or not adaptive:
+                continue
+            text = f"{part['label']} ({base}, calibrated on {part['calibrated_on']}): "
+            for name, rates in (("split conformal", split),
+                                (f"adaptive (adapt_rate {sh['adapt_rate']:g})", adaptive)):
+                n_off, n, where = coverage_outside(rates, leads, lo, hi)
+                text += (f"{name} {_pct(nominal, 0)} coverage {_range(rates)}, "
+                         + (f"outside {_pct(lo, 0)}-{_pct(hi, 0)} at {n_off} of {n} points "
+                            f"({where}); " if n_off else
+                            f"inside {_pct(lo, 0)}-{_pct(hi, 0)} at every point; "))
+            w = {m: np.mean([np.mean(part["rows"][(ch, base, m)]["coverage"][0.9]["width"])
+                             for ch in part["channels"]]) for m in ("split", "adaptive")}
+            out.append(text + f"adaptive intervals {w['adaptive'] / w['split']:.2f}x as wide "
+                       "as the split ones (mean over channels and leads).")
+    return out
 
 
 # ------------------------------------------------------------------------------- section 9
@@ -666,3 +917,33 @@ def predictability_targets(pr: Mapping[str, Any]) -> list[Target]:
     if "skipped" in pr:
         return []
     return _ar_band_target(pr) + _bandwidth_targets(pr) + _hakusan_targets(pr)
+
+
+# ------------------------------------------------------------------------------- section 10
+def noise_verdicts(nz: Mapping[str, Any]) -> list[str]:
+    """Section 10's statements, per channel: which rows are worse than the measured window's
+    mean against the TRUE future (the interval of skill below 0) and at which leads, and how far
+    the skill against the true future falls from the noise-free run's at 5 and 10 s (the largest
+    loss over the rows)."""
+    if "skipped" in nz:
+        return []
+    leads = np.asarray(nz["leads"])
+    idx = [int(np.argmin(np.abs(leads - x))) for x in BOUND_FRACTION_LEADS]
+    out: list[str] = []
+    for ch in nz["channels"]:
+        parts, losses = [], {}
+        for n in nz["methods"]:
+            key = (ch, n, "true")
+            worse, _ = worse_than(nz["boot"][key], nz["skill"][key], leads)
+            if worse.size:
+                parts.append(f"{n} at {lead_ranges(worse)}")
+            d = nz["skill"][(ch, n, "noise-free")] - nz["skill"][key]
+            losses[n] = [float(d[i]) for i in idx]
+        big = max(losses, key=lambda n: max(losses[n]))
+        out.append(f"{ch} (measured motion, {', '.join(nz['records'])}): worse than the "
+                   "measured 50 s window mean against the true future: "
+                   + ("; ".join(parts) if parts else "no row at any lead")
+                   + f". Largest loss of skill against the noise-free run at "
+                   f"{' / '.join(f'{leads[i]:g}' for i in idx)} s: {big} "
+                   + " / ".join(f"{v:+.2f}" for v in losses[big]) + ".")
+    return out

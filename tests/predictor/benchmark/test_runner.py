@@ -304,7 +304,7 @@ def _tiny_series(fs=4.0, duration_s=430.0):
     return out
 
 
-def _tiny_measured(fs=1.0, n=200):
+def _tiny_measured(fs=1.0, n=300):
     return [BenchmarkSeries(ch, _sines(n, fs, 7 + i), fs, "hakusan", None, source="made up")
             for i, ch in enumerate(("roll", "pitch"))]
 
@@ -313,8 +313,11 @@ def _tiny_measured(fs=1.0, n=200):
 def tiny_run(tmp_path_factory):
     pytest.importorskip("matplotlib")
     out = tmp_path_factory.mktemp("bench")
+    # section 10's measured series: the test records' with a made-up sensor offset
+    noisy = [dataclasses.replace(s, values=s.values + 0.01) for s in _tiny_series()
+             if s.realization == 3 and s.quantity == "displacement" and s.channel in SKILL_CHANNELS]
     res = run(_tiny_series(), budget=TINY, output_dir=out, hakusan=_tiny_measured(),
-              progress=False)
+              noisy=noisy, progress=False)
     return res, out
 
 
@@ -327,7 +330,8 @@ def test_tiny_run_writes_the_report_and_figures(tiny_run):
                     "## 7. Long-memory AR", "### Shrinkage weights", "### Synthetic test split",
                     "### Cost of the long-memory AR",
                     "## 8. Calibrated forecast intervals (split conformal)",
-                    "## 9. Predictability", "### Drawn sea of each test record"):
+                    "## 9. Predictability", "### Drawn sea of each test record",
+                    "## 10. Measured (noisy) motion", "Cost of `sine long`"):
         assert heading in text
     assert all(f"- {s}" in text for s in verdicts(res))
     assert "records: sums of sines, conditions low, moderate, realizations 0, 3, 430 s at 4 Hz" \
@@ -341,7 +345,7 @@ def test_tiny_run_writes_the_report_and_figures(tiny_run):
                     "fig12_13_timing.png", "hakusan_skill.png", "longmem_skill.png",
                     "skill_vs_lead.png"]
     assert res["skill"]["n_windows"][("heave", "AR")] == 2  # one window per record
-    assert res["hakusan"]["n_windows"][("roll", "AR")] == 17  # (200 - 100 - 20) / 5 + 1
+    assert res["hakusan"]["n_windows"][("roll", "AR")] == 37  # (300 - 100 - 20) / 5 + 1
 
 
 @pytest.mark.slow
@@ -430,16 +434,23 @@ def test_section7_fits_on_train_scores_on_test_and_reports_weights(tiny_run):
         for ch in part["channels"]:
             assert set(lm["methods"]) <= {n for c, n in part["skill"] if c == ch}
             assert part["boot"][(ch, "AR")].shape == (lm["n_boot"], len(SKILL_LEADS))
-    assert test["windows"] == {"sine fast": 50.0, "AR, 50 s window": 50.0, "AR": 215.0}
-    assert hk["windows"]["AR"] == 50.0  # a quarter of the 200 s measured record
+    # each on its own history, capped at half the shortest record (430 s)
+    assert test["windows"] == {"sine fast": 50.0, "sine long": 215.0, "AR, 50 s window": 50.0,
+                               "AR": 215.0}
+    assert hk["windows"]["AR"] == 75.0  # a quarter of the 300 s measured record
     # 10 s of origins every 0.5 s (2 samples at 4 Hz)
     assert test["n_origins"] == {ch: 21 for ch in SKILL_CHANNELS}
-    assert hk["n_origins"] == {"roll": 80, "pitch": 80}  # from 100 s to 179 s
+    assert hk["n_origins"] == {"roll": 130, "pitch": 130}  # from 150 s to 279 s
     text = (out / "predictor.md").read_text()
     assert "| low r0 | heave | AR |" in text
     assert any(t.startswith("no shrunk predictor worse than the 50 s window mean") for t, _, _
                in targets(res))
     assert set(lm["timing"]) == set(SKILL_CHANNELS)
+    sl = lm["sine_long_timing"]
+    assert set(sl) == set(SKILL_CHANNELS)
+    # a full fit every 5 s: one per ten 0.5 s updates, plus the start-up
+    assert all(v["full_fits"] >= 1 + v["n"] // 10 for v in sl.values())
+    assert "| heave | 215 |" in text.split("Cost of `sine long`")[1]
 
 
 def test_section7_is_skipped_without_test_records():
