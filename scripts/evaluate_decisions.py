@@ -2,10 +2,11 @@
 
 Runs ``agents.benchmark.decisions.run_benchmark`` (selection on the validation split, report on
 the test split: baselines, threshold sweeps per predictor, oracle agent), then trains the learned
-policy with the default settings of ``agents.policy.train_policy`` (MaskablePPO, residual on the
-threshold setting the benchmark selected on validation for the best deployable predictor, model
-selection on validation), evaluates it on the same test episodes and writes the report, JSON and
-plots (the learning curve among them).
+policies (``agents.benchmark.policies``: the variants of ``--policy-variants``, each on every
+seed of ``--policy-seeds`` with the same budget, MaskablePPO residual on the threshold setting
+the benchmark selected on validation for the best deployable predictor unless the variant says
+otherwise, checkpoint and seed selection on validation), evaluates them on the same test
+episodes and writes the report, JSON and plots (the learning curve among them).
 
     python scripts/evaluate_decisions.py                 # the committed report (2 cores)
     python scripts/evaluate_decisions.py --episodes 50 --timesteps 5000 -o /tmp/dec   # smoke
@@ -42,7 +43,8 @@ def run(argv: list[str] | None = None) -> int:
                     help="test episodes per headline row (default "
                     "agents.benchmark.decisions.HEADLINE_EPISODES)")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes")
-    ap.add_argument("--predictors", default="sine,sine-paper,ar,persistence,none,oracle")
+    ap.add_argument("--predictors",
+                    default="sine,sine-long,sine-paper,ar,persistence,none,oracle")
     ap.add_argument("--margins", default="-0.2,-0.1,0,0.1,0.2,0.3,0.45")
     ap.add_argument("--validation-episodes", type=int, default=None,
                     help="validation episodes per sweep point (default "
@@ -61,6 +63,13 @@ def run(argv: list[str] | None = None) -> int:
                     help="skip training the learned policy")
     ap.add_argument("--model-dir", default=None,
                     help="where to save the policy model (default tmp)")
+    ap.add_argument("--policy-variants", default="residual,scratch,risk-aware,history",
+                    help="policy variants trained with the same budget and seeds "
+                    "(agents.benchmark.policies.VARIANTS; '' = the residual policy alone, "
+                    "seed 0)")
+    ap.add_argument("--policy-seeds", default="0,1,2",
+                    help="training seeds of every variant (each variant's seed selected on "
+                    "validation)")
     ap.add_argument("--cache-dir", default=None, help="forecast cache directory")
     args = ap.parse_args(argv)
 
@@ -72,6 +81,7 @@ def run(argv: list[str] | None = None) -> int:
         text_table,
         write_report,
     )
+    from deck_env import ENV_ID
     from predictor._lib.atomic_io import check_writable_dir
     from predictor._lib.blas import blas_line
 
@@ -86,6 +96,14 @@ def run(argv: list[str] | None = None) -> int:
     t_start = time.perf_counter()
     appendix = ""
     risk = [p.strip() for p in args.risk_predictors.split(",") if p.strip()]
+    variants = [v.strip() for v in args.policy_variants.split(",") if v.strip()]
+    seeds = [int(x) for x in args.policy_seeds.split(",") if x.strip()]
+    if not args.no_policy and variants:  # names and seeds checked before the work
+        from agents.benchmark.policies import variants_for
+        from agents.benchmark.ray_engine import check_seeds
+
+        variants_for(ENV_ID, variants)
+        check_seeds(seeds)
     alphas = None if args.alphas is None else [float(a) for a in args.alphas.split(",")
                                                 if a.strip()]
     bench = run_benchmark(predictors, margins, n_episodes=args.episodes or HEADLINE_EPISODES,
@@ -94,24 +112,51 @@ def run(argv: list[str] | None = None) -> int:
                           n_jobs=args.jobs, risk_predictors=risk, alphas=alphas)
     rerun_check(bench, n=1000)  # determinism: the report's target
     if not args.no_policy:
-        from agents.policy import POLICY_SETTINGS, train_policy
+        from agents.policy import POLICY_HYPERPARAMS, POLICY_SETTINGS, train_policy
 
         # the policy's predictor and base: the best deployable predictor on validation and the
         # threshold setting selected there for it (the test split chooses nothing)
         pred = best_deployable(bench)
-        model_dir = Path(args.model_dir or tempfile.mkdtemp(prefix="deck-landing-policy-"))
-        agent = train_policy(dict(env_kwargs, predictor=pred), total_timesteps=args.timesteps,
-                             seed=0, path=model_dir / "policy.zip",
-                             settings={"base": dict(bench.predictors[pred].selected),
-                                       # validation episodes the threshold ran too
-                                       "n_eval_episodes": min(POLICY_SETTINGS["n_eval_episodes"],
-                                                              bench.settings["n_validation"])},
-                             costs=bench.costs)
+        policy_kw = dict(env_kwargs, predictor=pred)
+        settings = {"base": dict(bench.predictors[pred].selected),
+                    # validation episodes the threshold ran too
+                    "n_eval_episodes": min(POLICY_SETTINGS["n_eval_episodes"],
+                                           bench.settings["n_validation"])}
+        if variants:
+            from agents.benchmark.policies import (
+                policy_table,
+                table_markdown,
+                train_variants,
+                variants_for,
+            )
+
+            steps = args.timesteps or POLICY_HYPERPARAMS["n_timesteps"]
+            trained = train_variants(ENV_ID, policy_kw, variants_for(ENV_ID, variants),
+                                     seeds, steps, settings=settings, costs=bench.costs)
+            table = policy_table(bench, trained, n_jobs=args.jobs)
+            # the decisions table's "policy" row: the residual variant's selected seed
+            lead = "residual" if "residual" in trained.variants else variants[0]
+            agent = trained.variants[lead].selected.agent
+            variants_section = [
+                "## Policy variants (issue 27)", "",
+                f"Each variant trained with the same budget on seeds "
+                f"{', '.join(map(str, seeds))}, its seed selected on validation, then scored "
+                "on the test episodes of the rows above; the `policy` row is the "
+                f"`{lead}` variant's selected seed. Variants that lose stay in the table.", "",
+                *table_markdown(table), ""]
+        else:
+            model_dir = Path(args.model_dir or tempfile.mkdtemp(prefix="deck-landing-policy-"))
+            agent = train_policy(policy_kw, total_timesteps=args.timesteps, seed=0,
+                                 path=model_dir / "policy.zip", settings=settings,
+                                 costs=bench.costs)
+            variants_section = []
         cfg = agent.config
         print(f"policy: {cfg['total_timesteps']} steps in {cfg['wall_time_s']} s",
               file=sys.stderr)
         add_agent(bench, "policy", agent, pred, n_jobs=args.jobs)
         appendix = policy_comparison(bench, "policy", cfg)
+        if variants_section:
+            appendix += "\n\n" + "\n".join(variants_section)
     total = time.perf_counter() - t_start
     preamble = (
         "Generated by `python scripts/evaluate_decisions.py` (do not edit by hand). Every agent "
@@ -125,9 +170,11 @@ def run(argv: list[str] | None = None) -> int:
            "This run leaves out the paper-mode sine (`--predictors "
            f"{','.join(predictors)}`); [predictor.md](predictor.md) compares the paper and "
            "fast modes' forecasts. ")
-        + "The sine rows depend on the machine's BLAS kernel: the fast engine's "
+        + "The `sine` and `sine-paper` rows depend on the machine's BLAS kernel: their "
         "warm-started updates carry rounding differences into other fits "
-        "([blas.md](blas.md), `python scripts/blas_stability.py`, measures how far).\n\n"
+        "([blas.md](blas.md), `python scripts/blas_stability.py`, measures how far); "
+        "`sine-long` starts every update from its last full fit and makes the same decisions "
+        "under two OpenBLAS kernels (`tests/deck_env/forecasts/test_sources.py`).\n\n"
         f"Machine: {platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}, BLAS {blas_line()}; whole run {total:.0f} s including "
         "the policy's "
