@@ -1,15 +1,18 @@
-"""Measure how much the sine threshold agent's result depends on the OpenBLAS kernel.
+"""Measure how much a sine threshold agent's result depends on the OpenBLAS kernel.
 
 For each core type (default ``Haswell`` and ``Nehalem``) a subprocess runs with
 ``OPENBLAS_CORETYPE`` set, one BLAS thread (:func:`predictor._lib.blas.single_threaded_blas`) and
 its own empty forecast cache (so every forecast table and shrinkage weight is computed under that
-kernel): it evaluates ``threshold_agent("sine", "DeckLanding-v0")`` on the test split and saves
+kernel): it evaluates ``threshold_agent(predictor, "DeckLanding-v0")`` with the predictor in
+the loop (``--predictor``: ``sine``, the default, or ``sine-long``) on the test split and saves
 its episodes and the test records' forecast tables. The parent compares the two runs: expected
 cost and unsafe rate with their intervals, the paired cost difference, the share of episodes
 whose outcomes differ, and the forecast tables' differences. It writes
-``docs/benchmarks/blas.md`` (generated; never edit by hand) and prints progress to stderr.
+``docs/benchmarks/blas.md`` (``sine``; ``blas-sine-long.md`` for ``sine-long``; generated, never
+edit by hand) and prints progress to stderr.
 
-Usage: ``python scripts/blas_stability.py [--episodes N] [--core-types Haswell Nehalem]``.
+Usage: ``python scripts/blas_stability.py [--predictor sine-long] [--episodes N]
+[--core-types Haswell Nehalem]``.
 """
 
 from __future__ import annotations
@@ -52,7 +55,17 @@ def _shrinkage_weights(cache_dir: Path) -> dict:
     return found
 
 
-def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path) -> int:
+#: The predictors this script compares (the env's names) and each one's report.
+PREDICTORS = ("sine", "sine-long")
+
+
+def report_path(predictor: str) -> Path:
+    """``docs/benchmarks/blas.md`` for ``sine``, ``blas-<predictor>.md`` otherwise."""
+    return OUT if predictor == "sine" else OUT.with_name(f"blas-{predictor}.md")
+
+
+def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path,
+           predictor: str = "sine") -> int:
     """One run under the kernel the environment forced (this process's numpy loads it)."""
     import numpy as np
 
@@ -61,7 +74,7 @@ def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path) -> int
     from predictor._lib.blas import blas_info, single_threaded_blas
 
     t0 = time.perf_counter()
-    kwargs = {"predictor": "sine", "cache_dir": cache_dir}
+    kwargs = {"predictor": predictor, "cache_dir": cache_dir}
     with single_threaded_blas():
         info = blas_info()
         log(f"{core_type}: BLAS {info['vendor']} {info['version']} kernel {info['core_type']} "
@@ -80,7 +93,7 @@ def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path) -> int
                     f"{time.perf_counter() - ts:.0f} s")
             t_tables = time.perf_counter() - t0
             te = time.perf_counter()
-            res = evaluate(threshold_agent("sine", ENV_ID), kwargs, n_episodes=n_episodes,
+            res = evaluate(threshold_agent(predictor, ENV_ID), kwargs, n_episodes=n_episodes,
                            progress=False, envs=envs)
             t_eval = time.perf_counter() - te
             log(f"{core_type}: {n_episodes} episodes in {t_eval:.0f} s")
@@ -94,6 +107,7 @@ def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path) -> int
         "weights": weights,
         "decision_dt": float(env.unwrapped.config.decision_dt),
         "core_type_requested": core_type,
+        "predictor": predictor,
         "blas": info,
         "summary": {k: v.to_dict() for k, v in res.summary.items()},
         "episodes": [e.to_dict() for e in res.episodes],
@@ -105,7 +119,8 @@ def worker(core_type: str, cache_dir: str, n_episodes: int, result: Path) -> int
 
 
 # -------------------------------------------------------------------------------- parent
-def run_all(core_types: list[str], n_episodes: int) -> tuple[list[dict], list[dict]]:
+def run_all(core_types: list[str], n_episodes: int,
+            predictor: str = "sine") -> tuple[list[dict], list[dict]]:
     """Start one worker per core type (concurrently: each uses one BLAS thread) and wait."""
     procs, tmps = [], []
     for ct in core_types:
@@ -117,7 +132,8 @@ def run_all(core_types: list[str], n_episodes: int) -> tuple[list[dict], list[di
         result = Path(tempfile.mkdtemp(prefix=f"blas_result_{ct}_")) / "result.json"
         env = dict(os.environ, OPENBLAS_CORETYPE=ct)
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", ct, "--cache", str(cache),
-               "--result", str(result), "--episodes", str(n_episodes)]
+               "--result", str(result), "--episodes", str(n_episodes),
+               "--predictor", predictor]
         log(f"starting {ct} (OPENBLAS_CORETYPE={ct}), cache {cache}")
         procs.append((ct, subprocess.Popen(cmd, env=env, cwd=ROOT), result))
     for ct, p, result in procs:
@@ -272,7 +288,8 @@ def fmt_est(d: dict, percent: bool = False) -> str:
     return format_interval(d["value"], d["low"], d["high"], percent=percent)
 
 
-def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -> str:
+def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path,
+                 predictor: str = "sine") -> str:
     from predictor._lib.provenance import provenance
 
     a, b = runs[0], runs[1]
@@ -284,15 +301,15 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
     names = [r["core_type_requested"] for r in runs]
     now = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
-        "# BLAS-kernel stability of the sine threshold agent",
+        f"# BLAS-kernel stability of the `{predictor}` threshold agent",
         "",
         f"Generated by `python scripts/blas_stability.py` ({now}; total run time "
         f"{seconds:.0f} s). Regenerate, never edit by hand.",
         "",
         f"Each core type ran in its own process with `OPENBLAS_CORETYPE` set, one BLAS thread and "
         f"an empty forecast cache, so the shrinkage weights and every forecast table were computed "
-        f"under that kernel; then `evaluate(threshold_agent(\"sine\", \"{ENV_ID}\"), "
-        f"{{\"predictor\": \"sine\"}}, n_episodes={n_episodes})` on the test split "
+        f"under that kernel; then `evaluate(threshold_agent(\"{predictor}\", \"{ENV_ID}\"), "
+        f"{{\"predictor\": \"{predictor}\"}}, n_episodes={n_episodes})` on the test split "
         f"(the same seeds in both).",
         "",
         "## Results",
@@ -408,7 +425,10 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
         "instead of `dposv`, as the synthesis now does for its sums) would also have to pin "
         "numpy's AVX-512 `sin`/`cos`/`exp` (SVML, `NPY_DISABLE_CPU_FEATURES`) to hold between "
         "machines; it removes the seed of the divergence but not the amplification, so any "
-        "other perturbation (another numpy build) still splits the chains.",
+        "other perturbation (another numpy build) still splits the chains. The env's "
+        "`sine-long` (`predictor.sine_summation.LONG_WINDOW`) takes the first road "
+        "(`warm_start=\"last_refit\"`, a full fit every 5 s): `python scripts/blas_stability.py "
+        "--predictor sine-long` measures it.",
         "",
         "## Provenance",
         "",
@@ -420,6 +440,18 @@ def write_report(runs: list[dict], n_episodes: int, seconds: float, out: Path) -
         "```",
         "",
     ]
+    if predictor != "sine":  # the cause section is the default chain's
+        i = lines.index("## Cause and what would fix it")
+        j = lines.index("## Provenance")
+        lines[i:j] = [
+            "## Why the kernels agree or not", "",
+            f"`{predictor}` starts every real-time update from its last full fit "
+            "(`warm_start=\"last_refit\"`) and fits afresh every 5 s, so each forecast is a "
+            "function of its window and that fit's, and no update's rounding is carried into "
+            "the next (the default `sine` chains its updates and splits: [blas.md](blas.md)). "
+            "What is left is the start-up fit's own rounding (about 1e-8 of a series' range) "
+            "and the rare discrete choice it tips (a guard, a sine kept or not), which the "
+            "tables above count.", ""]
     text = "\n".join(lines)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
@@ -431,7 +463,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=2000, help="episodes per core type")
     ap.add_argument("--core-types", nargs=2, default=["Haswell", "Nehalem"],
                     metavar=("A", "B"), help="the two OPENBLAS_CORETYPE values to compare")
-    ap.add_argument("--out", type=Path, default=OUT)
+    ap.add_argument("--predictor", choices=PREDICTORS, default="sine",
+                    help="the predictor in the loop (default sine)")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="report path (default docs/benchmarks/blas.md for sine, "
+                    "blas-<predictor>.md otherwise)")
     ap.add_argument("--worker", metavar="CORETYPE", help=argparse.SUPPRESS)
     ap.add_argument("--cache", help=argparse.SUPPRESS)
     ap.add_argument("--result", type=Path, help=argparse.SUPPRESS)
@@ -439,21 +475,23 @@ def main(argv: list[str] | None = None) -> int:
                     help="write the report from two saved worker results instead of running")
     args = ap.parse_args(argv)
     if args.worker:
-        return worker(args.worker, args.cache, args.episodes, args.result)
+        return worker(args.worker, args.cache, args.episodes, args.result, args.predictor)
     t0 = time.perf_counter()
     if args.from_results:
         runs, infos = load_results(list(args.from_results))
         args.core_types = [r["core_type_requested"] for r in runs]
+        args.predictor = runs[0].get("predictor", "sine")
         args.episodes = len(runs[0]["episodes"])
     else:
-        runs, infos = run_all(list(args.core_types), args.episodes)
+        runs, infos = run_all(list(args.core_types), args.episodes, args.predictor)
     for ct, info in zip(args.core_types, infos, strict=True):
         if info.get("core_type") != ct:
             log(f"warning: {ct} requested but the kernel reported is {info.get('core_type')!r}")
     seconds = time.perf_counter() - t0
+    args.out = args.out or report_path(args.predictor)
     if args.from_results:  # the workers' own time (they ran concurrently)
         seconds = max(r["seconds_tables"] + r["seconds_episodes"] for r in runs)
-    write_report(runs, args.episodes, seconds, args.out)
+    write_report(runs, args.episodes, seconds, args.out, args.predictor)
     log(f"wrote {args.out}")
     return 0
 
