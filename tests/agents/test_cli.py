@@ -358,14 +358,17 @@ def test_scripts_check_outputs_first(name, argv):
     assert time.perf_counter() - t0 < 5
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--policy-variants", "residual,nope"], "nope"),
-    (["--policy-seeds", "0,-1"], "-1"),
+@pytest.mark.parametrize("script,argv,message", [
+    ("evaluate_decisions", ["--policy-variants", "residual,nope"], "nope"),
+    ("evaluate_decisions", ["--policy-seeds", "0,-1"], "-1"),
+    # the rotorcraft has no residual variant (its threshold base is the fixed-wing agent)
+    ("evaluate_rotorcraft", ["--policy-variants", "scratch,residual"], "residual"),
+    ("evaluate_rotorcraft", ["--policy-seeds", "0,-1"], "-1"),
 ])
-def test_decisions_script_checks_policy_variants_and_seeds_first(tmp_path, argv, message):
+def test_report_scripts_check_policy_variants_and_seeds_first(tmp_path, script, argv, message):
     t0 = time.perf_counter()
     with pytest.raises(ValueError, match=message):
-        _script("evaluate_decisions").main(argv + ["-o", str(tmp_path), "--episodes", "2"])
+        _script(script).main(argv + ["-o", str(tmp_path), "--episodes", "2"])
     assert time.perf_counter() - t0 < 5
     assert not any(p.is_file() for p in tmp_path.rglob("*"))  # nothing written
 
