@@ -455,7 +455,7 @@ def run_trials(
             if attempt:
                 _log.warning("%s: %d trial(s) failed (%s); running them again (retry %d of "
                              "%d; the %d finished trial(s) are kept)", desc, len(pending),
-                             "; ".join(f"{labels[i]}: {_first_line(errors[i])}"
+                             "; ".join(f"{labels[i]}: {_failure(errors.get(i))}"
                                        for i in pending), attempt, retries, len(metrics))
             for trial, result in _fit_trials(trainable, pending, parameters, cpus_per_trial,
                                              progress, desc if not attempt else
@@ -478,13 +478,18 @@ def run_trials(
         i = pending[0]
         others = f" ({len(pending) - 1} more trial(s) failed too)" if len(pending) > 1 else ""
         why = errors.get(i)
-        last = (f"{type(why).__name__}: {_first_line(why)}" if why is not None
-                else "Ray returned no result")
+        last = f"{type(why).__name__}: {_first_line(why)}" if why is not None else _failure(why)
         raise TrialFailedError(
             f"{desc}: Ray trial {i} ({labels[i]}) failed {retries + 1} time(s), retried "
             f"{retries} time(s){others}; last error: {last}. {len(metrics)} of {n_trials} "
             "trial(s) finished; nothing was written", finished=metrics)
     return [metrics[i] for i in range(n_trials)]
+
+
+def _failure(error: BaseException | None) -> str:
+    """A failed trial's error in one line; a trial Ray returned no result for (its worker died
+    before it reported, or the run ended first) has none."""
+    return "Ray returned no result" if error is None else _first_line(error)
 
 
 def _fit_trials(trainable: Callable[..., None], trials: Sequence[int],

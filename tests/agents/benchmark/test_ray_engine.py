@@ -507,3 +507,12 @@ def test_a_grpc_service_that_is_no_ray_head_is_refused_at_the_timeout() -> None:
                 f"Ray did not connect to address '{address}' within 4 s (connect_timeout_s")):
             check_connects(address, timeout_s=4)  # ... but Ray's attempts go on for minutes
         assert time.monotonic() - t0 < 10
+
+
+def test_a_trial_with_no_result_is_named_not_a_key_error():
+    """A trial Ray returned no result for has no error recorded: the retry's log line and the
+    final message say so (it used to raise KeyError while logging the retry)."""
+    from agents.benchmark.ray_trials import _failure
+
+    assert _failure(None) == "Ray returned no result"
+    assert _failure(RuntimeError("worker died")) == "worker died"

@@ -434,8 +434,8 @@ def test_section7_fits_on_train_scores_on_test_and_reports_weights(tiny_run):
         for ch in part["channels"]:
             assert set(lm["methods"]) <= {n for c, n in part["skill"] if c == ch}
             assert part["boot"][(ch, "AR")].shape == (lm["n_boot"], len(SKILL_LEADS))
-    # each on its own history, capped at half the shortest record (430 s)
-    assert test["windows"] == {"sine fast": 50.0, "sine long": 215.0, "AR, 50 s window": 50.0,
+    # each on its own history (the AR's capped at half the shortest record, 430 s)
+    assert test["windows"] == {"sine fast": 50.0, "sine long": 150.0, "AR, 50 s window": 50.0,
                                "AR": 215.0}
     assert hk["windows"]["AR"] == 75.0  # a quarter of the 300 s measured record
     # 10 s of origins every 0.5 s (2 samples at 4 Hz)
@@ -450,7 +450,7 @@ def test_section7_fits_on_train_scores_on_test_and_reports_weights(tiny_run):
     assert set(sl) == set(SKILL_CHANNELS)
     # a full fit every 5 s: one per ten 0.5 s updates, plus the start-up
     assert all(v["full_fits"] >= 1 + v["n"] // 10 for v in sl.values())
-    assert "| heave | 215 |" in text.split("Cost of `sine long`")[1]
+    assert "| heave | 150 |" in text.split("Cost of `sine long`")[1]
 
 
 def test_section7_is_skipped_without_test_records():
