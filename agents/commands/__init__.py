@@ -72,3 +72,19 @@ def check_env_settings(kwargs: Mapping[str, Any], predictors: Sequence[str],
     check_setting_names(kwargs, config)
     for pred in dict.fromkeys(predictors):
         config(**dict(kwargs, predictor=pred))
+
+
+def check_ray_address(address: str | None) -> None:
+    """``--engine ray``'s checks before any work: Ray installed, ``--address`` parsable;
+    ``ValueError`` naming the option otherwise."""
+    from agents.benchmark.ray_engine import RayNotInstalledError, parse_address, require_ray
+
+    try:
+        require_ray()
+    except RayNotInstalledError as exc:
+        raise ValueError(str(exc)) from None
+    if address is not None:
+        try:
+            parse_address(address)
+        except ValueError as exc:
+            raise ValueError(f"--address: {exc}") from None

@@ -182,17 +182,9 @@ def _check_engine(args: argparse.Namespace) -> bool:
         raise ValueError("--jobs sets the local engine's worker processes; with --engine ray "
                          "the trials run on every CPU of the local Ray instance (or of the "
                          "cluster at --address)")
-    from agents.benchmark.ray_engine import RayNotInstalledError, parse_address, require_ray
+    from agents.commands import check_ray_address
 
-    try:
-        require_ray()
-    except RayNotInstalledError as exc:
-        raise ValueError(str(exc)) from None
-    if args.address is not None:
-        try:
-            parse_address(args.address)
-        except ValueError as exc:
-            raise ValueError(f"--address: {exc}") from None
+    check_ray_address(args.address)
     return True
 
 

@@ -123,17 +123,9 @@ def cmd_tune(args: argparse.Namespace) -> int:
     if args.engine == "local" and args.address is not None:
         raise ValueError("--address is the Ray cluster of --engine ray; add --engine ray")
     if args.engine == "ray":
-        from agents.benchmark.ray_engine import RayNotInstalledError, parse_address, require_ray
+        from agents.commands import check_ray_address
 
-        try:
-            require_ray()
-        except RayNotInstalledError as exc:
-            raise ValueError(str(exc)) from None
-        if args.address is not None:
-            try:
-                parse_address(args.address)
-            except ValueError as exc:
-                raise ValueError(f"--address: {exc}") from None
+        check_ray_address(args.address)
     try:
         seeds = check_seeds([int(s) for s in args.seeds.split(",") if s.strip()])
     except ValueError as exc:

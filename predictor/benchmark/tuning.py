@@ -53,6 +53,16 @@ def pooled_skill(errors: Sequence[np.ndarray], reference: Sequence[np.ndarray]) 
     return 1.0 - np.sqrt(np.mean(e**2, axis=0)) / np.sqrt(np.mean(r**2, axis=0))
 
 
+def _update_costs(cpu: Mapping[Any, Sequence[np.ndarray]]) -> dict[str, dict[Any, Any]]:
+    """Mean and median CPU ms per update and the number of updates, per key of ``cpu``
+    (each a list of per-series arrays of CPU seconds)."""
+    return {"update_ms_mean": {v: float(np.mean(np.concatenate(c))) * 1e3
+                               for v, c in cpu.items()},
+            "update_ms_median": {v: float(np.median(np.concatenate(c))) * 1e3
+                                 for v, c in cpu.items()},
+            "n_updates": {v: int(sum(x.size for x in c)) for v, c in cpu.items()}}
+
+
 def _channels(series: Sequence[BenchmarkSeries]) -> list[str]:
     return list(dict.fromkeys(s.channel for s in series))
 
@@ -113,12 +123,7 @@ def refit_sweep(series: Sequence[BenchmarkSeries], factory: Callable[[float | No
                 mean_reference_errors(s.values, s.fs, org, lt, reference_window_s))
     return {"leads": lt,
             "skill": {k: pooled_skill(e, refs[k[0]]) for k, e in errs.items()},
-            "update_ms_mean": {v: float(np.mean(np.concatenate(c))) * 1e3
-                               for v, c in cpu.items()},
-            "update_ms_median": {v: float(np.median(np.concatenate(c))) * 1e3
-                                 for v, c in cpu.items()},
-            "n_updates": {v: int(sum(x.size for x in c)) for v, c in cpu.items()},
-            "channels": _channels(series)}
+            **_update_costs(cpu), "channels": _channels(series)}
 
 
 def realtime_sweep(series: Sequence[BenchmarkSeries],
@@ -155,12 +160,7 @@ def realtime_sweep(series: Sequence[BenchmarkSeries],
     return {"leads": lt,
             "skill": {k: pooled_skill(e, refs[k[0]]) for k, e in errs.items()},
             "fit_ms_median": {v: float(np.median(c)) * 1e3 for v, c in fit.items()},
-            "update_ms_mean": {v: float(np.mean(np.concatenate(c))) * 1e3
-                               for v, c in cpu.items()},
-            "update_ms_median": {v: float(np.median(np.concatenate(c))) * 1e3
-                                 for v, c in cpu.items()},
-            "n_updates": {v: int(sum(x.size for x in c)) for v, c in cpu.items()},
-            "channels": _channels(series)}
+            **_update_costs(cpu), "channels": _channels(series)}
 
 
 def _sweep_origins(s: BenchmarkSeries, window_s: float, lt: np.ndarray,
