@@ -37,6 +37,7 @@ _EXPORTS: dict[str, str] = {
     "PersistencePredictor": "predictor.naive",
     "WindowMeanPredictor": "predictor.naive",
     "ShrunkPredictor": "predictor.shrinkage",
+    "decaying_prior": "predictor.shrinkage",
     "fit_shrinkage": "predictor.shrinkage",
     "preferred_window_s": "predictor.shrinkage",
     "SineSummationPredictor": "predictor.sine_summation",

@@ -77,7 +77,12 @@ Guards against running away (issue 24; the helpers are in the private ``predicto
   the new level, the samples before the shift raised by its size in the state (the step taken
   out), and the size is re-estimated at every update; from then on each refit uses only the
   part after the shift (the short-window order rule), until the shift leaves the window. A
-  refit on that part equals a fresh ``fit`` on it.
+  refit on that part equals a fresh ``fit`` on it. Meanwhile (``shift_settle_s``, 50 s) the
+  forecast's deviation from the new level is damped by lead, ``exp(-L (1 - a / T) /
+  SHIFT_DAMP_S)`` (``SHIFT_DAMP_S`` = 1 s, ``a`` the shift's age, ``T`` = ``shift_settle_s``):
+  the estimated step in the state is off by the error of its size, which the old coefficients
+  turn into an oscillation of several stds at 2-5 s leads; the damping fades out as the shift
+  ages. Nothing changes while no shift is detected.
 * Detrending (``detrend``, off): a straight line fitted to the block means is the level (``mean_``
   its value at the last refit's cutoff, ``slope_`` its slope); the AR forecasts the rest and
   the line's extrapolation is added back (its slope to the first derivative). Off by default:
@@ -113,6 +118,10 @@ HUGE_DATA = 1e150
 HISTORY_NODES = 16
 #: Spline nodes computed beyond the largest lead asked for (end effect below 1e-5 there).
 TAIL_NODES = 10
+#: Time constant [s] of the damping toward the level, by lead, of a forecast made just after a
+#: level shift (``shift_settle_s``): the state holds an estimated step whose error the model
+#: would turn into an oscillation (measured below).
+SHIFT_DAMP_S = 1.0
 #: Forecast nodes are computed in multiples of this many decimated steps.
 HORIZON_CHUNK = 32
 STABILIZE_MODES = ("outside", "scale")
@@ -229,6 +238,14 @@ SHIFT_REFIT_MIN_S = 50.0
 # .340 / .482 / .339, default the same (the step test sees no step in a ramp: no shift found),
 # detrend .408 / .512 / .385 (mean 1-20 s +.032 / +.015 / +.038). Detrend helps under a steep
 # trend and costs skill on stationary motion (above), so it stays an option.
+#
+# Damping after a shift (shift_settle_s, SHIFT_DAMP_S), chosen on VALIDATION realizations 5-6
+# (low and moderate; heave, roll, pitch, deck_z; a +-2 std step 20 s after a 600 s fit, RMS error
+# over the 50 s of origins from the step on, in pre-step stds, the worst lead, worst over the 32
+# runs): no damping 3.22 (heave); settle 5 / 10 / 20 / 30 / 40 / 60 s at 2 s: 3.19 / 3.15 / 2.93 /
+# 2.66 / 2.34 / 2.05; settle 50 s at 4 / 2 / 1 s: 2.59 / 2.15 / 1.78 (chosen: 50 s, the refit's
+# SHIFT_REFIT_MIN_S, and 1 s). Left alone by the damping: the errors of the first 1-1.5 s of
+# origins, before the test can see the step.
 
 
 class ARPredictor(BasePredictor):
@@ -254,6 +271,10 @@ class ARPredictor(BasePredictor):
         from the level) exceeds this many window standard deviations (module docstring).
         ``None``: no detection. Default 1.0.
     shift_window_s : the recent stretch the shift test looks at [s] (20 s).
+    shift_settle_s : for this long after a detected shift [s] (50 s, ``SHIFT_REFIT_MIN_S``: until
+        the coefficients can be refitted on the part after it) the forecast's deviation from
+        the new level is damped by lead, ``exp(-L (1 - a / shift_settle_s) / SHIFT_DAMP_S)``
+        at lead ``L`` and shift age ``a`` (module docstring). ``None``: no damping.
     detrend : remove a straight line fitted to the window, forecast the rest with the AR and
         add the line's extrapolation back (default ``False``: measured, module comment).
 
@@ -282,6 +303,7 @@ class ARPredictor(BasePredictor):
         bound_factor: float | None = 1.5,
         shift_threshold: float | None = 1.0,
         shift_window_s: float = 20.0,
+        shift_settle_s: float | None = 50.0,
         detrend: bool = False,
     ) -> None:
         self.order = order
@@ -295,6 +317,7 @@ class ARPredictor(BasePredictor):
         self.bound_factor = bound_factor
         self.shift_threshold = shift_threshold
         self.shift_window_s = shift_window_s
+        self.shift_settle_s = shift_settle_s
         self.detrend = detrend
 
     def _validate_params(self) -> None:
@@ -318,6 +341,8 @@ class ARPredictor(BasePredictor):
             if getattr(self, name) is not None:
                 _positive(name, getattr(self, name))
         _positive("shift_window_s", self.shift_window_s)
+        if self.shift_settle_s is not None:
+            _positive("shift_settle_s", self.shift_settle_s)
         if not isinstance(self.detrend, (bool, np.bool_)):
             raise ValueError(f"detrend must be True or False, got {self.detrend!r}")
 
@@ -614,6 +639,7 @@ class ARPredictor(BasePredictor):
             zi = np.correlate(self.coef_, past, "full")[p - 1 :]
             fc = lfilter([1.0], self._den, np.zeros(n_fc), zi=zi)[0]
             fc = bound_deviation(fc, self.bound_)[0]
+            fc = self._settle(fc, (np.arange(1, n_fc + 1) * dt - lag))
         else:
             fc = np.zeros(n_fc)
         nodes = np.concatenate([hist, fc])
@@ -621,6 +647,18 @@ class ARPredictor(BasePredictor):
         t0 = -lag - (hist.size - 1) * dt
         self._curve = (table, t0, n_fc)
         return table, t0
+
+    def _settle(self, fc: np.ndarray, node_leads_s: np.ndarray) -> np.ndarray:
+        """``fc`` (forecast nodes' deviations from the level at ``node_leads_s``) damped toward
+        the level while the last level shift is younger than ``shift_settle_s``: by
+        ``exp(-L (1 - a / T) / SHIFT_DAMP_S)`` at lead ``L``, ``a`` the shift's age, ``T`` =
+        ``shift_settle_s`` (the same array when no shift is that recent)."""
+        if self._shift_age is None or self.shift_settle_s is None:
+            return fc
+        left = 1.0 - (self._shift_age + 1) / (float(self.shift_settle_s) * self.fs_)
+        if left <= 0.0:
+            return fc
+        return fc * np.exp(-np.maximum(node_leads_s, 0.0) * (left / SHIFT_DAMP_S))
 
     def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
         if lead_times_s.size == 0:

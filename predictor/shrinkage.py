@@ -40,11 +40,27 @@ from predictor.base import (
     check_series,
 )
 
-__all__ = ["DEFAULT_WINDOW_S", "ShrunkPredictor", "fit_shrinkage", "preferred_window_s"]
+__all__ = ["DEFAULT_WINDOW_S", "ShrunkPredictor", "decaying_prior", "fit_shrinkage",
+           "preferred_window_s"]
 
 #: Window given to a predictor without ``history_s`` (the environment's 50 s window, the seed
 #: paper's, ``../shared/reference/sine-summation-paper.md``).
 DEFAULT_WINDOW_S = 50.0
+
+
+def decaying_prior(lead_times_s: Iterable[float], decay_s: float | None) -> tuple[float, ...]:
+    """Prior weights ``exp(-L / decay_s)`` at the leads ``L`` for ``ShrunkPredictor(...,
+    online=True)``: a forecast trusted at short leads and shrunk toward the mean at long ones
+    until the record's own errors say otherwise (``None``: 1 at every lead, the unshrunk base).
+
+    With a flat prior of 1 the first minutes of a record carry the base's long-lead errors in
+    full (issue 24: the sine's online rows worse than the mean at 15-20 s); a decaying prior
+    starts where a forecast's skill typically is."""
+    leads = check_lead_times(np.asarray(tuple(lead_times_s), dtype=np.float64))
+    if decay_s is None:
+        return tuple(1.0 for _ in leads)
+    d = check_positive("decay_s", decay_s)
+    return tuple(float(math.exp(-x / d)) for x in leads)
 
 
 def preferred_window_s(predictor: Any, default: float = DEFAULT_WINDOW_S) -> float:

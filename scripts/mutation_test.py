@@ -676,6 +676,9 @@ MUTATIONS: tuple[Mutation, ...] = (
        "out[j, i] = w * g_all[1, k]", SHRINK_TESTS,
        "ShrunkPredictor.predict_many (the env's path): the weight's slope left out of the "
        "first derivative"),
+    _m("shr-prior-decay-sign", SH, "return tuple(float(math.exp(-x / d)) for x in leads)",
+       "return tuple(float(math.exp(-d / max(x, 1e-9))) for x in leads)", SHRINK_TESTS,
+       "decaying_prior: the lead and the decay time swapped (a prior that grows with the lead)"),
     _m("shr-mean-stale", SH, "self.mean_ = float(np.mean(y))",
        "self.mean_ = getattr(self, \"mean_\", float(np.mean(y)))",
        SHRINK_TESTS, "ShrunkPredictor: update keeps the first window's mean"),
@@ -712,6 +715,13 @@ MUTATIONS: tuple[Mutation, ...] = (
        "                self._refit(y[y.size - self._shift_age - 1 :])",
        "                self._refit(y)", AR_TESTS,
        "level shift: the refit on the whole window, the step inside it"),
+    _m("ar-settle-never", ARF, "        if left <= 0.0:\n            return fc\n",
+       "        if left <= 1.0:\n            return fc\n", AR_TESTS,
+       "level shift: the forecast after it never damped toward the level"),
+    _m("ar-settle-forever", ARF, "        if left <= 0.0:\n            return fc\n",
+       "        left = max(left, 0.5)\n", AR_TESTS,
+       "level shift: the damping never fades out (forecasts shrunk for as long as the shift "
+       "is in the window)"),
     _m("ar-shift-one-sided", ARF, "        if not abs(h) > limit:", "        if not h > limit:",
        AR_TESTS, "level shift: downward steps never detected"),
     _m("ar-detrend-slope-not-in-derivative", ARF,

@@ -12,8 +12,9 @@ cache clear``), so the env's forecast cache key holds the weights themselves.
 
 Where no train records exist (a plain ``records=[...]`` list of the user's has no splits) the
 predictors learn their weights *online* from each record's own matured forecasts as the record
-goes by (``ShrunkPredictor(..., online=True)``), starting from the unshrunk forecast
-(:data:`ONLINE_PRIOR_WEIGHT`, worth :data:`ONLINE_PRIOR_ORIGINS` origins), and the env logs it;
+goes by (``ShrunkPredictor(..., online=True)``), starting from a prior per predictor
+(:data:`ONLINE_PRIORS`: a weight decaying with the lead for the sine summations, the unshrunk
+forecast for the AR), and the env logs it;
 pass ``records={"train": [...], ...}`` to fit weights on your own train records instead.
 """
 
@@ -29,12 +30,11 @@ from typing import Any
 from deck_env.motion.record import MotionRecord
 from predictor._lib.jsonable import to_jsonable
 from predictor._lib.progress import log_steps
-from predictor.shrinkage import ShrunkPredictor, fit_shrinkage
+from predictor.shrinkage import ShrunkPredictor, decaying_prior, fit_shrinkage
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CODE_ROOTS", "ONLINE_PRIOR_ORIGINS", "ONLINE_PRIOR_WEIGHT", "SHRINK_LEADS_S",
-           "Shrinkage"]
+__all__ = ["CODE_ROOTS", "ONLINE_PRIORS", "ONLINE_PRIOR_DEFAULT", "SHRINK_LEADS_S", "Shrinkage"]
 
 #: Leads [s] at which the weights are fitted (linear in between, constant beyond 20 s): the
 #: observation's leads and the touchdown horizon of the groove.
@@ -42,10 +42,19 @@ SHRINK_LEADS_S: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.
                                      20.0)
 
 
-#: Online weights (records without a train split) start at the unshrunk forecast, a prior worth
-#: this many matured origins (10 s of updates at 0.5 s; *assumed*, ``predictor.ShrunkPredictor``).
-ONLINE_PRIOR_WEIGHT = 1.0
-ONLINE_PRIOR_ORIGINS = 20.0
+#: Online weights (records without a train split) start from a prior per built-in predictor:
+#: ``(decay_s, prior_origins)``, the prior weight ``exp(-L / decay_s)`` at lead ``L``
+#: (:func:`predictor.decaying_prior`; ``None``: 1, the unshrunk forecast) worth
+#: ``prior_origins`` matured origins (``predictor.ShrunkPredictor``). Chosen on the VALIDATION
+#: split (realizations 5-6, low / moderate / high, heave / roll / pitch, 600 s of real-time
+#: origins each; decay 4, 6, 8, 12, 20 s or flat x 20, 60, 120 origins): the fewest (series,
+#: lead) points whose 95 % skill interval lies below the 50 s window mean's, then the highest
+#: mean skill 1-20 s. sine: flat/20 15 such points (mean skill .201), 8 s/20 2 (.230); sine-long:
+#: flat/20 11 (.277), 8 s/120 5 (.276); ar: flat/120 0 (.438; 8 s/20 1, .429).
+ONLINE_PRIORS: dict[str, tuple[float | None, float]] = {
+    "sine": (8.0, 20.0), "sine-long": (8.0, 120.0), "ar": (None, 120.0)}
+#: The prior of any other predictor (a user's): the sine's, the cautious one (*assumed*).
+ONLINE_PRIOR_DEFAULT: tuple[float | None, float] = (8.0, 20.0)
 
 #: Modules whose source decides the weights (with the base predictor's: the cache's code
 #: version, :meth:`deck_env.forecasts.cache.ForecastCache.path`).
@@ -109,16 +118,19 @@ class Shrinkage:
         self._memo[memo] = found
         return found
 
-    def online(self, base: Any) -> ShrunkPredictor:
+    def online(self, base: Any, name: str | None = None) -> ShrunkPredictor:
         """``base`` shrunk with weights learned online from the record it follows (no train
-        records)."""
-        return ShrunkPredictor(base, self.leads_s, (ONLINE_PRIOR_WEIGHT,) * len(self.leads_s),
-                               online=True, prior_origins=ONLINE_PRIOR_ORIGINS)
+        records), from the prior of the predictor called ``name`` (:data:`ONLINE_PRIORS`)."""
+        decay_s, n0 = ONLINE_PRIORS.get(name or "", ONLINE_PRIOR_DEFAULT)
+        return ShrunkPredictor(base, self.leads_s, decaying_prior(self.leads_s, decay_s),
+                               online=True, prior_origins=n0)
 
-    def online_identity(self) -> dict[str, Any]:
-        """What determines online weights (part of the tables' key)."""
+    def online_identity(self, name: str | None = None) -> dict[str, Any]:
+        """What determines online weights of the predictor called ``name`` (part of the
+        tables' key)."""
+        decay_s, n0 = ONLINE_PRIORS.get(name or "", ONLINE_PRIOR_DEFAULT)
         return {"leads_s": list(self.leads_s), "online": {
-            "prior_weight": ONLINE_PRIOR_WEIGHT, "prior_origins": ONLINE_PRIOR_ORIGINS}}
+            "prior_decay_s": decay_s, "prior_origins": n0}}
 
     @staticmethod
     def _valid(path: Path | None, stored: Any, n_leads: int

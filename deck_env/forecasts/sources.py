@@ -220,7 +220,7 @@ class PredictorForecasts(ForecastSource):
             if w is not None:
                 out["shrinkage"] = {"leads_s": list(self.shrinkage.leads_s), "weights": w}
             elif self.shrinkage is not None:
-                out["shrinkage"] = self.shrinkage.online_identity()
+                out["shrinkage"] = self.shrinkage.online_identity(self.name)
         return out
 
     def channel_predictors(self, record: Any, spec: Any, channels: tuple[str, ...]
@@ -230,7 +230,8 @@ class PredictorForecasts(ForecastSource):
         split, or learned online where there is none)."""
         w = self.channel_weights(record, spec)
         if w is None and self.shrinkage is not None:
-            return {c: self.shrinkage.online(self.new_predictor()) for c in channels}
+            return {c: self.shrinkage.online(self.new_predictor(), self.name)
+                    for c in channels}
         if w is None:
             return self.new_predictor()
         leads = self.shrinkage.leads_s

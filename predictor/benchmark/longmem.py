@@ -11,10 +11,11 @@ mean of the environment's 50 s window at the same origins, the one reference of 
   their windows may reach back, which uses only past data).
 * The shrunk rows are computed from the base run: ``m + w(L) (f - m)`` with ``m`` the mean of the
   base's window, exactly :class:`predictor.ShrunkPredictor`'s forecast (tested there).
-* The ``shrunk X, online`` rows: the weights ``ShrunkPredictor(X, ONLINE_SHRINK_LEADS, prior,
-  online=True, prior_origins=ONLINE_PRIOR_ORIGINS)`` would use at each origin, the environment's
-  configuration for records without a train split (settings), learned from the scored record's
-  own matured forecasts from its first scored origin on, computed from the same base run
+* The ``shrunk X, online`` rows: the weights ``ShrunkPredictor(X, ONLINE_SHRINK_LEADS,
+  decaying_prior(ONLINE_SHRINK_LEADS, decay_s), online=True, prior_origins=n0)`` (``(decay_s,
+  n0) = ONLINE_PRIORS[X]``) would use at each origin, the environment's configuration for
+  records without a train split (settings), learned from the scored record's own matured
+  forecasts from its first scored origin on, computed from the same base run
   (:func:`online_shrunk_forecast`; equal to the predictor's forecasts, tested).
 * "bound": the optimal linear predictor with 60 s of memory from each scored record's own sample
   autocovariance (:mod:`predictor.benchmark.bound`), pooled over the records like the RMSEs.
@@ -33,7 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from predictor import ARPredictor, ShrunkPredictor, fit_shrinkage, preferred_window_s
+from predictor import (
+    ARPredictor,
+    ShrunkPredictor,
+    decaying_prior,
+    fit_shrinkage,
+    preferred_window_s,
+)
 from predictor._lib.intervals import bootstrap_indices
 from predictor._lib.progress import bar
 from predictor._lib.rolling_origin import rolling_origin
@@ -45,8 +52,7 @@ from predictor.benchmark.settings import (
     ENV_WINDOW_S,
     HAKUSAN_HISTORY_S,
     LONG_MEAN,
-    ONLINE_PRIOR_ORIGINS,
-    ONLINE_PRIOR_WEIGHT,
+    ONLINE_PRIORS,
     ONLINE_SHRINK_LEADS,
     ONLINE_SUFFIX,
     SHRINK_LEADS,
@@ -116,22 +122,20 @@ def online_shrunk_forecast(predictions: np.ndarray, window_mean: np.ndarray, y: 
                            leads: Sequence[float],
                            weight_leads: Sequence[float] = ONLINE_SHRINK_LEADS,
                            prior: Sequence[float] | None = None,
-                           prior_origins: float = ONLINE_PRIOR_ORIGINS
+                           prior_origins: float = 20.0
                            ) -> tuple[np.ndarray, np.ndarray]:
     """``ShrunkPredictor(base, weight_leads, prior, online=True, prior_origins)``'s forecasts
     ``(origins, leads)`` along a real-time run of ``base`` on ``y`` (its ``predictions`` at
     ``run_leads``, which must hold ``weight_leads``, and its ``window_mean``), and the weights in
     use at each origin ``(origins, weight_leads)`` (:func:`online_weights`; the truth of a weight
-    point is the nearest sample, as the predictor's). ``prior``: :data:`ONLINE_PRIOR_WEIGHT` at
-    every point by default."""
+    point is the nearest sample, as the predictor's). ``prior``: 1 at every point by default."""
     rl = [float(x) for x in run_leads]
     wl = np.asarray(weight_leads, dtype=np.float64)
     missing = [x for x in wl if float(x) not in rl]
     if missing:
         raise ValueError(f"online shrinkage: the run's leads lack the weight points {missing}")
     cols = [rl.index(float(x)) for x in wl]
-    pri = (np.full(wl.size, ONLINE_PRIOR_WEIGHT) if prior is None
-           else np.asarray(prior, dtype=np.float64))
+    pri = np.ones(wl.size) if prior is None else np.asarray(prior, dtype=np.float64)
     o = np.asarray(origins, dtype=np.int64)
     m = np.asarray(window_mean)[:, None]
     offsets = np.rint(wl * fs).astype(np.int64)
@@ -200,8 +204,10 @@ def section_forecasts(y: np.ndarray, fs: float, origins: np.ndarray,
         if name in SHRUNK_BASES:
             w = ShrunkPredictor(factory(), SHRINK_LEADS, weights[name]).weight(leads)
             out[f"shrunk {name}"] = m + w * (f - m)
+            decay_s, n0 = ONLINE_PRIORS[name]
             out[f"shrunk {name}{ONLINE_SUFFIX}"], w_on = online_shrunk_forecast(
-                r.predictions, r.window_mean, y, fs, origins, RUN_LEADS, leads)
+                r.predictions, r.window_mean, y, fs, origins, RUN_LEADS, leads,
+                prior=decaying_prior(ONLINE_SHRINK_LEADS, decay_s), prior_origins=n0)
             final[name] = w_on[-1]
         if name == "AR":
             out[LONG_MEAN] = np.broadcast_to(m, f.shape)

@@ -16,8 +16,7 @@ from predictor.benchmark.settings import (
     AR_STEP_LIMIT_STD,
     BOUND,
     CALIBRATION_TARGET,
-    ONLINE_PRIOR_ORIGINS,
-    ONLINE_PRIOR_WEIGHT,
+    ONLINE_PRIORS,
     ONLINE_SHRINK_LEADS,
     ONLINE_SUFFIX,
     measured_parts,
@@ -408,6 +407,12 @@ def _longmem_table(lm: Res, part: Res) -> list[str]:
     return lines
 
 
+def _online_priors_text() -> str:
+    """``decay_s`` and ``n0`` of each online row's prior, in words."""
+    return "; ".join(f"{name}: decay {'none' if d is None else f'{d:g} s'}, n0 {n0:g}"
+                     for name, (d, n0) in ONLINE_PRIORS.items())
+
+
 def section_longmem(res: Res, fig_rel: str) -> list[str]:
     lm = res.get("longmem")
     lines = ["## 7. Long-memory AR, per-lead shrinkage and the best achievable linear predictor",
@@ -425,9 +430,10 @@ def section_longmem(res: Res, fig_rel: str) -> list[str]:
         "`m + w(L) (X(L) - m)`, computed from X's run with `m` X's window mean; weights by "
         "`fit_shrinkage` (least squares per lead, clipped to [0, 1]) on the train split, for "
         "HAKUSAN on its first half. `shrunk X, online` = `ShrunkPredictor(X, lead_times_s, "
-        f"weights, online=True, prior_origins={ONLINE_PRIOR_ORIGINS:g})` with the prior weight "
-        f"{ONLINE_PRIOR_WEIGHT:g} at the leads "
-        f"{', '.join(f'{x:g}' for x in ONLINE_SHRINK_LEADS)} s, the "
+        "weights, online=True, prior_origins=n0)` with the prior weights "
+        "`predictor.decaying_prior(lead_times_s, decay_s)` (`exp(-L / decay_s)`; none: 1) at "
+        f"the leads {', '.join(f'{x:g}' for x in ONLINE_SHRINK_LEADS)} s ("
+        f"{_online_priors_text()}; chosen on the validation split), the "
         "environment's configuration for records without a train split "
         "(`deck_env/forecasts/shrinkage.py`): its weights are learned from the scored record's "
         "own matured forecasts from its first scored origin on (no train records), computed "

@@ -57,8 +57,8 @@ __all__ = [
     "AR_TREND_LEAD_S",
     "AR_TREND_SCORE_S",
     "AR_TREND_STD_PER_100S",
-    "ONLINE_PRIOR_ORIGINS",
-    "ONLINE_PRIOR_WEIGHT",
+    "ONLINE_ENV_NAMES",
+    "ONLINE_PRIORS",
     "ONLINE_SHRINK_LEADS",
     "ONLINE_SUFFIX",
     "Budget",
@@ -310,13 +310,15 @@ def predictor_set() -> dict[str, Callable[[], Any]]:
 
 
 #: Section 7's online shrinkage rows (``shrunk X, online``): ``ShrunkPredictor(X, leads,
-#: prior, online=True, prior_origins=...)`` as the environment configures it for records without
-#: a train split (``deck_env/forecasts/shrinkage.py``: ``SHRINK_LEADS_S``,
-#: ``ONLINE_PRIOR_WEIGHT``, ``ONLINE_PRIOR_ORIGINS``; ``Shrinkage.online``). ``predictor/`` does
-#: not import ``deck_env``, so the numbers are repeated here; a test checks they agree.
+#: decaying_prior(leads, decay_s), online=True, prior_origins=n0)`` as the environment
+#: configures it for records without a train split (``deck_env/forecasts/shrinkage.py``:
+#: ``SHRINK_LEADS_S``, ``ONLINE_PRIORS``, keyed there by the env's names, ``ONLINE_ENV_NAMES``;
+#: ``Shrinkage.online``). ``predictor/`` does not import ``deck_env``, so the numbers are
+#: repeated here; a test checks they agree.
 ONLINE_SHRINK_LEADS = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0)
-ONLINE_PRIOR_WEIGHT = 1.0
-ONLINE_PRIOR_ORIGINS = 20.0
+ONLINE_PRIORS: dict[str, tuple[float | None, float]] = {
+    "sine fast": (8.0, 20.0), "sine long": (8.0, 120.0), "AR": (None, 120.0)}
+ONLINE_ENV_NAMES = {"sine fast": "sine", "sine long": "sine-long", "AR": "ar"}
 #: How section 7 names a shrunk row with online weights: ``f"shrunk {base}{ONLINE_SUFFIX}"``.
 ONLINE_SUFFIX = ", online"
 

@@ -427,6 +427,34 @@ def test_forecast_error_stays_bounded_through_a_level_step(step):
     assert 619.0 <= t_shift <= 620.5 and size == pytest.approx(step * sig, rel=0.2)
 
 
+def test_forecasts_after_a_shift_are_damped_toward_the_level_until_it_settles():
+    rel, _, _, _ = _through_a_step(ARPredictor, size=-2.0, seed=3)
+    free, _, _, _ = _through_a_step(lambda: ARPredictor(shift_settle_s=None), size=-2.0, seed=3)
+    assert rel.max() < 0.8 * free.max(), (rel, free)  # the damping is what brings it down
+    y = _swell(int(700 * FS), seed=4)
+    y = y + 2.0 * np.std(y) * (np.arange(y.size) / FS >= 610.0)
+    n = int(600 * FS)
+    p = ARPredictor(shift_settle_s=10.0).fit(y[:n], FS)
+    q = ARPredictor(shift_settle_s=None).fit(y[:n], FS)
+    end, leads, seen = n, np.array([1.0, 5.0, 20.0]), []
+    while end < int(640 * FS):
+        p.update(y[end : end + 10])
+        q.update(y[end : end + 10])
+        end += 10
+        if p.level_shifts_:
+            age = p.cutoff_ - p.level_shifts_[0][0]
+            dp, dq = np.abs(p.predict(leads) - p.mean_), np.abs(q.predict(leads) - q.mean_)
+            seen.append(age)
+            if age < 5.0:  # young: the long leads fall back to the level, the short ones less
+                assert dp[2] <= 1e-3 * dq[2] + 1e-12 and dp[0] > 0.05 * dq[0]
+            elif age > 10.5:  # settled: the state was never touched, the forecasts are q's
+                np.testing.assert_array_equal(p.predict(leads), q.predict(leads))
+                np.testing.assert_array_equal(p.predict(leads, 1), q.predict(leads, 1))
+    assert min(seen) < 5.0 and max(seen) > 10.5 and len(p.level_shifts_) == 1
+    with pytest.raises(ValueError, match="shift_settle_s"):
+        ARPredictor(shift_settle_s=0.0).fit(y[:n], FS)
+
+
 def test_refit_after_a_level_shift_equals_a_fresh_fit_on_the_part_after_it():
     y = _swell(int(700 * FS), seed=1)
     y = y + 2.0 * np.std(y) * (np.arange(y.size) / FS >= 610.0)

@@ -15,6 +15,7 @@ from predictor import (
     SineSummationPredictor,
     WindowMeanPredictor,
     clone,
+    decaying_prior,
     fit_shrinkage,
     preferred_window_s,
 )
@@ -347,3 +348,19 @@ def test_online_parameters_are_validated():
                             ).fit(s, FS)
     # offline weights outside [0, 1] stay allowed (an explicit extrapolating blend)
     ShrunkPredictor(ARPredictor(history_s=None), (1.0,), (1.5,)).fit(s, FS)
+
+
+def test_decaying_prior_is_exp_of_minus_lead_over_decay_and_flat_without_one():
+    leads = (0.0, 2.0, 8.0, 20.0)
+    assert decaying_prior(leads, 8.0) == pytest.approx(
+        (1.0, np.exp(-0.25), np.exp(-1.0), np.exp(-2.5)), rel=1e-15)
+    assert decaying_prior(leads, None) == (1.0, 1.0, 1.0, 1.0)
+    w = decaying_prior(leads, 4.0)
+    assert all(isinstance(x, float) for x in w) and w[1] < decaying_prior(leads, 8.0)[1]
+    # a usable online prior: the predictor accepts it as is
+    ShrunkPredictor(WindowMeanPredictor(), leads, w, online=True)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="decay_s"):
+            decaying_prior(leads, bad)
+    with pytest.raises(ValueError, match="lead"):
+        decaying_prior((-1.0, 2.0), 8.0)

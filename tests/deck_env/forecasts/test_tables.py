@@ -435,7 +435,12 @@ def test_default_history_is_the_longest_builtin_one():
 
 @pytest.mark.slow
 def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_path, caplog):
-    from predictor import ShrunkPredictor
+    from predictor import (
+        ShrunkPredictor,
+        SineSummationPredictor,
+        WindowMeanPredictor,
+        decaying_prior,
+    )
 
     train = [sine_record(duration=330.0, seed=s) for s in (11, 12)]
     test = [sine_record(duration=330.0, seed=13)]
@@ -480,7 +485,17 @@ def test_builtin_sine_and_ar_are_shrunk_with_weights_from_the_train_split(tmp_pa
                                                    ("heave", "roll", "pitch"))
     assert all(isinstance(m, ShrunkPredictor) and m.online for m in online.values())
     ident = pu.forecast_source.identity(test[0], pu.forecast_spec)["shrinkage"]
-    assert ident["online"]["prior_weight"] == 1.0 and "weights" not in ident
+    assert ident["online"] == {"prior_decay_s": None, "prior_origins": 120.0}
+    assert "weights" not in ident
+    # the AR starts from its unshrunk forecast, the sine (and a user's predictor) from a prior
+    # that decays with the lead (deck_env.forecasts.shrinkage.ONLINE_PRIORS)
+    assert all(m.weights == (1.0,) * len(m.weights) for m in online.values())
+    shrink = pu.forecast_source.shrinkage
+    sine = shrink.online(SineSummationPredictor(), "sine")
+    assert sine.weights == decaying_prior(shrink.leads_s, 8.0) and sine.prior_origins == 20.0
+    mine = shrink.online(WindowMeanPredictor(), "custom")
+    assert mine.weights == sine.weights and shrink.online_identity("custom")["online"] == {
+        "prior_decay_s": 8.0, "prior_origins": 20.0}
     assert raw.forecast_source.channel_predictors(test[0], raw.forecast_spec,
                                                   ("heave",)).__class__ is not dict
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from predictor import ARPredictor, ShrunkPredictor, WindowMeanPredictor
+from predictor import ARPredictor, ShrunkPredictor, WindowMeanPredictor, decaying_prior
 from predictor._lib.rolling_origin import rolling_origin
 from predictor.benchmark.longmem import RUN_LEADS, method_names, online_shrunk_forecast
 from predictor.benchmark.settings import (
-    ONLINE_PRIOR_ORIGINS,
-    ONLINE_PRIOR_WEIGHT,
+    ONLINE_ENV_NAMES,
+    ONLINE_PRIORS,
     ONLINE_SHRINK_LEADS,
     SKILL_LEADS,
 )
@@ -24,16 +24,19 @@ def _series(n, fs, seed):
     return y + 0.3 * rng.standard_normal(n) + 0.2
 
 
-def _online(base, prior=None, prior_origins=ONLINE_PRIOR_ORIGINS):
-    prior = (ONLINE_PRIOR_WEIGHT,) * len(ONLINE_SHRINK_LEADS) if prior is None else prior
+N0 = ONLINE_PRIORS["AR"][1]
+
+
+def _online(base, prior=None, prior_origins=N0):
+    prior = (1.0,) * len(ONLINE_SHRINK_LEADS) if prior is None else prior
     return ShrunkPredictor(base, ONLINE_SHRINK_LEADS, prior, online=True,
                            prior_origins=prior_origins)
 
 
 @pytest.mark.parametrize(("make", "fs", "step", "prior", "n0"), [
-    (lambda: ARPredictor(), 4.0, 2, None, ONLINE_PRIOR_ORIGINS),
-    (lambda: ARPredictor(), 2.0, 3, None, ONLINE_PRIOR_ORIGINS),  # 1.5 s updates
-    (lambda: WindowMeanPredictor(), 4.0, 2, None, ONLINE_PRIOR_ORIGINS),  # g = 0: the prior
+    (lambda: ARPredictor(), 4.0, 2, None, N0),
+    (lambda: ARPredictor(), 2.0, 3, None, N0),  # 1.5 s updates
+    (lambda: WindowMeanPredictor(), 4.0, 2, None, N0),  # g = 0: the prior
     (lambda: ARPredictor(), 4.0, 2, [0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1, 0.0, 0.5, 1.0],
      5.0),
 ])
@@ -48,7 +51,7 @@ def test_online_rows_equal_the_online_shrunk_predictor(make, fs, step, prior, n0
                          mode="update")
     np.testing.assert_allclose(mine, ref.predictions, rtol=0, atol=1e-12)
     assert w.shape == (org.size, len(ONLINE_SHRINK_LEADS))
-    first = np.full(len(ONLINE_SHRINK_LEADS), ONLINE_PRIOR_WEIGHT) if prior is None else prior
+    first = np.ones(len(ONLINE_SHRINK_LEADS)) if prior is None else prior
     np.testing.assert_array_equal(w[0], first)  # nothing has matured at the fit
     if make().__class__ is ARPredictor:
         assert np.ptp(w[:, -1]) > 0.05  # the weights did learn (a test that can fail)
@@ -71,12 +74,14 @@ def test_section7_rows_have_an_online_row_after_each_shrunk_row():
 def test_online_settings_are_the_environments():
     shrink = pytest.importorskip("deck_env.forecasts.shrinkage")
     assert ONLINE_SHRINK_LEADS == shrink.SHRINK_LEADS_S
-    assert ONLINE_PRIOR_WEIGHT == shrink.ONLINE_PRIOR_WEIGHT
-    assert ONLINE_PRIOR_ORIGINS == shrink.ONLINE_PRIOR_ORIGINS
-    p = shrink.Shrinkage(lambda c: []).online(ARPredictor())
-    assert p.lead_times_s == ONLINE_SHRINK_LEADS and p.online_memory_s is None
-    assert p.weights == (ONLINE_PRIOR_WEIGHT,) * len(ONLINE_SHRINK_LEADS)
-    assert p.prior_origins == ONLINE_PRIOR_ORIGINS
+    assert set(ONLINE_ENV_NAMES) == set(ONLINE_PRIORS)
+    for name, env_name in ONLINE_ENV_NAMES.items():
+        assert ONLINE_PRIORS[name] == shrink.ONLINE_PRIORS[env_name]
+        decay_s, n0 = ONLINE_PRIORS[name]
+        p = shrink.Shrinkage(lambda c: []).online(ARPredictor(), env_name)
+        assert p.lead_times_s == ONLINE_SHRINK_LEADS and p.online_memory_s is None
+        assert p.weights == decaying_prior(ONLINE_SHRINK_LEADS, decay_s)
+        assert p.prior_origins == n0
 
 
 def test_the_never_worse_target_has_a_row_for_the_online_weights():
