@@ -92,6 +92,8 @@ Guards against running away (issue 24; the helpers are in the private ``predicto
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
@@ -108,7 +110,12 @@ from predictor._ar_guard import (
     step_size_ar,
 )
 from predictor.base import MAX_LEAD_S as MAX_LEAD_S  # the one lead rule (re-exported)
-from predictor.base import BasePredictor
+from predictor.base import (
+    BasePredictor,
+    NotFittedError,
+    check_derivatives,
+    check_lead_times,
+)
 
 #: Windows whose largest absolute value exceeds this fall back to the window mean: squares of
 #: 1e155 overflow float64, and the normal equations sum squares.
@@ -639,7 +646,7 @@ class ARPredictor(BasePredictor):
             zi = np.correlate(self.coef_, past, "full")[p - 1 :]
             fc = lfilter([1.0], self._den, np.zeros(n_fc), zi=zi)[0]
             fc = bound_deviation(fc, self.bound_)[0]
-            fc = self._settle(fc, (np.arange(1, n_fc + 1) * dt - lag))
+            fc = self._settle(fc, dt, lag)
         else:
             fc = np.zeros(n_fc)
         nodes = np.concatenate([hist, fc])
@@ -648,31 +655,72 @@ class ARPredictor(BasePredictor):
         self._curve = (table, t0, n_fc)
         return table, t0
 
-    def _settle(self, fc: np.ndarray, node_leads_s: np.ndarray) -> np.ndarray:
-        """``fc`` (forecast nodes' deviations from the level at ``node_leads_s``) damped toward
-        the level while the last level shift is younger than ``shift_settle_s``: by
-        ``exp(-L (1 - a / T) / SHIFT_DAMP_S)`` at lead ``L``, ``a`` the shift's age, ``T`` =
-        ``shift_settle_s`` (the same array when no shift is that recent)."""
+    def _settle(self, fc: np.ndarray, dt: float, lag: float) -> np.ndarray:
+        """``fc`` (the forecast nodes' deviations from the level, ``dt`` apart, the first at
+        lead ``dt - lag``) damped toward the level while the last level shift is younger than
+        ``shift_settle_s``: by ``exp(-L (1 - a / T) / SHIFT_DAMP_S)`` at lead ``L``, ``a`` the
+        shift's age, ``T`` = ``shift_settle_s`` (the same array when no shift is that recent)."""
         if self._shift_age is None or self.shift_settle_s is None:
             return fc
         left = 1.0 - (self._shift_age + 1) / (float(self.shift_settle_s) * self.fs_)
         if left <= 0.0:
             return fc
-        return fc * np.exp(-np.maximum(node_leads_s, 0.0) * (left / SHIFT_DAMP_S))
+        leads = np.maximum(np.arange(1, fc.size + 1) * dt - lag, 0.0)
+        return fc * np.exp(-leads * (left / SHIFT_DAMP_S))
 
     def _predict(self, lead_times_s: np.ndarray, derivative: int) -> np.ndarray:
+        return self._predict_orders(lead_times_s, (derivative,))[0]
+
+    def _predict_orders(self, lead_times_s: np.ndarray, orders: Sequence[int]) -> np.ndarray:
+        """``(len(orders), leads)``: the forecast's ``orders``-th derivatives at the validated
+        leads, from one look-up of the leads' spline intervals (each order's numbers are the
+        ones a separate ``predict`` computes)."""
+        out = np.empty((len(orders), lead_times_s.size))
         if lead_times_s.size == 0:
-            return np.empty(0)
-        hi = float(lead_times_s.max())  # in [0, MAX_LEAD_S]: predictor.base.check_lead_times
+            return out
         if self.fallback_ is not None:
-            value = self.mean_ if derivative == 0 else 0.0
-            return np.full(lead_times_s.shape, value)
+            for j, d in enumerate(orders):
+                out[j] = self.mean_ if d == 0 else 0.0
+            return out
+        hi = float(lead_times_s.max())  # in [0, MAX_LEAD_S]: predictor.base.check_lead_times
         table, t0 = self._nodes(hi)
         dt = self.decimation_ / self.fs_
-        out = _spline_eval(table, (lead_times_s - t0) / dt, dt, derivative)
-        if derivative == 0:
-            return out + (self._level(-lead_times_s * self.fs_) if self.slope_ else self.mean_)
-        return out + self.slope_ if derivative == 1 else out
+        coef, u = _spline_lookup(table, (lead_times_s - t0) / dt)
+        for j, d in enumerate(orders):
+            v = _spline_value(coef, u, dt, d)
+            if d == 0:
+                out[j] = v + (self._level(-lead_times_s * self.fs_) if self.slope_
+                              else self.mean_)
+            else:
+                out[j] = v + self.slope_ if d == 1 else v
+        return out
+
+    @classmethod
+    def predict_many(cls, predictors: Sequence[Any], lead_times_s: Any,
+                     derivatives: Sequence[int] = (0,)) -> np.ndarray:
+        """Forecasts of several predictors at the same leads, for several derivative orders:
+        ``out[d, i]`` is ``predictors[i].predict(lead_times_s, derivatives[d])`` (bit for bit),
+        shape ``(len(derivatives), len(predictors), *np.shape(lead_times_s))``.
+
+        One lead check for all, one forecast curve and one look-up of the leads' spline
+        intervals per AR predictor for every order (the environment asks for values and
+        slopes at once); other predictors use their ``predict``.
+        """
+        preds = list(predictors)
+        lt = check_lead_times(lead_times_s)
+        ds = check_derivatives(derivatives)
+        q = lt.reshape(-1)
+        out = np.empty((len(ds), len(preds), q.size))
+        for i, p in enumerate(preds):
+            if isinstance(p, ARPredictor) and type(p)._predict is ARPredictor._predict:
+                if not p.is_fitted:
+                    raise NotFittedError(f"predictor {i} ({type(p).__name__}) is not fitted "
+                                         "yet; call fit(y, fs) before predict_many()")
+                out[:, i] = p._predict_orders(q, ds)
+            else:
+                for j, d in enumerate(ds):
+                    out[j, i] = p.predict(q, d)
+        return out.reshape((len(ds), len(preds), *lt.shape))
 
 
 # --------------------------------------------------------------------------------- helpers
@@ -808,12 +856,17 @@ def _spline_table(y: np.ndarray, m: np.ndarray, h: float) -> np.ndarray:
     return table
 
 
-def _spline_eval(table: np.ndarray, s: np.ndarray, h: float, derivative: int) -> np.ndarray:
-    """The spline of ``table`` or its time derivative at ``s`` in node units (node ``i`` at
-    ``s = i``, ``s >= 0``; beyond the last node the last cubic is continued)."""
+def _spline_lookup(table: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cubic coefficients ``(4, points)`` of the intervals holding ``s`` (node units, node
+    ``i`` at ``s = i``, ``s >= 0``; beyond the last node the last cubic is continued) and the
+    position ``u`` in each."""
     i = np.minimum(s.astype(np.int64), table.shape[1] - 1)
-    u = s - i
-    c0, c1, c2, c3 = table[:, i]
+    return table[:, i], s - i
+
+
+def _spline_value(coef: np.ndarray, u: np.ndarray, h: float, derivative: int) -> np.ndarray:
+    """The spline (or its time derivative) from :func:`_spline_lookup`'s coefficients."""
+    c0, c1, c2, c3 = coef
     if derivative == 0:
         return ((c3 * u + c2) * u + c1) * u + c0
     if derivative == 1:

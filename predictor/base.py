@@ -167,11 +167,14 @@ def check_lead_times(lead_times_s: Any) -> np.ndarray:
         lt = np.asarray(lead_times_s, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"lead_times_s must be numbers of seconds: {exc}") from exc
-    if not np.isfinite(lt).all():
-        raise ValueError("lead_times_s must be finite (got NaN or inf)")
-    if lt.size and (lt.min() < 0.0 or lt.max() > MAX_LEAD_S):
+    if not lt.size:
+        return lt
+    lo, hi = float(lt.min()), float(lt.max())  # NaN propagates; +-inf lies outside the range
+    if not 0.0 <= lo <= hi <= MAX_LEAD_S:
+        if not np.isfinite(lt).all():
+            raise ValueError("lead_times_s must be finite (got NaN or inf)")
         raise ValueError(f"lead_times_s must lie in [0, MAX_LEAD_S={MAX_LEAD_S:g}] s "
-                         f"(predictor.base.MAX_LEAD_S), got {lt.min():g} to {lt.max():g} s")
+                         f"(predictor.base.MAX_LEAD_S), got {lo:g} to {hi:g} s")
     return lt
 
 

@@ -346,9 +346,10 @@ def _hakusan_part(measured: SeriesSet, progress: bool) -> dict[str, Any]:
 
 
 def _timing(data: SeriesSet, budget: Budget) -> dict[str, dict[str, float]]:
-    """CPU ms of the AR's ``update`` (0.5 s of data) and of ``predict`` + first derivative at
-    the env's 300 leads, on the first test record (else the first record), per channel; the same
-    for the shrunk AR's forecast request."""
+    """CPU ms of the AR's ``update`` (0.5 s of data) and of its forecast request as the env
+    makes it (values and first derivative at the env's 300 leads in one ``predict_many``), on
+    the first test record (else the first record), per channel; the same for the shrunk AR's
+    forecast request."""
     test = [r for r in data.records if r[1] in budget.test_realizations] or list(data.records)
     rec = test[0]
     fs = data.fs(rec)
@@ -367,13 +368,11 @@ def _timing(data: SeriesSet, budget: Budget) -> dict[str, dict[str, float]]:
             c0 = time.process_time()
             p.update(new)
             c1 = time.process_time()
-            p.predict(TIMING_LEADS)
-            p.predict(TIMING_LEADS, 1)
+            ARPredictor.predict_many([p], TIMING_LEADS, (0, 1))  # the env's request
             c2 = time.process_time()
             shrunk.update(new)
             c3 = time.process_time()
-            shrunk.predict(TIMING_LEADS)
-            shrunk.predict(TIMING_LEADS, 1)
+            ShrunkPredictor.predict_many([shrunk], TIMING_LEADS, (0, 1))
             c4 = time.process_time()
             upd.append(c1 - c0)
             pred.append(c2 - c1)
@@ -410,8 +409,7 @@ def sine_long_timing(data: SeriesSet, budget: Budget) -> dict[str, dict[str, flo
             c0 = time.process_time()
             p.update(y[n_win + k * step : n_win + (k + 1) * step])
             c1 = time.process_time()
-            p.predict(TIMING_LEADS)
-            p.predict(TIMING_LEADS, 1)
+            type(p).predict_many([p], TIMING_LEADS, (0, 1))  # the env's request
             upd.append(c1 - c0)
             pred.append(time.process_time() - c1)
         u, q = (np.array(v) * 1e3 for v in (upd, pred))

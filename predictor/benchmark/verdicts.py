@@ -398,8 +398,9 @@ def longmem_targets(lm: Mapping[str, Any]) -> list[Target]:
     tm = lm.get("timing") or {}
     if tm:
         ms = max(v["predict_median"] for v in tm.values())
-        rows.append(("AR forecast request (300 leads, values + first derivative) after each "
-                     "0.5 s update < 0.2 ms CPU per channel",
+        rows.append(("AR forecast request (300 leads, values + first derivative in one "
+                     "`predict_many`, as the env asks) after each 0.5 s update < 0.2 ms CPU per "
+                     "channel",
                      f"median {ms:.3f} ms CPU, worst channel",
                      "met" if ms < 0.2 else "NOT met"))
     return rows

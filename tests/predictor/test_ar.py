@@ -16,6 +16,8 @@ import pytest
 import predictor.ar as ar_module
 from predictor import (
     ARPredictor,
+    NotFittedError,
+    WindowMeanPredictor,
     clone,
     rmse,
 )
@@ -677,3 +679,30 @@ def test_the_spline_between_the_nodes_is_the_natural_cubic_spline_through_them()
     for deriv in (0, 1):
         np.testing.assert_allclose(p.predict(np.concatenate([mid, [20.0]]), deriv)[:-1],
                                    spline(mid, deriv), rtol=0, atol=1e-4 * np.std(y))
+
+
+def test_predict_many_equals_each_predictors_predict_bit_for_bit():
+    y = _sea(int(700 * FS), seed=21)
+    n = int(600 * FS)
+    plain = ARPredictor().fit(y[:n], FS)
+    trend = ARPredictor(detrend=True).fit(y[:n] + 0.01 * np.arange(n) / FS, FS)
+    short = ARPredictor().fit(np.full(40, 2.0), FS)  # a fallback: the window mean
+    mean = WindowMeanPredictor().fit(y[:n], FS)  # another class: its own predict
+    preds = [plain, trend, short, mean]
+    leads = np.linspace(0.0, 30.0, 301).reshape(7, 43)
+    for k in range(3):
+        out = ARPredictor.predict_many(preds, leads, (0, 1, 2))
+        assert out.shape == (3, 4, 7, 43)
+        for i, p in enumerate(preds):
+            for j, d in enumerate((0, 1, 2)):
+                np.testing.assert_array_equal(out[j, i], p.predict(leads, d))
+        assert np.ptp(out[0, 0]) > 0.1 and np.all(out[0, 2] == 2.0) and np.all(out[1, 2] == 0)
+        for p in (plain, trend):
+            p.update(y[n + 10 * k : n + 10 * (k + 1)])
+    assert ARPredictor.predict_many([plain], [], (0, 1)).shape == (2, 1, 0)
+    with pytest.raises(NotFittedError, match="predictor 1"):
+        ARPredictor.predict_many([plain, ARPredictor()], [1.0])
+    with pytest.raises(ValueError, match="lead_times_s"):
+        ARPredictor.predict_many([plain], [-1.0])
+    with pytest.raises(ValueError, match="derivative"):
+        ARPredictor.predict_many([plain], [1.0], (3,))
