@@ -468,7 +468,7 @@ class EnvCache(contextlib.AbstractContextManager):
         ``n_jobs`` changes)."""
         if self._pool is None or self._pool_size != n_jobs:
             self._close_workers()
-            self._pool = _spawned_pool(n_jobs)
+            self._pool = spawned_pool(n_jobs)
             self._pool_size = n_jobs
         return self._pool
 
@@ -637,10 +637,10 @@ def _pool(envs: EnvCache | None, n_jobs: int) -> contextlib.AbstractContextManag
     ``n_jobs`` for this call alone."""
     if envs is not None:
         return contextlib.nullcontext(envs.workers(n_jobs))
-    return _spawned_pool(n_jobs)
+    return spawned_pool(n_jobs)
 
 
-def _spawned_pool(n_jobs: int) -> ProcessPoolExecutor:
+def spawned_pool(n_jobs: int) -> ProcessPoolExecutor:
     """``n_jobs`` worker processes started with ``spawn`` (no inherited state: each imports the
     packages afresh)."""
     return ProcessPoolExecutor(max_workers=n_jobs, mp_context=multiprocessing.get_context("spawn"))

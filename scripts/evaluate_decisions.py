@@ -58,7 +58,9 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--alphas", default=None,
                     help="risk levels swept (default agents.risk_aware.DEFAULT_ALPHAS)")
     ap.add_argument("--timesteps", type=int, default=None,
-                    help="policy timesteps (default: agents.policy.POLICY_HYPERPARAMS)")
+                    help="policy timesteps per run (default: the variants' "
+                    "agents.benchmark.policies.REPORT_BUDGET_STEPS; the residual policy alone: "
+                    "agents.policy.POLICY_HYPERPARAMS)")
     ap.add_argument("--no-policy", "--no-ppo", dest="no_policy", action="store_true",
                     help="skip training the learned policy")
     ap.add_argument("--model-dir", default=None,
@@ -112,7 +114,7 @@ def run(argv: list[str] | None = None) -> int:
                           n_jobs=args.jobs, risk_predictors=risk, alphas=alphas)
     rerun_check(bench, n=1000)  # determinism: the report's target
     if not args.no_policy:
-        from agents.policy import POLICY_HYPERPARAMS, POLICY_SETTINGS, train_policy
+        from agents.policy import POLICY_SETTINGS, train_policy
 
         # the policy's predictor and base: the best deployable predictor on validation and the
         # threshold setting selected there for it (the test split chooses nothing)
@@ -124,15 +126,17 @@ def run(argv: list[str] | None = None) -> int:
                                            bench.settings["n_validation"])}
         if variants:
             from agents.benchmark.policies import (
+                REPORT_BUDGET_STEPS,
                 policy_table,
                 table_markdown,
                 train_variants,
                 variants_for,
             )
 
-            steps = args.timesteps or POLICY_HYPERPARAMS["n_timesteps"]
+            steps = args.timesteps or REPORT_BUDGET_STEPS
             trained = train_variants(ENV_ID, policy_kw, variants_for(ENV_ID, variants),
-                                     seeds, steps, settings=settings, costs=bench.costs)
+                                     seeds, steps, settings=settings, costs=bench.costs,
+                                     n_jobs=args.jobs)
             table = policy_table(bench, trained, n_jobs=args.jobs)
             # the decisions table's "policy" row: the residual variant's selected seed
             lead = "residual" if "residual" in trained.variants else variants[0]

@@ -44,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
                     "(agents.benchmark.policies.VARIANTS of the rotorcraft; '' = none)")
     ap.add_argument("--policy-seeds", default="0,1,2", help="training seeds of every variant")
     ap.add_argument("--timesteps", type=int, default=None,
-                    help="policy timesteps per seed (default agents.policy.POLICY_HYPERPARAMS)")
+                    help="policy timesteps per seed (default "
+                    "agents.benchmark.policies.REPORT_BUDGET_STEPS)")
     args = ap.parse_args(argv)
 
     from agents.benchmark.decisions import rerun_check
@@ -104,23 +105,24 @@ def _policy_variants(bench, variants, seeds, args, env_kwargs) -> list[str]:
     if not variants:
         return []
     from agents.benchmark.policies import (
+        REPORT_BUDGET_STEPS,
         best_threshold,
         policy_table,
         table_markdown,
         train_variants,
         variants_for,
     )
-    from agents.policy import POLICY_HYPERPARAMS, POLICY_SETTINGS
+    from agents.policy import POLICY_SETTINGS
     from deck_env import ROTORCRAFT_ENV_ID
 
     pred = best_threshold(bench)
-    steps = args.timesteps or POLICY_HYPERPARAMS["n_timesteps"]
+    steps = args.timesteps or REPORT_BUDGET_STEPS
     settings = {"n_eval_episodes": min(POLICY_SETTINGS["n_eval_episodes"],
                                        bench.settings["n_validation"])}
     trained = train_variants(ROTORCRAFT_ENV_ID, dict(env_kwargs, predictor=pred),
                              variants_for(ROTORCRAFT_ENV_ID, variants), seeds, steps,
                              settings=settings, costs=bench.costs,
-                             progress=not args.no_progress)
+                             progress=not args.no_progress, n_jobs=args.jobs)
     table = policy_table(bench, trained, n_jobs=args.jobs, progress=not args.no_progress)
     return ["", "## Learned policies (issue 27)", "",
             f"Each variant trained with the same budget on seeds {', '.join(map(str, seeds))} "

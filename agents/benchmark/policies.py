@@ -40,10 +40,13 @@ the test split in one table.
 
 from __future__ import annotations
 
+import logging
 import math
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from agents.benchmark.decisions import BenchmarkResult, best_deployable
@@ -51,19 +54,29 @@ from agents.evaluation import (
     EpisodeRecord,
     check_env_id,
     default_costs,
+    one_thread,
     run_many,
+    spawned_pool,
     summarize,
 )
-from agents.policy import ALGO, train_policy
+from agents.policy import ALGO, load_policy, train_policy
 from deck_env import ENV_ID, ROTORCRAFT_ENV_ID
 
 __all__ = ["DEFAULT_SEEDS", "HISTORY_FRAMES", "INTERVAL_FIELDS", "PolicyRow", "PolicyTable",
-           "PolicyVariant", "SeedRun", "VARIANTS", "VariantResult", "VariantsResult",
+           "PolicyVariant", "REPORT_BUDGET_STEPS", "SeedRun", "VARIANTS", "VariantResult",
+           "VariantsResult",
            "best_threshold", "check_variants", "policy_table", "table_markdown",
            "train_variants", "variants_for"]
 
 #: Training seeds per variant (issue 27: at least three).
+log = logging.getLogger(__name__)
+
 DEFAULT_SEEDS: tuple[int, ...] = (0, 1, 2)
+#: Timesteps per (variant, seed) of the reports' policy benchmark (issue 27: each run within
+#: 10 minutes on this 2-core machine): the residual policy's 150,000 default took 834 s in the
+#: decisions report at 2026-12-23 (its validation selection chose the 100,000-step checkpoint);
+#: 100,000 is about 560 s a run, one run per core. ``--timesteps`` runs longer.
+REPORT_BUDGET_STEPS = 100_000
 #: Observations the ``history`` variant stacks (the current one and three before it: 1.5 s at
 #: the default ``decision_dt`` of 0.5 s).
 HISTORY_FRAMES: int = 4
@@ -237,10 +250,17 @@ def train_variants(
     costs: Any = None,
     progress: bool = True,
     torch_threads: int = 1,
+    n_jobs: int = 1,
 ) -> VariantsResult:
     """Train every (variant, seed) with ``budget_steps`` timesteps (:func:`train_policy`: the
     train split for training, the validation split for the checkpoint) and select each
     variant's seed on validation (module docstring).
+
+    ``n_jobs > 1`` trains that many runs at once in spawned worker processes (one torch and
+    BLAS thread each), each saving its policy to a temporary folder that this process loads
+    back with :func:`agents.policy.load_policy` (no unpickling); a run's numbers are the ones
+    it gets alone (the same seeds, tested), only the wall times differ. A failed run raises
+    here, naming the variant and seed.
 
     ``env_kwargs``: the env settings every variant shares (its own ``env_kwargs`` on top);
     ``hyperparams`` and ``settings``: shared overrides of ``train_policy``'s defaults (e.g.
@@ -254,30 +274,73 @@ def train_variants(
     seeds = tuple(check_seeds(seeds))
     if isinstance(budget_steps, bool) or int(budget_steps) != budget_steps or budget_steps < 1:
         raise ValueError(f"budget_steps must be a whole number >= 1, got {budget_steps!r}")
+    if isinstance(n_jobs, bool) or int(n_jobs) != n_jobs or n_jobs < 1:
+        raise ValueError(f"n_jobs must be a whole number >= 1, got {n_jobs!r}")
     costs = costs or default_costs(env_id)
     base_kw = dict(env_kwargs or {})
+    jobs = [(v, seed, {
+        "env_kwargs": dict(base_kw, **v.env_kwargs), "total_timesteps": int(budget_steps),
+        "n_envs": n_envs, "seed": seed,
+        "hyperparams": {**dict(hyperparams or {}), **dict(v.hyperparams)},
+        "settings": {**dict(settings or {}), **dict(v.settings)}, "costs": costs,
+        "torch_threads": torch_threads, "env_id": env_id}) for v in variants for seed in seeds]
+    if int(n_jobs) == 1:
+        done = [_train_run(kw, progress) for _, _, kw in jobs]
+    else:
+        done = _train_in_workers(jobs, int(n_jobs), progress)
     out: dict[str, VariantResult] = {}
     for v in variants:
-        runs = []
-        for seed in seeds:
-            t0 = time.perf_counter()
-            agent = train_policy(
-                dict(base_kw, **v.env_kwargs), total_timesteps=int(budget_steps),
-                n_envs=n_envs, seed=seed,
-                hyperparams={**dict(hyperparams or {}), **dict(v.hyperparams)},
-                settings={**dict(settings or {}), **dict(v.settings)}, costs=costs,
-                progress=progress, torch_threads=torch_threads, env_id=env_id)
-            val = agent.config["validation"]
-            runs.append(SeedRun(seed=seed, agent=agent,
-                                validation_score=float(val["selected_score"]),
-                                validation_cost=float(val["selected_expected_cost"]),
-                                train_s=round(time.perf_counter() - t0, 2),
-                                learn_s=float(agent.config.get("wall_time_s", math.nan))))
+        runs = [run for (w, _, _), run in zip(jobs, done, strict=True) if w is v]
         out[v.name] = VariantResult(variant=v, runs=runs, selected_seed=_select_seed(runs))
     return VariantsResult(env_id=env_id, env_kwargs=base_kw, budget_steps=int(budget_steps),
                           seeds=seeds, variants=out,
                           settings={"n_envs": n_envs, "hyperparams": dict(hyperparams or {}),
                                     "settings": dict(settings or {}), "costs": costs})
+
+
+def _train_run(job: Mapping[str, Any], progress: bool = False,
+               path: str | None = None) -> SeedRun:
+    """Train one (variant, seed) (:func:`train_policy` with ``job``'s arguments)."""
+    t0 = time.perf_counter()
+    agent = train_policy(**job, path=path, progress=progress)
+    val = agent.config["validation"]
+    return SeedRun(seed=int(job["seed"]), agent=agent,
+                   validation_score=float(val["selected_score"]),
+                   validation_cost=float(val["selected_expected_cost"]),
+                   train_s=round(time.perf_counter() - t0, 2),
+                   learn_s=float(agent.config.get("wall_time_s", math.nan)))
+
+
+def _train_to(job: Mapping[str, Any], path: str) -> dict[str, float]:
+    """In a worker process: train one run into ``path``; its numbers, the agent left there."""
+    with one_thread():
+        run = _train_run(job, False, path)
+    return {"validation_score": run.validation_score, "validation_cost": run.validation_cost,
+            "train_s": run.train_s, "learn_s": run.learn_s}
+
+
+def _train_in_workers(jobs: Sequence[tuple[PolicyVariant, int, Mapping[str, Any]]],
+                      n_jobs: int, progress: bool) -> list[SeedRun]:
+    """Every job's :class:`SeedRun`, trained ``n_jobs`` at a time in spawned workers."""
+    with tempfile.TemporaryDirectory(prefix="dl-variants-") as tmp, \
+            spawned_pool(min(n_jobs, len(jobs))) as pool:
+        paths = [str(Path(tmp) / f"run{i}.zip") for i in range(len(jobs))]
+        futures = [pool.submit(_train_to, kw, path)
+                   for (_, _, kw), path in zip(jobs, paths, strict=True)]
+        runs = []
+        for (v, seed, _), fut, path in zip(jobs, futures, paths, strict=True):
+            try:
+                got = fut.result()
+            except Exception as exc:
+                raise RuntimeError(f"policy variant {v.name!r}, seed {seed}: training "
+                                   f"failed: {exc}") from exc
+            agent = load_policy(path)
+            agent.path = None  # the folder goes with this call
+            runs.append(SeedRun(seed=seed, agent=agent, **got))
+            if progress:
+                log.info("policy variant %s, seed %d trained in %.0f s", v.name, seed,
+                         got["train_s"])
+    return runs
 
 
 # -- the table (test split) -------------------------------------------------------------------

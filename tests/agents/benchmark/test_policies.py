@@ -252,3 +252,36 @@ def test_every_variant_trains_and_is_reported_on_both_envs(kw, bench):
     for r in table.rows:
         assert set(r.comparisons) == set(table.comparators)
         assert [e.seed for e in r.episodes] == list(table.seeds)
+
+
+@pytest.mark.slow
+def test_training_in_worker_processes_equals_training_here(kw):
+    """``n_jobs=2``: the same runs (validation scores, selected seeds, network weights) as one
+    process, each agent loaded back from its worker's file."""
+    import torch
+
+    tiny = dict(hyperparams={"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+                settings={"eval_freq": 64, "n_eval_episodes": 3}, n_envs=1, progress=False)
+    args = (ENV_ID, dict(kw, predictor="persistence"), variants_for(ENV_ID, ["scratch", "history"]))
+    here = train_variants(*args, seeds=(0, 1), budget_steps=128, **tiny)
+    there = train_variants(*args, seeds=(0, 1), budget_steps=128, n_jobs=2, **tiny)
+    for name in ("scratch", "history"):
+        a, b = here.variants[name], there.variants[name]
+        assert [r.seed for r in b.runs] == [0, 1] and a.selected_seed == b.selected_seed
+        assert [r.validation_score for r in a.runs] == [r.validation_score for r in b.runs]
+        for ra, rb in zip(a.runs, b.runs, strict=True):
+            sa, sb = ra.agent.model.policy.state_dict(), rb.agent.model.policy.state_dict()
+            assert sa.keys() == sb.keys() and all(torch.equal(sa[k], sb[k]) for k in sa)
+            assert rb.agent.path is None and rb.agent.frame_stack == ra.agent.frame_stack
+    # two different seeds did train differently (the comparison above can fail)
+    w0, w1 = (r.agent.model.policy.state_dict() for r in here.variants["scratch"].runs)
+    assert not all(torch.equal(w0[k], w1[k]) for k in w0)
+
+
+def test_n_jobs_is_checked_before_any_training(monkeypatch, kw):
+    calls = _recorder(monkeypatch, lambda call: _Trained(AlwaysLand(), 1.0))
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="n_jobs"):
+            train_variants(ENV_ID, kw, variants_for(ENV_ID, ["scratch"]), seeds=(0,),
+                           budget_steps=64, n_jobs=bad)
+    assert calls == []
