@@ -68,9 +68,9 @@ __all__ = ["DEFAULT_SEEDS", "HISTORY_FRAMES", "INTERVAL_FIELDS", "PolicyRow", "P
            "best_threshold", "check_variants", "policy_table", "table_markdown",
            "train_variants", "variants_for"]
 
-#: Training seeds per variant (issue 27: at least three).
 log = logging.getLogger(__name__)
 
+#: Training seeds per variant (issue 27: at least three).
 DEFAULT_SEEDS: tuple[int, ...] = (0, 1, 2)
 #: Timesteps per (variant, seed) of the reports' policy benchmark (issue 27: each run within
 #: 10 minutes on this 2-core machine): the residual policy's 150,000 default took 834 s in the
@@ -332,6 +332,7 @@ def _train_in_workers(jobs: Sequence[tuple[PolicyVariant, int, Mapping[str, Any]
             try:
                 got = fut.result()
             except Exception as exc:
+                pool.shutdown(wait=True, cancel_futures=True)  # the runs not started: dropped
                 raise RuntimeError(f"policy variant {v.name!r}, seed {seed}: training "
                                    f"failed: {exc}") from exc
             agent = load_policy(path)

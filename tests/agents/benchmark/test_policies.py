@@ -285,3 +285,11 @@ def test_n_jobs_is_checked_before_any_training(monkeypatch, kw):
             train_variants(ENV_ID, kw, variants_for(ENV_ID, ["scratch"]), seeds=(0,),
                            budget_steps=64, n_jobs=bad)
     assert calls == []
+
+
+@pytest.mark.slow
+def test_a_run_failing_in_a_worker_is_an_error_naming_its_variant_and_seed(kw):
+    with pytest.raises(RuntimeError, match=r"variant 'scratch', seed 5: training failed: "
+                                           r"unknown policy settings \['nope'\]"):
+        train_variants(ENV_ID, kw, variants_for(ENV_ID, ["scratch"]), seeds=(5, 6),
+                       budget_steps=64, settings={"nope": 1}, n_jobs=2, progress=False)
