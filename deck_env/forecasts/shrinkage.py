@@ -34,7 +34,8 @@ from predictor.shrinkage import ShrunkPredictor, decaying_prior, fit_shrinkage
 
 log = logging.getLogger(__name__)
 
-__all__ = ["CODE_ROOTS", "ONLINE_PRIORS", "ONLINE_PRIOR_DEFAULT", "SHRINK_LEADS_S", "Shrinkage"]
+__all__ = ["CODE_ROOTS", "ONLINE_PRIORS", "ONLINE_PRIOR_DEFAULT", "SHRINK_LEADS_S", "Shrinkage",
+           "online_prior"]
 
 #: Leads [s] at which the weights are fitted (linear in between, constant beyond 20 s): the
 #: observation's leads and the touchdown horizon of the groove.
@@ -55,6 +56,11 @@ ONLINE_PRIORS: dict[str, tuple[float | None, float]] = {
     "sine": (8.0, 20.0), "sine-long": (8.0, 120.0), "ar": (None, 120.0)}
 #: The prior of any other predictor (a user's): the sine's, the cautious one (*assumed*).
 ONLINE_PRIOR_DEFAULT: tuple[float | None, float] = (8.0, 20.0)
+
+
+def online_prior(name: str | None) -> tuple[float | None, float]:
+    """``(decay_s, prior_origins)`` of the online weights of the predictor called ``name``."""
+    return ONLINE_PRIORS.get(name or "", ONLINE_PRIOR_DEFAULT)
 
 #: Modules whose source decides the weights (with the base predictor's: the cache's code
 #: version, :meth:`deck_env.forecasts.cache.ForecastCache.path`).
@@ -121,14 +127,14 @@ class Shrinkage:
     def online(self, base: Any, name: str | None = None) -> ShrunkPredictor:
         """``base`` shrunk with weights learned online from the record it follows (no train
         records), from the prior of the predictor called ``name`` (:data:`ONLINE_PRIORS`)."""
-        decay_s, n0 = ONLINE_PRIORS.get(name or "", ONLINE_PRIOR_DEFAULT)
+        decay_s, n0 = online_prior(name)
         return ShrunkPredictor(base, self.leads_s, decaying_prior(self.leads_s, decay_s),
                                online=True, prior_origins=n0)
 
     def online_identity(self, name: str | None = None) -> dict[str, Any]:
         """What determines online weights of the predictor called ``name`` (part of the
         tables' key)."""
-        decay_s, n0 = ONLINE_PRIORS.get(name or "", ONLINE_PRIOR_DEFAULT)
+        decay_s, n0 = online_prior(name)
         return {"leads_s": list(self.leads_s), "online": {
             "prior_decay_s": decay_s, "prior_origins": n0}}
 
